@@ -1,0 +1,19 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// Umbrella header of batdeck's firmware-safe part: everything here is header-only,
+/// allocation-free, exception-free and uses single precision only. Host-only tools live in
+/// batdeck/host/ and batdeck/sim/ and are never included from here.
+
+#include "batdeck/core/detection.hpp"
+#include "batdeck/core/fixed.hpp"
+#include "batdeck/core/iq_sample.hpp"
+#include "batdeck/core/status.hpp"
+#include "batdeck/core/units.hpp"
+#include "batdeck/dsp/box.hpp"
+#include "batdeck/dsp/ema.hpp"
+#include "batdeck/dsp/first_peak.hpp"
+#include "batdeck/dsp/magnitude.hpp"
+#include "batdeck/dsp/pipeline.hpp"
+#include "batdeck/dsp/ringdown.hpp"
+#include "batdeck/profile/arch.hpp"

@@ -1,0 +1,88 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// The 16-bit magnitude format of the firmware pipelines and division-free integer rounding.
+///
+/// State RAM is the scarce resource on the Crazyflie (~38 kB free in a default build), so the
+/// reference pipeline keeps its slow-time state in 16 bits per sample (paper: 1.4 kB for the
+/// whole measurement). A magnitude is stored in half-LSB steps (Q15.1): 0 .. 65535 stands for
+/// 0 .. 32767.5 LSB, the int16 full scale. Magnitudes above full scale (both I and Q large,
+/// i.e. at the clipping limit anyway) saturate there.
+
+#include <cstdint>
+
+namespace batdeck {
+
+/// Magnitude in half-LSB steps: value = raw / 2 sensor LSB.
+using Mag16 = std::uint16_t;
+
+inline constexpr std::uint32_t mag16_max = 0xFFFFU;
+/// Largest magnitude a Mag16 holds, in LSB.
+inline constexpr float mag16_full_scale = 32767.5F;
+
+/// LSB float -> Mag16, truncating toward zero and saturating at full scale. NaN maps to 0;
+/// callers reject NaN before it gets here.
+[[nodiscard]] constexpr Mag16 to_mag16(float lsb) noexcept {
+    const float half_steps = lsb * 2.0F;  // exact: scaling by a power of two
+    if (!(half_steps > 0.0F)) { return 0; }
+    if (half_steps >= 65535.0F) { return static_cast<Mag16>(mag16_max); }
+    return static_cast<Mag16>(half_steps);
+}
+
+/// Integer LSB -> Mag16, saturating at full scale.
+[[nodiscard]] constexpr Mag16 to_mag16(std::uint32_t lsb) noexcept {
+    return lsb >= 32768U ? static_cast<Mag16>(mag16_max) : static_cast<Mag16>(lsb * 2U);
+}
+
+[[nodiscard]] constexpr float from_mag16(Mag16 m) noexcept { return static_cast<float>(m) * 0.5F; }
+
+namespace detail {
+
+[[nodiscard]] constexpr bool is_power_of_two(std::uint32_t k) noexcept {
+    return k != 0 && (k & (k - 1)) == 0;
+}
+
+[[nodiscard]] constexpr unsigned log2_exact(std::uint32_t k) noexcept {
+    unsigned s = 0;
+    while ((k >> s) > 1U) { ++s; }
+    return s;
+}
+
+}  // namespace detail
+
+/// round(d / K), halves rounded up (floor(d / K + 1/2)), for |d| <= 2^17, without a division:
+/// a shift for powers of two; for odd K a multiply by round(2^32 / K) keeping the rounded
+/// high word (one SMMULR on the M4). For odd K, d / K + 1/2 is never an integer and stays at
+/// least 1/(2K) away from one, far more than the multiplier's error (< 2^-14 for |d| <= 2^17),
+/// so the result is exact; the test suite checks every d in range.
+template <std::uint32_t K>
+[[nodiscard]] constexpr std::int32_t round_div(std::int32_t d) noexcept {
+    static_assert(K >= 1, "divisor must be at least 1");
+    static_assert(detail::is_power_of_two(K) || (K % 2U) == 1U,
+                  "division-free exact rounding needs an odd divisor or a power of two");
+    static_assert(K <= 1024U, "divisor too large for the exact-rounding argument");
+    if constexpr (K == 1) {
+        return d;
+    } else if constexpr (detail::is_power_of_two(K)) {
+        constexpr unsigned s = detail::log2_exact(K);
+        return (d + static_cast<std::int32_t>(K / 2U)) >> s;  // arithmetic shift (C++20)
+    } else {
+        constexpr std::int64_t m = ((std::int64_t{1} << 32) + K / 2) / K;
+        return static_cast<std::int32_t>((std::int64_t{d} * m + (std::int64_t{1} << 31)) >> 32);
+    }
+}
+
+/// round(n / K), halves up, for unsigned n < 2^26, without a division: multiply by
+/// ceil(2^38 / K) and shift; exact because K * 2^26 < 2^38 (Granlund-Montgomery).
+template <std::uint32_t K>
+[[nodiscard]] constexpr std::uint32_t round_div_unsigned(std::uint32_t n) noexcept {
+    static_assert(K >= 1 && K <= 4096U, "divisor out of range for exact rounding");
+    if constexpr (K == 1) {
+        return n;
+    } else {
+        constexpr std::uint64_t m = ((std::uint64_t{1} << 38) + K - 1) / K;
+        return static_cast<std::uint32_t>(((std::uint64_t{n} + K / 2U) * m) >> 38);
+    }
+}
+
+}  // namespace batdeck

@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// Fast-time box filter (paper: "Motor Noise"): y[i] = sum_{j = i-K_f+1 .. i} x[j] / K_f,
+/// the causal mean of the last K_f samples of one measurement. O(1) per sample with a running
+/// sum and a ring of the last K_f inputs held in the object. Samples before the first one of
+/// a frame count as zero; `reset()` starts a new frame. K_f = 1 (the paper's reference) is
+/// the identity and costs nothing.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "batdeck/core/fixed.hpp"
+
+namespace batdeck {
+
+template <class T, std::size_t Kf>
+class FastTimeBox;
+
+/// Mag16 version: exact integer mean, halves rounded up, with no division.
+template <std::size_t Kf>
+class FastTimeBox<Mag16, Kf> {
+    static_assert(Kf >= 1, "FastTimeBox: K_f must be at least 1 (K_f = 1 is the identity)");
+    static_assert(Kf <= 64, "FastTimeBox: K_f above 64 is not supported");
+
+public:
+    using value_type = Mag16;
+    static constexpr std::size_t length = Kf;
+
+    constexpr void reset() noexcept {
+        if constexpr (Kf > 1) {
+            ring_ = {};
+            pos_ = 0;
+            sum_ = 0;
+        }
+    }
+
+    [[nodiscard]] constexpr Mag16 operator()(Mag16 x) noexcept {
+        if constexpr (Kf == 1) {
+            return x;
+        } else {
+            sum_ += x;
+            sum_ -= ring_[pos_];
+            ring_[pos_] = x;
+            pos_ = pos_ + 1 == Kf ? 0 : pos_ + 1;
+            return static_cast<Mag16>(round_div_unsigned<static_cast<std::uint32_t>(Kf)>(sum_));
+        }
+    }
+
+private:
+    struct Empty {};
+    using Ring = std::conditional_t<(Kf > 1), std::array<Mag16, Kf>, Empty>;
+    [[no_unique_address]] Ring ring_{};
+    std::uint8_t pos_ = 0;
+    std::uint32_t sum_ = 0;
+};
+
+/// Float version: running sum times 1/K_f. The sum is exact while the inputs are integers
+/// (< 2^24 in total); for fractional inputs its rounding drift over a frame stays below a
+/// few ulp of the largest input (tested).
+template <std::size_t Kf>
+class FastTimeBox<float, Kf> {
+    static_assert(Kf >= 1, "FastTimeBox: K_f must be at least 1 (K_f = 1 is the identity)");
+    static_assert(Kf <= 64, "FastTimeBox: K_f above 64 is not supported");
+
+public:
+    using value_type = float;
+    static constexpr std::size_t length = Kf;
+
+    constexpr void reset() noexcept {
+        if constexpr (Kf > 1) {
+            ring_ = {};
+            pos_ = 0;
+            sum_ = 0.0F;
+        }
+    }
+
+    [[nodiscard]] constexpr float operator()(float x) noexcept {
+        if constexpr (Kf == 1) {
+            return x;
+        } else {
+            sum_ += x;
+            sum_ -= ring_[pos_];
+            ring_[pos_] = x;
+            pos_ = pos_ + 1 == Kf ? 0 : pos_ + 1;
+            const float mean = sum_ * inverse;
+            return mean > 0.0F ? mean : 0.0F;  // drift must not make a magnitude negative
+        }
+    }
+
+private:
+    static constexpr float inverse = 1.0F / static_cast<float>(Kf);
+    struct Empty {};
+    using Ring = std::conditional_t<(Kf > 1), std::array<float, Kf>, Empty>;
+    [[no_unique_address]] Ring ring_{};
+    std::uint8_t pos_ = 0;
+    float sum_ = 0.0F;
+};
+
+}  // namespace batdeck

@@ -1,0 +1,255 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// The signal chain composed at compile time (paper: "OA Algorithm Implementation"):
+/// I/Q -> magnitude -> fast-time box (K_f) -> slow-time EMA (K_s) -> ringdown mask ->
+/// first-peak ranging -> one-way distance.
+///
+/// One object holds the whole state; `sizeof` is its RAM cost. `process` takes a frame of
+/// I/Q samples, of on-sensor amplitudes (uint16, SonicLib's CH_OUTPUT_AMP) or of float
+/// magnitudes, and returns a Detection. A frame that cannot be trusted (wrong length, all
+/// zero, saturated, NaN) is rejected before it touches any state.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <type_traits>
+
+#include "batdeck/core/detection.hpp"
+#include "batdeck/core/fixed.hpp"
+#include "batdeck/core/iq_sample.hpp"
+#include "batdeck/core/status.hpp"
+#include "batdeck/core/units.hpp"
+#include "batdeck/dsp/box.hpp"
+#include "batdeck/dsp/ema.hpp"
+#include "batdeck/dsp/first_peak.hpp"
+#include "batdeck/dsp/kernel_sse2.hpp"
+#include "batdeck/dsp/magnitude.hpp"
+#include "batdeck/dsp/ringdown.hpp"
+
+namespace batdeck {
+
+/// Runtime settings of a pipeline: what a user tunes without recompiling.
+struct PipelineSettings {
+    float threshold = paper_threshold;  ///< LSB (AU); detection when filtered > threshold
+    SampleGeometry geometry{};          ///< f_op, ODR divider, speed of sound, CIC correction
+    bool refine = false;  ///< distance from the interpolated crossing instead of the index
+
+    [[nodiscard]] constexpr ConfigStatus validate(float full_scale) const noexcept {
+        if (const ConfigStatus g = geometry.validate(); g != ConfigStatus::ok) { return g; }
+        if (!(threshold > 0.0F && threshold < full_scale)) { return ConfigStatus::bad_threshold; }
+        return ConfigStatus::ok;
+    }
+};
+
+/// The echo pipeline.
+/// \tparam N          samples per measurement (ICU-30201: at most 340)
+/// \tparam Magnitude  I/Q -> magnitude stage (`SqrtfMagnitude`, `ExactMagnitude`, `AlphaMaxBetaMin`)
+/// \tparam Value      number type of the filters: `Mag16` (16-bit state, firmware) or `float`
+/// \tparam Ks         slow-time EMA length (1 = off)
+/// \tparam Kf         fast-time box length (1 = off)
+/// \tparam R          ringdown mask in samples
+template <std::size_t N, class Magnitude = SqrtfMagnitude, class Value = Mag16,
+          std::size_t Ks = 3, std::size_t Kf = 1, std::size_t R = paper_ringdown_samples>
+class EchoPipeline {
+    static_assert(N >= 2 && N <= 4096, "EchoPipeline: N (samples per frame) must be in 2 .. 4096");
+    static_assert(R < N, "EchoPipeline: the ringdown mask R must be shorter than the frame (R < N)");
+    static_assert(Ks >= 1, "EchoPipeline: K_s must be at least 1 (1 = no slow-time filter)");
+    static_assert(Kf >= 1, "EchoPipeline: K_f must be at least 1 (1 = no fast-time filter)");
+    static_assert(Kf <= N, "EchoPipeline: K_f cannot exceed the frame length N");
+    static_assert(std::is_same_v<Value, Mag16> || std::is_same_v<Value, float>,
+                  "EchoPipeline: Value must be batdeck::Mag16 or float");
+    static_assert(std::is_invocable_v<const Magnitude&, IqSample>,
+                  "EchoPipeline: Magnitude must be callable with an IqSample");
+
+public:
+    using value_type = Value;
+    using magnitude_type = Magnitude;
+    static constexpr std::size_t samples = N;
+    static constexpr std::size_t ringdown = R;
+    static constexpr std::size_t slow_time_length = Ks;
+    static constexpr std::size_t fast_time_length = Kf;
+    /// Samples after the mask: the ones with filter state.
+    static constexpr std::size_t tracked = N - R;
+    /// First sample whose magnitude is computed (the box needs K_f - 1 samples of history).
+    static constexpr std::size_t first_computed = R >= Kf - 1 ? R - (Kf - 1) : 0;
+    /// Largest threshold the value type can exceed, in LSB.
+    static constexpr float full_scale =
+        std::is_same_v<Value, Mag16> ? mag16_full_scale : 3.0e38F;
+
+    EchoPipeline() noexcept { apply(PipelineSettings{}); }
+
+    /// Applies new settings; on error keeps the previous ones and says why.
+    ConfigStatus configure(const PipelineSettings& s) noexcept {
+        const ConfigStatus status = s.validate(full_scale);
+        if (status == ConfigStatus::ok) { apply(s); }
+        return status;
+    }
+    [[nodiscard]] const PipelineSettings& settings() const noexcept { return settings_; }
+
+    /// Forgets the slow-time history; the next frame seeds the filter again.
+    void reset() noexcept { ema_.reset(); }
+
+    /// One measurement of I/Q samples (SonicLib order).
+    Detection process(std::span<const IqSample> frame) noexcept {
+        if (frame.size() != N) { return Detection::rejected(FrameStatus::wrong_length); }
+        if (all_zero(frame)) { return Detection::rejected(FrameStatus::all_zero); }
+        if (saturated(frame)) { return Detection::rejected(FrameStatus::saturated); }
+        const Magnitude magnitude{};
+        return run(
+            [&](std::size_t i) noexcept { return to_value(magnitude(frame[i])); },
+            [&]() noexcept { return try_kernel(frame.data()); });
+    }
+
+    /// One measurement of on-sensor amplitudes (uint16 per sample, e.g. CH_OUTPUT_AMP logs).
+    Detection process(std::span<const std::uint16_t> amplitudes) noexcept {
+        if (amplitudes.size() != N) { return Detection::rejected(FrameStatus::wrong_length); }
+        if (all_zero(amplitudes)) { return Detection::rejected(FrameStatus::all_zero); }
+        return run([&](std::size_t i) noexcept { return to_value(amplitudes[i]); },
+                   []() noexcept { return no_crossing - 1; });
+    }
+
+    /// One measurement of float magnitudes in LSB (host tools, simulators).
+    Detection process(std::span<const float> magnitudes) noexcept {
+        if (magnitudes.size() != N) { return Detection::rejected(FrameStatus::wrong_length); }
+        bool any = false;
+        for (const float m : magnitudes) {
+            if (!(m >= 0.0F && m <= 3.0e38F)) {  // false for NaN and infinities
+                return Detection::rejected(FrameStatus::non_finite);
+            }
+            any = any || m > 0.0F;
+        }
+        if (!any) { return Detection::rejected(FrameStatus::all_zero); }
+        return run([&](std::size_t i) noexcept { return to_value(magnitudes[i]); },
+                   []() noexcept { return no_crossing - 1; });
+    }
+
+    /// Filtered magnitude (LSB) of sample i after the latest frame; 0 inside the mask.
+    [[nodiscard]] float filtered(std::size_t i) const noexcept {
+        return i < R || i >= N ? 0.0F : to_lsb(ema_.values()[i - R]);
+    }
+    /// The filter state itself: samples R .. N-1 of the latest filtered frame.
+    [[nodiscard]] std::span<const Value, tracked> filtered_values() const noexcept {
+        return ema_.values();
+    }
+
+private:
+    // Sentinel returned by the kernel hook when no kernel ran.
+    static constexpr std::size_t no_kernel = no_crossing - 1;
+
+    static float to_lsb(Value v) noexcept {
+        if constexpr (std::is_same_v<Value, Mag16>) {
+            return from_mag16(v);
+        } else {
+            return v;
+        }
+    }
+    template <class In>
+    static Value to_value(In x) noexcept {
+        if constexpr (std::is_same_v<Value, Mag16>) {
+            if constexpr (std::is_floating_point_v<In>) {
+                return to_mag16(static_cast<float>(x));
+            } else {
+                return to_mag16(static_cast<std::uint32_t>(x));
+            }
+        } else {
+            return static_cast<float>(x);
+        }
+    }
+
+    void apply(const PipelineSettings& s) noexcept {
+        settings_ = s;
+        if constexpr (std::is_same_v<Value, Mag16>) {
+            ranger_.threshold = to_mag16(s.threshold);  // y/2 > t  <=>  y > floor(2t)
+        } else {
+            ranger_.threshold = s.threshold;
+        }
+    }
+
+    template <class T>
+    static bool all_zero(std::span<const T> frame) noexcept {
+        for (const T& x : frame) {
+            if constexpr (std::is_same_v<T, IqSample>) {
+                if (x.q != 0 || x.i != 0) { return false; }
+            } else {
+                if (x != 0) { return false; }
+            }
+        }
+        return true;
+    }
+    // Typically stops at sample R: only a frame clipped everywhere after the mask runs on.
+    static bool saturated(std::span<const IqSample> frame) noexcept {
+        for (std::size_t i = R; i < N; ++i) {
+            if (!is_clipped(frame[i])) { return false; }
+        }
+        return true;
+    }
+
+    std::size_t try_kernel(const IqSample* frame) noexcept {
+#if defined(BATDECK_ARCH_SSE2)
+        if constexpr (std::is_same_v<Value, Mag16> && std::is_same_v<Magnitude, SqrtfMagnitude> &&
+                      Kf == 1 && kernel_sse2::supports_ks<Ks>) {
+            return kernel_sse2::sqrtf_ema_best<Ks, tracked>(frame + R, ema_.data(), ema_.seeded(),
+                                                       ranger_.threshold);
+        }
+#endif
+        (void)frame;
+        return no_kernel;
+    }
+
+    template <bool Seeded, class Source>
+    std::size_t filter(Source& source) noexcept {
+        box_.reset();
+        for (std::size_t i = first_computed; i < R; ++i) { (void)box_(source(i)); }
+        std::size_t first = no_crossing;
+        for (std::size_t i = R; i < N; ++i) {
+            const Value b = box_(source(i));
+            const Value y = Seeded ? ema_.update(i - R, b) : ema_.seed(i - R, b);
+            if (y > ranger_.threshold && first == no_crossing) { first = i - R; }
+        }
+        return first;
+    }
+
+    template <class Source, class Kernel>
+    Detection run(Source&& source, Kernel&& kernel) noexcept {
+        std::size_t first = kernel();
+        if (first == no_kernel) {
+            first = ema_.seeded() ? filter<true>(source) : filter<false>(source);
+        }
+        ema_.end_frame();
+        return detection(first);
+    }
+
+    Detection detection(std::size_t first) const noexcept {
+        Detection d;
+        if (first == no_crossing) { return d; }
+        const auto values = ema_.values();
+        const std::size_t k = first + R;
+        d.target = true;
+        d.index = static_cast<std::uint16_t>(k);
+        d.amplitude = to_lsb(values[first]);
+        d.refined_index =
+            first == 0 ? static_cast<float>(k)
+                       : ranger_.refine(k, to_lsb(values[first - 1]), d.amplitude,
+                                        to_lsb(ranger_.threshold));
+        d.distance_m = settings_.geometry.distance_m(settings_.refine ? d.refined_index
+                                                                      : static_cast<float>(k));
+        return d;
+    }
+
+    PipelineSettings settings_{};
+    FirstPeakRanger<Value> ranger_{};
+    [[no_unique_address]] FastTimeBox<Value, Kf> box_{};
+    SlowTimeEma<Value, tracked, Ks> ema_{};
+};
+
+/// The paper's chain: single-precision magnitude, K_f = 1, K_s = 3, 20-sample ringdown mask,
+/// threshold 6000, 340 samples at N = 4, with 16-bit state (<= 700 bytes).
+using reference_pipeline = EchoPipeline<340, SqrtfMagnitude, Mag16, 3, 1, paper_ringdown_samples>;
+
+/// The same chain with float state, for host studies that want the unquantised filter output.
+using reference_float_pipeline =
+    EchoPipeline<340, SqrtfMagnitude, float, 3, 1, paper_ringdown_samples>;
+
+}  // namespace batdeck
