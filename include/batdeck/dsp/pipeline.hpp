@@ -102,12 +102,23 @@ public:
             [&]() noexcept { return try_kernel(frame.data()); });
     }
 
+    /// The same as `process(frame)` on the portable per-sample loop, never a SIMD kernel:
+    /// the reference the kernels are tested against, and what the M4 runs.
+    Detection process_portable(std::span<const IqSample> frame) noexcept {
+        if (frame.size() != N) { return Detection::rejected(FrameStatus::wrong_length); }
+        if (all_zero(frame)) { return Detection::rejected(FrameStatus::all_zero); }
+        if (saturated(frame)) { return Detection::rejected(FrameStatus::saturated); }
+        const Magnitude magnitude{};
+        return run([&](std::size_t i) noexcept { return to_value(magnitude(frame[i])); },
+                   []() noexcept { return no_kernel; });
+    }
+
     /// One measurement of on-sensor amplitudes (uint16 per sample, e.g. CH_OUTPUT_AMP logs).
     Detection process(std::span<const std::uint16_t> amplitudes) noexcept {
         if (amplitudes.size() != N) { return Detection::rejected(FrameStatus::wrong_length); }
         if (all_zero(amplitudes)) { return Detection::rejected(FrameStatus::all_zero); }
         return run([&](std::size_t i) noexcept { return to_value(amplitudes[i]); },
-                   []() noexcept { return no_crossing - 1; });
+                   []() noexcept { return no_kernel; });
     }
 
     /// One measurement of float magnitudes in LSB (host tools, simulators).
@@ -122,7 +133,7 @@ public:
         }
         if (!any) { return Detection::rejected(FrameStatus::all_zero); }
         return run([&](std::size_t i) noexcept { return to_value(magnitudes[i]); },
-                   []() noexcept { return no_crossing - 1; });
+                   []() noexcept { return no_kernel; });
     }
 
     /// Filtered magnitude (LSB) of sample i after the latest frame; 0 inside the mask.
