@@ -16,4 +16,8 @@
 #include "batdeck/dsp/magnitude.hpp"
 #include "batdeck/dsp/pipeline.hpp"
 #include "batdeck/dsp/ringdown.hpp"
+#include "batdeck/control/exploration.hpp"
+#include "batdeck/control/oa_controller.hpp"
+#include "batdeck/control/random.hpp"
+#include "batdeck/control/setpoint.hpp"
 #include "batdeck/profile/arch.hpp"

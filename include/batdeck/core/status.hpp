@@ -36,6 +36,9 @@ enum class ConfigStatus : std::uint8_t {
     bad_odr_divider,          ///< ODR divider not 2, 4 or 8
     bad_speed_of_sound,       ///< c not finite or outside 250 .. 450 m/s
     bad_threshold,            ///< threshold not finite, not positive or above full scale
+    bad_distance_band,        ///< controller distances not finite, negative or misordered
+    bad_speed_limit,          ///< controller speeds, rates or gains not finite or negative
+    bad_timing,               ///< periods or timeouts not finite or not positive
 };
 
 [[nodiscard]] constexpr const char* to_string(ConfigStatus s) noexcept {
@@ -48,6 +51,13 @@ enum class ConfigStatus : std::uint8_t {
             return "speed of sound must be finite and within 250 .. 450 m/s";
         case ConfigStatus::bad_threshold:
             return "threshold must be finite, positive and below the magnitude full scale";
+        case ConfigStatus::bad_distance_band:
+            return "controller distances must be finite, positive and stop < turn <= free range";
+        case ConfigStatus::bad_speed_limit:
+            return "controller speeds, yaw rates, gains and acceleration limits must be finite "
+                   "and positive";
+        case ConfigStatus::bad_timing:
+            return "exploration period and data timeout must be finite and positive";
     }
     return "unknown";
 }
