@@ -20,4 +20,7 @@
 #include "batdeck/control/oa_controller.hpp"
 #include "batdeck/control/random.hpp"
 #include "batdeck/control/setpoint.hpp"
+#include "batdeck/hal/measurement.hpp"
+#include "batdeck/hal/port.hpp"
+#include "batdeck/hal/sensing_loop.hpp"
 #include "batdeck/profile/arch.hpp"

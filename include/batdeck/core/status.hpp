@@ -15,6 +15,7 @@ enum class FrameStatus : std::uint8_t {
     all_zero,      ///< every sample is zero: a dead bus or a sensor that did not measure
     saturated,     ///< every sample after the ringdown mask is clipped: no usable echo
     non_finite,    ///< a float magnitude is NaN, infinite or negative
+    missing,       ///< no frame at all: the sensor port reported an error
 };
 
 [[nodiscard]] constexpr const char* to_string(FrameStatus s) noexcept {
@@ -24,6 +25,7 @@ enum class FrameStatus : std::uint8_t {
         case FrameStatus::all_zero: return "all-zero frame";
         case FrameStatus::saturated: return "saturated frame";
         case FrameStatus::non_finite: return "non-finite or negative magnitude";
+        case FrameStatus::missing: return "no frame";
     }
     return "unknown";
 }

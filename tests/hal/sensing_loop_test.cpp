@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: Apache-2.0
+// The sensing loop against a port that injects every fault the HAL can report.
+
+#include <batdeck/batdeck.hpp>
+#include <batdeck/sim/synthetic_echo.hpp>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace {
+
+using batdeck::IqSample;
+using batdeck::hal::LoopStep;
+using batdeck::hal::MeasurementConfig;
+using batdeck::hal::PortStatus;
+using batdeck::hal::ReadResult;
+
+enum class Fault { none, timeout, bus_error, trigger_error, short_read, repeated_timestamp,
+                   saturated, all_zero };
+
+// A port whose next measurements follow a script. Its clock advances one period per trigger.
+class FaultPort {
+public:
+    float wall_m = 2.0F;
+    std::vector<Fault> script;  // consumed front to back; none when empty
+    float calibrated_f_op_hz = 49500.0F;
+    bool configured = false;
+
+    PortStatus configure(const MeasurementConfig& c) {
+        period_us_ = std::uint64_t{c.period_ms} * 1000U;
+        samples_ = c.samples;
+        configured = true;
+        return PortStatus::ok;
+    }
+    PortStatus trigger() {
+        now_us_ += period_us_;
+        fault_ = Fault::none;
+        if (next_ < script.size()) { fault_ = script[next_++]; }
+        return fault_ == Fault::trigger_error ? PortStatus::bus_error : PortStatus::ok;
+    }
+    PortStatus wait_ready(std::uint32_t timeout_ms) {
+        last_timeout_ms = timeout_ms;
+        return fault_ == Fault::timeout ? PortStatus::timeout : PortStatus::ok;
+    }
+    ReadResult read(std::span<IqSample> frame) {
+        if (fault_ == Fault::bus_error) { return {PortStatus::bus_error, 0, 0}; }
+        echo_(frame, wall_m);
+        if (fault_ == Fault::saturated) {
+            for (auto& s : frame) { s = IqSample{32767, -32768}; }
+        }
+        if (fault_ == Fault::all_zero) {
+            for (auto& s : frame) { s = IqSample{0, 0}; }
+        }
+        if (fault_ != Fault::repeated_timestamp) { frame_ts_us_ = now_us_; }
+        const auto n = static_cast<std::uint16_t>(fault_ == Fault::short_read ? samples_ / 2 : samples_);
+        return {PortStatus::ok, n, frame_ts_us_};
+    }
+    [[nodiscard]] float operating_frequency_hz() const { return calibrated_f_op_hz; }
+    [[nodiscard]] std::uint64_t now_us() const { return now_us_; }
+
+    std::uint32_t last_timeout_ms = 0;
+
+private:
+    batdeck::sim::SyntheticEcho echo_{7};
+    std::uint64_t now_us_ = 1'000'000;
+    std::uint64_t period_us_ = 30'000;
+    std::uint64_t frame_ts_us_ = 0;
+    std::uint16_t samples_ = 340;
+    std::size_t next_ = 0;
+    Fault fault_ = Fault::none;
+};
+
+static_assert(batdeck::hal::IqPort<FaultPort>);
+
+struct Rig {
+    FaultPort port;
+    batdeck::reference_pipeline pipeline;
+    batdeck::control::OaController controller{5};
+    std::array<IqSample, 340> buffer{};
+    batdeck::hal::SensingLoop<FaultPort, batdeck::reference_pipeline> loop{port, pipeline,
+                                                                           controller, buffer};
+};
+
+TEST(SensingLoop, StartTakesTheCalibratedFrequency) {
+    Rig rig;
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    EXPECT_EQ(rig.pipeline.settings().geometry.f_op_hz, 49500.0F);
+    EXPECT_TRUE(rig.loop.configured());
+}
+
+TEST(SensingLoop, RefusesAMismatchedOrInvalidConfiguration) {
+    Rig rig;
+    MeasurementConfig c;
+    c.samples = 200;  // the pipeline is built for 340
+    EXPECT_EQ(rig.loop.start(c), PortStatus::bad_config);
+    c = {};
+    c.period_ms = 10;  // shorter than the 27.2 ms of listening
+    EXPECT_EQ(rig.loop.start(c), PortStatus::bad_config);
+    EXPECT_FALSE(rig.port.configured);
+}
+
+TEST(SensingLoop, StepBeforeStartIsNotConfiguredAndSafe) {
+    Rig rig;
+    const LoopStep s = rig.loop.step();
+    EXPECT_EQ(s.port, PortStatus::not_configured);
+    EXPECT_EQ(s.setpoint.forward_mps, 0.0F);
+    EXPECT_FALSE(s.fresh());
+}
+
+TEST(SensingLoop, GoodFramesDriveTheController) {
+    Rig rig;
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    LoopStep s;
+    for (int k = 0; k < 40; ++k) { s = rig.loop.step(); }
+    ASSERT_TRUE(s.fresh());
+    ASSERT_TRUE(s.detection.has_target());
+    EXPECT_NEAR(s.detection.distance_m, 2.0F, 0.1F);
+    EXPECT_NEAR(s.setpoint.forward_mps, s.detection.distance_m / 4.0F, 1e-5F);
+    EXPECT_NEAR(s.dt_s, 0.030F, 1e-6F);
+    EXPECT_EQ(rig.port.last_timeout_ms, 50U);
+}
+
+TEST(SensingLoop, EveryFaultStopsForwardMotionWithinOnePeriodAndGoodDataResumes) {
+    const Fault faults[] = {Fault::timeout,   Fault::bus_error,          Fault::trigger_error,
+                            Fault::short_read, Fault::repeated_timestamp, Fault::saturated,
+                            Fault::all_zero};
+    for (const Fault f : faults) {
+        Rig rig;
+        rig.port.script.assign(30, Fault::none);
+        rig.port.script.push_back(f);
+        ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+        LoopStep s;
+        for (int k = 0; k < 30; ++k) { s = rig.loop.step(); }
+        ASSERT_GT(s.setpoint.forward_mps, 0.4F) << "fault " << static_cast<int>(f);
+        s = rig.loop.step();  // the faulty measurement
+        EXPECT_FALSE(s.fresh()) << "fault " << static_cast<int>(f);
+        EXPECT_EQ(s.setpoint.forward_mps, 0.0F) << "fault " << static_cast<int>(f);
+        s = rig.loop.step();  // good data again
+        EXPECT_TRUE(s.fresh()) << "fault " << static_cast<int>(f);
+        EXPECT_NEAR(s.setpoint.forward_mps, 0.05F, 1e-6F) << "fault " << static_cast<int>(f);
+    }
+}
+
+TEST(SensingLoop, StatusesNameTheFault) {
+    Rig rig;
+    rig.port.script = {Fault::none, Fault::timeout, Fault::bus_error, Fault::short_read,
+                       Fault::none, Fault::repeated_timestamp, Fault::saturated, Fault::all_zero};
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    EXPECT_TRUE(rig.loop.step().fresh());
+    EXPECT_EQ(rig.loop.step().port, PortStatus::timeout);
+    EXPECT_EQ(rig.loop.step().port, PortStatus::bus_error);
+    EXPECT_EQ(rig.loop.step().port, PortStatus::wrong_length);
+    EXPECT_TRUE(rig.loop.step().fresh());
+    EXPECT_TRUE(rig.loop.step().stale);
+    EXPECT_EQ(rig.loop.step().detection.status, batdeck::FrameStatus::saturated);
+    EXPECT_EQ(rig.loop.step().detection.status, batdeck::FrameStatus::all_zero);
+}
+
+TEST(SensingLoop, LongOutageHoversAfterTheTimeout) {
+    Rig rig;
+    rig.port.wall_m = 0.6F;  // turning
+    rig.port.script.assign(30, Fault::none);
+    for (int k = 0; k < 10; ++k) { rig.port.script.push_back(Fault::timeout); }
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    LoopStep s;
+    for (int k = 0; k < 30; ++k) { s = rig.loop.step(); }
+    ASSERT_NE(s.setpoint.yaw_rate_dps, 0.0F);
+    for (int k = 0; k < 10; ++k) {
+        s = rig.loop.step();
+        EXPECT_EQ(s.setpoint.forward_mps, 0.0F);
+        if (k >= 3) {  // > 100 ms without data
+            EXPECT_EQ(s.setpoint.yaw_rate_dps, 0.0F);
+            EXPECT_EQ(s.mode, batdeck::control::OaMode::failsafe);
+        }
+    }
+    s = rig.loop.step();
+    EXPECT_TRUE(s.fresh());
+    EXPECT_NE(s.setpoint.yaw_rate_dps, 0.0F);
+}
+
+TEST(SensingLoop, SinkReceivesEverySetpoint) {
+    Rig rig;
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    int calls = 0;
+    batdeck::control::Setpoint last{};
+    for (int k = 0; k < 5; ++k) {
+        const LoopStep s = rig.loop.step([&](const batdeck::control::Setpoint& sp) {
+            ++calls;
+            last = sp;
+        });
+        EXPECT_EQ(last, s.setpoint);
+    }
+    EXPECT_EQ(calls, 5);
+}
+
+}  // namespace
