@@ -50,39 +50,75 @@ namespace detail {
 
 }  // namespace detail
 
-/// round(d / K), halves rounded up (floor(d / K + 1/2)), for |d| <= 2^17, without a division:
-/// a shift for powers of two; for odd K a multiply by round(2^32 / K) keeping the rounded
-/// high word (one SMMULR on the M4). For odd K, d / K + 1/2 is never an integer and stays at
-/// least 1/(2K) away from one, far more than the multiplier's error (< 2^-14 for |d| <= 2^17),
-/// so the result is exact; the test suite checks every d in range.
+/// round(d / K), halves rounded up (floor(d / K + 1/2)), for |d| <= 2^17, without a division,
+/// for a divisor known at run time (host tools) or at compile time (`round_div<K>`): a shift
+/// for powers of two; for odd K a multiply by round(2^32 / K) keeping the rounded high word
+/// (one SMMULR on the M4). For odd K, d / K + 1/2 is never an integer and stays at least
+/// 1/(2K) away from one, far more than the multiplier's error (< 2^-14 for |d| <= 2^17), so
+/// the result is exact; the test suite checks every d in range.
+class RoundDivider {
+public:
+    [[nodiscard]] static constexpr bool supports(std::uint32_t k) noexcept {
+        return k >= 1 && k <= 1024U && (detail::is_power_of_two(k) || (k % 2U) == 1U);
+    }
+    /// `k` must satisfy `supports(k)`; other values divide by 1.
+    constexpr explicit RoundDivider(std::uint32_t k) noexcept
+        : divisor_(supports(k) ? k : 1U),
+          shift_(detail::is_power_of_two(divisor_) ? detail::log2_exact(divisor_) : 0U),
+          multiplier_(((std::int64_t{1} << 32) + divisor_ / 2) / divisor_) {}
+
+    [[nodiscard]] constexpr std::int32_t operator()(std::int32_t d) const noexcept {
+        if (divisor_ == 1U) { return d; }
+        if (detail::is_power_of_two(divisor_)) {
+            return (d + static_cast<std::int32_t>(divisor_ / 2U)) >> shift_;  // arithmetic (C++20)
+        }
+        return static_cast<std::int32_t>((std::int64_t{d} * multiplier_ + (std::int64_t{1} << 31)) >>
+                                         32);
+    }
+    [[nodiscard]] constexpr std::uint32_t divisor() const noexcept { return divisor_; }
+
+private:
+    std::uint32_t divisor_;
+    unsigned shift_;
+    std::int64_t multiplier_;
+};
+
 template <std::uint32_t K>
 [[nodiscard]] constexpr std::int32_t round_div(std::int32_t d) noexcept {
     static_assert(K >= 1, "divisor must be at least 1");
     static_assert(detail::is_power_of_two(K) || (K % 2U) == 1U,
                   "division-free exact rounding needs an odd divisor or a power of two");
     static_assert(K <= 1024U, "divisor too large for the exact-rounding argument");
-    if constexpr (K == 1) {
-        return d;
-    } else if constexpr (detail::is_power_of_two(K)) {
-        constexpr unsigned s = detail::log2_exact(K);
-        return (d + static_cast<std::int32_t>(K / 2U)) >> s;  // arithmetic shift (C++20)
-    } else {
-        constexpr std::int64_t m = ((std::int64_t{1} << 32) + K / 2) / K;
-        return static_cast<std::int32_t>((std::int64_t{d} * m + (std::int64_t{1} << 31)) >> 32);
-    }
+    constexpr RoundDivider divider(K);
+    return divider(d);
 }
 
 /// round(n / K), halves up, for unsigned n < 2^26, without a division: multiply by
-/// ceil(2^38 / K) and shift; exact because K * 2^26 < 2^38 (Granlund-Montgomery).
+/// ceil(2^38 / K) and shift; exact because K * 2^26 <= 2^38 (Granlund-Montgomery).
+class UnsignedRoundDivider {
+public:
+    [[nodiscard]] static constexpr bool supports(std::uint32_t k) noexcept {
+        return k >= 1 && k <= 4096U;
+    }
+    constexpr explicit UnsignedRoundDivider(std::uint32_t k) noexcept
+        : divisor_(supports(k) ? k : 1U),
+          multiplier_(((std::uint64_t{1} << 38) + divisor_ - 1) / divisor_) {}
+
+    [[nodiscard]] constexpr std::uint32_t operator()(std::uint32_t n) const noexcept {
+        if (divisor_ == 1U) { return n; }
+        return static_cast<std::uint32_t>(((std::uint64_t{n} + divisor_ / 2U) * multiplier_) >> 38);
+    }
+
+private:
+    std::uint32_t divisor_;
+    std::uint64_t multiplier_;
+};
+
 template <std::uint32_t K>
 [[nodiscard]] constexpr std::uint32_t round_div_unsigned(std::uint32_t n) noexcept {
     static_assert(K >= 1 && K <= 4096U, "divisor out of range for exact rounding");
-    if constexpr (K == 1) {
-        return n;
-    } else {
-        constexpr std::uint64_t m = ((std::uint64_t{1} << 38) + K - 1) / K;
-        return static_cast<std::uint32_t>(((std::uint64_t{n} + K / 2U) * m) >> 38);
-    }
+    constexpr UnsignedRoundDivider divider(K);
+    return divider(n);
 }
 
 }  // namespace batdeck

@@ -24,24 +24,13 @@
 #include "batdeck/dsp/box.hpp"
 #include "batdeck/dsp/ema.hpp"
 #include "batdeck/dsp/first_peak.hpp"
+#include "batdeck/dsp/frame_checks.hpp"
 #include "batdeck/dsp/kernel_sse2.hpp"
 #include "batdeck/dsp/magnitude.hpp"
+#include "batdeck/dsp/pipeline_settings.hpp"
 #include "batdeck/dsp/ringdown.hpp"
 
 namespace batdeck {
-
-/// Runtime settings of a pipeline: what a user tunes without recompiling.
-struct PipelineSettings {
-    float threshold = paper_threshold;  ///< LSB (AU); detection when filtered > threshold
-    SampleGeometry geometry{};          ///< f_op, ODR divider, speed of sound, CIC correction
-    bool refine = false;  ///< distance from the interpolated crossing instead of the index
-
-    [[nodiscard]] constexpr ConfigStatus validate(float full_scale) const noexcept {
-        if (const ConfigStatus g = geometry.validate(); g != ConfigStatus::ok) { return g; }
-        if (!(threshold > 0.0F && threshold < full_scale)) { return ConfigStatus::bad_threshold; }
-        return ConfigStatus::ok;
-    }
-};
 
 /// The echo pipeline.
 /// \tparam N          samples per measurement (ICU-30201: at most 340)
@@ -80,6 +69,9 @@ public:
 
     EchoPipeline() noexcept { apply(PipelineSettings{}); }
 
+    [[nodiscard]] static constexpr std::size_t sample_count() noexcept { return N; }
+    [[nodiscard]] static constexpr std::size_t ringdown_samples() noexcept { return R; }
+
     /// Applies new settings; on error keeps the previous ones and says why.
     ConfigStatus configure(const PipelineSettings& s) noexcept {
         const ConfigStatus status = s.validate(full_scale);
@@ -93,21 +85,20 @@ public:
 
     /// One measurement of I/Q samples (SonicLib order).
     Detection process(std::span<const IqSample> frame) noexcept {
-        if (frame.size() != N) { return Detection::rejected(FrameStatus::wrong_length); }
-        if (all_zero(frame)) { return Detection::rejected(FrameStatus::all_zero); }
-        if (saturated(frame)) { return Detection::rejected(FrameStatus::saturated); }
+        if (const FrameStatus s = check_frame(frame, N, R); s != FrameStatus::ok) {
+            return Detection::rejected(s);
+        }
         const Magnitude magnitude{};
-        return run(
-            [&](std::size_t i) noexcept { return to_value(magnitude(frame[i])); },
-            [&]() noexcept { return try_kernel(frame.data()); });
+        return run([&](std::size_t i) noexcept { return to_value(magnitude(frame[i])); },
+                   [&]() noexcept { return try_kernel(frame.data()); });
     }
 
     /// The same as `process(frame)` on the portable per-sample loop, never a SIMD kernel:
     /// the reference the kernels are tested against, and what the M4 runs.
     Detection process_portable(std::span<const IqSample> frame) noexcept {
-        if (frame.size() != N) { return Detection::rejected(FrameStatus::wrong_length); }
-        if (all_zero(frame)) { return Detection::rejected(FrameStatus::all_zero); }
-        if (saturated(frame)) { return Detection::rejected(FrameStatus::saturated); }
+        if (const FrameStatus s = check_frame(frame, N, R); s != FrameStatus::ok) {
+            return Detection::rejected(s);
+        }
         const Magnitude magnitude{};
         return run([&](std::size_t i) noexcept { return to_value(magnitude(frame[i])); },
                    []() noexcept { return no_kernel; });
@@ -115,30 +106,25 @@ public:
 
     /// One measurement of on-sensor amplitudes (uint16 per sample, e.g. CH_OUTPUT_AMP logs).
     Detection process(std::span<const std::uint16_t> amplitudes) noexcept {
-        if (amplitudes.size() != N) { return Detection::rejected(FrameStatus::wrong_length); }
-        if (all_zero(amplitudes)) { return Detection::rejected(FrameStatus::all_zero); }
+        if (const FrameStatus s = check_frame(amplitudes, N); s != FrameStatus::ok) {
+            return Detection::rejected(s);
+        }
         return run([&](std::size_t i) noexcept { return to_value(amplitudes[i]); },
                    []() noexcept { return no_kernel; });
     }
 
     /// One measurement of float magnitudes in LSB (host tools, simulators).
     Detection process(std::span<const float> magnitudes) noexcept {
-        if (magnitudes.size() != N) { return Detection::rejected(FrameStatus::wrong_length); }
-        bool any = false;
-        for (const float m : magnitudes) {
-            if (!(m >= 0.0F && m <= 3.0e38F)) {  // false for NaN and infinities
-                return Detection::rejected(FrameStatus::non_finite);
-            }
-            any = any || m > 0.0F;
+        if (const FrameStatus s = check_frame(magnitudes, N); s != FrameStatus::ok) {
+            return Detection::rejected(s);
         }
-        if (!any) { return Detection::rejected(FrameStatus::all_zero); }
         return run([&](std::size_t i) noexcept { return to_value(magnitudes[i]); },
                    []() noexcept { return no_kernel; });
     }
 
     /// Filtered magnitude (LSB) of sample i after the latest frame; 0 inside the mask.
     [[nodiscard]] float filtered(std::size_t i) const noexcept {
-        return i < R || i >= N ? 0.0F : to_lsb(ema_.values()[i - R]);
+        return i < R || i >= N ? 0.0F : value_to_lsb(ema_.values()[i - R]);
     }
     /// The filter state itself: samples R .. N-1 of the latest filtered frame.
     [[nodiscard]] std::span<const Value, tracked> filtered_values() const noexcept {
@@ -149,13 +135,6 @@ private:
     // Sentinel returned by the kernel hook when no kernel ran.
     static constexpr std::size_t no_kernel = no_crossing - 1;
 
-    static float to_lsb(Value v) noexcept {
-        if constexpr (std::is_same_v<Value, Mag16>) {
-            return from_mag16(v);
-        } else {
-            return v;
-        }
-    }
     template <class In>
     static Value to_value(In x) noexcept {
         if constexpr (std::is_same_v<Value, Mag16>) {
@@ -171,30 +150,7 @@ private:
 
     void apply(const PipelineSettings& s) noexcept {
         settings_ = s;
-        if constexpr (std::is_same_v<Value, Mag16>) {
-            ranger_.threshold = to_mag16(s.threshold);  // y/2 > t  <=>  y > floor(2t)
-        } else {
-            ranger_.threshold = s.threshold;
-        }
-    }
-
-    template <class T>
-    static bool all_zero(std::span<const T> frame) noexcept {
-        for (const T& x : frame) {
-            if constexpr (std::is_same_v<T, IqSample>) {
-                if (x.q != 0 || x.i != 0) { return false; }
-            } else {
-                if (x != 0) { return false; }
-            }
-        }
-        return true;
-    }
-    // Typically stops at sample R: only a frame clipped everywhere after the mask runs on.
-    static bool saturated(std::span<const IqSample> frame) noexcept {
-        for (std::size_t i = R; i < N; ++i) {
-            if (!is_clipped(frame[i])) { return false; }
-        }
-        return true;
+        ranger_.threshold = threshold_as<Value>(s.threshold);
     }
 
     std::size_t try_kernel(const IqSample* frame) noexcept {
@@ -233,20 +189,7 @@ private:
     }
 
     Detection detection(std::size_t first) const noexcept {
-        Detection d;
-        if (first == no_crossing) { return d; }
-        const auto values = ema_.values();
-        const std::size_t k = first + R;
-        d.target = true;
-        d.index = static_cast<std::uint16_t>(k);
-        d.amplitude = to_lsb(values[first]);
-        d.refined_index =
-            first == 0 ? static_cast<float>(k)
-                       : ranger_.refine(k, to_lsb(values[first - 1]), d.amplitude,
-                                        to_lsb(ranger_.threshold));
-        d.distance_m = settings_.geometry.distance_m(settings_.refine ? d.refined_index
-                                                                      : static_cast<float>(k));
-        return d;
+        return crossing_detection<Value>(ema_.values(), first, R, ranger_.threshold, settings_);
     }
 
     PipelineSettings settings_{};

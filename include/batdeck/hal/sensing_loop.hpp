@@ -43,13 +43,13 @@ template <class Port, class Pipeline, class Controller = control::OaController,
     requires SensorPort<Port, Sample>
 class SensingLoop {
 public:
-    static constexpr std::size_t samples = Pipeline::samples;
     using sample_type = Sample;
 
     /// The loop keeps references: the caller owns the port, the pipeline, the controller and
     /// the frame buffer (on the Crazyflie the buffer must not be in CCM RAM: SPI uses DMA).
+    /// The buffer holds exactly one frame: `pipeline.sample_count()` samples.
     SensingLoop(Port& port, Pipeline& pipeline, Controller& controller,
-                std::span<Sample, samples> buffer) noexcept
+                std::span<Sample> buffer) noexcept
         : port_(port), pipeline_(pipeline), controller_(controller), buffer_(buffer) {}
 
     /// Configures the sensor and the pipeline. The pipeline's geometry takes the sensor's
@@ -57,7 +57,8 @@ public:
     PortStatus start(const MeasurementConfig& config,
                      PipelineSettings settings = PipelineSettings{}) noexcept {
         configured_ = false;
-        if (validate(config) != MeasurementConfigStatus::ok || config.samples != samples) {
+        if (validate(config) != MeasurementConfigStatus::ok || config.samples != buffer_.size() ||
+            config.samples != pipeline_.sample_count()) {
             return PortStatus::bad_config;
         }
         if (const PortStatus s = port_.configure(config); s != PortStatus::ok) { return s; }
@@ -85,9 +86,9 @@ public:
         out.port = configured_ ? port_.trigger() : PortStatus::not_configured;
         if (out.port == PortStatus::ok) { out.port = port_.wait_ready(config_.ready_timeout_ms); }
         if (out.port == PortStatus::ok) {
-            const ReadResult r = port_.read(std::span<Sample>(buffer_.data(), buffer_.size()));
+            const ReadResult r = port_.read(buffer_);
             out.port = r.status;
-            if (out.port == PortStatus::ok && r.samples != samples) {
+            if (out.port == PortStatus::ok && r.samples != buffer_.size()) {
                 out.port = PortStatus::wrong_length;
             }
             if (out.port == PortStatus::ok) {
@@ -124,7 +125,7 @@ private:
     Port& port_;
     Pipeline& pipeline_;
     Controller& controller_;
-    std::span<Sample, samples> buffer_;
+    std::span<Sample> buffer_;
     MeasurementConfig config_{};
     std::uint64_t last_step_us_ = 0;
     std::uint64_t last_frame_us_ = 0;

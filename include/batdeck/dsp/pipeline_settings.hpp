@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// Runtime settings of an echo pipeline, and how a threshold crossing becomes a Detection.
+/// Shared by the firmware `EchoPipeline` and the host's runtime-sized pipeline, so both
+/// report identically.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <type_traits>
+
+#include "batdeck/core/detection.hpp"
+#include "batdeck/core/fixed.hpp"
+#include "batdeck/core/status.hpp"
+#include "batdeck/core/units.hpp"
+#include "batdeck/dsp/first_peak.hpp"
+
+namespace batdeck {
+
+/// What a user tunes without recompiling.
+struct PipelineSettings {
+    float threshold = paper_threshold;  ///< LSB (AU); detection when filtered > threshold
+    SampleGeometry geometry{};          ///< f_op, ODR divider, speed of sound, CIC correction
+    bool refine = false;  ///< distance from the interpolated crossing instead of the index
+
+    [[nodiscard]] constexpr ConfigStatus validate(float full_scale) const noexcept {
+        if (const ConfigStatus g = geometry.validate(); g != ConfigStatus::ok) { return g; }
+        if (!(threshold > 0.0F && threshold < full_scale)) { return ConfigStatus::bad_threshold; }
+        return ConfigStatus::ok;
+    }
+};
+
+/// A filter value in sensor LSB.
+[[nodiscard]] constexpr float value_to_lsb(Mag16 v) noexcept { return from_mag16(v); }
+[[nodiscard]] constexpr float value_to_lsb(float v) noexcept { return v; }
+
+/// The threshold in the filters' number type: y / 2 > t  <=>  y > floor(2 t) for Mag16.
+template <class Value>
+[[nodiscard]] constexpr Value threshold_as(float threshold_lsb) noexcept {
+    if constexpr (std::is_same_v<Value, Mag16>) {
+        return to_mag16(threshold_lsb);
+    } else {
+        return threshold_lsb;
+    }
+}
+
+/// Detection for a crossing at `first` in `filtered` (the samples after the mask, so the
+/// sample index is first + ringdown), or "no target" when first == no_crossing.
+template <class Value>
+[[nodiscard]] constexpr Detection crossing_detection(std::span<const Value> filtered,
+                                                     std::size_t first, std::size_t ringdown,
+                                                     Value threshold,
+                                                     const PipelineSettings& s) noexcept {
+    Detection d;
+    if (first == no_crossing || first >= filtered.size()) { return d; }
+    const std::size_t k = first + ringdown;
+    d.target = true;
+    d.index = static_cast<std::uint16_t>(k);
+    d.amplitude = value_to_lsb(filtered[first]);
+    d.refined_index = first == 0 ? static_cast<float>(k)
+                                 : FirstPeakRanger<Value>{threshold}.refine(
+                                       k, value_to_lsb(filtered[first - 1]), d.amplitude,
+                                       value_to_lsb(threshold));
+    d.distance_m = s.geometry.distance_m(s.refine ? d.refined_index : static_cast<float>(k));
+    return d;
+}
+
+}  // namespace batdeck

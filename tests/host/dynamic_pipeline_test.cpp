@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: Apache-2.0
+// The runtime-shaped host pipeline must agree bit for bit with the firmware EchoPipeline.
+
+#include <batdeck/batdeck.hpp>
+#include <batdeck/host/dynamic_pipeline.hpp>
+#include <batdeck/sim/synthetic_echo.hpp>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <random>
+#include <vector>
+
+namespace {
+
+using batdeck::Detection;
+using batdeck::IqSample;
+using batdeck::host::DynamicEchoPipeline;
+using batdeck::host::MagnitudeKind;
+using batdeck::host::PipelineShape;
+
+void expect_same(const Detection& a, const Detection& b, int frame) {
+    EXPECT_EQ(a.status, b.status) << frame;
+    EXPECT_EQ(a.target, b.target) << frame;
+    EXPECT_EQ(a.index, b.index) << frame;
+    EXPECT_EQ(a.distance_m, b.distance_m) << frame;
+    EXPECT_EQ(a.amplitude, b.amplitude) << frame;
+    EXPECT_EQ(a.refined_index, b.refined_index) << frame;
+}
+
+template <class Fixed>
+void compare(PipelineShape shape, unsigned seed) {
+    Fixed fixed;
+    DynamicEchoPipeline dynamic(shape);
+    ASSERT_TRUE(shape.problem().empty()) << shape.problem();
+    batdeck::sim::SyntheticEcho echo(seed);
+    std::vector<IqSample> frame(Fixed::samples);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> wall(0.2F, 5.0F);
+    for (int n = 0; n < 300; ++n) {
+        echo(frame, n % 17 == 0 ? -1.0F : wall(rng));
+        if (n == 50) { std::fill(frame.begin(), frame.end(), IqSample{0, 0}); }
+        if (n == 60) { std::fill(frame.begin(), frame.end(), IqSample{-32768, -32768}); }
+        expect_same(fixed.process(frame), dynamic.process(frame), n);
+        for (std::size_t i = 0; i < Fixed::samples; ++i) {
+            ASSERT_EQ(fixed.filtered(i), dynamic.filtered(i)) << "frame " << n << " sample " << i;
+        }
+    }
+}
+
+TEST(DynamicEchoPipeline, MatchesTheReferencePipeline) {
+    compare<batdeck::reference_pipeline>({}, 1);
+}
+
+TEST(DynamicEchoPipeline, MatchesOtherShapes) {
+    using batdeck::EchoPipeline;
+    using batdeck::ExactMagnitude;
+    using batdeck::AlphaMaxBetaMin;
+    using batdeck::Mag16;
+    using batdeck::SqrtfMagnitude;
+    compare<EchoPipeline<340, SqrtfMagnitude, Mag16, 5, 3, 20>>({340, 20, 5, 3, MagnitudeKind::sqrtf}, 2);
+    compare<EchoPipeline<200, ExactMagnitude, Mag16, 1, 1, 30>>({200, 30, 1, 1, MagnitudeKind::exact}, 3);
+    compare<EchoPipeline<170, AlphaMaxBetaMin, Mag16, 4, 2, 10>>(
+        {170, 10, 4, 2, MagnitudeKind::alpha_max_beta_min}, 4);
+    compare<EchoPipeline<340, SqrtfMagnitude, Mag16, 3, 5, 2>>({340, 2, 3, 5, MagnitudeKind::sqrtf}, 5);
+}
+
+TEST(DynamicEchoPipeline, AmplitudeFramesMatch) {
+    batdeck::reference_pipeline fixed;
+    DynamicEchoPipeline dynamic;
+    std::mt19937 rng(9);
+    std::uniform_int_distribution<int> amp(0, 40000);
+    std::vector<std::uint16_t> frame(340);
+    for (int n = 0; n < 200; ++n) {
+        for (auto& a : frame) { a = static_cast<std::uint16_t>(amp(rng) / (1 + n % 7)); }
+        expect_same(fixed.process(frame), dynamic.process(frame), n);
+    }
+}
+
+TEST(DynamicEchoPipeline, ShapeProblemsAreNamed) {
+    EXPECT_FALSE((PipelineShape{340, 340, 3, 1, MagnitudeKind::sqrtf}).problem().empty());
+    EXPECT_FALSE((PipelineShape{340, 20, 6, 1, MagnitudeKind::sqrtf}).problem().empty());
+    EXPECT_FALSE((PipelineShape{340, 20, 0, 1, MagnitudeKind::sqrtf}).problem().empty());
+    EXPECT_FALSE((PipelineShape{340, 20, 3, 0, MagnitudeKind::sqrtf}).problem().empty());
+    EXPECT_FALSE((PipelineShape{1, 0, 3, 1, MagnitudeKind::sqrtf}).problem().empty());
+    EXPECT_TRUE((PipelineShape{}).problem().empty());
+}
+
+TEST(DynamicEchoPipeline, WrongLengthIsRejected) {
+    DynamicEchoPipeline p;
+    std::vector<IqSample> frame(339, IqSample{100, 100});
+    EXPECT_EQ(p.process(frame).status, batdeck::FrameStatus::wrong_length);
+}
+
+}  // namespace
