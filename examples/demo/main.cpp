@@ -22,8 +22,8 @@ int main(int argc, char** argv) {
                 "state %zu bytes\n",
                 "demo", frame.size(), static_cast<double>(g.metres_per_sample() * 1000.0F),
                 static_cast<double>(g.range_m(frame.size())), sizeof(pipeline));
-    std::printf("%5s %8s %8s %6s %10s %9s %9s\n", "frame", "t_s", "true_m", "index",
-                "detected_m", "error_cm", "amp_lsb");
+    std::printf("%5s %8s %8s %6s %10s %9s %9s\n", "frame", "t_s", "true_m", "index", "detected_m",
+                "error_cm", "amp_lsb");
 
     constexpr int frames = 90;
     int detected = 0;
@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
             } else {
                 std::printf("%5d %8.3f %8s %6u %10.3f %9s %9.0f  (filter memory)\n", n,
                             static_cast<double>(t_s), "gone", d.index,
-                            static_cast<double>(d.distance_m), "-", static_cast<double>(d.amplitude));
+                            static_cast<double>(d.distance_m), "-",
+                            static_cast<double>(d.amplitude));
             }
         } else {
             std::printf("%5d %8.3f %8s %6s %10s %9s %9s  (%s)\n", n, static_cast<double>(t_s),

@@ -5,6 +5,10 @@
 /// allocation-free, exception-free and uses single precision only. Host-only tools live in
 /// batdeck/host/ and batdeck/sim/ and are never included from here.
 
+#include "batdeck/control/exploration.hpp"
+#include "batdeck/control/oa_controller.hpp"
+#include "batdeck/control/random.hpp"
+#include "batdeck/control/setpoint.hpp"
 #include "batdeck/core/detection.hpp"
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/core/iq_sample.hpp"
@@ -18,10 +22,6 @@
 #include "batdeck/dsp/pipeline.hpp"
 #include "batdeck/dsp/pipeline_settings.hpp"
 #include "batdeck/dsp/ringdown.hpp"
-#include "batdeck/control/exploration.hpp"
-#include "batdeck/control/oa_controller.hpp"
-#include "batdeck/control/random.hpp"
-#include "batdeck/control/setpoint.hpp"
 #include "batdeck/hal/measurement.hpp"
 #include "batdeck/hal/port.hpp"
 #include "batdeck/hal/sensing_loop.hpp"

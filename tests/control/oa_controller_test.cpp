@@ -39,9 +39,8 @@ struct CurvePoint {
 TEST(OaController, ScalingCurveMatchesThePaper) {
     // d < 0.4: stop, full turn; 0.4..0.8: linear fall of the yaw rate; v = d / 4, cap 1.15.
     const CurvePoint curve[] = {
-        {0.2F, 0.0F, 83.25F},  {0.4F, 0.0F, 83.25F}, {0.6F, 0.15F, 41.625F},
-        {0.8F, 0.2F, 0.0F},    {1.0F, 0.25F, 0.0F},  {2.0F, 0.5F, 0.0F},
-        {4.6F, 1.15F, 0.0F},
+        {0.2F, 0.0F, 83.25F}, {0.4F, 0.0F, 83.25F}, {0.6F, 0.15F, 41.625F}, {0.8F, 0.2F, 0.0F},
+        {1.0F, 0.25F, 0.0F},  {2.0F, 0.5F, 0.0F},   {4.6F, 1.15F, 0.0F},
     };
     for (const auto& p : curve) {
         const Setpoint sp = steady(p.d_m);
@@ -119,8 +118,7 @@ TEST(OaController, SignChangesOnlyAtTenSecondTicks) {
             ++changes;
             const double t = k * static_cast<double>(period_s);  // exact clock of the test
             const double phase = std::fmod(t, 10.0);
-            EXPECT_TRUE(phase < 0.0301 || phase > 10.0 - 0.001)
-                << "sign changed at t = " << t;
+            EXPECT_TRUE(phase < 0.0301 || phase > 10.0 - 0.001) << "sign changed at t = " << t;
             previous = c.yaw_sign();
         }
     }
@@ -153,7 +151,8 @@ TEST(OaController, BlockedOnlyAtTheTickSkipsThatDraw) {
         const int initial = free_run.yaw_sign();
         for (int k = 0; k < per_tick; ++k) {
             (void)free_run(RangeMeasurement::obstacle_at(2.0F), period_s);
-            (void)blocked_run(RangeMeasurement::obstacle_at(k == per_tick - 1 ? 0.3F : 2.0F), period_s);
+            (void)blocked_run(RangeMeasurement::obstacle_at(k == per_tick - 1 ? 0.3F : 2.0F),
+                              period_s);
         }
         EXPECT_EQ(blocked_run.yaw_sign(), initial) << "seed " << seed;
     }
@@ -284,7 +283,9 @@ TEST(OaController, PropertyBoundsHoldOnRandomSequences) {
             RangeMeasurement m = RangeMeasurement::obstacle_at(distance(rng));
             if (what == 0) { m = RangeMeasurement::missing(); }
             if (what == 1) { m = RangeMeasurement::free_range(); }
-            if (what == 2) { m = RangeMeasurement::obstacle_at(std::numeric_limits<float>::quiet_NaN()); }
+            if (what == 2) {
+                m = RangeMeasurement::obstacle_at(std::numeric_limits<float>::quiet_NaN());
+            }
             float dt = what == 3 ? jitter(rng) : period_s;
             if (what == 4 && k % 97 == 0) { dt = -1.0F; }
             const Setpoint sp = c(m, dt);
@@ -294,9 +295,10 @@ TEST(OaController, PropertyBoundsHoldOnRandomSequences) {
             ASSERT_LE(std::fabs(sp.yaw_rate_dps), 83.25F);
             ASSERT_EQ(sp.lateral_mps, 0.0F);
             ASSERT_LE(sp.forward_mps - previous_v, 0.05F + 1e-5F);
-            const bool trusted = dt >= 0.0F &&
-                                 (m.kind == RangeMeasurement::Kind::free ||
-                                  (m.kind == RangeMeasurement::Kind::obstacle && m.distance_m >= 0.0F));
+            const bool trusted =
+                dt >= 0.0F &&
+                (m.kind == RangeMeasurement::Kind::free ||
+                 (m.kind == RangeMeasurement::Kind::obstacle && m.distance_m >= 0.0F));
             if (!trusted) {
                 ASSERT_EQ(sp.forward_mps, 0.0F) << "forward motion on untrusted data, step " << k;
             } else if (m.kind == RangeMeasurement::Kind::obstacle && m.distance_m <= 0.40F) {

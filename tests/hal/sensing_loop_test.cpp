@@ -18,8 +18,16 @@ using batdeck::hal::MeasurementConfig;
 using batdeck::hal::PortStatus;
 using batdeck::hal::ReadResult;
 
-enum class Fault { none, timeout, bus_error, trigger_error, short_read, repeated_timestamp,
-                   saturated, all_zero };
+enum class Fault {
+    none,
+    timeout,
+    bus_error,
+    trigger_error,
+    short_read,
+    repeated_timestamp,
+    saturated,
+    all_zero
+};
 
 // A port whose next measurements follow a script. Its clock advances one period per trigger.
 class FaultPort {
@@ -55,7 +63,8 @@ public:
             for (auto& s : frame) { s = IqSample{0, 0}; }
         }
         if (fault_ != Fault::repeated_timestamp) { frame_ts_us_ = now_us_; }
-        const auto n = static_cast<std::uint16_t>(fault_ == Fault::short_read ? samples_ / 2 : samples_);
+        const auto n =
+            static_cast<std::uint16_t>(fault_ == Fault::short_read ? samples_ / 2 : samples_);
         return {PortStatus::ok, n, frame_ts_us_};
     }
     [[nodiscard]] float operating_frequency_hz() const { return calibrated_f_op_hz; }
@@ -124,7 +133,7 @@ TEST(SensingLoop, GoodFramesDriveTheController) {
 }
 
 TEST(SensingLoop, EveryFaultStopsForwardMotionWithinOnePeriodAndGoodDataResumes) {
-    const Fault faults[] = {Fault::timeout,   Fault::bus_error,          Fault::trigger_error,
+    const Fault faults[] = {Fault::timeout,    Fault::bus_error,          Fault::trigger_error,
                             Fault::short_read, Fault::repeated_timestamp, Fault::saturated,
                             Fault::all_zero};
     for (const Fault f : faults) {
@@ -146,8 +155,9 @@ TEST(SensingLoop, EveryFaultStopsForwardMotionWithinOnePeriodAndGoodDataResumes)
 
 TEST(SensingLoop, StatusesNameTheFault) {
     Rig rig;
-    rig.port.script = {Fault::none, Fault::timeout, Fault::bus_error, Fault::short_read,
-                       Fault::none, Fault::repeated_timestamp, Fault::saturated, Fault::all_zero};
+    rig.port.script = {Fault::none,       Fault::timeout, Fault::bus_error,
+                       Fault::short_read, Fault::none,    Fault::repeated_timestamp,
+                       Fault::saturated,  Fault::all_zero};
     ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
     EXPECT_TRUE(rig.loop.step().fresh());
     EXPECT_EQ(rig.loop.step().port, PortStatus::timeout);

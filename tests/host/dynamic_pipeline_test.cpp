@@ -52,16 +52,19 @@ TEST(DynamicEchoPipeline, MatchesTheReferencePipeline) {
 }
 
 TEST(DynamicEchoPipeline, MatchesOtherShapes) {
+    using batdeck::AlphaMaxBetaMin;
     using batdeck::EchoPipeline;
     using batdeck::ExactMagnitude;
-    using batdeck::AlphaMaxBetaMin;
     using batdeck::Mag16;
     using batdeck::SqrtfMagnitude;
-    compare<EchoPipeline<340, SqrtfMagnitude, Mag16, 5, 3, 20>>({340, 20, 5, 3, MagnitudeKind::sqrtf}, 2);
-    compare<EchoPipeline<200, ExactMagnitude, Mag16, 1, 1, 30>>({200, 30, 1, 1, MagnitudeKind::exact}, 3);
+    compare<EchoPipeline<340, SqrtfMagnitude, Mag16, 5, 3, 20>>(
+        {340, 20, 5, 3, MagnitudeKind::sqrtf}, 2);
+    compare<EchoPipeline<200, ExactMagnitude, Mag16, 1, 1, 30>>(
+        {200, 30, 1, 1, MagnitudeKind::exact}, 3);
     compare<EchoPipeline<170, AlphaMaxBetaMin, Mag16, 4, 2, 10>>(
         {170, 10, 4, 2, MagnitudeKind::alpha_max_beta_min}, 4);
-    compare<EchoPipeline<340, SqrtfMagnitude, Mag16, 3, 5, 2>>({340, 2, 3, 5, MagnitudeKind::sqrtf}, 5);
+    compare<EchoPipeline<340, SqrtfMagnitude, Mag16, 3, 5, 2>>({340, 2, 3, 5, MagnitudeKind::sqrtf},
+                                                               5);
 }
 
 TEST(DynamicEchoPipeline, AmplitudeFramesMatch) {

@@ -28,15 +28,15 @@
 namespace batdeck::control {
 
 struct OaControllerSettings {
-    float stop_distance_m = 0.40F;         ///< below: no forward motion, full-rate turn
-    float turn_distance_m = 0.80F;         ///< below: turning, faster the closer
-    float free_range_m = 4.6F;             ///< distance assumed when nothing is detected
-    float max_yaw_rate_dps = 83.25F;       ///< 2.5° per 30 ms measurement
-    float velocity_per_metre_hz = 0.25F;   ///< forward velocity = d / 4 per second
-    float max_forward_mps = 1.15F;         ///< the cap (d / 4 at 4.6 m)
-    float max_speedup_mps = 0.05F;         ///< per measurement; slowing down is not limited
-    float exploration_period_s = 10.0F;    ///< turn direction redrawn at these ticks
-    float data_timeout_s = 0.100F;         ///< no fresh data for longer: hover (v = 0, yaw = 0)
+    float stop_distance_m = 0.40F;        ///< below: no forward motion, full-rate turn
+    float turn_distance_m = 0.80F;        ///< below: turning, faster the closer
+    float free_range_m = 4.6F;            ///< distance assumed when nothing is detected
+    float max_yaw_rate_dps = 83.25F;      ///< 2.5° per 30 ms measurement
+    float velocity_per_metre_hz = 0.25F;  ///< forward velocity = d / 4 per second
+    float max_forward_mps = 1.15F;        ///< the cap (d / 4 at 4.6 m)
+    float max_speedup_mps = 0.05F;        ///< per measurement; slowing down is not limited
+    float exploration_period_s = 10.0F;   ///< turn direction redrawn at these ticks
+    float data_timeout_s = 0.100F;        ///< no fresh data for longer: hover (v = 0, yaw = 0)
 
     [[nodiscard]] constexpr ConfigStatus validate() const noexcept {
         const auto positive = [](float x) { return x > 0.0F && x < 1.0e30F; };  // NaN fails

@@ -37,8 +37,12 @@ struct RangeMeasurement {
     [[nodiscard]] static constexpr RangeMeasurement obstacle_at(float d) noexcept {
         return {Kind::obstacle, d};
     }
-    [[nodiscard]] static constexpr RangeMeasurement free_range() noexcept { return {Kind::free, 0.0F}; }
-    [[nodiscard]] static constexpr RangeMeasurement missing() noexcept { return {Kind::no_data, 0.0F}; }
+    [[nodiscard]] static constexpr RangeMeasurement free_range() noexcept {
+        return {Kind::free, 0.0F};
+    }
+    [[nodiscard]] static constexpr RangeMeasurement missing() noexcept {
+        return {Kind::no_data, 0.0F};
+    }
     /// A rejected frame (status != ok) is no fresh data; a valid one is an obstacle or free.
     [[nodiscard]] static constexpr RangeMeasurement from(const Detection& d) noexcept {
         if (!d.valid()) { return missing(); }

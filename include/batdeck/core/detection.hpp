@@ -18,8 +18,8 @@ struct Detection {
     bool target = false;
     std::uint16_t index = 0;     ///< first sample whose filtered magnitude exceeds the threshold
     float refined_index = 0.0F;  ///< fractional index of the threshold crossing (linear)
-    float distance_m = 0.0F;     ///< one-way distance of `refined_index` (or `index`), CIC-corrected
-    float amplitude = 0.0F;      ///< filtered magnitude at `index`, in sensor LSB
+    float distance_m = 0.0F;  ///< one-way distance of `refined_index` (or `index`), CIC-corrected
+    float amplitude = 0.0F;   ///< filtered magnitude at `index`, in sensor LSB
 
     [[nodiscard]] constexpr bool valid() const noexcept { return status == FrameStatus::ok; }
     [[nodiscard]] constexpr bool has_target() const noexcept { return valid() && target; }

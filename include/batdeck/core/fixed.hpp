@@ -72,8 +72,8 @@ public:
         if (detail::is_power_of_two(divisor_)) {
             return (d + static_cast<std::int32_t>(divisor_ / 2U)) >> shift_;  // arithmetic (C++20)
         }
-        return static_cast<std::int32_t>((std::int64_t{d} * multiplier_ + (std::int64_t{1} << 31)) >>
-                                         32);
+        return static_cast<std::int32_t>(
+            (std::int64_t{d} * multiplier_ + (std::int64_t{1} << 31)) >> 32);
     }
     [[nodiscard]] constexpr std::uint32_t divisor() const noexcept { return divisor_; }
 

@@ -17,9 +17,8 @@
 namespace batdeck {
 
 /// I/Q frame: length, all zero, every sample after the mask clipped.
-[[nodiscard]] constexpr FrameStatus check_frame(std::span<const IqSample> frame,
-                                                std::size_t expected,
-                                                std::size_t ringdown) noexcept {
+[[nodiscard]] constexpr FrameStatus
+check_frame(std::span<const IqSample> frame, std::size_t expected, std::size_t ringdown) noexcept {
     if (frame.size() != expected) { return FrameStatus::wrong_length; }
     bool alive = false;
     for (const IqSample& s : frame) {

@@ -31,9 +31,9 @@
 namespace batdeck::kernel_sse2 {
 
 template <std::size_t Ks>
-inline constexpr bool supports_ks =
-    Ks >= 1 && Ks <= 255 &&
-    ((Ks % 2) == 1 || detail::is_power_of_two(static_cast<std::uint32_t>(Ks)));
+inline constexpr bool supports_ks = Ks >= 1 && Ks <= 255 &&
+                                    ((Ks % 2) == 1 ||
+                                     detail::is_power_of_two(static_cast<std::uint32_t>(Ks)));
 
 /// round(d / Ks) on four int32 lanes, |d| <= 65535; equals `round_div<Ks>`.
 template <std::size_t Ks>
@@ -86,7 +86,9 @@ inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
         _mm_storel_epi64(reinterpret_cast<__m128i*>(state + j), pack_u16(y));
         if (first == none) {
             const int mask = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(y, thr)));
-            if (mask != 0) { first = j + static_cast<std::size_t>(__builtin_ctz(static_cast<unsigned>(mask))); }
+            if (mask != 0) {
+                first = j + static_cast<std::size_t>(__builtin_ctz(static_cast<unsigned>(mask)));
+            }
         }
     }
     for (std::size_t j = body; j < Count; ++j) {  // tail: the portable formulas
@@ -94,7 +96,8 @@ inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
         Mag16 y = x;
         if (seeded) {
             const std::int32_t s = state[j];
-            y = static_cast<Mag16>(s + round_div<static_cast<std::uint32_t>(Ks)>(std::int32_t{x} - s));
+            y = static_cast<Mag16>(s +
+                                   round_div<static_cast<std::uint32_t>(Ks)>(std::int32_t{x} - s));
         }
         state[j] = y;
         if (first == none && y > threshold) { first = j; }
@@ -102,16 +105,14 @@ inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
     return first;
 }
 
-
 #if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__) && !defined(BATDECK_NO_AVX2)
 #define BATDECK_HAS_AVX2_KERNEL 1
 /// The same chain eight samples per step, for CPUs with AVX2 (chosen at run time: the
 /// library is built for the x86-64 baseline). Identical results: the same IEEE operations
 /// on wider registers; FMA is not enabled for this code, so nothing is contracted.
 template <std::size_t Ks, std::size_t Count>
-__attribute__((target("avx2"))) inline std::size_t sqrtf_ema_avx2(const IqSample* frame,
-                                                                  Mag16* state, bool seeded,
-                                                                  Mag16 threshold) noexcept {
+__attribute__((target("avx2"))) inline std::size_t
+sqrtf_ema_avx2(const IqSample* frame, Mag16* state, bool seeded, Mag16 threshold) noexcept {
     constexpr std::size_t none = static_cast<std::size_t>(-1);
     std::size_t first = none;
     const __m256i thr = _mm256_set1_epi32(threshold);
@@ -123,21 +124,24 @@ __attribute__((target("avx2"))) inline std::size_t sqrtf_ema_avx2(const IqSample
         const __m256i w = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(frame + j));
         const __m256i sum = _mm256_madd_epi16(w, w);
         const __m256 f = _mm256_and_ps(_mm256_cvtepi32_ps(sum), sign_clear);
-        const __m256i x = _mm256_cvttps_epi32(_mm256_min_ps(_mm256_mul_ps(_mm256_sqrt_ps(f), two), top));
+        const __m256i x =
+            _mm256_cvttps_epi32(_mm256_min_ps(_mm256_mul_ps(_mm256_sqrt_ps(f), two), top));
         __m256i y = x;
         if (seeded) {
-            const __m256i s = _mm256_cvtepu16_epi32(
-                _mm_loadu_si128(reinterpret_cast<const __m128i*>(state + j)));
+            const __m256i s =
+                _mm256_cvtepu16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(state + j)));
             const __m256i d = _mm256_sub_epi32(x, s);
             __m256i q;
             if constexpr (Ks == 1) {
                 q = d;
             } else if constexpr (detail::is_power_of_two(static_cast<std::uint32_t>(Ks))) {
-                constexpr int sh = static_cast<int>(detail::log2_exact(static_cast<std::uint32_t>(Ks)));
-                q = _mm256_srai_epi32(_mm256_add_epi32(d, _mm256_set1_epi32(static_cast<int>(Ks / 2))), sh);
+                constexpr int sh =
+                    static_cast<int>(detail::log2_exact(static_cast<std::uint32_t>(Ks)));
+                q = _mm256_srai_epi32(
+                    _mm256_add_epi32(d, _mm256_set1_epi32(static_cast<int>(Ks / 2))), sh);
             } else {
-                q = _mm256_cvtps_epi32(
-                    _mm256_mul_ps(_mm256_cvtepi32_ps(d), _mm256_set1_ps(1.0F / static_cast<float>(Ks))));
+                q = _mm256_cvtps_epi32(_mm256_mul_ps(
+                    _mm256_cvtepi32_ps(d), _mm256_set1_ps(1.0F / static_cast<float>(Ks))));
             }
             y = _mm256_add_epi32(s, q);
         }
@@ -151,7 +155,8 @@ __attribute__((target("avx2"))) inline std::size_t sqrtf_ema_avx2(const IqSample
         }
     }
     if constexpr (body < Count) {
-        const std::size_t rest = sqrtf_ema<Ks, Count - body>(frame + body, state + body, seeded, threshold);
+        const std::size_t rest =
+            sqrtf_ema<Ks, Count - body>(frame + body, state + body, seeded, threshold);
         if (first == none && rest != none) { first = body + rest; }
     }
     return first;

@@ -39,11 +39,12 @@ namespace batdeck {
 /// \tparam Ks         slow-time EMA length (1 = off)
 /// \tparam Kf         fast-time box length (1 = off)
 /// \tparam R          ringdown mask in samples
-template <std::size_t N, class Magnitude = SqrtfMagnitude, class Value = Mag16,
-          std::size_t Ks = 3, std::size_t Kf = 1, std::size_t R = paper_ringdown_samples>
+template <std::size_t N, class Magnitude = SqrtfMagnitude, class Value = Mag16, std::size_t Ks = 3,
+          std::size_t Kf = 1, std::size_t R = paper_ringdown_samples>
 class EchoPipeline {
     static_assert(N >= 2 && N <= 4096, "EchoPipeline: N (samples per frame) must be in 2 .. 4096");
-    static_assert(R < N, "EchoPipeline: the ringdown mask R must be shorter than the frame (R < N)");
+    static_assert(R < N,
+                  "EchoPipeline: the ringdown mask R must be shorter than the frame (R < N)");
     static_assert(Ks >= 1, "EchoPipeline: K_s must be at least 1 (1 = no slow-time filter)");
     static_assert(Kf >= 1, "EchoPipeline: K_f must be at least 1 (1 = no fast-time filter)");
     static_assert(Kf <= N, "EchoPipeline: K_f cannot exceed the frame length N");
@@ -64,8 +65,7 @@ public:
     /// First sample whose magnitude is computed (the box needs K_f - 1 samples of history).
     static constexpr std::size_t first_computed = R >= Kf - 1 ? R - (Kf - 1) : 0;
     /// Largest threshold the value type can exceed, in LSB.
-    static constexpr float full_scale =
-        std::is_same_v<Value, Mag16> ? mag16_full_scale : 3.0e38F;
+    static constexpr float full_scale = std::is_same_v<Value, Mag16> ? mag16_full_scale : 3.0e38F;
 
     EchoPipeline() noexcept { apply(PipelineSettings{}); }
 
@@ -158,7 +158,7 @@ private:
         if constexpr (std::is_same_v<Value, Mag16> && std::is_same_v<Magnitude, SqrtfMagnitude> &&
                       Kf == 1 && kernel_sse2::supports_ks<Ks>) {
             return kernel_sse2::sqrtf_ema_best<Ks, tracked>(frame + R, ema_.data(), ema_.seeded(),
-                                                       ranger_.threshold);
+                                                            ranger_.threshold);
         }
 #endif
         (void)frame;

@@ -48,20 +48,19 @@ template <class Value>
 /// Detection for a crossing at `first` in `filtered` (the samples after the mask, so the
 /// sample index is first + ringdown), or "no target" when first == no_crossing.
 template <class Value>
-[[nodiscard]] constexpr Detection crossing_detection(std::span<const Value> filtered,
-                                                     std::size_t first, std::size_t ringdown,
-                                                     Value threshold,
-                                                     const PipelineSettings& s) noexcept {
+[[nodiscard]] constexpr Detection
+crossing_detection(std::span<const Value> filtered, std::size_t first, std::size_t ringdown,
+                   Value threshold, const PipelineSettings& s) noexcept {
     Detection d;
     if (first == no_crossing || first >= filtered.size()) { return d; }
     const std::size_t k = first + ringdown;
     d.target = true;
     d.index = static_cast<std::uint16_t>(k);
     d.amplitude = value_to_lsb(filtered[first]);
-    d.refined_index = first == 0 ? static_cast<float>(k)
-                                 : FirstPeakRanger<Value>{threshold}.refine(
-                                       k, value_to_lsb(filtered[first - 1]), d.amplitude,
-                                       value_to_lsb(threshold));
+    d.refined_index =
+        first == 0 ? static_cast<float>(k)
+                   : FirstPeakRanger<Value>{threshold}.refine(k, value_to_lsb(filtered[first - 1]),
+                                                              d.amplitude, value_to_lsb(threshold));
     d.distance_m = s.geometry.distance_m(s.refine ? d.refined_index : static_cast<float>(k));
     return d;
 }

@@ -30,12 +30,12 @@ enum class SampleFormat : std::uint8_t { iq, amplitude };
 inline constexpr std::uint16_t icu30201_max_samples = 340;
 
 struct MeasurementConfig {
-    float f_op_hz = 50000.0F;        ///< nominal; the port reports the calibrated value
+    float f_op_hz = 50000.0F;  ///< nominal; the port reports the calibrated value
     OdrDivider odr = OdrDivider::div4;
     std::uint16_t samples = 340;
-    std::uint16_t tx_cycles = 512;      ///< transmit burst, MUTCLK cycles
-    std::uint16_t damping_cycles = 45;  ///< active ringdown damping, MUTCLK cycles
-    std::uint16_t period_ms = 30;       ///< one measurement every period (33 Hz)
+    std::uint16_t tx_cycles = 512;        ///< transmit burst, MUTCLK cycles
+    std::uint16_t damping_cycles = 45;    ///< active ringdown damping, MUTCLK cycles
+    std::uint16_t period_ms = 30;         ///< one measurement every period (33 Hz)
     std::uint16_t ready_timeout_ms = 50;  ///< data-ready wait before reporting a timeout
     SampleFormat format = SampleFormat::iq;
 
@@ -57,7 +57,8 @@ enum class MeasurementConfigStatus : std::uint8_t {
 [[nodiscard]] constexpr const char* to_string(MeasurementConfigStatus s) noexcept {
     switch (s) {
         case MeasurementConfigStatus::ok: return "ok";
-        case MeasurementConfigStatus::bad_geometry: return "f_op must be 20..250 kHz and the ODR divider 2, 4 or 8";
+        case MeasurementConfigStatus::bad_geometry:
+            return "f_op must be 20..250 kHz and the ODR divider 2, 4 or 8";
         case MeasurementConfigStatus::bad_sample_count: return "sample count must be 1..340";
         case MeasurementConfigStatus::bad_transmit:
             return "transmit must be 1..4095 MUTCLK cycles and damping at most 255";

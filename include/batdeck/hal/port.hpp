@@ -51,7 +51,7 @@ enum class PortStatus : std::uint8_t {
 /// What one read delivered.
 struct ReadResult {
     PortStatus status = PortStatus::ok;
-    std::uint16_t samples = 0;      ///< samples written into the caller's buffer
+    std::uint16_t samples = 0;       ///< samples written into the caller's buffer
     std::uint64_t timestamp_us = 0;  ///< when the measurement was taken (port clock)
 };
 

@@ -76,7 +76,7 @@ public:
     LoopStep step() noexcept {
         LoopStep out;
         const std::uint64_t now = port_.now_us();
-        out.dt_s = !have_step_ ? static_cast<float>(config_.period_ms) * 1.0e-3F
+        out.dt_s = !have_step_            ? static_cast<float>(config_.period_ms) * 1.0e-3F
                    : now >= last_step_us_ ? static_cast<float>(now - last_step_us_) * 1.0e-6F
                                           : 0.0F;  // a clock that went back: no time passed
         have_step_ = true;
@@ -102,9 +102,9 @@ public:
                 }
             }
         }
-        const control::RangeMeasurement m =
-            out.fresh() ? control::RangeMeasurement::from(out.detection)
-                        : control::RangeMeasurement::missing();
+        const control::RangeMeasurement m = out.fresh()
+                                                ? control::RangeMeasurement::from(out.detection)
+                                                : control::RangeMeasurement::missing();
         out.setpoint = controller_(m, out.dt_s);
         out.mode = controller_.mode();
         return out;

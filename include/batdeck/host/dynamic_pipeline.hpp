@@ -38,10 +38,10 @@ struct PipelineShape {
     [[nodiscard]] std::string problem() const {
         if (samples < 2 || samples > 4096) { return "sample count must be 2..4096"; }
         if (ringdown >= samples) { return "ringdown mask must be shorter than the frame"; }
-        if (!RoundDivider::supports(ks)) {
-            return "K_s must be 1..1024 and odd or a power of two";
+        if (!RoundDivider::supports(ks)) { return "K_s must be 1..1024 and odd or a power of two"; }
+        if (kf < 1 || kf > 64 || kf > samples) {
+            return "K_f must be 1..64 and at most the sample count";
         }
-        if (kf < 1 || kf > 64 || kf > samples) { return "K_f must be 1..64 and at most the sample count"; }
         return {};
     }
 };
@@ -50,10 +50,8 @@ class DynamicEchoPipeline {
 public:
     /// `shape` must have no problem(); an invalid one is replaced by the reference shape.
     explicit DynamicEchoPipeline(PipelineShape shape = {})
-        : shape_(shape.problem().empty() ? shape : PipelineShape{}),
-          ema_divider_(shape_.ks),
-          box_divider_(shape_.kf),
-          state_(shape_.samples - shape_.ringdown, 0),
+        : shape_(shape.problem().empty() ? shape : PipelineShape{}), ema_divider_(shape_.ks),
+          box_divider_(shape_.kf), state_(shape_.samples - shape_.ringdown, 0),
           ring_(shape_.kf, 0) {
         settings_ = PipelineSettings{};
         threshold_ = threshold_as<Mag16>(settings_.threshold);
@@ -83,7 +81,9 @@ public:
         }
         switch (shape_.magnitude) {
             case MagnitudeKind::exact:
-                return run([&](std::size_t i) { return to_mag16(std::uint32_t{ExactMagnitude{}(frame[i])}); });
+                return run([&](std::size_t i) {
+                    return to_mag16(std::uint32_t{ExactMagnitude{}(frame[i])});
+                });
             case MagnitudeKind::alpha_max_beta_min:
                 return run([&](std::size_t i) { return to_mag16(AlphaMaxBetaMin{}(frame[i])); });
             case MagnitudeKind::sqrtf: break;

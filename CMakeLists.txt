@@ -1,0 +1,129 @@
+cmake_minimum_required(VERSION 3.25)
+
+project(batdeck
+    VERSION 0.1.0
+    DESCRIPTION "Header-only ultrasonic echo processing for the Crazyflie (TDK ICU-30201)"
+    LANGUAGES CXX)
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(BatdeckWarnings)
+
+# ---------------------------------------------------------------------------------------------
+# Build type: Release by default for a top-level single-config build.
+# ---------------------------------------------------------------------------------------------
+get_property(_batdeck_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
+if(PROJECT_IS_TOP_LEVEL AND NOT _batdeck_multi_config AND NOT CMAKE_BUILD_TYPE)
+    message(STATUS "batdeck: no CMAKE_BUILD_TYPE given, using Release")
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+    set_property(CACHE CMAKE_BUILD_TYPE PROPERTY STRINGS Debug Release RelWithDebInfo MinSizeRel)
+endif()
+
+# ---------------------------------------------------------------------------------------------
+# Options. Everything beyond the library target is on only when batdeck is the top-level project
+# (a consumer doing add_subdirectory/FetchContent gets just the target).
+# ---------------------------------------------------------------------------------------------
+option(BATDECK_BUILD_TESTS "Build the unit tests and register the ctest checks" ${PROJECT_IS_TOP_LEVEL})
+option(BATDECK_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(BATDECK_BUILD_EXAMPLES "Build the examples (batdeck-demo, ...)" ${PROJECT_IS_TOP_LEVEL})
+option(BATDECK_INSTALL "Generate install and package-export rules" ${PROJECT_IS_TOP_LEVEL})
+option(BATDECK_SANITIZE "Build tests and examples with AddressSanitizer + UBSan" OFF)
+option(BATDECK_WARNINGS_AS_ERRORS "Add -Werror to the project's own targets" ON)
+
+# ---------------------------------------------------------------------------------------------
+# Host vs. cross (firmware) builds.
+# ---------------------------------------------------------------------------------------------
+if(CMAKE_CROSSCOMPILING)
+    # Cross build (e.g. arm-none-eabi for the STM32F405 / Cortex-M4F): googletest, Google
+    # Benchmark and the host examples cannot run on the target, so they are skipped.
+    # Firmware-side targets (bare-metal image, emulator runs, instruction-count harness) are
+    # added here once the toolchain file exists.
+    set(BATDECK_HOST_BUILD OFF)
+    message(STATUS "batdeck: cross-compiling for ${CMAKE_SYSTEM_NAME}/${CMAKE_SYSTEM_PROCESSOR}; "
+                   "host-only tests, benchmarks and examples are skipped")
+else()
+    set(BATDECK_HOST_BUILD ON)
+endif()
+
+# ---------------------------------------------------------------------------------------------
+# The library: one INTERFACE target, C++20, no compile options forced on consumers.
+# ---------------------------------------------------------------------------------------------
+include(GNUInstallDirs)
+
+add_library(batdeck INTERFACE)
+add_library(batdeck::batdeck ALIAS batdeck)
+target_compile_features(batdeck INTERFACE cxx_std_20)
+target_include_directories(batdeck INTERFACE
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+# Host-only simulation headers (include/batdeck/sim/) need Eigen 3.4. They get their own target,
+# batdeck::sim, so that firmware consumers of batdeck::batdeck never depend on Eigen.
+if(NOT TARGET Eigen3::Eigen)
+    find_package(Eigen3 3.4 QUIET CONFIG)
+endif()
+if(TARGET Eigen3::Eigen)
+    add_library(batdeck_sim INTERFACE)
+    add_library(batdeck::sim ALIAS batdeck_sim)
+    set_target_properties(batdeck_sim PROPERTIES EXPORT_NAME sim)
+    target_link_libraries(batdeck_sim INTERFACE batdeck Eigen3::Eigen)
+endif()
+
+# ---------------------------------------------------------------------------------------------
+# Host-only parts.
+# ---------------------------------------------------------------------------------------------
+if(BATDECK_HOST_BUILD)
+    if(BATDECK_BUILD_TESTS)
+        enable_testing()
+        add_subdirectory(tests)
+    endif()
+    if(BATDECK_BUILD_BENCHMARKS)
+        add_subdirectory(bench)
+    endif()
+    if(BATDECK_BUILD_EXAMPLES)
+        add_subdirectory(examples)
+    endif()
+endif()
+
+# ---------------------------------------------------------------------------------------------
+# Install + package export (find_package(batdeck CONFIG)).
+# ---------------------------------------------------------------------------------------------
+if(BATDECK_INSTALL)
+    include(CMakePackageConfigHelpers)
+    set(BATDECK_CMAKE_INSTALL_DIR "${CMAKE_INSTALL_DATADIR}/cmake/batdeck"
+        CACHE STRING "Install directory of the batdeck CMake package files")
+    mark_as_advanced(BATDECK_CMAKE_INSTALL_DIR)
+
+    install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/"
+        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
+        FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h" PATTERN "*.inc")
+
+    install(TARGETS batdeck EXPORT batdeck-targets)
+    install(EXPORT batdeck-targets
+        FILE batdeck-targets.cmake
+        NAMESPACE batdeck::
+        DESTINATION "${BATDECK_CMAKE_INSTALL_DIR}")
+
+    if(TARGET batdeck_sim)
+        install(TARGETS batdeck_sim EXPORT batdeck-sim-targets)
+        install(EXPORT batdeck-sim-targets
+            FILE batdeck-sim-targets.cmake
+            NAMESPACE batdeck::
+            DESTINATION "${BATDECK_CMAKE_INSTALL_DIR}")
+    endif()
+
+    configure_package_config_file(
+        "${PROJECT_SOURCE_DIR}/cmake/batdeck-config.cmake.in"
+        "${PROJECT_BINARY_DIR}/batdeck-config.cmake"
+        INSTALL_DESTINATION "${BATDECK_CMAKE_INSTALL_DIR}")
+    write_basic_package_version_file(
+        "${PROJECT_BINARY_DIR}/batdeck-config-version.cmake"
+        VERSION "${PROJECT_VERSION}"
+        COMPATIBILITY SameMajorVersion
+        ARCH_INDEPENDENT)
+    install(FILES
+        "${PROJECT_BINARY_DIR}/batdeck-config.cmake"
+        "${PROJECT_BINARY_DIR}/batdeck-config-version.cmake"
+        DESTINATION "${BATDECK_CMAKE_INSTALL_DIR}")
+
+    install(FILES "${PROJECT_SOURCE_DIR}/LICENSE" DESTINATION "${CMAKE_INSTALL_DOCDIR}")
+endif()

@@ -1,0 +1,82 @@
+# Driver of the consumer.* ctest tests (cmake -P). Always starts from an empty directory.
+#
+#   MODE=install   BUILD_DIR PREFIX [CONFIG]
+#       cmake --install <BUILD_DIR> --prefix <PREFIX>
+#   MODE=consume   SOURCE_DIR BINARY_DIR GENERATOR CXX_COMPILER CONSUMER_MODE [MAKE_PROGRAM]
+#                  [CONFIG] [PREFIX (find_package)] [BATDECK_SOURCE_DIR (add_subdirectory)]
+#       configures and builds the consumer project in SOURCE_DIR, then runs its executable.
+cmake_minimum_required(VERSION 3.25)
+
+function(run)
+    string(REPLACE ";" " " shown "${ARGN}")
+    message(STATUS "consumer: ${shown}")
+    execute_process(COMMAND ${ARGN} RESULT_VARIABLE result)
+    if(NOT result EQUAL 0)
+        message(FATAL_ERROR "consumer: command failed (${result}): ${shown}")
+    endif()
+endfunction()
+
+if(NOT CONFIG)
+    set(CONFIG Release)
+endif()
+
+if(MODE STREQUAL "install")
+    file(REMOVE_RECURSE "${PREFIX}")
+    run("${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${PREFIX}" --config "${CONFIG}")
+    foreach(f include/batdeck/batdeck.hpp share/cmake/batdeck/batdeck-config.cmake
+              share/cmake/batdeck/batdeck-config-version.cmake
+              share/cmake/batdeck/batdeck-targets.cmake)
+        if(NOT EXISTS "${PREFIX}/${f}")
+            message(FATAL_ERROR "consumer: ${PREFIX}/${f} was not installed")
+        endif()
+    endforeach()
+    return()
+endif()
+
+if(NOT MODE STREQUAL "consume")
+    message(FATAL_ERROR "consumer: MODE must be install or consume (got '${MODE}')")
+endif()
+
+file(REMOVE_RECURSE "${BINARY_DIR}")
+set(args -S "${SOURCE_DIR}" -B "${BINARY_DIR}" -G "${GENERATOR}"
+    "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
+    "-DCMAKE_BUILD_TYPE=${CONFIG}"
+    "-DBATDECK_CONSUMER_MODE=${CONSUMER_MODE}")
+if(MAKE_PROGRAM)
+    list(APPEND args "-DCMAKE_MAKE_PROGRAM=${MAKE_PROGRAM}")
+endif()
+if(CONSUMER_MODE STREQUAL "find_package")
+    # only the fresh prefix: no package registry, no system-wide batdeck
+    list(APPEND args "-DCMAKE_PREFIX_PATH=${PREFIX}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
+         -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
+else()
+    list(APPEND args "-DBATDECK_SOURCE_DIR=${BATDECK_SOURCE_DIR}")
+endif()
+run("${CMAKE_COMMAND}" ${args})
+
+if(CONSUMER_MODE STREQUAL "find_package")
+    file(STRINGS "${BINARY_DIR}/CMakeCache.txt" found_dir REGEX "^batdeck_DIR:")
+    string(REGEX REPLACE "^[^=]*=" "" found_dir "${found_dir}")
+    file(REAL_PATH "${PREFIX}" real_prefix)
+    file(REAL_PATH "${found_dir}" real_found)
+    string(FIND "${real_found}/" "${real_prefix}/" at)
+    if(NOT at EQUAL 0)
+        message(FATAL_ERROR "consumer: batdeck was found in '${found_dir}', not under ${PREFIX}")
+    endif()
+    message(STATUS "consumer: batdeck_DIR = ${found_dir}")
+endif()
+
+run("${CMAKE_COMMAND}" --build "${BINARY_DIR}" --config "${CONFIG}")
+
+set(exe "")
+foreach(candidate "${BINARY_DIR}/batdeck_consumer" "${BINARY_DIR}/${CONFIG}/batdeck_consumer"
+                  "${BINARY_DIR}/batdeck_consumer.exe" "${BINARY_DIR}/${CONFIG}/batdeck_consumer.exe")
+    if(EXISTS "${candidate}")
+        set(exe "${candidate}")
+        break()
+    endif()
+endforeach()
+if(exe STREQUAL "")
+    message(FATAL_ERROR "consumer: no batdeck_consumer executable in ${BINARY_DIR}")
+endif()
+run("${exe}")

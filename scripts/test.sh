@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Full check: dependencies, Release build + ctest (preset dev), ASan/UBSan build + ctest (preset
+# asan), clang-format check. Exits non-zero on the first failure.
+#   BATDECK_CLANG_TIDY=1   also run clang-tidy over every header (slow; off by default)
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+JOBS="${BATDECK_JOBS:-2}"
+
+banner() {
+    printf '\n==============================================================================\n'
+    printf '== %s\n' "$*"
+    printf '==============================================================================\n'
+}
+
+fail() {
+    banner "FAILED: $*"
+    exit 1
+}
+
+banner "setup: Debian packages"
+bash scripts/setup-debian.sh || fail "setup-debian.sh"
+
+banner "dev (Release): configure"
+cmake --preset dev || fail "configure dev"
+banner "dev (Release): build"
+cmake --build --preset dev -j "$JOBS" || fail "build dev"
+banner "dev (Release): ctest"
+ctest --preset dev || fail "ctest dev"
+
+banner "asan (Debug + ASan/UBSan): configure"
+cmake --preset asan || fail "configure asan"
+banner "asan (Debug + ASan/UBSan): build"
+cmake --build --preset asan -j "$JOBS" || fail "build asan"
+banner "asan (Debug + ASan/UBSan): ctest"
+ctest --preset asan || fail "ctest asan"
+
+banner "clang-format --dry-run --Werror"
+dirs=()
+for d in include tests bench examples; do
+    [ -d "$d" ] && dirs+=("$d")
+done
+files=()
+if [ "${#dirs[@]}" -ne 0 ]; then
+    while IFS= read -r -d '' f; do
+        files+=("$f")
+    done < <(find "${dirs[@]}" -type f \( -name '*.hpp' -o -name '*.cpp' \) -print0 | sort -z)
+fi
+if [ "${#files[@]}" -eq 0 ]; then
+    echo "no C++ sources to check"
+else
+    clang-format --dry-run --Werror "${files[@]}" || fail "clang-format (fix: clang-format -i <files>)"
+    echo "clang-format: ${#files[@]} files formatted correctly"
+fi
+
+if [ "${BATDECK_CLANG_TIDY:-0}" = 1 ]; then
+    banner "clang-tidy (headers, via build/dev compile_commands.json)"
+    mapfile -t tidy_sources < <(find build/dev/tests/header_check -name '*.hpp.cpp' | sort)
+    if [ "${#tidy_sources[@]}" -ne 0 ]; then
+        clang-tidy -p build/dev --quiet --warnings-as-errors='*' "${tidy_sources[@]}" \
+            || fail "clang-tidy"
+    fi
+fi
+
+banner "all checks passed"
