@@ -14,3 +14,55 @@ if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/demo")
         batdeck_set_sanitizers(batdeck-demo)
     endif()
 endif()
+
+# Host tools: batdeck-replay (a recording through the sensing loop) and batdeck-make-recording
+# (the generator of the bundled synthetic recording). Options with CLI11, output with fmt.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(fmt CONFIG REQUIRED)
+
+foreach(tool IN ITEMS replay make-recording)
+    add_executable(batdeck-${tool} "${CMAKE_CURRENT_SOURCE_DIR}/${tool}/main.cpp")
+    target_link_libraries(batdeck-${tool} PRIVATE ${BATDECK_EXAMPLE_LIBRARY} CLI11::CLI11 fmt::fmt)
+    batdeck_set_warnings(batdeck-${tool})
+    batdeck_set_sanitizers(batdeck-${tool})
+endforeach()
+
+if(BATDECK_BUILD_TESTS)
+    set(_expect "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
+    set(_data "${CMAKE_CURRENT_SOURCE_DIR}/data")
+    # The bundled recording is exactly what the committed generator writes.
+    add_test(NAME recording.bundled_is_reproducible
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-make-recording>
+                -DARGS=${CMAKE_CURRENT_BINARY_DIR}/synthetic-flight.log -DEXPECT_EXIT=0
+                -DCOMPARE=${CMAKE_CURRENT_BINARY_DIR}/synthetic-flight.log|${_data}/synthetic-flight.log
+                -P ${_expect})
+    add_test(NAME replay.bundled_recording
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                -DARGS=${_data}/synthetic-flight.log -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps\n0,0.000,224,3.0184,"
+                "-DEXPECT_STDERR=frames 200 over 5.97 s: target 161, free 37, rejected 2"
+                -P ${_expect})
+    add_test(NAME replay.runtime_shape
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                "-DARGS=--ks;5;--kf;3;--ringdown;25;${_data}/synthetic-flight.log" -DEXPECT_EXIT=0
+                "-DEXPECT_STDERR=runtime pipeline: K_s 5, K_f 3, ringdown 25"
+                -P ${_expect})
+    add_test(NAME replay.rejects_bad_options
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                "-DARGS=--ks;6;${_data}/synthetic-flight.log" -DEXPECT_EXIT=nonzero
+                "-DEXPECT_STDERR=K_s must be 1..1024 and odd or a power of two"
+                -P ${_expect})
+    add_test(NAME replay.missing_file
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                -DARGS=${CMAKE_CURRENT_BINARY_DIR}/no-such-file.csv -DEXPECT_EXIT=nonzero
+                "-DEXPECT_STDERR=no-such-file.csv"
+                -P ${_expect})
+    # Malformed input: non-zero exit and the located message file:line:column: reason.
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-amplitudes.csv" "1,2,3\n4,x,6\n")
+    add_test(NAME replay.malformed_csv_is_located
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                "-DARGS=--format;amp;--samples;3;--ringdown;1;${CMAKE_CURRENT_BINARY_DIR}/bad-amplitudes.csv"
+                -DEXPECT_EXIT=nonzero
+                "-DEXPECT_STDERR=bad-amplitudes.csv:2:3: "
+                -P ${_expect})
+endif()

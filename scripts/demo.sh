@@ -1,5 +1,9 @@
 #!/usr/bin/env bash
-# Builds and runs the batdeck demo (Release, build/dev). Arguments go to batdeck-demo.
+# The batdeck demo (Release, build/dev): replays the bundled synthetic flight recording
+# (examples/data/synthetic-flight.log, written by batdeck-make-recording) through
+# batdeck-replay, i.e. the firmware's sensing loop, reference pipeline and obstacle-avoidance
+# controller, and shows what it detected and commanded. The full CSV goes to
+# build/dev/demo/replay.csv. Extra arguments go to batdeck-replay (e.g. --ks 5 --kf 3).
 set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -7,5 +11,21 @@ JOBS="${BATDECK_JOBS:-2}"
 
 bash scripts/setup-debian.sh
 cmake --preset dev >/dev/null
-cmake --build --preset dev --target batdeck-demo -j "$JOBS"
-exec build/dev/examples/batdeck-demo "$@"
+cmake --build --preset dev --target batdeck-replay batdeck-demo -j "$JOBS"
+
+out=build/dev/demo
+mkdir -p "$out"
+recording=examples/data/synthetic-flight.log
+echo
+echo "== batdeck-replay $* $recording"
+build/dev/examples/batdeck-replay "$@" "$recording" >"$out/replay.csv"
+echo
+echo "== approaching a wall from 3 m: forward velocity ramps up by 0.05 m/s per measurement"
+head -n 6 "$out/replay.csv"
+echo "== frame 60 comes back all zero (a dead bus), frame 90 repeats a timestamp (stale):"
+echo "   no distance, and the controller stops forward motion for that measurement"
+sed -n '60,63p;90,93p' "$out/replay.csv"
+echo "== closer than 0.80 m it turns, under 0.40 m it stops and rotates; then free space:"
+sed -n '106,118p' "$out/replay.csv"
+echo
+echo "full output: $out/replay.csv ($(($(wc -l <"$out/replay.csv") - 1)) measurements)"

@@ -159,7 +159,7 @@ public:
         // Snap when within rounding of the target, so 23 steps of 0.05 reach 1.15 exactly.
         if (v >= target_mps - 1.0e-5F) { v = target_mps; }
         velocity_mps_ = v;
-        yaw_rate_dps_ = sign * yaw_magnitude;
+        yaw_rate_dps_ = yaw_magnitude > 0.0F ? sign * yaw_magnitude : 0.0F;  // never -0
         return output();
     }
 

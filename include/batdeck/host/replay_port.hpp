@@ -1,0 +1,119 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// Host only: a sensor port that replays a recording, so host tools run the very
+/// `SensingLoop` the firmware runs.
+///
+/// Its clock is the recording's: a batdeck log's timestamps (relative to the first row), or
+/// frame index x period for CSV files, which carry no time. The port reads one frame ahead so
+/// that `now_us()` at the start of a loop step is the time of the frame that step will read,
+/// and the controller gets the real time between measurements. A repeated log timestamp is
+/// passed through, and the loop reports that frame as stale.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "batdeck/core/iq_sample.hpp"
+#include "batdeck/hal/measurement.hpp"
+#include "batdeck/hal/port.hpp"
+#include "batdeck/host/frame.hpp"
+#include "batdeck/host/parse_error.hpp"
+#include "batdeck/host/recording.hpp"
+
+namespace batdeck::host {
+
+class ReplayPort {
+public:
+    /// The reader must outlive the port.
+    explicit ReplayPort(RecordingReader& reader) : reader_(&reader) {}
+
+    hal::PortStatus configure(const hal::MeasurementConfig& c) {
+        const SampleKind wanted =
+            c.format == hal::SampleFormat::iq ? SampleKind::iq : SampleKind::amplitude;
+        if (c.samples != reader_->samples() || wanted != reader_->kind()) {
+            return hal::PortStatus::bad_config;
+        }
+        period_us_ = std::uint64_t{c.period_ms} * 1000U;
+        f_op_hz_ = c.f_op_hz;
+        configured_ = true;
+        current_ = false;
+        pending_ = reader_->next(next_);
+        if (pending_) { first_t_s_ = next_.t_s; }
+        return hal::PortStatus::ok;
+    }
+
+    hal::PortStatus trigger() {
+        if (!configured_) { return hal::PortStatus::not_configured; }
+        current_ = false;
+        if (!pending_) { return hal::PortStatus::end_of_data; }
+        std::swap(frame_, next_);
+        frame_us_ = time_us(frame_);
+        current_ = true;
+        pending_ = reader_->next(next_);
+        return hal::PortStatus::ok;
+    }
+
+    hal::PortStatus wait_ready(std::uint32_t /*timeout_ms*/) const {
+        return current_ ? hal::PortStatus::ok : hal::PortStatus::timeout;
+    }
+
+    hal::ReadResult read(std::span<IqSample> out) const { return copy(frame_.iq, out); }
+    hal::ReadResult read(std::span<std::uint16_t> out) const {
+        return copy(frame_.amplitudes, out);
+    }
+
+    /// The recording's f_op (from the log header or the configuration).
+    [[nodiscard]] float operating_frequency_hz() const { return f_op_hz_; }
+    /// Time of the frame the next trigger() delivers (or one period after the last one).
+    [[nodiscard]] std::uint64_t now_us() const {
+        return pending_ ? time_us(next_) : frame_us_ + period_us_;
+    }
+
+    /// The frame delivered by the latest trigger(): its line, index and timestamp.
+    [[nodiscard]] const Frame& frame() const { return frame_; }
+    /// Seconds since the start of the recording of the latest frame.
+    [[nodiscard]] double frame_time_s() const { return static_cast<double>(frame_us_) * 1e-6; }
+    /// True when the recording ended cleanly, false when a read error stopped it.
+    [[nodiscard]] bool finished_cleanly() const { return !pending_ && !reader_->error(); }
+    [[nodiscard]] bool exhausted() const { return !pending_; }
+
+private:
+    [[nodiscard]] std::uint64_t time_us(const Frame& f) const {
+        if (f.t_s && first_t_s_) {
+            const double us = std::round((*f.t_s - *first_t_s_) * 1e6);
+            return us > 0.0 ? static_cast<std::uint64_t>(us) : 0U;
+        }
+        return static_cast<std::uint64_t>(f.index) * period_us_;
+    }
+
+    template <class T>
+    hal::ReadResult copy(const std::vector<T>& from, std::span<T> out) const {
+        if (!current_) { return {hal::PortStatus::timeout, 0, 0}; }
+        if (from.size() != out.size()) {
+            return {hal::PortStatus::wrong_length, static_cast<std::uint16_t>(from.size()),
+                    frame_us_};
+        }
+        std::copy(from.begin(), from.end(), out.begin());
+        return {hal::PortStatus::ok, static_cast<std::uint16_t>(from.size()), frame_us_};
+    }
+
+    RecordingReader* reader_;
+    Frame frame_{};
+    Frame next_{};
+    std::optional<double> first_t_s_{};
+    std::uint64_t period_us_ = 30000;
+    std::uint64_t frame_us_ = 0;
+    float f_op_hz_ = 50000.0F;
+    bool configured_ = false;
+    bool pending_ = false;
+    bool current_ = false;
+};
+
+static_assert(hal::IqPort<ReplayPort>);
+static_assert(hal::AmplitudePort<ReplayPort>);
+
+}  // namespace batdeck::host
