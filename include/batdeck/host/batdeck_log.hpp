@@ -1,0 +1,554 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// The batdeck log: a self-describing, versioned text recording (host only).
+///
+///     # batdeck-log 1
+///     # f_op_hz: 50000
+///     # odr_div: 4
+///     # samples: 340
+///     # period_s: 0.03
+///     # kind: amp
+///     # sensor: front            <- any other key is kept (LogHeader::extra)
+///     0,1712,1650,...,1590       <- t_s, then N amplitudes (kind amp) or 2N ints q0,i0,... (iq)
+///     0.03,1698,1677,...,1602
+///
+/// Header: the first line is `# batdeck-log <version>` (version 1). Then, up to the first
+/// data row, `# key: value` lines; required keys are f_op_hz (20000..250000 Hz, the sensor's
+/// calibrated operating frequency), odr_div (2, 4 or 8), samples (1..4096; the ICU-30201
+/// delivers up to 340), period_s (> 0, the measurement period) and kind (amp or iq). A key
+/// may appear once; unknown keys are kept in file order; `#` lines without "key:" and blank
+/// lines are comments.
+///
+/// Rows: `t_s,v0,v1,...`: a timestamp in seconds (std::from_chars general format: finite,
+/// non-decreasing; a repeated timestamp is allowed and marks a stale frame for the sensing
+/// loop), then the values with the CSV rules of amplitude_csv.hpp / iq_csv.hpp. `#` lines
+/// between rows are comments. BatdeckLogWriter writes exactly what BatdeckLogReader reads.
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <istream>
+#include <optional>
+#include <ostream>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "batdeck/core/iq_sample.hpp"
+#include "batdeck/core/units.hpp"
+#include "batdeck/host/detail/text.hpp"
+#include "batdeck/host/frame.hpp"
+#include "batdeck/host/parse_error.hpp"
+
+namespace batdeck::host {
+
+/// The format version this library reads and writes.
+inline constexpr int batdeck_log_version = 1;
+/// Limits on the unknown header keys a reader keeps (memory stays bounded).
+inline constexpr std::size_t max_log_extra_entries = 256;
+inline constexpr std::size_t max_log_extra_bytes = 64 * 1024;  ///< keys + values
+
+/// The settings a batdeck log carries.
+struct LogHeader {
+    double f_op_hz = 50000.0;           ///< calibrated operating frequency of the sensor
+    OdrDivider odr = OdrDivider::div4;  ///< ODR = f_op / N
+    std::size_t samples = 340;          ///< samples (amplitudes or I/Q pairs) per measurement
+    double period_s = 0.030;            ///< measurement period
+    SampleKind kind = SampleKind::amplitude;
+    /// Keys other than the five above, in file order (e.g. {"sensor", "front"}).
+    std::vector<std::pair<std::string, std::string>> extra;
+
+    /// Integers per data row after the timestamp: N (amp) or 2N (iq).
+    [[nodiscard]] std::size_t values_per_row() const noexcept {
+        return kind == SampleKind::iq ? 2 * samples : samples;
+    }
+
+    /// The sample geometry of the recording (speed of sound and CIC correction at their
+    /// defaults: a log does not carry them).
+    [[nodiscard]] SampleGeometry geometry() const noexcept {
+        SampleGeometry g{};
+        g.f_op_hz = static_cast<float>(f_op_hz);
+        g.odr = odr;
+        return g;
+    }
+
+    friend bool operator==(const LogHeader&, const LogHeader&) = default;
+};
+
+namespace detail {
+
+[[nodiscard]] constexpr bool is_key_char(char c) noexcept {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-' || c == '.';
+}
+
+inline constexpr std::string_view log_required_keys[] = {"f_op_hz", "odr_div", "samples",
+                                                         "period_s", "kind"};
+
+[[nodiscard]] constexpr bool f_op_in_range(double f) noexcept {
+    return f >= 20000.0 && f <= 250000.0;  // false for NaN
+}
+
+[[nodiscard]] inline bool period_ok(double p) noexcept { return std::isfinite(p) && p > 0.0; }
+
+}  // namespace detail
+
+/// Why a header cannot be written (the reader would refuse it); empty when it is fine.
+[[nodiscard]] inline std::string log_header_problem(const LogHeader& h) {
+    if (!detail::f_op_in_range(h.f_op_hz)) { return "f_op_hz must be within 20000..250000 Hz"; }
+    OdrDivider odr{};
+    if (!odr_divider_from(divisor(h.odr), odr)) { return "ODR divider must be 2, 4 or 8"; }
+    if (h.samples == 0 || h.samples > max_recording_samples) {
+        return "samples must be within 1.." + std::to_string(max_recording_samples);
+    }
+    if (!detail::period_ok(h.period_s)) { return "period_s must be positive and finite"; }
+    if (h.kind != SampleKind::amplitude && h.kind != SampleKind::iq) { return "bad sample kind"; }
+    if (h.extra.size() > max_log_extra_entries) {
+        return "more than " + std::to_string(max_log_extra_entries) + " extra header keys";
+    }
+    std::size_t bytes = 0;
+    for (const auto& [key, value] : h.extra) {
+        if (key.empty()) { return "an extra header key is empty"; }
+        for (const char c : key) {
+            if (!detail::is_key_char(c)) {
+                return "extra header key '" + detail::display(key) +
+                       "' may only hold letters, digits, '_', '-' and '.'";
+            }
+        }
+        for (const std::string_view req : detail::log_required_keys) {
+            if (key == req) { return "extra header key '" + key + "' is a required key"; }
+        }
+        // the reader trims values and splits lines at "\n": anything else reads back as is
+        if (value.find('\n') != std::string::npos || detail::trim(value).size() != value.size()) {
+            return "the value of extra header key '" + key +
+                   "' holds a newline or starts or ends with a blank";
+        }
+        bytes += key.size() + value.size();
+    }
+    if (bytes > max_log_extra_bytes) {
+        return "extra header keys hold more than " + std::to_string(max_log_extra_bytes) + " bytes";
+    }
+    return {};
+}
+
+/// Streams a batdeck log: the header is read by the constructor (so that a caller can set
+/// up its pipeline before the first frame), then next() yields one frame per data row.
+class BatdeckLogReader {
+public:
+    /// Reads `in` (which must outlive the reader) and its header; problems are reported by
+    /// error() (an empty stream is a bad_header error: the settings are unknown).
+    BatdeckLogReader(std::istream& in, std::string name, ReaderOptions options = {})
+        : core_(in, std::move(name), options) {
+        read_header();
+    }
+
+    /// Opens a file and reads its header; failure is reported by error().
+    [[nodiscard]] static BatdeckLogReader open(const std::filesystem::path& path,
+                                               ReaderOptions options = {}) {
+        return BatdeckLogReader(detail::ReaderCore::open(path, options));
+    }
+
+    /// True when the header was read completely and is valid (then header() is the file's).
+    [[nodiscard]] bool header_ok() const noexcept { return header_ok_; }
+    /// The settings of the file; meaningful only when header_ok().
+    [[nodiscard]] const LogHeader& header() const noexcept { return header_; }
+
+    /// Reads the next row into `frame` (kind and sample count of the header, t_s set).
+    /// False at the end of the file or on the first error (then error() is set).
+    [[nodiscard]] bool next(Frame& frame) {
+        if (core_.error || !header_ok_) { return false; }
+        std::string_view line;
+        bool terminated = true;
+        if (pending_) {
+            line = core_.lines.current();
+            terminated = pending_terminated_;
+            pending_ = false;
+        } else if (!core_.next_row(line, terminated)) {
+            return false;
+        }
+        const std::size_t line_no = core_.lines.line_number();
+        detail::FieldScanner fields(line);
+        std::string_view tok;
+        std::size_t col = 0;
+        fields.next(tok, col);  // a row is not blank: it has a first field
+        double t = 0.0;
+        switch (detail::parse_real(tok, t)) {
+            case detail::NumberParse::ok: break;
+            case detail::NumberParse::not_a_number:
+                return core_.fail(line_no, col, ParseErrorKind::not_a_number,
+                                  "expected a timestamp in seconds, found " + detail::quoted(tok));
+            case detail::NumberParse::out_of_range:
+                return core_.fail(line_no, col, ParseErrorKind::bad_timestamp,
+                                  "timestamp " + detail::display(tok) + " out of range");
+        }
+        if (!std::isfinite(t)) {
+            return core_.fail(line_no, col, ParseErrorKind::bad_timestamp,
+                              "timestamp must be finite, found " + detail::quoted(tok));
+        }
+        if (last_t_ && t < *last_t_) {
+            return core_.fail(line_no, col, ParseErrorKind::bad_timestamp,
+                              "timestamp " + detail::display(tok) +
+                                  " is earlier than the previous row's " +
+                                  detail::format_double(*last_t_));
+        }
+        if (!detail::parse_values(core_, fields, line_no, terminated, header_.kind, header_.samples,
+                                  frame)) {
+            return false;
+        }
+        last_t_ = t;
+        frame.t_s = t;
+        frame.index = core_.frames++;
+        frame.line = line_no;
+        return true;
+    }
+
+    [[nodiscard]] const std::optional<ParseError>& error() const noexcept { return core_.error; }
+    [[nodiscard]] SampleKind kind() const noexcept { return header_.kind; }
+    [[nodiscard]] std::size_t samples() const noexcept { return header_.samples; }
+    [[nodiscard]] std::size_t frames_read() const noexcept { return core_.frames; }
+    [[nodiscard]] const std::string& name() const noexcept { return core_.name; }
+
+private:
+    explicit BatdeckLogReader(detail::ReaderCore core) : core_(std::move(core)) {
+        if (!core_.error) { read_header(); }
+    }
+
+    bool header_fail(std::size_t line, std::size_t col, std::string reason) {
+        return core_.fail(line, col, ParseErrorKind::bad_header, std::move(reason));
+    }
+
+    void read_header() {
+        std::string_view line;
+        bool terminated = true;
+        if (!core_.next_line(line, terminated)) {
+            if (!core_.error) {
+                header_fail(1, 1, "empty file: expected '# batdeck-log 1' on the first line");
+            }
+            return;
+        }
+        if (!read_magic(line)) { return; }
+        bool seen[5] = {false, false, false, false, false};
+        std::size_t extra_bytes = 0;
+        for (;;) {
+            if (!core_.next_line(line, terminated)) {
+                if (core_.error) { return; }
+                break;  // a header without rows: zero frames
+            }
+            if (detail::is_blank(line)) { continue; }
+            if (!detail::is_comment(line)) {
+                // the first data row: left in the line buffer for the first next()
+                pending_ = true;
+                pending_terminated_ = terminated;
+                break;
+            }
+            if (!read_entry(line, seen, extra_bytes)) { return; }
+        }
+        for (std::size_t k = 0; k < 5; ++k) {
+            if (!seen[k]) {
+                header_fail(1, 1,
+                            "missing required header key '" +
+                                std::string(detail::log_required_keys[k]) + "'");
+                return;
+            }
+        }
+        header_ok_ = true;
+    }
+
+    // `# batdeck-log 1`
+    bool read_magic(std::string_view line) {
+        constexpr std::string_view magic = "batdeck-log";
+        const std::string_view expected = "not a batdeck log: the first line must be "
+                                          "'# batdeck-log 1'";
+        std::size_t p = detail::first_non_space(line);
+        if (p >= line.size() || line[p] != '#') {
+            return header_fail(1, p + 1, std::string(expected));
+        }
+        ++p;
+        while (p < line.size() && detail::is_space(line[p])) { ++p; }
+        if (line.substr(p, magic.size()) != magic) {
+            return header_fail(1, p + 1, std::string(expected));
+        }
+        p += magic.size();
+        const std::string_view rest = line.substr(p);
+        const std::string_view version = detail::trim(rest);
+        const std::size_t vcol = p + detail::first_non_space(rest) + 1;
+        if (version.empty() || !detail::is_space(line[p])) {
+            return header_fail(1, vcol, "expected a version number after 'batdeck-log'");
+        }
+        long long v = 0;
+        const auto r = detail::parse_integer(version, -(1LL << 62), 1LL << 62, v);
+        if (r == detail::NumberParse::not_a_number) {
+            return header_fail(1, vcol,
+                               "expected a version number after 'batdeck-log', found " +
+                                   detail::quoted(version, "nothing"));
+        }
+        if (r != detail::NumberParse::ok || v != batdeck_log_version) {
+            return header_fail(1, vcol,
+                               "unsupported batdeck-log version " + detail::display(version) +
+                                   " (this reader reads version 1)");
+        }
+        return true;
+    }
+
+    // `# key: value` (or a plain comment)
+    bool read_entry(std::string_view line, bool (&seen)[5], std::size_t& extra_bytes) {
+        const std::size_t line_no = core_.lines.line_number();
+        std::size_t p = detail::first_non_space(line) + 1;  // after '#'
+        while (p < line.size() && detail::is_space(line[p])) { ++p; }
+        const std::size_t kb = p;
+        while (p < line.size() && detail::is_key_char(line[p])) { ++p; }
+        const std::string_view key = line.substr(kb, p - kb);
+        while (p < line.size() && detail::is_space(line[p])) { ++p; }
+        if (key.empty() || p >= line.size() || line[p] != ':') { return true; }  // a comment
+        ++p;
+        const std::string_view rest = line.substr(p);
+        const std::string_view value = detail::trim(rest);
+        const std::size_t vcol = p + detail::first_non_space(rest) + 1;
+        const std::size_t kcol = kb + 1;
+
+        std::size_t which = 5;
+        for (std::size_t k = 0; k < 5; ++k) {
+            if (key == detail::log_required_keys[k]) { which = k; }
+        }
+        if (which == 5) {
+            extra_bytes += key.size() + value.size();
+            if (header_.extra.size() >= max_log_extra_entries ||
+                extra_bytes > max_log_extra_bytes) {
+                return header_fail(line_no, kcol,
+                                   "too many unknown header keys (at most " +
+                                       std::to_string(max_log_extra_entries) + " keys and " +
+                                       std::to_string(max_log_extra_bytes) + " bytes)");
+            }
+            header_.extra.emplace_back(std::string(key), std::string(value));
+            return true;
+        }
+        if (seen[which]) {
+            return header_fail(line_no, kcol, "duplicate header key '" + std::string(key) + "'");
+        }
+        seen[which] = true;
+        switch (which) {
+            case 0: {  // f_op_hz
+                double f = 0.0;
+                const auto r = detail::parse_real(value, f);
+                if (r == detail::NumberParse::not_a_number) {
+                    return header_fail(line_no, vcol,
+                                       "expected a number for f_op_hz, found " +
+                                           detail::quoted(value, "an empty value"));
+                }
+                if (r != detail::NumberParse::ok || !detail::f_op_in_range(f)) {
+                    return header_fail(line_no, vcol,
+                                       "f_op_hz " + detail::display(value) +
+                                           " out of range 20000..250000 Hz");
+                }
+                header_.f_op_hz = f;
+                return true;
+            }
+            case 1: {  // odr_div
+                long long n = 0;
+                const auto r = detail::parse_integer(value, -(1LL << 62), 1LL << 62, n);
+                if (r == detail::NumberParse::not_a_number) {
+                    return header_fail(line_no, vcol,
+                                       "expected an integer for odr_div, found " +
+                                           detail::quoted(value, "an empty value"));
+                }
+                OdrDivider odr{};
+                if (r != detail::NumberParse::ok || n < 0 ||
+                    !odr_divider_from(static_cast<unsigned>(n <= 8 ? n : 0), odr)) {
+                    return header_fail(line_no, vcol,
+                                       "bad ODR divider " + detail::display(value) +
+                                           " (must be 2, 4 or 8)");
+                }
+                header_.odr = odr;
+                return true;
+            }
+            case 2: {  // samples
+                long long n = 0;
+                const auto r = detail::parse_integer(
+                    value, 1, static_cast<long long>(max_recording_samples), n);
+                if (r == detail::NumberParse::not_a_number) {
+                    return header_fail(line_no, vcol,
+                                       "expected an integer for samples, found " +
+                                           detail::quoted(value, "an empty value"));
+                }
+                if (r != detail::NumberParse::ok) {
+                    return header_fail(line_no, vcol,
+                                       "samples " + detail::display(value) + " out of range 1.." +
+                                           std::to_string(max_recording_samples));
+                }
+                header_.samples = static_cast<std::size_t>(n);
+                return true;
+            }
+            case 3: {  // period_s
+                double t = 0.0;
+                const auto r = detail::parse_real(value, t);
+                if (r == detail::NumberParse::not_a_number) {
+                    return header_fail(line_no, vcol,
+                                       "expected a number for period_s, found " +
+                                           detail::quoted(value, "an empty value"));
+                }
+                if (r != detail::NumberParse::ok || !detail::period_ok(t)) {
+                    return header_fail(line_no, vcol,
+                                       "period_s must be positive and finite, found " +
+                                           detail::quoted(value, "an empty value"));
+                }
+                header_.period_s = t;
+                return true;
+            }
+            default: {  // kind
+                SampleKind kind{};
+                if (!sample_kind_from(value, kind)) {
+                    return header_fail(line_no, vcol,
+                                       "bad kind '" + detail::display(value) +
+                                           "' (must be amp or iq)");
+                }
+                header_.kind = kind;
+                return true;
+            }
+        }
+    }
+
+    detail::ReaderCore core_;
+    LogHeader header_{};
+    bool header_ok_ = false;
+    bool pending_ = false;
+    bool pending_terminated_ = true;
+    std::optional<double> last_t_;
+};
+
+/// Why a write was refused.
+enum class WriteStatus : std::uint8_t {
+    ok,
+    bad_header,     ///< the header is invalid (see log_header_problem); nothing was written
+    wrong_kind,     ///< amplitudes given to an iq log or the reverse
+    wrong_count,    ///< the frame does not hold header().samples samples
+    bad_timestamp,  ///< not finite, earlier than the previous row, or missing (Frame)
+    stream_error,   ///< the output stream failed (sticky)
+};
+
+[[nodiscard]] constexpr const char* to_string(WriteStatus s) noexcept {
+    switch (s) {
+        case WriteStatus::ok: return "ok";
+        case WriteStatus::bad_header: return "invalid batdeck-log header";
+        case WriteStatus::wrong_kind: return "sample kind differs from the header's";
+        case WriteStatus::wrong_count: return "sample count differs from the header's";
+        case WriteStatus::bad_timestamp: return "timestamp missing, not finite or decreasing";
+        case WriteStatus::stream_error: return "output stream failed";
+    }
+    return "unknown";
+}
+
+/// Writes a batdeck log that BatdeckLogReader reads back exactly: the header on
+/// construction, then one row per write(). Timestamps and real header values are written
+/// with std::to_chars' shortest round-trip form. A refused row writes nothing; bad_header and
+/// stream_error are sticky.
+class BatdeckLogWriter {
+public:
+    BatdeckLogWriter(std::ostream& out, LogHeader header) : out_(&out), header_(std::move(header)) {
+        if (!log_header_problem(header_).empty()) {
+            status_ = WriteStatus::bad_header;
+            return;
+        }
+        std::string h = "# batdeck-log " + std::to_string(batdeck_log_version) + "\n# f_op_hz: ";
+        detail::append_double(h, header_.f_op_hz);
+        h += "\n# odr_div: " + std::to_string(divisor(header_.odr));
+        h += "\n# samples: " + std::to_string(header_.samples);
+        h += "\n# period_s: ";
+        detail::append_double(h, header_.period_s);
+        h += "\n# kind: ";
+        h += to_string(header_.kind);
+        h += '\n';
+        for (const auto& [key, value] : header_.extra) { h += "# " + key + ": " + value + "\n"; }
+        emit(h);
+    }
+
+    /// One amplitude row (the header's kind must be amp).
+    WriteStatus write(double t_s, std::span<const std::uint16_t> amplitudes) {
+        if (const WriteStatus s = check(t_s, SampleKind::amplitude, amplitudes.size());
+            s != WriteStatus::ok) {
+            return s;
+        }
+        for (const std::uint16_t v : amplitudes) {
+            row_ += ',';
+            detail::append_integer(row_, v);
+        }
+        return finish(t_s);
+    }
+
+    /// One I/Q row, written q0,i0,q1,i1,... (the header's kind must be iq).
+    WriteStatus write(double t_s, std::span<const IqSample> iq) {
+        if (const WriteStatus s = check(t_s, SampleKind::iq, iq.size()); s != WriteStatus::ok) {
+            return s;
+        }
+        for (const IqSample v : iq) {
+            row_ += ',';
+            detail::append_integer(row_, v.q);
+            row_ += ',';
+            detail::append_integer(row_, v.i);
+        }
+        return finish(t_s);
+    }
+
+    /// A frame as a reader returns it (its t_s is required).
+    WriteStatus write(const Frame& frame) {
+        if (status_ != WriteStatus::ok) { return status_; }
+        if (!frame.t_s) { return WriteStatus::bad_timestamp; }
+        if (frame.kind == SampleKind::iq) { return write(*frame.t_s, std::span{frame.iq}); }
+        return write(*frame.t_s, std::span{frame.amplitudes});
+    }
+
+    /// Flushes the stream; false when it failed.
+    bool flush() {
+        if (status_ == WriteStatus::bad_header) { return false; }
+        out_->flush();
+        if (!*out_) { status_ = WriteStatus::stream_error; }
+        return status_ == WriteStatus::ok;
+    }
+
+    /// ok, or the sticky failure (bad_header, stream_error).
+    [[nodiscard]] WriteStatus status() const noexcept { return status_; }
+    [[nodiscard]] const LogHeader& header() const noexcept { return header_; }
+    [[nodiscard]] std::size_t rows_written() const noexcept { return rows_; }
+
+private:
+    WriteStatus check(double t_s, SampleKind kind, std::size_t count) {
+        if (status_ != WriteStatus::ok) { return status_; }
+        if (kind != header_.kind) { return WriteStatus::wrong_kind; }
+        if (count != header_.samples) { return WriteStatus::wrong_count; }
+        if (!std::isfinite(t_s) || (last_t_ && t_s < *last_t_)) {
+            return WriteStatus::bad_timestamp;
+        }
+        row_.clear();
+        detail::append_double(row_, t_s);
+        return WriteStatus::ok;
+    }
+
+    WriteStatus finish(double t_s) {
+        row_ += '\n';
+        if (!emit(row_)) { return status_; }
+        last_t_ = t_s;
+        ++rows_;
+        return WriteStatus::ok;
+    }
+
+    bool emit(const std::string& text) {
+        out_->write(text.data(), static_cast<std::streamsize>(text.size()));
+        if (!*out_) {
+            status_ = WriteStatus::stream_error;
+            return false;
+        }
+        return true;
+    }
+
+    std::ostream* out_;
+    LogHeader header_;
+    WriteStatus status_ = WriteStatus::ok;
+    std::string row_;
+    std::optional<double> last_t_;
+    std::size_t rows_ = 0;
+};
+
+}  // namespace batdeck::host

@@ -1,0 +1,18 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// Umbrella header of batdeck's host-side recording formats (host only: std::string,
+/// std::vector, iostreams). Never included by the firmware-safe batdeck/batdeck.hpp.
+///
+///   - amplitude_csv.hpp  AmplitudeCsvReader, write_amplitude_csv_row
+///   - iq_csv.hpp         IqCsvReader, write_iq_csv_row
+///   - batdeck_log.hpp    LogHeader, BatdeckLogReader, BatdeckLogWriter
+///   - recording.hpp      RecordingFormat, RecordingReader (any of the three)
+///   - frame.hpp          Frame, SampleKind;  parse_error.hpp  ParseError, ReaderOptions
+
+#include "batdeck/host/amplitude_csv.hpp"
+#include "batdeck/host/batdeck_log.hpp"
+#include "batdeck/host/frame.hpp"
+#include "batdeck/host/iq_csv.hpp"
+#include "batdeck/host/parse_error.hpp"
+#include "batdeck/host/recording.hpp"

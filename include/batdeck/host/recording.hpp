@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// One reader for any recording format, chosen at run time (host only): what a replay tool
+/// or a replay port holds when the format comes from a command line.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <istream>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+
+#include "batdeck/host/amplitude_csv.hpp"
+#include "batdeck/host/batdeck_log.hpp"
+#include "batdeck/host/frame.hpp"
+#include "batdeck/host/iq_csv.hpp"
+#include "batdeck/host/parse_error.hpp"
+
+namespace batdeck::host {
+
+/// The recording formats: amplitude CSV, IQ CSV, batdeck log.
+enum class RecordingFormat : std::uint8_t { amplitude_csv, iq_csv, batdeck_log };
+
+/// The command-line spelling: "amp", "iq", "log".
+[[nodiscard]] constexpr const char* to_string(RecordingFormat f) noexcept {
+    switch (f) {
+        case RecordingFormat::amplitude_csv: return "amp";
+        case RecordingFormat::iq_csv: return "iq";
+        case RecordingFormat::batdeck_log: return "log";
+    }
+    return "unknown";
+}
+
+/// Parses "amp", "iq" or "log"; false (and `out` untouched) for anything else.
+[[nodiscard]] constexpr bool recording_format_from(std::string_view s,
+                                                   RecordingFormat& out) noexcept {
+    if (s == "amp") {
+        out = RecordingFormat::amplitude_csv;
+    } else if (s == "iq") {
+        out = RecordingFormat::iq_csv;
+    } else if (s == "log") {
+        out = RecordingFormat::batdeck_log;
+    } else {
+        return false;
+    }
+    return true;
+}
+
+/// AmplitudeCsvReader, IqCsvReader or BatdeckLogReader behind one interface.
+class RecordingReader {
+public:
+    /// `csv_samples` is the sample count N of a CSV (ignored for a batdeck log, whose
+    /// header carries it).
+    RecordingReader(std::istream& in, std::string name, RecordingFormat format,
+                    std::size_t csv_samples, ReaderOptions options = {})
+        : reader_(make(in, std::move(name), format, csv_samples, options)) {}
+
+    /// Opens a file; failure is reported by error() (kind cannot_open, line 0).
+    [[nodiscard]] static RecordingReader open(const std::filesystem::path& path,
+                                              RecordingFormat format, std::size_t csv_samples,
+                                              ReaderOptions options = {}) {
+        switch (format) {
+            case RecordingFormat::iq_csv:
+                return RecordingReader(IqCsvReader::open(path, csv_samples, options));
+            case RecordingFormat::batdeck_log:
+                return RecordingReader(BatdeckLogReader::open(path, options));
+            case RecordingFormat::amplitude_csv: break;
+        }
+        return RecordingReader(AmplitudeCsvReader::open(path, csv_samples, options));
+    }
+
+    [[nodiscard]] bool next(Frame& frame) {
+        return std::visit([&frame](auto& r) { return r.next(frame); }, reader_);
+    }
+    [[nodiscard]] const std::optional<ParseError>& error() const noexcept {
+        return std::visit(
+            [](const auto& r) -> const std::optional<ParseError>& { return r.error(); }, reader_);
+    }
+    [[nodiscard]] RecordingFormat format() const noexcept {
+        return static_cast<RecordingFormat>(reader_.index());
+    }
+    [[nodiscard]] SampleKind kind() const noexcept {
+        return std::visit([](const auto& r) { return r.kind(); }, reader_);
+    }
+    /// Samples per frame (a log's header value; the caller's N for a CSV).
+    [[nodiscard]] std::size_t samples() const noexcept {
+        return std::visit([](const auto& r) { return r.samples(); }, reader_);
+    }
+    [[nodiscard]] std::size_t frames_read() const noexcept {
+        return std::visit([](const auto& r) { return r.frames_read(); }, reader_);
+    }
+    [[nodiscard]] const std::string& name() const noexcept {
+        return std::visit([](const auto& r) -> const std::string& { return r.name(); }, reader_);
+    }
+    /// The batdeck-log header when the format is log and its header was valid; else null.
+    [[nodiscard]] const LogHeader* log_header() const noexcept {
+        const auto* log = std::get_if<BatdeckLogReader>(&reader_);
+        return log != nullptr && log->header_ok() ? &log->header() : nullptr;
+    }
+
+private:
+    // the alternatives' order is RecordingFormat's
+    using Variant = std::variant<AmplitudeCsvReader, IqCsvReader, BatdeckLogReader>;
+
+    explicit RecordingReader(AmplitudeCsvReader r) : reader_(std::move(r)) {}
+    explicit RecordingReader(IqCsvReader r) : reader_(std::move(r)) {}
+    explicit RecordingReader(BatdeckLogReader r) : reader_(std::move(r)) {}
+
+    static Variant make(std::istream& in, std::string name, RecordingFormat format,
+                        std::size_t csv_samples, ReaderOptions options) {
+        switch (format) {
+            case RecordingFormat::iq_csv:
+                return Variant(std::in_place_type<IqCsvReader>, in, std::move(name), csv_samples,
+                               options);
+            case RecordingFormat::batdeck_log:
+                return Variant(std::in_place_type<BatdeckLogReader>, in, std::move(name), options);
+            case RecordingFormat::amplitude_csv: break;
+        }
+        return Variant(std::in_place_type<AmplitudeCsvReader>, in, std::move(name), csv_samples,
+                       options);
+    }
+
+    Variant reader_;
+};
+
+}  // namespace batdeck::host
