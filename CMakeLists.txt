@@ -28,6 +28,7 @@ option(BATDECK_BUILD_EXAMPLES "Build the examples (batdeck-demo, ...)" ${PROJECT
 option(BATDECK_INSTALL "Generate install and package-export rules" ${PROJECT_IS_TOP_LEVEL})
 option(BATDECK_SANITIZE "Build tests and examples with AddressSanitizer + UBSan" OFF)
 option(BATDECK_WARNINGS_AS_ERRORS "Add -Werror to the project's own targets" ON)
+option(BATDECK_BUILD_FUZZERS "Build the libFuzzer targets for the host readers (Clang only)" OFF)
 
 # ---------------------------------------------------------------------------------------------
 # Host vs. cross (firmware) builds.
@@ -40,6 +41,18 @@ if(CMAKE_CROSSCOMPILING)
     set(BATDECK_HOST_BUILD OFF)
     message(STATUS "batdeck: cross-compiling for ${CMAKE_SYSTEM_NAME}/${CMAKE_SYSTEM_PROCESSOR}; "
                    "host-only tests, benchmarks and examples are skipped")
+    # Bare-metal STM32F405 / Cortex-M4F images (cmake/toolchain-arm-none-eabi-cortex-m4.cmake,
+    # preset m4): golden vectors under QEMU, symbol checks, instruction-count harness. They link
+    # batdeck::batdeck, which is defined below (target names resolve at generate time).
+    if(PROJECT_IS_TOP_LEVEL AND CMAKE_SYSTEM_PROCESSOR MATCHES "^arm" AND
+       CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+        option(BATDECK_BUILD_M4_IMAGES "Build the bare-metal Cortex-M4 images and their tests" ON)
+        if(BATDECK_BUILD_M4_IMAGES)
+            enable_testing()
+            add_subdirectory(examples/stm32f405)
+            add_subdirectory(bench/m4)
+        endif()
+    endif()
 else()
     set(BATDECK_HOST_BUILD ON)
 endif()
@@ -75,12 +88,20 @@ if(BATDECK_HOST_BUILD)
     if(BATDECK_BUILD_TESTS)
         enable_testing()
         add_subdirectory(tests)
+        # golden-vector generator (tests/golden/generate_golden.cpp) and its regenerate target
+        if(EXISTS "${PROJECT_SOURCE_DIR}/tests/golden/CMakeLists.txt")
+            add_subdirectory(tests/golden)
+        endif()
     endif()
     if(BATDECK_BUILD_BENCHMARKS)
         add_subdirectory(bench)
     endif()
     if(BATDECK_BUILD_EXAMPLES)
         add_subdirectory(examples)
+    endif()
+    # libFuzzer targets of the recording readers (scripts/fuzz.sh); independent of the tests
+    if(BATDECK_BUILD_FUZZERS)
+        add_subdirectory(tests/fuzz)
     endif()
 endif()
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Full check: dependencies, Release build + ctest (preset dev), ASan/UBSan build + ctest (preset
-# asan), clang-format check. Exits non-zero on the first failure.
+# Full check: dependencies, Release build + ctest (preset dev), Cortex-M4 cross build + ctest under
+# QEMU (preset m4), ASan/UBSan build + ctest (preset asan), clang-format check. Exits non-zero on
+# the first failure.
 #   BATDECK_CLANG_TIDY=1   also run clang-tidy over every header (slow; off by default)
 set -euo pipefail
 
@@ -28,12 +29,22 @@ cmake --build --preset dev -j "$JOBS" || fail "build dev"
 banner "dev (Release): ctest"
 ctest --preset dev || fail "ctest dev"
 
+banner "m4 (Cortex-M4F bare-metal images, -Os): configure"
+cmake --preset m4 || fail "configure m4"
+banner "m4 (Cortex-M4F bare-metal images, -Os): build"
+cmake --build --preset m4 -j "$JOBS" || fail "build m4"
+banner "m4 (Cortex-M4F images under qemu-system-arm -M netduinoplus2): ctest"
+ctest --preset m4 || fail "ctest m4"
+
 banner "asan (Debug + ASan/UBSan): configure"
 cmake --preset asan || fail "configure asan"
 banner "asan (Debug + ASan/UBSan): build"
 cmake --build --preset asan -j "$JOBS" || fail "build asan"
 banner "asan (Debug + ASan/UBSan): ctest"
 ctest --preset asan || fail "ctest asan"
+
+banner "fuzz: libFuzzer over every recording reader (${BATDECK_FUZZ_SECONDS:-60} s each)"
+bash scripts/fuzz.sh || fail "fuzz"
 
 banner "clang-format --dry-run --Werror"
 dirs=()

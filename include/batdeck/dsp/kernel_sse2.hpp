@@ -75,7 +75,10 @@ inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
     std::size_t first = none;
     const __m128i thr = _mm_set1_epi32(threshold);
     constexpr std::size_t body = Count - Count % 4;
-    for (std::size_t j = 0; j < body; j += 4) {
+    // Counted in blocks, not `j += 4`: GCC 12 otherwise warns about an impossible overflow
+    // (-Waggressive-loop-optimizations) when the frame's array bound is known.
+    for (std::size_t block = 0; block < body / 4; ++block) {
+        const std::size_t j = 4 * block;
         const __m128i x = mag16_4(frame + j);
         __m128i y = x;
         if (seeded) {
@@ -120,7 +123,8 @@ sqrtf_ema_avx2(const IqSample* frame, Mag16* state, bool seeded, Mag16 threshold
     const __m256 two = _mm256_set1_ps(2.0F);
     const __m256 top = _mm256_set1_ps(65535.0F);
     constexpr std::size_t body = Count - Count % 8;
-    for (std::size_t j = 0; j < body; j += 8) {
+    for (std::size_t block = 0; block < body / 8; ++block) {
+        const std::size_t j = 8 * block;
         const __m256i w = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(frame + j));
         const __m256i sum = _mm256_madd_epi16(w, w);
         const __m256 f = _mm256_and_ps(_mm256_cvtepi32_ps(sum), sign_clear);
