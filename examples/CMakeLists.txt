@@ -47,6 +47,11 @@ if(BATDECK_BUILD_TESTS)
                 "-DARGS=--ks;5;--kf;3;--ringdown;25;${_data}/synthetic-flight.log" -DEXPECT_EXIT=0
                 "-DEXPECT_STDERR=runtime pipeline: K_s 5, K_f 3, ringdown 25"
                 -P ${_expect})
+    add_test(NAME replay.adaptive_detector
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                "-DARGS=--detector;adaptive;${_data}/synthetic-flight.log" -DEXPECT_EXIT=0
+                "-DEXPECT_STDERR=adaptive_pipeline.*false-alarm estimate: [0-9]+ isolated"
+                -P ${_expect})
     add_test(NAME replay.rejects_bad_options
         COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
                 "-DARGS=--ks;6;${_data}/synthetic-flight.log" -DEXPECT_EXIT=nonzero

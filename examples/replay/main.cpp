@@ -17,6 +17,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <optional>
@@ -24,6 +25,7 @@
 #include <vector>
 
 #include <batdeck/batdeck.hpp>
+#include <batdeck/dsp/adaptive_pipeline.hpp>
 #include <batdeck/host/dynamic_pipeline.hpp>
 #include <batdeck/host/recording.hpp>
 #include <batdeck/host/replay_port.hpp>
@@ -47,6 +49,8 @@ struct Options {
     bool refine = false;
     std::string magnitude = "sqrtf";
     std::uint64_t seed = 1;
+    std::string detector = "fixed";
+    batdeck::AdaptiveSettings adaptive{};
 };
 
 // Counts the values of the first data row; tells a log by its first line.
@@ -84,6 +88,7 @@ struct Summary {
     std::size_t free = 0;
     std::map<std::string, std::size_t> rejected;
     std::vector<float> distances;
+    std::vector<int> indices;  // detected sample per measurement, -1 for none
     double forward_sum = 0.0;
     double last_t_s = 0.0;
 };
@@ -123,8 +128,10 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
             row += fmt::format("{},{},{},", d.index, fixed(d.distance_m, 4), fixed(d.amplitude, 1));
             ++sum.targets;
             sum.distances.push_back(d.distance_m);
+            sum.indices.push_back(d.index);
         } else {
             row += ",,,";
+            sum.indices.push_back(-1);
             if (step.fresh()) {
                 ++sum.free;
             } else if (step.port != batdeck::hal::PortStatus::ok) {
@@ -159,7 +166,25 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                    sum.distances.front(), sum.distances[sum.distances.size() / 2],
                    sum.distances.back());
     }
+    // False-alarm estimate without ground truth: an obstacle persists from one measurement to
+    // the next (at 1.15 m/s the drone moves 3.5 cm, 2.5 samples, per period), noise does not.
+    std::size_t isolated = 0;
+    constexpr int near = 6;
+    for (std::size_t n = 0; n < sum.indices.size(); ++n) {
+        const int k = sum.indices[n];
+        if (k < 0) { continue; }
+        const auto close = [&](std::size_t m) {
+            return m < sum.indices.size() && sum.indices[m] >= 0 &&
+                   std::abs(sum.indices[m] - k) <= near;
+        };
+        if (!(n > 0 && close(n - 1)) && !close(n + 1)) { ++isolated; }
+    }
     if (sum.frames > 0) {
+        fmt::print(stderr,
+                   "  false-alarm estimate: {} isolated detections ({:.1f} % of measurements; no "
+                   "detection within {} samples in the previous or next measurement)\n",
+                   isolated,
+                   100.0 * static_cast<double>(isolated) / static_cast<double>(sum.frames), near);
         fmt::print(stderr, "  mean forward velocity {:.3f} m/s\n",
                    sum.forward_sum / static_cast<double>(sum.frames));
     }
@@ -209,6 +234,35 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"sqrtf", "exact", "fast"}))
         ->capture_default_str();
     app.add_option("--seed", opt.seed, "seed of the controller's random exploration")
+        ->capture_default_str();
+    app.add_option("--detector", opt.detector,
+                   "fixed: the paper's constant threshold; adaptive: learned ringdown and a "
+                   "threshold that follows the noise (reference shape only)")
+        ->check(CLI::IsMember({"fixed", "adaptive"}))
+        ->capture_default_str();
+    app.add_option("--peak-margin", opt.adaptive.peak_margin,
+                   "adaptive: threshold over the tracked noise peak of each band")
+        ->check(CLI::Range(1.0F, 64.0F))
+        ->capture_default_str();
+    app.add_option("--cfar-factor", opt.adaptive.cfar_factor,
+                   "adaptive: threshold over the mean of the 16 leading cells")
+        ->check(CLI::Range(1.0F, 64.0F))
+        ->capture_default_str();
+    app.add_option("--min-threshold", opt.adaptive.min_threshold,
+                   "adaptive: lowest threshold in LSB")
+        ->check(CLI::Range(1.0F, 32767.0F))
+        ->capture_default_str();
+    app.add_option("--calibration-frames", opt.adaptive.calibration_frames,
+                   "adaptive: start-up frames that learn the ringdown")
+        ->check(CLI::Range(1, 65535))
+        ->capture_default_str();
+    app.add_option("--floor-frames", opt.adaptive.floor_frames,
+                   "adaptive: target-free frames before a band's noise is trusted")
+        ->check(CLI::Range(1, 255))
+        ->capture_default_str();
+    app.add_option("--min-mask", opt.adaptive.min_mask,
+                   "adaptive: samples never detected once calibrated (transmit + damping)")
+        ->check(CLI::Range(0, 339))
         ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
 
@@ -282,6 +336,23 @@ int main(int argc, char** argv) {
     const bool iq = config.format == batdeck::hal::SampleFormat::iq;
     const bool reference = shape.samples == 340 && shape.ringdown == 20 && shape.ks == 3 &&
                            shape.kf == 1 && shape.magnitude == batdeck::host::MagnitudeKind::sqrtf;
+    if (opt.detector == "adaptive") {
+        if (!reference) {
+            fmt::print(stderr, "batdeck-replay: --detector adaptive runs the reference shape only "
+                               "(340 samples, K_s 3, K_f 1, ringdown 20, sqrtf magnitude)\n");
+            return 1;
+        }
+        batdeck::adaptive_pipeline pipeline;
+        if (pipeline.configure(opt.adaptive) != batdeck::ConfigStatus::ok) {
+            fmt::print(stderr, "batdeck-replay: invalid adaptive settings\n");
+            return 1;
+        }
+        const std::string name = "adaptive_pipeline (learned ringdown, noise-following threshold)";
+        return iq ? replay<batdeck::adaptive_pipeline, batdeck::IqSample>(reader, pipeline, config,
+                                                                          settings, opt, name)
+                  : replay<batdeck::adaptive_pipeline, std::uint16_t>(reader, pipeline, config,
+                                                                      settings, opt, name);
+    }
     if (reference) {
         batdeck::reference_pipeline pipeline;
         const std::string name = "reference_pipeline, the firmware's code";

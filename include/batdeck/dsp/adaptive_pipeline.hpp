@@ -1,0 +1,297 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// Self-calibrating detection (paper: "Future work": self-calibration that compensates
+/// ringdown and motor noise): the reference chain plus a learned ringdown template and a
+/// threshold that follows the noise.
+///
+/// Per measurement:
+///  1. magnitude: sqrtf of |iq| (reference), or, once the ringdown is calibrated, of
+///     |iq - template| in the first W samples (complex subtraction: RingdownTemplate);
+///  2. slow-time EMA (K_s) over every sample, 16-bit state as in the reference chain;
+///  3. first peak: the first sample above its own threshold,
+///        max(min_threshold, peak_margin x band peak, cfar_factor x mean of the 16 cells
+///            that end 4 cells before it),
+///     where the band peak is the tracked typical maximum of that 8-sample band in
+///     target-free measurements (BandPeakTracker). The band term sets the threshold a margin
+///     above how high the noise of that range normally peaks; the leading-window CFAR term
+///     lifts it at once during a motor-noise burst, before the slow band tracker can follow.
+///     First-peak ranging makes the leading cells noise by definition (they precede the
+///     first echo), so the CFAR never averages the target itself.
+///  4. learning: at start-up the drone hovers in free space for calibration_frames +
+///     floor_frames measurements (48, ~1.5 s at 33 Hz): the ringdown template learns from
+///     every valid frame of the first 32, the band peaks from every band of all 48. Afterwards
+///     the template learns only from frames with nothing detected inside its window, and a
+///     band only from frames whose first detection lies beyond it.
+///
+/// Safe degradation: a band whose peak has not been learned from `floor_frames`
+/// measurements uses the reference rule (fixed threshold, ringdown mask R), so until
+/// calibrated the pipeline returns exactly what the reference chain returns. Rejected frames
+/// (all zero, saturated, wrong length) touch no state, so they can never lower a threshold.
+///
+/// Measured on simulated flights with noise floors of 1.7-6k AU, ringdown of 20-60 samples
+/// and motor-noise bursts (tests/dsp/adaptive_pipeline_test.cpp): false alarms in < 1 % of
+/// target-free measurements and detection >= 95 % for an echo 6 dB above the local noise
+/// peaks, where the fixed chain reports phantom obstacles in most measurements once the floor
+/// exceeds ~3.5k AU.
+///
+/// State: N x 2 B (EMA) + W x 4 B (template) + 3 B per band + settings: 1.2 kB at N = 340,
+/// W = 64.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "batdeck/core/detection.hpp"
+#include "batdeck/core/fixed.hpp"
+#include "batdeck/core/iq_sample.hpp"
+#include "batdeck/core/status.hpp"
+#include "batdeck/dsp/ema.hpp"
+#include "batdeck/dsp/first_peak.hpp"
+#include "batdeck/dsp/frame_checks.hpp"
+#include "batdeck/dsp/magnitude.hpp"
+#include "batdeck/dsp/noise_floor.hpp"
+#include "batdeck/dsp/pipeline_settings.hpp"
+#include "batdeck/dsp/ringdown.hpp"
+#include "batdeck/dsp/ringdown_template.hpp"
+
+namespace batdeck {
+
+/// The adaptive detector's own settings (the rest is PipelineSettings).
+struct AdaptiveSettings {
+    float peak_margin = 1.4F;       ///< threshold >= 1.4 x band peak (3 dB above the noise peaks)
+    float cfar_factor = 3.0F;       ///< threshold >= 3 x mean of the leading reference cells
+    float min_threshold = 1500.0F;  ///< LSB; the threshold never goes below
+    std::uint16_t calibration_frames = 32;  ///< ringdown learning at start-up (~1 s at 33 Hz)
+    std::uint8_t floor_frames = 16;         ///< target-free measurements before a band is trusted
+    std::uint16_t min_mask = 10;  ///< samples never detected: transmit (8 at N = 4) + damping
+
+    [[nodiscard]] constexpr ConfigStatus validate() const noexcept {
+        const auto factor_ok = [](float f) { return f >= 1.0F && f <= 64.0F; };  // NaN fails
+        if (!factor_ok(peak_margin) || !factor_ok(cfar_factor)) {
+            return ConfigStatus::bad_threshold;
+        }
+        if (!(min_threshold > 0.0F && min_threshold < mag16_full_scale)) {
+            return ConfigStatus::bad_threshold;
+        }
+        if (calibration_frames == 0 || floor_frames == 0) { return ConfigStatus::bad_timing; }
+        return ConfigStatus::ok;
+    }
+};
+
+template <std::size_t N = 340, std::size_t Ks = 3, std::size_t W = 64,
+          std::size_t R = paper_ringdown_samples, std::size_t B = 8>
+class AdaptiveEchoPipeline {
+    static_assert(N >= 32 && N <= 4096, "AdaptiveEchoPipeline: N must be 32 .. 4096");
+    static_assert(R < N, "AdaptiveEchoPipeline: the ringdown mask R must be shorter than N");
+    static_assert(W >= R && W < N, "AdaptiveEchoPipeline: the template window must cover the "
+                                   "mask and be shorter than the frame (R <= W < N)");
+    static_assert(Ks >= 1, "AdaptiveEchoPipeline: K_s must be at least 1");
+
+public:
+    using value_type = Mag16;
+    static constexpr std::size_t samples = N;
+    static constexpr std::size_t ringdown = R;
+    static constexpr std::size_t template_window = W;
+    static constexpr std::size_t cfar_cells = 16;  // power of two: the mean is a shift
+    static constexpr std::size_t cfar_guard = 4;   // the echo's rising edge stays out
+
+    AdaptiveEchoPipeline() noexcept { apply(PipelineSettings{}, AdaptiveSettings{}); }
+
+    [[nodiscard]] static constexpr std::size_t sample_count() noexcept { return N; }
+    [[nodiscard]] static constexpr std::size_t ringdown_samples() noexcept { return R; }
+
+    ConfigStatus configure(const PipelineSettings& s) noexcept {
+        const ConfigStatus status = s.validate(mag16_full_scale);
+        if (status == ConfigStatus::ok) { apply(s, adaptive_); }
+        return status;
+    }
+    ConfigStatus configure(const AdaptiveSettings& a) noexcept {
+        const ConfigStatus status = a.validate();
+        if (status == ConfigStatus::ok) { apply(settings_, a); }
+        return status;
+    }
+    [[nodiscard]] const PipelineSettings& settings() const noexcept { return settings_; }
+    [[nodiscard]] const AdaptiveSettings& adaptive_settings() const noexcept { return adaptive_; }
+
+    void reset() noexcept {
+        ema_.reset();
+        ringdown_.reset();
+        floor_.reset();
+        reseed_window_ = false;
+        startup_frames_ = 0;
+    }
+
+    Detection process(std::span<const IqSample> frame) noexcept {
+        if (const FrameStatus s = check_frame(frame, N, R); s != FrameStatus::ok) {
+            return Detection::rejected(s);
+        }
+        const bool calibrated = ringdown_calibrated();
+        const SqrtfMagnitude magnitude{};
+        filter([&](std::size_t i) noexcept {
+            return calibrated && i < W ? to_mag16(ringdown_.residual(i, frame[i]))
+                                       : to_mag16(magnitude(frame[i]));
+        });
+        const std::size_t first = detect(calibrated);
+        if (!calibrated || first == no_crossing || first >= W + cfar_guard) {
+            ringdown_.learn(frame);
+        }
+        if (!calibrated && ringdown_calibrated()) {
+            // The window's inputs change from |iq| to |iq - template|: restart its filter and
+            // its noise statistics from the next frame on.
+            floor_.reset_bands_before(W);
+            reseed_window_ = true;
+        }
+        learn_floor(first);
+        return crossing_detection<Mag16>(ema_.values(), first, 0, threshold_at_, settings_);
+    }
+
+    /// On-sensor amplitudes carry no phase: no ringdown subtraction (the mask stays R), the
+    /// noise-following threshold still applies.
+    Detection process(std::span<const std::uint16_t> amplitudes) noexcept {
+        if (const FrameStatus s = check_frame(amplitudes, N); s != FrameStatus::ok) {
+            return Detection::rejected(s);
+        }
+        filter([&](std::size_t i) noexcept { return to_mag16(std::uint32_t{amplitudes[i]}); });
+        const std::size_t first = detect(false);
+        learn_floor(first);
+        return crossing_detection<Mag16>(ema_.values(), first, 0, threshold_at_, settings_);
+    }
+
+    [[nodiscard]] bool ringdown_calibrated() const noexcept {
+        return ringdown_.frames() >= adaptive_.calibration_frames;
+    }
+    /// Where the learned ringdown sinks below the fixed threshold (R until calibrated).
+    [[nodiscard]] std::size_t ringdown_end() const noexcept {
+        return ringdown_calibrated() ? ringdown_.end(settings_.threshold) : R;
+    }
+    /// First sample that may produce a detection now.
+    [[nodiscard]] std::size_t mask() const noexcept {
+        return ringdown_calibrated() ? adaptive_.min_mask : R;
+    }
+    /// Threshold (LSB) at sample i for the latest frame's statistics.
+    [[nodiscard]] float threshold(std::size_t i) const noexcept {
+        return from_mag16(threshold_for(i, cfar_mean_at(i)));
+    }
+    [[nodiscard]] bool band_calibrated(std::size_t i) const noexcept {
+        return floor_.frames(floor_.band_of(i)) >= adaptive_.floor_frames;
+    }
+    [[nodiscard]] float filtered(std::size_t i) const noexcept {
+        return i < N ? from_mag16(ema_.values()[i]) : 0.0F;
+    }
+    [[nodiscard]] std::span<const Mag16, N> filtered_values() const noexcept {
+        return ema_.values();
+    }
+    [[nodiscard]] const RingdownTemplate<W>& ringdown_template() const noexcept {
+        return ringdown_;
+    }
+    [[nodiscard]] const BandPeakTracker<N, B>& noise_peaks() const noexcept { return floor_; }
+
+private:
+    static constexpr std::uint32_t q8(float f) noexcept {
+        return static_cast<std::uint32_t>(f * 256.0F + 0.5F);
+    }
+
+    void apply(const PipelineSettings& s, const AdaptiveSettings& a) noexcept {
+        settings_ = s;
+        adaptive_ = a;
+        fixed_threshold_ = threshold_as<Mag16>(s.threshold);
+        min_threshold_ = threshold_as<Mag16>(a.min_threshold);
+        peak_margin_q8_ = q8(a.peak_margin);
+        cfar_q8_ = q8(a.cfar_factor);
+        if (adaptive_.min_mask >= N) { adaptive_.min_mask = static_cast<std::uint16_t>(R); }
+    }
+
+    template <class Source>
+    void filter(Source&& source) noexcept {
+        if (!ema_.seeded()) {
+            for (std::size_t i = 0; i < N; ++i) { (void)ema_.seed(i, source(i)); }
+        } else {
+            for (std::size_t i = 0; i < N; ++i) {
+                const Mag16 x = source(i);
+                (void)(reseed_window_ && i < W ? ema_.seed(i, x) : ema_.update(i, x));
+            }
+        }
+        ema_.end_frame();
+        reseed_window_ = false;
+    }
+
+    // Mean of the CFAR reference cells of sample i, or 0 when the window is not complete.
+    [[nodiscard]] std::uint32_t cfar_mean_at(std::size_t i) const noexcept {
+        const std::size_t start = mask();
+        if (i < start + cfar_guard + cfar_cells) { return 0; }
+        std::uint32_t sum = 0;
+        for (std::size_t j = i - cfar_guard - cfar_cells; j < i - cfar_guard; ++j) {
+            sum += ema_.values()[j];
+        }
+        return sum / cfar_cells;
+    }
+
+    [[nodiscard]] Mag16 threshold_for(std::size_t i, std::uint32_t cfar_mean) const noexcept {
+        if (!band_calibrated(i)) { return fixed_threshold_; }
+        std::uint32_t t = min_threshold_;
+        const std::uint32_t by_peak = (floor_.peak(floor_.band_of(i)) * peak_margin_q8_) >> 8U;
+        const std::uint32_t by_cfar = (cfar_mean * cfar_q8_) >> 8U;
+        t = by_peak > t ? by_peak : t;
+        t = by_cfar > t ? by_cfar : t;
+        return static_cast<Mag16>(t < mag16_max ? t : mag16_max);
+    }
+
+    std::size_t detect(bool calibrated) noexcept {
+        const auto y = ema_.values();
+        const std::size_t start = calibrated ? adaptive_.min_mask : R;
+        std::uint32_t sum = 0;  // running sum of the reference cells
+        for (std::size_t i = start; i < N; ++i) {
+            if (i >= start + cfar_guard + 1) { sum += y[i - cfar_guard - 1]; }
+            if (i >= start + cfar_guard + cfar_cells + 1) {
+                sum -= y[i - cfar_guard - cfar_cells - 1];
+            }
+            const bool full = i >= start + cfar_guard + cfar_cells;
+            const bool trusted = band_calibrated(i);
+            // Uncalibrated bands follow the reference rule, mask R included.
+            if (!trusted && i < R) { continue; }
+            const Mag16 t =
+                trusted ? threshold_for(i, full ? sum / cfar_cells : 0U) : fixed_threshold_;
+            if (y[i] > t) {
+                threshold_at_ = t;
+                return i;
+            }
+        }
+        threshold_at_ = fixed_threshold_;
+        return no_crossing;
+    }
+
+    // At start-up (the free-space hover: template frames, then one floor_frames span more
+    // for the window's bands, whose inputs changed) every band learns from every frame;
+    // afterwards only the bands before the first detection do. Without the start-up phase a
+    // high noise floor would trip the fixed threshold early in every frame and no band would
+    // ever become target-free.
+    void learn_floor(std::size_t first) noexcept {
+        const std::size_t startup =
+            std::size_t{adaptive_.calibration_frames} + adaptive_.floor_frames;
+        const bool hover = startup_frames_ < startup;
+        if (hover) { ++startup_frames_; }
+        const std::size_t clear =
+            hover || first == no_crossing ? N : (first > cfar_guard ? first - cfar_guard : 0);
+        floor_.update(ema_.values(), clear);
+    }
+
+    PipelineSettings settings_{};
+    AdaptiveSettings adaptive_{};
+    SlowTimeEma<Mag16, N, Ks> ema_{};
+    RingdownTemplate<W> ringdown_{};
+    BandPeakTracker<N, B> floor_{};
+    std::uint32_t peak_margin_q8_ = 358;
+    std::uint32_t cfar_q8_ = 768;
+    Mag16 fixed_threshold_ = 12000;
+    Mag16 min_threshold_ = 3000;
+    Mag16 threshold_at_ = 12000;
+    std::uint16_t startup_frames_ = 0;
+    bool reseed_window_ = false;
+};
+
+/// The reference chain with self-calibration: N = 340, K_s = 3, a 64-sample ringdown
+/// template, 8-sample noise bands.
+using adaptive_pipeline = AdaptiveEchoPipeline<340, 3, 64, paper_ringdown_samples, 8>;
+
+}  // namespace batdeck

@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// Ringdown calibration (paper: "Future work": self-calibration that compensates ringdown).
+///
+/// After the transmit burst the PMUT rings for tens of samples, and its ringing has the same
+/// phase in every measurement: it is the transducer's own response to the same excitation.
+/// So its I/Q template can be learned by averaging frames (the noise, random in phase,
+/// averages out) and subtracted as a complex value: |iq - template| leaves the echo of an
+/// obstacle inside the ringdown, which the fixed 20-sample mask hides (< ~0.3 m at N = 4).
+/// The template is an EMA per sample over the first W samples, with an exact division-free
+/// update, 4 bytes per sample.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "batdeck/core/fixed.hpp"
+#include "batdeck/core/iq_sample.hpp"
+#include "batdeck/profile/arch.hpp"
+
+namespace batdeck {
+
+template <std::size_t W, std::size_t Kt = 16>
+class RingdownTemplate {
+    static_assert(W >= 1 && W <= 1024, "RingdownTemplate: window W must be 1 .. 1024 samples");
+    static_assert(detail::is_power_of_two(static_cast<std::uint32_t>(Kt)) || (Kt % 2) == 1,
+                  "RingdownTemplate: K_t must be odd or a power of two");
+
+public:
+    static constexpr std::size_t window = W;
+
+    constexpr void reset() noexcept {
+        template_ = {};
+        frames_ = 0;
+    }
+
+    /// Averages the first W samples of a frame into the template (the first frame seeds it).
+    constexpr void learn(std::span<const IqSample> frame) noexcept {
+        const std::size_t n = frame.size() < W ? frame.size() : W;
+        for (std::size_t i = 0; i < n; ++i) {
+            if (frames_ == 0) {
+                template_[i] = frame[i];
+            } else {
+                template_[i].q = step(template_[i].q, frame[i].q);
+                template_[i].i = step(template_[i].i, frame[i].i);
+            }
+        }
+        if (frames_ < 0xFFFFU) { ++frames_; }
+    }
+
+    /// Frames averaged so far (saturates at 65535).
+    [[nodiscard]] constexpr std::uint16_t frames() const noexcept { return frames_; }
+
+    /// Magnitude of sample i after subtracting the template (i < W), in LSB. Exact inputs,
+    /// IEEE products rounded before the sum, so identical on every conforming machine.
+    [[nodiscard]] float residual(std::size_t i, IqSample s) const noexcept {
+        const auto dq = static_cast<float>(std::int32_t{s.q} - template_[i].q);
+        const auto di = static_cast<float>(std::int32_t{s.i} - template_[i].i);
+        return arch::sqrt_f32(arch::rounded(dq * dq) + arch::rounded(di * di));
+    }
+
+    /// Magnitude of the template at sample i, in LSB.
+    [[nodiscard]] float magnitude(std::size_t i) const noexcept {
+        return arch::sqrt_f32(static_cast<float>(squared_magnitude(template_[i])));
+    }
+
+    /// First sample from which the template stays at or below `level_lsb`: where the ringdown
+    /// has sunk into the noise (W when it never does inside the window).
+    [[nodiscard]] std::size_t end(float level_lsb) const noexcept {
+        std::size_t k = W;
+        while (k > 0 && magnitude(k - 1) <= level_lsb) { --k; }
+        return k;
+    }
+
+    [[nodiscard]] constexpr std::span<const IqSample, W> values() const noexcept {
+        return template_;
+    }
+
+private:
+    static constexpr std::int16_t step(std::int16_t t, std::int16_t x) noexcept {
+        const std::int32_t d = std::int32_t{x} - t;
+        return static_cast<std::int16_t>(t + round_div<static_cast<std::uint32_t>(Kt)>(d));
+    }
+
+    std::array<IqSample, W> template_{};
+    std::uint16_t frames_ = 0;
+};
+
+}  // namespace batdeck

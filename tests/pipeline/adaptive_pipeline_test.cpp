@@ -1,0 +1,271 @@
+// SPDX-License-Identifier: Apache-2.0
+// Self-calibrating detection on simulated measurements far beyond the paper's conditions:
+// noise floors of 1.7-6k AU, ringdown of 20-60 samples, motor-noise bursts.
+
+#include <batdeck/batdeck.hpp>
+#include <batdeck/dsp/adaptive_pipeline.hpp>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+namespace {
+
+using batdeck::Detection;
+using batdeck::IqSample;
+
+constexpr std::size_t n_samples = 340;
+using Frame = std::array<IqSample, n_samples>;
+
+struct Conditions {
+    float floor_mean;    // mean magnitude of the noise, LSB
+    float ringdown_len;  // samples until the ringdown sinks into the floor
+    float burst_prob;    // probability of a motor-noise burst per measurement
+    std::uint32_t seed;
+};
+
+// Measurements of one sensor on one drone: Rayleigh noise whose level varies slowly with
+// range, bursts that raise it over a random span, a phase-stable ringdown with 2 % amplitude
+// and 0.02 rad phase jitter, and optionally one echo.
+class World {
+public:
+    explicit World(Conditions c) : c_(c), rng_(c.seed) {
+        tau_ = c.ringdown_len / std::log(ringdown_peak / c.floor_mean);
+    }
+
+    void operator()(Frame& f, int echo_index = -1, float echo_lsb = 0.0F) {
+        std::normal_distribution<float> unit(0.0F, 1.0F);
+        std::uniform_real_distribution<float> u01(0.0F, 1.0F);
+        const float sigma = c_.floor_mean / 1.2533141F;
+        std::size_t burst_from = n_samples;
+        std::size_t burst_to = n_samples;
+        float burst_gain = 1.0F;
+        if (u01(rng_) < c_.burst_prob) {
+            burst_from = static_cast<std::size_t>(u01(rng_) * 250.0F);
+            burst_to = burst_from + 30 + static_cast<std::size_t>(u01(rng_) * 60.0F);
+            burst_gain = 1.3F + 0.4F * u01(rng_);
+        }
+        const float ring_gain = 1.0F + 0.02F * unit(rng_);
+        const float ring_phase = 0.4F + 0.02F * unit(rng_);
+        const float echo_phase = 6.2831853F * u01(rng_);
+        for (std::size_t k = 0; k < n_samples; ++k) {
+            const auto t = static_cast<float>(k);
+            float s = sigma * (1.0F + 0.25F * std::sin(t / 45.0F));
+            if (k >= burst_from && k < burst_to) { s *= burst_gain; }
+            float re = s * unit(rng_);
+            float im = s * unit(rng_);
+            const float ring = ring_gain * ringdown_peak * std::exp(-t / tau_);
+            re += ring * std::cos(ring_phase + 0.7F * t);
+            im += ring * std::sin(ring_phase + 0.7F * t);
+            if (echo_index >= 0) {
+                const float v = (t - static_cast<float>(echo_index)) / 8.0F;
+                if (v >= 0.0F && v <= 1.0F) {
+                    const float env = echo_lsb * std::sin(3.1415927F * v);
+                    re += env * std::cos(echo_phase + 0.9F * t);
+                    im += env * std::sin(echo_phase + 0.9F * t);
+                }
+            }
+            f[k] = IqSample{clamp(im), clamp(re)};
+        }
+    }
+
+    static constexpr float ringdown_peak = 30000.0F;
+
+private:
+    static std::int16_t clamp(float v) {
+        return static_cast<std::int16_t>(std::clamp(std::lround(v), -32768L, 32767L));
+    }
+    Conditions c_;
+    std::mt19937 rng_;
+    float tau_;
+};
+
+// The local noise peak: the largest K_s = 3 filtered value within +-8 samples of `index`
+// over 300 target-free measurements (bursts included), what "6 dB above the local floor
+// peaks" refers to.
+float local_noise_peak(Conditions c, int index) {
+    World w({c.floor_mean, c.ringdown_len, c.burst_prob, c.seed + 1000});
+    batdeck::EchoPipeline<n_samples, batdeck::SqrtfMagnitude, batdeck::Mag16, 3, 1, 0> p;
+    batdeck::PipelineSettings s;
+    s.threshold = 32000.0F;
+    EXPECT_EQ(p.configure(s), batdeck::ConfigStatus::ok);
+    Frame f{};
+    float peak = 0.0F;
+    for (int n = 0; n < 300; ++n) {
+        w(f);
+        (void)p.process(f);
+        for (int i = std::max(0, index - 8); i < std::min<int>(n_samples, index + 9); ++i) {
+            peak = std::max(peak, p.filtered(static_cast<std::size_t>(i)));
+        }
+    }
+    return peak;
+}
+
+struct Rates {
+    double false_alarm;  // detections in target-free measurements
+    double detection;    // echo found at its index (-1 .. +8 samples) once the EMA settled
+};
+
+template <class Pipeline>
+Rates measure(Conditions c, const std::vector<int>& echo_indices, int settle = 4) {
+    World w(c);
+    Pipeline p;
+    Frame f{};
+    for (int n = 0; n < 80; ++n) {  // hover after start-up: calibration
+        w(f);
+        (void)p.process(f);
+    }
+    int false_alarms = 0;
+    constexpr int free_frames = 600;
+    for (int n = 0; n < free_frames; ++n) {
+        w(f);
+        if (p.process(f).has_target()) { ++false_alarms; }
+    }
+    int hits = 0;
+    int trials = 0;
+    for (const int k : echo_indices) {
+        const float amp = 2.0F * local_noise_peak(c, k);  // 6 dB above the local noise peaks
+        for (int n = 0; n < 20; ++n) {
+            w(f, k, amp);
+            const Detection d = p.process(f);
+            if (n < settle) { continue; }  // the slow-time EMA's rise, the same for every chain
+            ++trials;
+            if (d.has_target() && d.index + 1 >= k && d.index <= k + 8) { ++hits; }
+        }
+        for (int n = 0; n < 10; ++n) {  // the obstacle leaves; let the filter forget it
+            w(f);
+            (void)p.process(f);
+        }
+    }
+    return {static_cast<double>(false_alarms) / free_frames,
+            trials > 0 ? static_cast<double>(hits) / trials : 0.0};
+}
+
+const std::vector<int> far_echoes = {40, 90, 150, 220, 300};
+
+class AdaptiveConditions : public ::testing::TestWithParam<Conditions> {};
+
+TEST_P(AdaptiveConditions, FewFalseAlarmsAndReliableDetection) {
+    const Conditions c = GetParam();
+    const Rates r = measure<batdeck::adaptive_pipeline>(c, far_echoes);
+    std::printf("floor %.0f AU, ringdown %.0f samples, bursts %.0f %%: false alarms %.2f %%, "
+                "detection %.1f %%\n",
+                static_cast<double>(c.floor_mean), static_cast<double>(c.ringdown_len),
+                static_cast<double>(c.burst_prob) * 100.0, r.false_alarm * 100.0,
+                r.detection * 100.0);
+    EXPECT_LE(r.false_alarm, 0.01) << "floor " << c.floor_mean << " ringdown " << c.ringdown_len;
+    EXPECT_GE(r.detection, 0.95) << "floor " << c.floor_mean << " ringdown " << c.ringdown_len;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    BeyondThePaper, AdaptiveConditions,
+    ::testing::Values(Conditions{1700.0F, 20.0F, 0.0F, 1}, Conditions{1700.0F, 40.0F, 0.1F, 2},
+                      Conditions{3000.0F, 30.0F, 0.1F, 3}, Conditions{4000.0F, 50.0F, 0.15F, 4},
+                      Conditions{6000.0F, 60.0F, 0.1F, 5}, Conditions{6000.0F, 20.0F, 0.2F, 6}));
+
+TEST(AdaptivePipeline, TheFixedChainFailsWhereTheAdaptiveOneHolds) {
+    for (const Conditions c :
+         {Conditions{4000.0F, 30.0F, 0.1F, 11}, Conditions{6000.0F, 40.0F, 0.1F, 12}}) {
+        const Rates fixed = measure<batdeck::reference_pipeline>(c, far_echoes);
+        const Rates adaptive = measure<batdeck::adaptive_pipeline>(c, far_echoes);
+        std::printf("floor %.0f AU: fixed chain false alarms %.1f %%, detection %.1f %%; adaptive "
+                    "%.2f %%, %.1f %%\n",
+                    static_cast<double>(c.floor_mean), fixed.false_alarm * 100.0,
+                    fixed.detection * 100.0, adaptive.false_alarm * 100.0,
+                    adaptive.detection * 100.0);
+        EXPECT_GT(fixed.false_alarm, 0.5) << "floor " << c.floor_mean;  // phantom obstacles
+        EXPECT_LE(adaptive.false_alarm, 0.01) << "floor " << c.floor_mean;
+        EXPECT_GE(adaptive.detection, 0.95) << "floor " << c.floor_mean;
+    }
+}
+
+TEST(AdaptivePipeline, SeesObstaclesInsideTheOldMaskAfterCalibration) {
+    // 0.20 .. 0.30 m is sample 19 .. 26 at N = 4 (CIC delay 4): inside or at the edge of the
+    // 20-sample mask, under a 40-sample ringdown.
+    const batdeck::SampleGeometry g;
+    for (const float d_m : {0.20F, 0.25F, 0.30F}) {
+        const int k = static_cast<int>(std::lround(g.index_at(d_m)));
+        const Conditions c{1700.0F, 40.0F, 0.0F, 21};
+        World w(c);
+        batdeck::adaptive_pipeline p;
+        Frame f{};
+        for (int n = 0; n < 80; ++n) {
+            w(f);
+            (void)p.process(f);
+        }
+        ASSERT_TRUE(p.ringdown_calibrated());
+        EXPECT_LT(p.mask(), 19U);
+        int hits = 0;
+        for (int n = 0; n < 20; ++n) {
+            w(f, k, 9000.0F);
+            const Detection d = p.process(f);
+            if (n >= 4 && d.has_target() && d.index + 1 >= k && d.index <= k + 8) { ++hits; }
+        }
+        EXPECT_GE(hits, 15) << d_m << " m";
+    }
+}
+
+TEST(AdaptivePipeline, UntilCalibratedItIsTheReferenceChain) {
+    World w({2500.0F, 30.0F, 0.1F, 31});
+    batdeck::reference_pipeline reference;
+    batdeck::adaptive_pipeline adaptive;
+    Frame f{};
+    for (int n = 0; n < 16; ++n) {  // fewer than floor_frames and calibration_frames
+        w(f, n % 3 == 0 ? 120 : -1, 9000.0F);
+        const Detection a = reference.process(f);
+        const Detection b = adaptive.process(f);
+        EXPECT_EQ(a.status, b.status);
+        EXPECT_EQ(a.target, b.target) << n;
+        EXPECT_EQ(a.index, b.index) << n;
+        EXPECT_EQ(a.distance_m, b.distance_m) << n;
+        EXPECT_EQ(a.amplitude, b.amplitude) << n;
+    }
+    EXPECT_FALSE(adaptive.ringdown_calibrated());
+    EXPECT_EQ(adaptive.mask(), 20U);
+}
+
+TEST(AdaptivePipeline, BrokenFramesNeverLowerTheThreshold) {
+    World w({3000.0F, 30.0F, 0.0F, 41});
+    batdeck::adaptive_pipeline p;
+    Frame f{};
+    for (int n = 0; n < 80; ++n) {
+        w(f);
+        (void)p.process(f);
+    }
+    std::array<float, n_samples> before{};
+    for (std::size_t i = 0; i < n_samples; ++i) { before[i] = p.threshold(i); }
+    Frame zero{};
+    Frame saturated{};
+    saturated.fill(IqSample{-32768, 32767});
+    for (int n = 0; n < 50; ++n) {
+        EXPECT_EQ(p.process(zero).status, batdeck::FrameStatus::all_zero);
+        EXPECT_EQ(p.process(saturated).status, batdeck::FrameStatus::saturated);
+    }
+    for (std::size_t i = 0; i < n_samples; ++i) { EXPECT_EQ(p.threshold(i), before[i]) << i; }
+}
+
+TEST(AdaptivePipeline, StateFitsTheBudget) {
+    static_assert(sizeof(batdeck::adaptive_pipeline) <= 1400, "adaptive state over 1.4 kB");
+    EXPECT_LE(sizeof(batdeck::adaptive_pipeline), 1400U);
+}
+
+TEST(AdaptivePipeline, SettingsAreValidated) {
+    batdeck::adaptive_pipeline p;
+    batdeck::AdaptiveSettings a;
+    a.peak_margin = 0.5F;
+    EXPECT_EQ(p.configure(a), batdeck::ConfigStatus::bad_threshold);
+    a = {};
+    a.min_threshold = std::nanf("");
+    EXPECT_EQ(p.configure(a), batdeck::ConfigStatus::bad_threshold);
+    a = {};
+    a.calibration_frames = 0;
+    EXPECT_EQ(p.configure(a), batdeck::ConfigStatus::bad_timing);
+    EXPECT_EQ(p.adaptive_settings().calibration_frames, 32);
+}
+
+}  // namespace
