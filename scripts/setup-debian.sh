@@ -3,7 +3,7 @@
 # apt-get (update + install) only when a package is missing. Needs root (or sudo) in that case.
 set -euo pipefail
 
-# One list, easy to extend (a later step adds the arm-none-eabi toolchain and QEMU).
+# One list, easy to extend.
 PACKAGES=(
     cmake
     g++
@@ -20,6 +20,11 @@ PACKAGES=(
     libcli11-dev
     libfmt-dev
     nlohmann-json3-dev
+    # Cortex-M4 (STM32F405) cross build and emulation: preset m4, scripts/m4-cost.sh
+    gcc-arm-none-eabi
+    libnewlib-arm-none-eabi
+    libstdc++-arm-none-eabi-newlib
+    qemu-system-arm
 )
 
 is_installed() {

@@ -74,6 +74,7 @@ SECTIONS
     /DISCARD/ : { *(.fini_array*) *(.dtors*) }
 }
 
-ASSERT(__batdeck_ctors_end == __batdeck_ctors_start,
+PROVIDE(__batdeck_allow_ctors = 0);  /* only the symbol-check self-test image sets it */
+ASSERT(__batdeck_allow_ctors != 0 || __batdeck_ctors_end == __batdeck_ctors_start,
        "batdeck image: global constructors are not run on this target (nor on the Crazyflie); construct objects inside main")
 ASSERT(__stack_top - __stack_limit >= __stack_min_size, "batdeck image: less than 16 KiB left for the stack")

@@ -25,6 +25,7 @@
 #include "batdeck/dsp/ema.hpp"
 #include "batdeck/dsp/first_peak.hpp"
 #include "batdeck/dsp/frame_checks.hpp"
+#include "batdeck/dsp/kernel_cortex_m4.hpp"
 #include "batdeck/dsp/kernel_sse2.hpp"
 #include "batdeck/dsp/magnitude.hpp"
 #include "batdeck/dsp/pipeline_settings.hpp"
@@ -159,6 +160,15 @@ private:
                       Kf == 1 && kernel_sse2::supports_ks<Ks>) {
             return kernel_sse2::sqrtf_ema_best<Ks, tracked>(frame + R, ema_.data(), ema_.seeded(),
                                                             ranger_.threshold);
+        }
+#elif defined(BATDECK_ARCH_ARM_DSP)
+        // Cortex-M4 kernel (dsp/kernel_cortex_m4.hpp), for every frame: its result is never
+        // no_kernel, so the compiler drops the portable loop from process() (flash).
+        if constexpr (std::is_same_v<Value, Mag16> && std::is_same_v<Magnitude, SqrtfMagnitude> &&
+                      Kf == 1 && kernel_cortex_m4::supports_ks<Ks>) {
+            const std::size_t first = kernel_cortex_m4::sqrtf_ema<Ks, tracked>(
+                frame + R, ema_.data(), ema_.seeded(), ranger_.threshold);
+            return first < tracked ? first : no_crossing;
         }
 #endif
         (void)frame;

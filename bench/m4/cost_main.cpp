@@ -1,0 +1,260 @@
+// SPDX-License-Identifier: Apache-2.0
+// batdeck_m4_cost: the instruction-count image. Runs each component of the reference chain, the
+// reference pipeline (M4 kernel and portable loop), the controller, pipeline + controller and a
+// plain hand-written float loop of the same chain over the golden frames, each region between
+// two marker stores that the QEMU plugin (insn_count_plugin.c) uses to count the instructions
+// executed in between. scripts/m4-cost.sh builds and runs it and prints the table.
+//
+// Without the plugin it is an ordinary test image: it checks that the kernel and the portable
+// loop agree on every frame and exits 0 if so.
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <span>
+
+#include "batdeck/batdeck.hpp"
+#include "batdeck/dsp/kernel_cortex_m4.hpp"
+#include "batdeck/profile/cortex_m4.hpp"
+#include "golden/golden_vectors.hpp"
+#include "semihosting.hpp"
+#include "startup.hpp"
+
+// The marker array the plugin watches (base=<its address>): a store to element id opens region
+// id, a store to element 0 closes it.
+extern "C" {
+volatile std::uint32_t batdeck_cost_markers[64];
+__attribute__((noinline, used)) void batdeck_cost_mark(std::uint32_t id) {
+    batdeck_cost_markers[id] = 0U;
+}
+}
+
+namespace {
+
+using batdeck::IqSample;
+using batdeck::Mag16;
+using batdeck::image::Line;
+constexpr std::size_t N = 340;
+constexpr std::size_t R = batdeck::paper_ringdown_samples;
+constexpr std::size_t T = N - R;  // tracked samples
+constexpr std::size_t none = static_cast<std::size_t>(-1);
+
+enum Region : std::uint32_t {
+    calibration = 1,
+    r_magnitude_portable,
+    r_magnitude_m4,
+    r_ema_portable,
+    r_ema_m4,
+    ranging,
+    controller_step,
+    pipeline_kernel,
+    pipeline_portable,
+    pipeline_and_controller,
+    plain_float_loop,
+    plain_float_loop_and_controller,
+    first_frame_pipeline_and_controller,
+    frame_checks,
+    region_end
+};
+
+constexpr const char* region_names[region_end] = {
+    "",
+    "calibration (empty call)",
+    "magnitude: SqrtfMagnitude + to_mag16 (portable)",
+    "magnitude: SMUAD + VSQRT + VCVT.U16 #1 (m4::mag16_pair)",
+    "EMA: SlowTimeEma<Mag16,320,3>::update (portable)",
+    "EMA: packed SMMLAR/SMMULR (kernel_cortex_m4 ema_pair)",
+    "ranging: FirstPeakRanger + crossing_detection",
+    "controller step: OaController",
+    "pipeline: reference_pipeline::process (M4 kernel)",
+    "pipeline: reference_pipeline::process_portable",
+    "pipeline + controller (reference, M4 kernel)",
+    "plain float loop of the chain (baseline)",
+    "plain float loop + controller (baseline)",
+    "first frame after reset: pipeline + controller",
+    "frame checks: check_frame",
+};
+
+template <class F>
+__attribute__((always_inline)) inline void measure(std::uint32_t id, F&& f) {
+    batdeck_cost_mark(id);
+    f();
+    batdeck_cost_mark(0);
+}
+
+// A plain hand-written float loop of the same chain (what one writes first): float magnitudes,
+// a float slow-time EMA with a division, the threshold test. Not bit-identical to batdeck's
+// Mag16 chain; here only for its cost.
+struct PlainFloatChain {
+    std::array<float, T> y{};
+    bool seeded = false;
+
+    __attribute__((noinline)) std::size_t run(const IqSample* frame) {
+        std::size_t first = none;
+        for (std::size_t j = 0; j < T; ++j) {
+            const auto i = static_cast<float>(frame[R + j].i);
+            const auto q = static_cast<float>(frame[R + j].q);
+            const float m = std::sqrt(i * i + q * q);
+            const float v = seeded ? y[j] + (m - y[j]) / 3.0F : m;
+            y[j] = v;
+            if (first == none && v > batdeck::paper_threshold) { first = j; }
+        }
+        seeded = true;
+        return first;
+    }
+};
+
+batdeck::control::RangeMeasurement plain_measurement(std::size_t first) {
+    if (first == none) { return batdeck::control::RangeMeasurement::free_range(); }
+    const float k = static_cast<float>(first + R) - 4.0F;
+    return batdeck::control::RangeMeasurement::obstacle_at(k > 0.0F ? k * 0.01372F : 0.0F);
+}
+
+__attribute__((noinline)) void empty_work(void*) { __asm__ volatile("" ::: "memory"); }
+
+__attribute__((noinline)) void magnitudes_portable(const IqSample* f, Mag16* out) {
+    const batdeck::SqrtfMagnitude magnitude{};
+    for (std::size_t j = 0; j < T; ++j) { out[j] = batdeck::to_mag16(magnitude(f[R + j])); }
+}
+
+__attribute__((noinline)) void magnitudes_m4(const IqSample* f, Mag16* out) {
+    for (std::size_t j = 0; j < T; j += 2) {
+        std::uint32_t w[2];
+        std::memcpy(w, f + R + j, sizeof w);
+        std::uint32_t a;
+        std::uint32_t b;
+        batdeck::m4::mag16_pair(batdeck::m4::iq_square_sum(w[0]), batdeck::m4::iq_square_sum(w[1]),
+                                a, b);
+        out[j] = static_cast<Mag16>(a);
+        out[j + 1] = static_cast<Mag16>(b);
+    }
+}
+
+__attribute__((noinline)) void ema_portable(batdeck::SlowTimeEma<Mag16, T, 3>& ema,
+                                            const Mag16* x) {
+    for (std::size_t j = 0; j < T; ++j) { (void)ema(j, x[j]); }
+    ema.end_frame();
+}
+
+__attribute__((noinline)) void ema_m4(Mag16* state, const Mag16* x) {
+    for (std::size_t j = 0; j < T; j += 2) {
+        std::uint32_t yy;
+        std::memcpy(&yy, state + j, sizeof yy);
+        yy = batdeck::kernel_cortex_m4::kdetail::ema_pair<3>(yy, x[j], x[j + 1]);
+        std::memcpy(state + j, &yy, sizeof yy);
+    }
+}
+
+__attribute__((noinline)) batdeck::Detection range(std::span<const Mag16, T> filtered,
+                                                   const batdeck::PipelineSettings& s) {
+    const Mag16 thr = batdeck::threshold_as<Mag16>(s.threshold);
+    const std::size_t first = batdeck::FirstPeakRanger<Mag16>{thr}(filtered);
+    return batdeck::crossing_detection<Mag16>(filtered, first, R, thr, s);
+}
+
+struct State {
+    batdeck::reference_pipeline kernel;
+    batdeck::reference_pipeline portable;
+    batdeck::reference_pipeline headline;
+    batdeck::control::OaController controller{1};
+    batdeck::control::OaController headline_controller{1};
+    batdeck::control::OaController plain_controller{1};
+    batdeck::SlowTimeEma<Mag16, T, 3> ema;
+    alignas(4) std::array<Mag16, T> ema_state{};
+    alignas(4) std::array<Mag16, T> mags{};
+    PlainFloatChain plain;
+    alignas(4) std::array<IqSample, N> frame{};
+};
+
+}  // namespace
+
+extern "C" int batdeck_image_main() {
+    Line().str("batdeck_m4_cost: regions").print();
+    for (std::uint32_t id = 1; id < region_end; ++id) {
+        Line().str("region ").u32(id).str(" ").str(region_names[id]).print();
+    }
+    Line().str("sizeof reference_pipeline ").u32(sizeof(batdeck::reference_pipeline)).print();
+    Line().str("sizeof OaController ").u32(sizeof(batdeck::control::OaController)).print();
+
+    State st;  // constructed here: firmware runs no global constructors
+    unsigned mismatches = 0;
+    unsigned frames = 0;
+    std::uint32_t worst_stack = 0;
+    bool first_frame = true;
+    for (std::uint32_t k = 0; k < batdeck::golden::frame_count; ++k) {
+        const auto& in = batdeck::golden::inputs[k];
+        if (in.length != N ||
+            in.kind == static_cast<std::uint8_t>(batdeck::golden::FrameKind::special) ||
+            batdeck::golden::expected[k].detection.status != 0) {
+            continue;  // realistic frames only (walls and free range)
+        }
+        std::memcpy(st.frame.data(), batdeck::golden::frames[k], sizeof st.frame);
+        const std::span<const IqSample> frame(st.frame);
+        ++frames;
+
+        if (first_frame) {
+            // The unseeded first frame runs the portable loop; measured once, separately.
+            measure(first_frame_pipeline_and_controller, [&] {
+                const batdeck::Detection d = st.headline.process(frame);
+                (void)st.headline_controller(d, 0.030F);
+            });
+            (void)st.kernel.process(frame);
+            (void)st.portable.process_portable(frame);
+            (void)st.controller(st.kernel.process(frame), 0.030F);
+            first_frame = false;
+            continue;
+        }
+
+        measure(calibration, [&] { empty_work(&st); });
+        measure(frame_checks, [&] {
+            volatile auto s = batdeck::check_frame(frame, N, R);
+            (void)s;
+        });
+        measure(r_magnitude_portable,
+                [&] { magnitudes_portable(st.frame.data(), st.mags.data()); });
+        measure(r_magnitude_m4, [&] { magnitudes_m4(st.frame.data(), st.mags.data()); });
+        measure(r_ema_portable, [&] { ema_portable(st.ema, st.mags.data()); });
+        measure(r_ema_m4, [&] { ema_m4(st.ema_state.data(), st.mags.data()); });
+        batdeck::Detection ranged{};
+        measure(ranging, [&] { ranged = range(st.ema.values(), st.kernel.settings()); });
+        (void)ranged;
+
+        batdeck::Detection dk{};
+        batdeck::Detection dp{};
+        measure(pipeline_kernel, [&] { dk = st.kernel.process(frame); });
+        measure(pipeline_portable, [&] { dp = st.portable.process_portable(frame); });
+        measure(controller_step, [&] { (void)st.controller(dk, 0.030F); });
+
+        batdeck::image::paint_stack(4);
+        const std::uint32_t* const sp = batdeck::image::current_sp();
+        measure(pipeline_and_controller, [&] {
+            const batdeck::Detection d = st.headline.process(frame);
+            (void)st.headline_controller(d, 0.030F);
+        });
+        const std::uint32_t used = static_cast<std::uint32_t>(
+            reinterpret_cast<const char*>(sp) -
+            reinterpret_cast<const char*>(batdeck::image::stack_low_water()));
+        worst_stack = used > worst_stack ? used : worst_stack;
+
+        measure(plain_float_loop, [&] { (void)st.plain.run(st.frame.data()); });
+        measure(plain_float_loop_and_controller, [&] {
+            (void)st.plain_controller(plain_measurement(st.plain.run(st.frame.data())), 0.030F);
+        });
+
+        const auto a = st.kernel.filtered_values();
+        const auto b = st.portable.filtered_values();
+        bool same = dk.status == dp.status && dk.target == dp.target && dk.index == dp.index &&
+                    std::memcmp(&dk.distance_m, &dp.distance_m, sizeof(float)) == 0;
+        for (std::size_t j = 0; j < T; ++j) { same = same && a[j] == b[j]; }
+        if (!same) {
+            Line().str("MISMATCH: kernel and portable loop differ on frame ").u32(k).print();
+            ++mismatches;
+        }
+    }
+    Line().str("frames ").u32(frames).print();
+    Line().str("stack pipeline+controller ").u32(worst_stack).print();
+    Line().str(mismatches == 0 ? "PASS" : "FAIL").print();
+    return mismatches == 0 ? 0 : 1;
+}

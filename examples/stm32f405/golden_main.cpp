@@ -1,0 +1,158 @@
+// SPDX-License-Identifier: Apache-2.0
+// batdeck_m4_golden: the golden vectors on an (emulated) STM32F405. Runs the reference pipeline
+// (the Cortex-M4 kernel and the portable loop), the OaController (fixed seed) and the SensingLoop
+// over a replay port through every committed frame and compares every output bit for bit with
+// what the host computed (tests/golden/golden_vectors.hpp). Exit code 0 only if all match.
+//
+//   qemu-system-arm -M netduinoplus2 -nographic -semihosting-config enable=on,target=native
+//       -kernel build/m4/examples/stm32f405/batdeck_m4_golden.elf
+
+#include <cstdint>
+#include <type_traits>
+
+#include "batdeck/batdeck.hpp"
+#include "batdeck/profile/profile.hpp"
+#include "golden/golden_run.hpp"
+#include "golden/golden_vectors.hpp"
+#include "semihosting.hpp"
+#include "startup.hpp"
+
+namespace {
+
+using batdeck::image::Line;
+namespace golden = batdeck::golden;
+
+unsigned assert_calls = 0;
+void count_assert(const char*, const char*, unsigned) noexcept { ++assert_calls; }
+
+void report(const char* what, std::uint32_t frame, std::uint32_t got, std::uint32_t want) {
+    Line()
+        .str("MISMATCH frame ")
+        .u32(frame)
+        .str(" ")
+        .str(what)
+        .str(": got ")
+        .hex(got)
+        .str(" expected ")
+        .hex(want)
+        .print();
+}
+
+unsigned compare(std::uint32_t k, const golden::DetectionBits& got,
+                 const golden::DetectionBits& want, const char* where) {
+    unsigned bad = 0;
+    const auto check = [&](const char* field, std::uint32_t g, std::uint32_t w) {
+        if (g != w) {
+            Line().str(where).str(" ").str(field).print();
+            report("detection", k, g, w);
+            ++bad;
+        }
+    };
+    check("status", got.status, want.status);
+    check("target", got.target, want.target);
+    check("index", got.index, want.index);
+    check("refined_index", got.refined_index, want.refined_index);
+    check("distance_m", got.distance_m, want.distance_m);
+    check("amplitude", got.amplitude, want.amplitude);
+    return bad;
+}
+
+unsigned compare(std::uint32_t k, const golden::SetpointBits& got, const golden::SetpointBits& want,
+                 const char* where) {
+    unsigned bad = 0;
+    const auto check = [&](const char* field, std::uint32_t g, std::uint32_t w) {
+        if (g != w) {
+            Line().str(where).str(" ").str(field).print();
+            report("setpoint", k, g, w);
+            ++bad;
+        }
+    };
+    check("forward_mps", got.forward_mps, want.forward_mps);
+    check("lateral_mps", got.lateral_mps, want.lateral_mps);
+    check("yaw_rate_dps", got.yaw_rate_dps, want.yaw_rate_dps);
+    check("hold_height", got.hold_height, want.hold_height);
+    check("mode", got.mode, want.mode);
+    return bad;
+}
+
+}  // namespace
+
+extern "C" int batdeck_image_main() {
+    Line()
+        .str("batdeck_m4_golden: profile ")
+        .str(batdeck::active_profile::name)
+        .str(", ")
+        .u32(golden::frame_count)
+        .str(" frames")
+        .print();
+    unsigned failures = 0;
+    if (!std::is_same_v<batdeck::active_profile, batdeck::profile_cortex_m4> ||
+        !batdeck::m4::uses_dsp_instructions || !batdeck::m4::uses_vfp_instructions) {
+        Line().str("FAIL: the Cortex-M4 profile (DSP + VFP instructions) is not active").print();
+        ++failures;
+    }
+
+    batdeck::image::paint_stack();
+    const std::uint32_t* const sp_before = batdeck::image::current_sp();
+    unsigned frames_ok = 0;
+    {
+        golden::GoldenRunner runner;  // ~7 kB: on the stack, constructed here (no global ctors)
+        if (!runner.started()) {
+            Line().str("FAIL: the sensing loop did not start").print();
+            ++failures;
+        }
+        for (std::uint32_t k = 0; k < golden::frame_count; ++k) {
+            const golden::FrameResult r = runner.step(golden::frames[k], golden::inputs[k]);
+            const golden::Expected& e = golden::expected[k];
+            unsigned bad = compare(k, r.outputs.detection, e.detection, "pipeline");
+            bad += compare(k, r.outputs.setpoint, e.setpoint, "controller");
+            bad += compare(k, r.outputs.loop.detection, e.loop.detection, "loop");
+            bad += compare(k, r.outputs.loop.setpoint, e.loop.setpoint, "loop");
+            if (r.outputs.loop.port != e.loop.port || r.outputs.loop.stale != e.loop.stale ||
+                r.outputs.loop.dt_s != e.loop.dt_s ||
+                r.outputs.loop.timestamp_us != e.loop.timestamp_us) {
+                report("loop port/stale/dt/timestamp", k, r.outputs.loop.dt_s, e.loop.dt_s);
+                ++bad;
+            }
+            if (!r.portable_agrees) {
+                Line().str("MISMATCH frame ").u32(k).str(": process_portable() differs").print();
+                ++bad;
+            }
+            if (!r.unaligned_agrees) {
+                Line().str("MISMATCH frame ").u32(k).str(": 2-byte aligned frame differs").print();
+                ++bad;
+            }
+            failures += bad;
+            frames_ok += bad == 0 ? 1U : 0U;
+        }
+    }
+    const std::uint32_t* const low = batdeck::image::stack_low_water();
+    Line()
+        .str("stack used by the golden run: ")
+        .u32(static_cast<std::uint32_t>(reinterpret_cast<const char*>(sp_before) -
+                                        reinterpret_cast<const char*>(low)))
+        .str(" bytes")
+        .print();
+
+    // The firmware assertion policy: the handler hook is called (and may return).
+    const batdeck::assert_handler previous = batdeck::set_assert_handler(count_assert);
+    volatile int two = 2;
+    BATDECK_ASSERT(two == 3);
+    (void)batdeck::set_assert_handler(previous);
+    if (assert_calls != 1) {
+        Line().str("FAIL: BATDECK_ASSERT did not call the handler hook").print();
+        ++failures;
+    }
+
+    Line()
+        .str("batdeck_m4_golden: ")
+        .u32(frames_ok)
+        .str("/")
+        .u32(golden::frame_count)
+        .str(" frames bit-identical to the host; ")
+        .u32(failures)
+        .str(" mismatches")
+        .print();
+    Line().str(failures == 0 ? "PASS" : "FAIL").print();
+    return failures == 0 ? 0 : 1;
+}

@@ -1,0 +1,333 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// Host only: builds the golden sequence (synthetic echoes with fixed seeds plus hand-made edge
+/// cases), runs it on the host (golden_run.hpp) and renders golden_vectors.hpp. Used by
+/// generate_golden.cpp (which writes the file) and by golden_test.cpp (which checks that the
+/// committed file is exactly what this produces now).
+
+#include <array>
+#include <bit>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "batdeck/sim/synthetic_echo.hpp"
+#include "golden_run.hpp"
+
+namespace batdeck::golden {
+
+struct GoldenSequence {
+    std::vector<std::array<std::int16_t, 2 * frame_samples>> frames;
+    std::vector<FrameInput> inputs;
+    std::vector<Expected> expected;
+    bool kernels_agree = true;  ///< portable loop and unaligned fallback matched on every frame
+};
+
+namespace gen {
+
+using Frame = std::array<std::int16_t, 2 * frame_samples>;
+
+inline void put(Frame& f, std::size_t k, std::int16_t q, std::int16_t i) {
+    f[2 * k] = q;
+    f[2 * k + 1] = i;
+}
+
+inline Frame from_samples(std::span<const IqSample> s) {
+    Frame f{};
+    for (std::size_t k = 0; k < s.size(); ++k) { put(f, k, s[k].q, s[k].i); }
+    return f;
+}
+
+inline std::uint32_t fbits(float x) { return std::bit_cast<std::uint32_t>(x); }
+
+/// A quiet frame: small constant noise floor (about 141 LSB), ringdown above the threshold in
+/// the first samples. Edge-case frames are built on top of it.
+inline Frame quiet() {
+    Frame f{};
+    for (std::size_t k = 0; k < frame_samples; ++k) {
+        const auto v = static_cast<std::int16_t>(k < 12 ? 30000 - 2400 * static_cast<int>(k) : 100);
+        put(f, k, v, static_cast<std::int16_t>(k % 2 == 0 ? 100 : -100));
+    }
+    return f;
+}
+
+class Builder {
+public:
+    explicit Builder(GoldenSequence& out) : out_(out) {}
+
+    /// A synthetic echo of a wall at `d` metres (d <= 0: no reflector).
+    void wall(float d, FrameInput in = base(), float amplitude = 12000.0F) {
+        sim::SyntheticEchoSettings s;
+        s.echo_amplitude_lsb = amplitude;
+        sim::SyntheticEcho echo(next_seed_++, s);
+        std::array<IqSample, frame_samples> samples{};
+        echo(samples, d);
+        in.kind = static_cast<std::uint8_t>(d > 0.0F ? FrameKind::wall : FrameKind::free);
+        in.wall_mm = d > 0.0F ? static_cast<std::uint32_t>(d * 1000.0F + 0.5F) : 0U;
+        add(from_samples(samples), in);
+    }
+    void special(const Frame& f, FrameInput in = base()) {
+        in.kind = static_cast<std::uint8_t>(FrameKind::special);
+        add(f, in);
+    }
+
+    static FrameInput base() {
+        FrameInput in{};
+        in.length = frame_samples;
+        in.dt_bits = fbits(0.030F);
+        in.advance_us = 30000;
+        return in;
+    }
+
+private:
+    void add(const Frame& f, const FrameInput& in) {
+        out_.frames.push_back(f);
+        out_.inputs.push_back(in);
+    }
+    GoldenSequence& out_;
+    std::uint32_t next_seed_ = 20240;
+};
+
+inline FrameInput with_dt(float dt, std::uint32_t advance_us = 30000) {
+    FrameInput in = Builder::base();
+    in.dt_bits = fbits(dt);
+    in.advance_us = advance_us;
+    return in;
+}
+
+inline FrameInput with_fault(PortFault f) {
+    FrameInput in = Builder::base();
+    in.port_fault = static_cast<std::uint8_t>(f);
+    return in;
+}
+
+inline FrameInput with_reset() {
+    FrameInput in = Builder::base();
+    in.reset = 1;
+    return in;
+}
+
+}  // namespace gen
+
+/// The sequence: an approach to a wall down to the stop distance, exploration ticks (one while
+/// blocked), free range, every rejection (all-zero, saturated, wrong length), -32768 corners and
+/// full-scale saturation of the 16-bit state, port faults and a stale frame for the loop,
+/// resets (re-seeding), crossings exactly at the threshold, at the first and the last tracked
+/// sample and at every position of a four-sample group, and bad controller time steps.
+inline GoldenSequence make_sequence() {
+    using namespace gen;
+    GoldenSequence seq;
+    Builder b(seq);
+
+    // Approach: 2.0 m down to 0.30 m, then exploration ticks (10 s period) while blocked.
+    // Two frames per distance (the slow-time EMA needs the echo to stay), strong echoes.
+    for (const float d : {2.0F, 1.6F, 1.2F, 1.0F, 0.85F, 0.72F, 0.6F, 0.5F, 0.42F, 0.36F}) {
+        b.wall(d, Builder::base(), 20000.0F);
+        b.wall(d - 0.01F, Builder::base(), 20000.0F);
+    }
+    b.wall(0.30F, with_dt(9.9F, 9'900'000));
+    b.wall(0.30F, with_dt(0.2F, 200'000));         // tick while blocked: the turn direction is kept
+    for (int k = 0; k < 3; ++k) { b.wall(0.0F); }  // free range: the velocity ramps up
+
+    // Rejections.
+    b.special(Frame{});  // all zero
+    {
+        Frame f = quiet();
+        for (std::size_t k = 20; k < frame_samples; ++k) {
+            const std::int16_t lo = std::numeric_limits<std::int16_t>::min();
+            const std::int16_t hi = std::numeric_limits<std::int16_t>::max();
+            switch (k % 3) {
+                case 0: put(f, k, lo, hi); break;
+                case 1: put(f, k, hi, lo); break;
+                default: put(f, k, lo, lo); break;
+            }
+        }
+        b.special(f);  // saturated after the mask
+    }
+    // -32768 corners: q² + i² = 2^31 (the one SMUAD sum beyond int32), full-scale magnitudes.
+    {
+        Frame f = quiet();
+        const std::int16_t lo = std::numeric_limits<std::int16_t>::min();
+        const std::int16_t hi = std::numeric_limits<std::int16_t>::max();
+        put(f, 5, lo, lo);
+        put(f, 100, lo, lo);
+        put(f, 101, lo, lo);
+        put(f, 150, hi, hi);
+        put(f, 151, lo, 0);
+        put(f, 152, 0, lo);
+        put(f, 153, hi, lo);
+        put(f, 203, lo, lo);
+        put(f, 339, lo, lo);
+        b.special(f);
+        b.special(f);  // seeded: the state climbs to 65535 (full scale)
+        b.special(f);
+    }
+    {
+        FrameInput in = Builder::base();
+        in.length = frame_samples - 1;  // wrong length
+        b.wall(1.0F, in);
+    }
+
+    // Port faults (the sensing loop only; the direct path processes these frames normally).
+    b.wall(1.0F);
+    b.wall(1.0F, with_fault(PortFault::stale));
+    b.wall(1.0F, with_fault(PortFault::timeout));
+    b.wall(1.0F, with_fault(PortFault::bus_error));
+    b.wall(1.0F, with_fault(PortFault::trigger_error));
+    b.wall(1.0F, with_fault(PortFault::trigger_error));
+    b.wall(1.0F, with_fault(PortFault::timeout));
+    b.wall(1.0F, with_fault(PortFault::timeout));  // past the 100 ms data timeout: failsafe
+    b.wall(1.0F);
+
+    // Reset, then far and weak echoes.
+    b.wall(4.4F, with_reset());
+    b.wall(4.4F);
+    b.wall(3.0F);
+    b.wall(2.5F);
+    b.wall(1.5F, Builder::base(), 6200.0F);  // weak: near the threshold
+    b.wall(2.2F, Builder::base(), 7000.0F);
+
+    // Exact threshold: 6000 LSB is not above it, 6000.5 LSB is (Mag16 12000 vs 12001).
+    // Twice each: the first frame after a reset seeds (portable loop), the second runs the
+    // kernel with y = x exactly.
+    const auto twice = [&](const Frame& f) {
+        b.special(f, with_reset());
+        b.special(f);
+    };
+    {
+        Frame f = quiet();
+        put(f, 60, 0, 6000);    // exactly 6000: not a crossing
+        put(f, 101, 78, 6000);  // 6000.507 -> Mag16 12001: the crossing, odd index
+        twice(f);
+    }
+    {
+        Frame f = quiet();
+        put(f, 20, 0, 20000);  // the first tracked sample crosses
+        put(f, 21, 0, 20000);
+        twice(f);
+    }
+    {
+        Frame f = quiet();
+        put(f, 339, 9000, -9000);  // only the last sample
+        twice(f);
+    }
+    for (std::size_t k = 200; k < 204; ++k) {  // every position within a group of four
+        Frame f = quiet();
+        put(f, k, -7000, 7000);
+        twice(f);
+    }
+
+    // Bad controller time steps (direct path), a clock that stands still (loop), a big step.
+    b.wall(1.0F, with_reset());
+    b.wall(1.0F, with_dt(std::numeric_limits<float>::quiet_NaN()));
+    b.wall(1.0F, with_dt(-0.030F));
+    b.wall(1.0F, with_dt(std::numeric_limits<float>::infinity()));
+    b.wall(1.0F, with_dt(0.0F, 0));
+    b.wall(0.25F);
+    b.wall(1.2F, Builder::base(), 40000.0F);   // the echo clips the ADC
+    b.wall(0.0F, with_dt(10.5F, 10'500'000));  // free, with an exploration tick
+    b.wall(3.5F);
+    b.wall(0.0F, with_reset());
+    b.wall(0.7F);
+    b.wall(0.62F);
+
+    GoldenRunner runner;
+    for (std::size_t k = 0; k < seq.frames.size(); ++k) {
+        const FrameResult r = runner.step(seq.frames[k].data(), seq.inputs[k]);
+        seq.expected.push_back(r.outputs);
+        seq.kernels_agree = seq.kernels_agree && r.portable_agrees && r.unaligned_agrees;
+    }
+    return seq;
+}
+
+namespace gen {
+
+inline void append(std::string& s, const char* fmt, unsigned long long v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, fmt, v);
+    s += buf;
+}
+
+// (snprintf rather than std::string operator+: GCC 12 at -O3 reports a bogus -Wrestrict there)
+inline std::string render(const DetectionBits& d) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "{%u, %u, %u, 0x%08X, 0x%08X, 0x%08X}", unsigned{d.status},
+                  unsigned{d.target}, unsigned{d.index}, unsigned{d.refined_index},
+                  unsigned{d.distance_m}, unsigned{d.amplitude});
+    return buf;
+}
+
+inline std::string render(const SetpointBits& p) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "{0x%08X, 0x%08X, 0x%08X, %u, %u}", unsigned{p.forward_mps},
+                  unsigned{p.lateral_mps}, unsigned{p.yaw_rate_dps}, unsigned{p.hold_height},
+                  unsigned{p.mode});
+    return buf;
+}
+
+}  // namespace gen
+
+/// The text of golden_vectors.hpp for `seq`.
+inline std::string render_header(const GoldenSequence& seq) {
+    using namespace gen;
+    std::string s;
+    s += "// SPDX-License-Identifier: Apache-2.0\n";
+    s += "// Generated by tests/golden/generate_golden.cpp from batdeck's own code: do not edit.\n";
+    s += "// Regenerate: cmake --build --preset dev --target batdeck_golden_regenerate\n";
+    s += "// The host test Golden.CommittedFileIsCurrent fails when this file is stale.\n";
+    s += "// clang-format off\n";
+    s += "#pragma once\n\n#include <cstdint>\n\n#include \"golden_types.hpp\"\n\n";
+    s += "namespace batdeck::golden {\n\n";
+    append(s, "inline constexpr std::uint32_t frame_count = %llu;\n\n", seq.frames.size());
+    s += "/// I/Q frames, q and i interleaved (SonicLib order), 340 pairs each.\n";
+    s += "alignas(4) inline constexpr std::int16_t frames[frame_count][680] = {\n";
+    for (std::size_t k = 0; k < seq.frames.size(); ++k) {
+        append(s, "    // frame %llu\n    {", k);
+        for (std::size_t j = 0; j < seq.frames[k].size(); ++j) {
+            if (j % 24 == 0 && j != 0) { s += "\n     "; }
+            s += std::to_string(seq.frames[k][j]);
+            s += j + 1 < seq.frames[k].size() ? "," : "";
+        }
+        s += "},\n";
+    }
+    s += "};\n\n";
+    s += "/// {length, reset, port_fault, kind, dt_bits, advance_us, wall_mm}\n";
+    s += "inline constexpr FrameInput inputs[frame_count] = {\n";
+    for (const FrameInput& in : seq.inputs) {
+        char buf[128];
+        std::snprintf(buf, sizeof buf, "    {%u, %u, %u, %u, 0x%08X, %u, %u},\n",
+                      unsigned{in.length}, unsigned{in.reset}, unsigned{in.port_fault},
+                      unsigned{in.kind}, unsigned{in.dt_bits}, unsigned{in.advance_us},
+                      unsigned{in.wall_mm});
+        s += buf;
+    }
+    s += "};\n\n";
+    s += "/// {detection, setpoint, loop step} per frame; floats as IEEE-754 bit patterns.\n";
+    s += "inline constexpr Expected expected[frame_count] = {\n";
+    for (std::size_t k = 0; k < seq.expected.size(); ++k) {
+        const Expected& e = seq.expected[k];
+        append(s, "    // frame %llu\n", k);
+        char buf[128];
+        std::snprintf(buf, sizeof buf, "%u, %u, ", unsigned{e.loop.port}, unsigned{e.loop.stale});
+        s += "    {";
+        s += render(e.detection);
+        s += ",\n     ";
+        s += render(e.setpoint);
+        s += ",\n     {";
+        s += buf;
+        s += render(e.loop.detection);
+        s += ", ";
+        s += render(e.loop.setpoint);
+        std::snprintf(buf, sizeof buf, ", 0x%08X, %u}},\n", unsigned{e.loop.dt_s},
+                      unsigned{e.loop.timestamp_us});
+        s += buf;
+    }
+    s += "};\n\n}  // namespace batdeck::golden\n// clang-format on\n";
+    return s;
+}
+
+}  // namespace batdeck::golden

@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: Apache-2.0
+// The golden vectors on the host: recomputing every frame gives the committed outputs bit for
+// bit (the bare-metal image batdeck_m4_golden checks the same on an emulated STM32F405), and the
+// committed file is exactly what the generator produces from the current code.
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+
+#include "golden/golden_generator.hpp"
+#include "golden/golden_run.hpp"
+#include "golden/golden_vectors.hpp"
+
+namespace {
+
+using namespace batdeck::golden;
+
+std::string describe(const DetectionBits& d) {
+    std::ostringstream s;
+    s << "{status " << unsigned{d.status} << ", target " << unsigned{d.target} << ", index "
+      << d.index << std::hex << ", refined 0x" << d.refined_index << ", distance 0x" << d.distance_m
+      << ", amplitude 0x" << d.amplitude << "}";
+    return s.str();
+}
+
+std::string describe(const SetpointBits& p) {
+    std::ostringstream s;
+    s << std::hex << "{forward 0x" << p.forward_mps << ", lateral 0x" << p.lateral_mps << ", yaw 0x"
+      << p.yaw_rate_dps << std::dec << ", hold " << unsigned{p.hold_height} << ", mode "
+      << unsigned{p.mode} << "}";
+    return s.str();
+}
+
+TEST(Golden, SequenceCoversTheEdgeCases) {
+    bool rejected[6] = {};
+    unsigned targets = 0;
+    unsigned faults = 0;
+    for (std::uint32_t k = 0; k < frame_count; ++k) {
+        rejected[expected[k].detection.status] = true;
+        targets += expected[k].detection.target;
+        faults += inputs[k].port_fault != 0 ? 1U : 0U;
+    }
+    EXPECT_TRUE(rejected[0]);
+    EXPECT_TRUE(rejected[1]) << "a wrong-length frame";
+    EXPECT_TRUE(rejected[2]) << "an all-zero frame";
+    EXPECT_TRUE(rejected[3]) << "a saturated frame";
+    EXPECT_GE(targets, 30U);
+    EXPECT_GE(faults, 5U);
+}
+
+TEST(Golden, HostRecomputesEveryOutputBitForBit) {
+    GoldenRunner runner;
+    ASSERT_TRUE(runner.started());
+    for (std::uint32_t k = 0; k < frame_count; ++k) {
+        const FrameResult r = runner.step(frames[k], inputs[k]);
+        const Expected& e = expected[k];
+        EXPECT_EQ(r.outputs.detection, e.detection)
+            << "frame " << k << ": got " << describe(r.outputs.detection) << ", committed "
+            << describe(e.detection);
+        EXPECT_EQ(r.outputs.setpoint, e.setpoint)
+            << "frame " << k << ": got " << describe(r.outputs.setpoint) << ", committed "
+            << describe(e.setpoint);
+        EXPECT_EQ(r.outputs.loop, e.loop)
+            << "frame " << k << ": loop step differs (port " << unsigned{r.outputs.loop.port}
+            << " vs " << unsigned{e.loop.port} << ", detection "
+            << describe(r.outputs.loop.detection) << " vs " << describe(e.loop.detection)
+            << ", setpoint " << describe(r.outputs.loop.setpoint) << " vs "
+            << describe(e.loop.setpoint) << ")";
+        EXPECT_TRUE(r.portable_agrees) << "frame " << k << ": process_portable() differs";
+        EXPECT_TRUE(r.unaligned_agrees) << "frame " << k << ": a 2-byte aligned frame differs";
+    }
+}
+
+TEST(Golden, CommittedFileIsCurrent) {
+    const std::string path = std::string(BATDECK_TEST_SOURCE_DIR) + "/golden/golden_vectors.hpp";
+    std::ifstream in(path, std::ios::binary);
+    ASSERT_TRUE(in.good()) << "cannot read " << path;
+    const std::string committed((std::istreambuf_iterator<char>(in)),
+                                std::istreambuf_iterator<char>());
+    const GoldenSequence seq = make_sequence();
+    EXPECT_TRUE(seq.kernels_agree);
+    const std::string now = render_header(seq);
+    // Not EXPECT_EQ on the strings: a 230 kB diff helps nobody.
+    EXPECT_TRUE(committed == now)
+        << path << " is stale (" << committed.size() << " bytes committed, " << now.size()
+        << " generated): regenerate it with\n  cmake --build --preset dev --target "
+           "batdeck_golden_regenerate\nand review the diff (a changed output is a behaviour "
+           "change on the drone too).";
+}
+
+}  // namespace
