@@ -21,7 +21,7 @@ namespace batdeck_cf {
 
 /// One measurement in SonicLib's terms, as the port asks the bus to program it.
 struct IcuMeasurement {
-    std::uint8_t odr_code = 5;     ///< ch_odr_t: CH_ODR_FREQ_DIV_2/4/8 = 6/5/4
+    std::uint8_t odr_code = 5;      ///< ch_odr_t: CH_ODR_FREQ_DIV_2/4/8 = 6/5/4
     std::uint16_t tx_cycles = 512;  ///< ch_meas_add_segment_tx(num_cycles)
     std::uint16_t samples = 340;    ///< receive samples, all segments together
     bool optimize_ringdown = true;  ///< ch_meas_optimize: SonicLib's active ringdown damping
@@ -37,8 +37,8 @@ template <class B>
 concept IcuBus = requires(B& b, const IcuMeasurement& m, batdeck::IqSample* dst, std::uint16_t n,
                           std::uint32_t timeout_ms) {
     { b.open() } -> std::same_as<bool>;  ///< bring the sensor up (once): program, calibrate
-    { b.write_measurement(m) } -> std::same_as<bool>;       ///< program one measurement
-    { b.trigger() } -> std::same_as<bool>;                  ///< start one measurement
+    { b.write_measurement(m) } -> std::same_as<bool>;            ///< program one measurement
+    { b.trigger() } -> std::same_as<bool>;                       ///< start one measurement
     { b.wait_data_ready(timeout_ms) } -> std::same_as<BusWait>;  ///< INT1 data-ready
     { b.read_iq(dst, n) } -> std::same_as<bool>;                 ///< n I/Q pairs from sample 0
     { b.frequency_hz() } -> std::same_as<std::uint32_t>;         ///< calibrated f_op
@@ -46,8 +46,8 @@ concept IcuBus = requires(B& b, const IcuMeasurement& m, batdeck::IqSample* dst,
 };
 
 /// The SonicLib measurement for a batdeck MeasurementConfig.
-[[nodiscard]] constexpr IcuMeasurement to_icu_measurement(
-    const batdeck::hal::MeasurementConfig& c) noexcept {
+[[nodiscard]] constexpr IcuMeasurement
+to_icu_measurement(const batdeck::hal::MeasurementConfig& c) noexcept {
     IcuMeasurement m;
     m.odr_code = batdeck::soniclib_odr_code(c.odr);
     m.tx_cycles = c.tx_cycles;

@@ -59,8 +59,9 @@ bool SoniclibBus::write_measurement(const IcuMeasurement& m) noexcept {
     err |= ch_meas_add_segment_tx(d, meas, m.tx_cycles, tx_pulse_width, tx_phase, 0);
     err |= ch_meas_add_segment_rx(d, meas, rx_low_gain_samples, rx_low_gain_reduce,
                                   rx_low_gain_atten, 0);
-    err |= ch_meas_add_segment_rx(d, meas, static_cast<std::uint16_t>(m.samples - rx_low_gain_samples),
-                                  rx_gain_reduce, rx_atten, 1);  // data-ready when done
+    err |=
+        ch_meas_add_segment_rx(d, meas, static_cast<std::uint16_t>(m.samples - rx_low_gain_samples),
+                               rx_gain_reduce, rx_atten, 1);  // data-ready when done
     err |= ch_meas_write_config(d);
     if (err == 0 && m.optimize_ringdown) {
         // SonicLib's active ringdown damping: re-measures the transducer (about 250 ms) and

@@ -39,7 +39,8 @@ struct CommandLimits {
 }
 
 /// Hovering at `z_m` without moving.
-[[nodiscard]] constexpr VelocityCommand hover_at(float z_m, const CommandLimits& lim = {}) noexcept {
+[[nodiscard]] constexpr VelocityCommand hover_at(float z_m,
+                                                 const CommandLimits& lim = {}) noexcept {
     VelocityCommand c;
     const float z = clamp_finite(z_m, lim.max_height_m);
     c.z_m = z > 0.0F ? z : 0.0F;
@@ -55,9 +56,9 @@ struct CommandLimits {
 
 /// The controller's setpoint at height `z_m`. The controller always holds height
 /// (`hold_height`); its forward velocity and yaw rate pass through, limited.
-[[nodiscard]] constexpr VelocityCommand to_velocity_command(const batdeck::control::Setpoint& sp,
-                                                            float z_m,
-                                                            const CommandLimits& lim = {}) noexcept {
+[[nodiscard]] constexpr VelocityCommand
+to_velocity_command(const batdeck::control::Setpoint& sp, float z_m,
+                    const CommandLimits& lim = {}) noexcept {
     VelocityCommand c = hover_at(z_m, lim);
     c.vx_mps = clamp_finite(sp.forward_mps, lim.max_speed_mps);
     c.vy_mps = clamp_finite(sp.lateral_mps, lim.max_speed_mps);

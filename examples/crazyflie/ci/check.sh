@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# Compile check of the BatDeck Crazyflie app's portable part, for the Crazyflie's STM32F405.
+#
+#   examples/crazyflie/ci/check.sh [--no-host]
+#
+# 1. Compiles the translation units that need neither the Crazyflie firmware nor SonicLib
+#    (app_instance.cpp: the objects in static storage, the sensor port, the OA app, the
+#    sensing loop; soniclib_bus.cpp: the SonicLib calls; icu_bsp.c: SonicLib's board
+#    support) with arm-none-eabi-g++/gcc and the firmware's flags (-Os -Werror -Wall
+#    -Wdouble-promotion -Wmissing-braces -fno-exceptions ...), plus the -std=gnu++20
+#    -fno-rtti the app's Kbuild adds for C++. SonicLib and usecTimestamp come from the stub
+#    headers in ci/stubs (declarations only).
+# 2. Fails when an object needs the heap, exceptions, RTTI, guard variables or double
+#    arithmetic (malloc/free/_sbrk, operator new/delete, __cxa_*, _Unwind_*, typeinfo,
+#    __aeabi_d*, __aeabi_f2d, ...), and prints the undefined symbols (what the firmware
+#    and SonicLib must provide), the static RAM and the largest stack frames.
+# 3. Unless --no-host: builds ci/host_check.cpp with the host compiler (ASan/UBSan) and runs it:
+#    the port, the flight rules and the setpoint conversion against a fake SonicLib bus.
+#
+# Environment: ARM_PREFIX (default arm-none-eabi-), HOST_CXX (default c++),
+#              OUT (default <repo>/build/crazyflie-ci).
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+app="$(cd "$here/.." && pwd)"
+root="$(cd "$app/../.." && pwd)"
+out="${OUT:-$root/build/crazyflie-ci}"
+prefix="${ARM_PREFIX:-arm-none-eabi-}"
+host=1
+[ "${1:-}" = "--no-host" ] && host=0
+
+mkdir -p "$out/m4"
+cxx="${prefix}g++"
+command -v "$cxx" >/dev/null || {
+    echo "error: $cxx not found (Debian: apt-get install -y gcc-arm-none-eabi" \
+        "libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib)" >&2
+    exit 1
+}
+
+# The Crazyflie firmware's flags for C++ (tools/kbuild/Makefile.kbuild, Makefile) and the
+# app's own (src/cxx/Kbuild).
+# (as in the command lines of a real build: build/.../.app_main.o.cmd)
+flags=(
+    -D__firmware__ -fno-exceptions -Wall -Wmissing-braces -fno-strict-aliasing
+    -ffunction-sections -fdata-sections -Wdouble-promotion -DCRAZYFLIE_FW
+    -fno-delete-null-pointer-checks -Wno-unused-but-set-variable -Wno-unused-const-variable
+    -fomit-frame-pointer -fno-strict-overflow -fconserve-stack -Werror=date-time
+    -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -fno-math-errno
+    -DARM_MATH_CM4 -D__FPU_PRESENT=1 -mfp16-format=ieee
+    -Wno-array-bounds -Wno-stringop-overread -Wno-stringop-overflow
+    -DSTM32F4XX -DSTM32F40_41xxx -DHSE_VALUE=8000000 -DUSE_STDPERIPH_DRIVER
+    -Os -Werror
+    -std=gnu++20 -fno-rtti -DDECK_SPI_MODE3
+    -fstack-usage
+)
+includes=(-I"$root/include" -I"$app/src/include" -I"$app/src/cxx" -I"$here/stubs")
+units=(app_instance soniclib_bus)
+
+for u in "${units[@]}"; do
+    echo "M4  src/cxx/$u.cpp"
+    "$cxx" "${flags[@]}" "${includes[@]}" -c "$app/src/cxx/$u.cpp" -o "$out/m4/$u.o"
+done
+objs=("${units[@]/#/$out/m4/}")
+objs=("${objs[@]/%/.o}")
+
+# The SonicLib board support is C and includes no firmware header either: the firmware's C
+# flags (-std=gnu11 instead of the C++ ones).
+cflags=("${flags[@]/-std=gnu++20/-std=gnu11}")
+cflags=("${cflags[@]/-fno-rtti/-Werror=implicit-int}")
+echo "M4  src/icu_bsp.c"
+"${prefix}gcc" "${cflags[@]}" -I"$app/src/include" -I"$here/stubs" -c "$app/src/icu_bsp.c" \
+    -o "$out/m4/icu_bsp.o"
+objs+=("$out/m4/icu_bsp.o")
+
+# Forbidden runtime: heap, exceptions, RTTI, guard variables, double soft-float, errno.
+forbidden='^(malloc|calloc|realloc|free|_sbrk|_malloc_r|_free_r|__errno|_Znw.*|_Zna.*|_Zdl.*|_Zda.*|__cxa_.*|_Unwind_.*|__gxx_personality.*|_ZTI.*|_ZTS.*|__aeabi_d.*|__aeabi_f2d|__aeabi_[il2u]*2d|__aeabi_ul2d|__aeabi_l2d)$'
+defined="$("${prefix}nm" --defined-only "${objs[@]}" | awk 'NF == 3 { print $3 }' | sort -u)"
+undefined="$("${prefix}nm" -u "${objs[@]}" | awk 'NF == 2 { print $2 }' | sort -u |
+    comm -23 - <(echo "$defined"))"
+bad="$(grep -E "$forbidden" <<<"$undefined" || true)"
+if [ -n "$bad" ]; then
+    echo "error: forbidden symbols referenced by the app's objects:" >&2
+    echo "$bad" >&2
+    exit 1
+fi
+echo "undefined symbols (provided by the firmware, SonicLib, icu_board.c and libgcc/newlib):"
+sed 's/^/    /' <<<"$undefined"
+"${prefix}size" -t "${objs[@]}"
+echo "largest stack frames (bytes):"
+cat "$out"/m4/*.su | sort -t$'\t' -k2 -n -r | head -n 8 | sed 's/^/    /'
+
+if [ "$host" = 1 ]; then
+    hcxx="${HOST_CXX:-c++}"
+    echo "HOST host_check.cpp"
+    "$hcxx" -std=c++20 -O1 -g -Wall -Wextra -Wpedantic -Werror -Wdouble-promotion \
+        -fsanitize=address,undefined -fno-sanitize-recover=all \
+        -I"$root/include" -I"$app/src/include" -I"$app/src/cxx" \
+        "$here/host_check.cpp" -o "$out/host_check"
+    "$out/host_check"
+fi
+echo "crazyflie app check: OK"
