@@ -36,6 +36,9 @@ cmake --build --preset m4 -j "$JOBS" || fail "build m4"
 banner "m4 (Cortex-M4F images under qemu-system-arm -M netduinoplus2): ctest"
 ctest --preset m4 || fail "ctest m4"
 
+banner "crazyflie app: firmware-independent C++ for the M4 with the Crazyflie's flags"
+bash examples/crazyflie/ci/check.sh || fail "crazyflie app check"
+
 banner "asan (Debug + ASan/UBSan): configure"
 cmake --preset asan || fail "configure asan"
 banner "asan (Debug + ASan/UBSan): build"

@@ -312,3 +312,26 @@ TEST(OaController, PropertyBoundsHoldOnRandomSequences) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(OaController, ResetStartsAFreshRunKeepingTheSettings) {
+    batdeck::control::OaController c(3);
+    batdeck::control::OaControllerSettings s;
+    s.max_forward_mps = 0.8F;
+    ASSERT_EQ(c.configure(s), batdeck::ConfigStatus::ok);
+    for (int k = 0; k < 40; ++k) {
+        (void)c(batdeck::control::RangeMeasurement::free_range(), 0.03F);
+    }
+    ASSERT_FLOAT_EQ(c.last().forward_mps, 0.8F);
+    c.reset(3);
+    EXPECT_EQ(c.elapsed_s(), 0.0F);
+    EXPECT_EQ(c.last(), batdeck::control::Setpoint{});
+    EXPECT_EQ(c.settings().max_forward_mps, 0.8F);
+    batdeck::control::OaController fresh(3);
+    EXPECT_EQ(c.yaw_sign(), fresh.yaw_sign());
+    EXPECT_NEAR(c(batdeck::control::RangeMeasurement::free_range(), 0.03F).forward_mps, 0.05F,
+                1e-6F);
+}
+
+}  // namespace

@@ -207,3 +207,39 @@ TEST(SensingLoop, SinkReceivesEverySetpoint) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(SensingLoop, SenseRunsThePipelineWithoutTheController) {
+    Rig rig;
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    for (int k = 0; k < 10; ++k) {
+        const LoopStep s = rig.loop.sense();
+        EXPECT_TRUE(s.fresh());
+        EXPECT_TRUE(s.detection.has_target());
+        EXPECT_EQ(s.setpoint, batdeck::control::Setpoint{});
+    }
+    EXPECT_EQ(rig.controller.elapsed_s(), 0.0F);  // the controller never ran
+    const LoopStep s = rig.loop.step();
+    EXPECT_NEAR(s.setpoint.forward_mps, 0.05F, 1e-6F);  // speeds up from zero
+}
+
+TEST(SensingLoop, PipelineSettingsRefusedAreNamed) {
+    Rig rig;
+    batdeck::PipelineSettings s;
+    s.threshold = -1.0F;
+    EXPECT_EQ(rig.loop.start(MeasurementConfig{}, s), PortStatus::bad_settings);
+    EXPECT_FALSE(rig.loop.configured());
+}
+
+TEST(SensingLoop, SetThresholdKeepsTheCalibratedGeometry) {
+    Rig rig;
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    ASSERT_EQ(rig.pipeline.set_threshold(7000.0F), batdeck::ConfigStatus::ok);
+    EXPECT_EQ(rig.pipeline.settings().threshold, 7000.0F);
+    EXPECT_EQ(rig.pipeline.settings().geometry.f_op_hz, 49500.0F);
+    EXPECT_EQ(rig.pipeline.set_threshold(0.0F), batdeck::ConfigStatus::bad_threshold);
+    EXPECT_EQ(rig.pipeline.settings().threshold, 7000.0F);
+}
+
+}  // namespace

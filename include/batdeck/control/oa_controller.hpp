@@ -84,6 +84,19 @@ public:
         apply(OaControllerSettings{});
     }
 
+    /// Back to the state after construction (velocity 0, clock 0, no data yet) with a new
+    /// exploration seed; the settings are kept. E.g. at take-off, after sensing on the ground.
+    constexpr void reset(std::uint64_t seed) noexcept {
+        explore_ = ExplorationSign(seed, s_.exploration_period_s);
+        velocity_mps_ = 0.0F;
+        yaw_rate_dps_ = 0.0F;
+        elapsed_s_ = 0.0F;
+        data_age_s_ = 0.0F;
+        distance_m_ = 0.0F;
+        has_distance_ = false;
+        mode_ = OaMode::failsafe;
+    }
+
     /// Applies new settings; on error keeps the previous ones and says why.
     constexpr ConfigStatus configure(const OaControllerSettings& s) noexcept {
         const ConfigStatus status = s.validate();

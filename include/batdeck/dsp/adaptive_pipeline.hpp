@@ -112,6 +112,13 @@ public:
         return status;
     }
     [[nodiscard]] const PipelineSettings& settings() const noexcept { return settings_; }
+    /// Changes only the threshold (LSB), keeping the geometry a SensingLoop set from the
+    /// sensor's calibrated f_op.
+    ConfigStatus set_threshold(float threshold_lsb) noexcept {
+        PipelineSettings s = settings_;
+        s.threshold = threshold_lsb;
+        return configure(s);
+    }
     [[nodiscard]] const AdaptiveSettings& adaptive_settings() const noexcept { return adaptive_; }
 
     void reset() noexcept {

@@ -80,6 +80,13 @@ public:
         return status;
     }
     [[nodiscard]] const PipelineSettings& settings() const noexcept { return settings_; }
+    /// Changes only the threshold (LSB), keeping the geometry a SensingLoop set from the
+    /// sensor's calibrated f_op.
+    ConfigStatus set_threshold(float threshold_lsb) noexcept {
+        PipelineSettings s = settings_;
+        s.threshold = threshold_lsb;
+        return configure(s);
+    }
 
     /// Forgets the slow-time history; the next frame seeds the filter again.
     void reset() noexcept { ema_.reset(); }

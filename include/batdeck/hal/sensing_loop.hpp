@@ -64,7 +64,7 @@ public:
         if (const PortStatus s = port_.configure(config); s != PortStatus::ok) { return s; }
         settings.geometry.f_op_hz = static_cast<float>(port_.operating_frequency_hz());
         settings.geometry.odr = config.odr;
-        if (pipeline_.configure(settings) != ConfigStatus::ok) { return PortStatus::bad_config; }
+        if (pipeline_.configure(settings) != ConfigStatus::ok) { return PortStatus::bad_settings; }
         config_ = config;
         configured_ = true;
         have_step_ = false;
@@ -74,11 +74,27 @@ public:
 
     /// One measurement: trigger, wait, read, process, control.
     LoopStep step() noexcept {
+        LoopStep out = sense();
+        const control::RangeMeasurement m = out.fresh()
+                                                ? control::RangeMeasurement::from(out.detection)
+                                                : control::RangeMeasurement::missing();
+        out.setpoint = controller_(m, out.dt_s);
+        out.mode = controller_.mode();
+        return out;
+    }
+
+    /// One measurement without the controller (e.g. on the ground before take-off): the
+    /// setpoint stays zero and the controller's clock does not run.
+    LoopStep sense() noexcept {
         LoopStep out;
         const std::uint64_t now = port_.now_us();
-        out.dt_s = !have_step_            ? static_cast<float>(config_.period_ms) * 1.0e-3F
-                   : now >= last_step_us_ ? static_cast<float>(now - last_step_us_) * 1.0e-6F
-                                          : 0.0F;  // a clock that went back: no time passed
+        // The difference fits 32 bits for any sane period (71 min); converting it avoids a
+        // 64-bit-to-float helper on the M4.
+        const std::uint64_t elapsed = now >= last_step_us_ ? now - last_step_us_ : 0U;
+        const auto elapsed32 =
+            static_cast<std::uint32_t>(elapsed < 0xFFFFFFFFU ? elapsed : 0xFFFFFFFFU);
+        out.dt_s = !have_step_ ? static_cast<float>(config_.period_ms) * 1.0e-3F
+                               : static_cast<float>(elapsed32) * 1.0e-6F;
         have_step_ = true;
         last_step_us_ = now;
         out.detection = Detection::rejected(FrameStatus::missing);
@@ -102,10 +118,6 @@ public:
                 }
             }
         }
-        const control::RangeMeasurement m = out.fresh()
-                                                ? control::RangeMeasurement::from(out.detection)
-                                                : control::RangeMeasurement::missing();
-        out.setpoint = controller_(m, out.dt_s);
         out.mode = controller_.mode();
         return out;
     }
