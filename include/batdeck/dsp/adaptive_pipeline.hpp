@@ -93,8 +93,8 @@ public:
     static constexpr std::size_t samples = N;
     static constexpr std::size_t ringdown = R;
     static constexpr std::size_t template_window = W;
-    static constexpr std::size_t cfar_cells = 16;  // power of two: the mean is a shift
-    static constexpr std::size_t cfar_guard = 4;   // the echo's rising edge stays out
+    static constexpr std::uint32_t cfar_cells = 16;  // power of two: the mean is a shift
+    static constexpr std::uint32_t cfar_guard = 4;   // the echo's rising edge stays out
 
     AdaptiveEchoPipeline() noexcept { apply(PipelineSettings{}, AdaptiveSettings{}); }
 

@@ -57,8 +57,10 @@ private:
 };
 
 /// Float version: running sum times 1/K_f. The sum is exact while the inputs are integers
-/// (< 2^24 in total); for fractional inputs its rounding drift over a frame stays below a
-/// few ulp of the largest input (tested).
+/// (< 2^24 in total). For fractional inputs the rounding errors of adding and removing would
+/// add up like a random walk over a frame (~40 ulp of full scale over 1360 samples), so the
+/// sum is recomputed from the ring each time the ring wraps (O(1) per sample on average):
+/// the drift then stays within a few ulp of the largest input (tested).
 template <std::size_t Kf>
 class FastTimeBox<float, Kf> {
     static_assert(Kf >= 1, "FastTimeBox: K_f must be at least 1 (K_f = 1 is the identity)");
@@ -84,6 +86,11 @@ public:
             sum_ -= ring_[pos_];
             ring_[pos_] = x;
             pos_ = pos_ + 1 == Kf ? 0 : pos_ + 1;
+            if (pos_ == 0) {  // resynchronise: no drift carried from one ring turn to the next
+                float exact = 0.0F;
+                for (const float v : ring_) { exact += v; }
+                sum_ = exact;
+            }
             const float mean = sum_ * inverse;
             return mean > 0.0F ? mean : 0.0F;  // drift must not make a magnitude negative
         }
@@ -96,6 +103,25 @@ private:
     [[no_unique_address]] Ring ring_{};
     std::uint8_t pos_ = 0;
     float sum_ = 0.0F;
+};
+
+/// K_f = 1 (the paper's reference): the identity, with no state at all.
+template <>
+class FastTimeBox<Mag16, 1> {
+public:
+    using value_type = Mag16;
+    static constexpr std::size_t length = 1;
+    constexpr void reset() noexcept {}
+    [[nodiscard]] constexpr Mag16 operator()(Mag16 x) const noexcept { return x; }
+};
+
+template <>
+class FastTimeBox<float, 1> {
+public:
+    using value_type = float;
+    static constexpr std::size_t length = 1;
+    constexpr void reset() noexcept {}
+    [[nodiscard]] constexpr float operator()(float x) const noexcept { return x; }
 };
 
 }  // namespace batdeck

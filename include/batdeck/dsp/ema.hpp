@@ -26,9 +26,11 @@ class SlowTimeEma;
 
 /// Mag16 version: the update rounds (x - y) / K_s to the nearest half-LSB step without a
 /// division (see `round_div`). Error against the real-valued recursion fed the same inputs:
-/// each step rounds by at most (K_s - 1) / (2 K_s) steps and the recursion shrinks old error
-/// by (K_s - 1) / K_s, so the deviation stays below (K_s - 1) / 2 half-LSB steps, that is
-/// 0.5 LSB at K_s = 3 (the paper's value) and K_s / 4 LSB in general (tested).
+/// each step rounds by at most (K_s - 1) / (2 K_s) steps for odd K_s (d / K_s is never a
+/// tie) and 1/2 step for powers of two, and the recursion shrinks old error by
+/// (K_s - 1) / K_s, so the deviation stays within (K_s - 1) / 2 half-LSB steps for odd K_s,
+/// that is 0.5 LSB at K_s = 3 (the paper's value), and K_s / 4 LSB for powers of two (both
+/// bounds are reached and tested).
 template <std::size_t N, std::size_t Ks>
 class SlowTimeEma<Mag16, N, Ks> {
     static_assert(N >= 1, "SlowTimeEma: the frame must hold at least one sample");

@@ -1,0 +1,9 @@
+// expect: EchoPipeline: Value must be batdeck::Mag16 or float
+// EchoPipeline with a filter number type it does not support.
+#include "batdeck/dsp/pipeline.hpp"
+
+int main() {
+    batdeck::EchoPipeline<340, batdeck::SqrtfMagnitude, double, 3> p;
+    (void)p;
+    return 0;
+}

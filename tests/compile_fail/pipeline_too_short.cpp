@@ -1,0 +1,9 @@
+// expect: EchoPipeline: N .samples per frame. must be in 2 .. 4096
+// EchoPipeline with a single-sample frame.
+#include "batdeck/dsp/pipeline.hpp"
+
+int main() {
+    batdeck::EchoPipeline<1, batdeck::SqrtfMagnitude, batdeck::Mag16, 3, 1, 0> p;
+    (void)p;
+    return 0;
+}
