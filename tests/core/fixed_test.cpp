@@ -47,8 +47,9 @@ template <std::uint32_t K>
 void check_round_div() {
     std::int64_t first_bad = 0;
     const std::int64_t bad = count_round_div_errors<K>(first_bad);
-    EXPECT_EQ(bad, 0) << "round_div<" << K << "> wrong for " << bad << " values, first d = "
-                      << first_bad << ": got " << batdeck::round_div<K>(static_cast<std::int32_t>(first_bad))
+    EXPECT_EQ(bad, 0) << "round_div<" << K << "> wrong for " << bad
+                      << " values, first d = " << first_bad << ": got "
+                      << batdeck::round_div<K>(static_cast<std::int32_t>(first_bad))
                       << ", expected " << round_half_up(first_bad, K);
 }
 
@@ -113,8 +114,8 @@ void check_round_div_unsigned(std::index_sequence<I...>) {
             constexpr auto k = static_cast<std::uint32_t>(I + 1);
             std::uint32_t first_bad = 0;
             const std::uint64_t bad = count_round_div_unsigned_errors<k>(first_bad);
-            EXPECT_EQ(bad, 0U) << "round_div_unsigned<" << k << "> first wrong at n = "
-                               << first_bad;
+            EXPECT_EQ(bad, 0U) << "round_div_unsigned<" << k
+                               << "> first wrong at n = " << first_bad;
         }(),
         ...);
 }
@@ -165,7 +166,8 @@ TEST(RoundDivider, SupportedDivisors) {
 
 TEST(RoundDivider, RuntimeDivisorEqualsExactRoundingForEveryDividend) {
     // The run-time form (host tools with K_s from a command line) over the same range.
-    for (const std::uint32_t k : {1U, 2U, 3U, 4U, 5U, 7U, 8U, 9U, 15U, 16U, 31U, 33U, 255U, 257U, 1023U, 1024U}) {
+    for (const std::uint32_t k :
+         {1U, 2U, 3U, 4U, 5U, 7U, 8U, 9U, 15U, 16U, 31U, 33U, 255U, 257U, 1023U, 1024U}) {
         const batdeck::RoundDivider div(k);
         ASSERT_EQ(div.divisor(), k);
         std::int64_t bad = 0;

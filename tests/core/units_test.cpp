@@ -146,13 +146,13 @@ TEST(Units, IndexAtInvertsDistance) {
             g.cic_correction = cic;
             g.f_op_hz = 51234.0F;
             for (float k = 6.0F; k < 340.0F; k += 0.5F) {
-                EXPECT_NEAR(static_cast<double>(g.index_at(g.distance_m(k))), static_cast<double>(k),
-                            1e-3)
+                EXPECT_NEAR(static_cast<double>(g.index_at(g.distance_m(k))),
+                            static_cast<double>(k), 1e-3)
                     << k;
             }
             for (float d = 0.05F; d < 4.5F; d += 0.05F) {
-                EXPECT_NEAR(static_cast<double>(g.distance_m(g.index_at(d))), static_cast<double>(d),
-                            1e-5)
+                EXPECT_NEAR(static_cast<double>(g.distance_m(g.index_at(d))),
+                            static_cast<double>(d), 1e-5)
                     << d;
             }
         }
@@ -184,8 +184,8 @@ TEST(Units, SpeedOfSoundFromTemperature) {
 }
 
 TEST(Units, ValidateOperatingFrequency) {
-    for (const float f : {nan_f, -nan_f, inf_f, -inf_f, 0.0F, -50000.0F, 19999.0F, 250001.0F,
-                          1.0e9F}) {
+    for (const float f :
+         {nan_f, -nan_f, inf_f, -inf_f, 0.0F, -50000.0F, 19999.0F, 250001.0F, 1.0e9F}) {
         SampleGeometry g{};
         g.f_op_hz = f;
         EXPECT_EQ(g.validate(), ConfigStatus::bad_operating_frequency) << f;
@@ -246,14 +246,15 @@ TEST(Units, ConstexprUse) {
 
 TEST(Status, EveryCodeHasText) {
     using batdeck::FrameStatus;
-    for (const FrameStatus s : {FrameStatus::ok, FrameStatus::wrong_length, FrameStatus::all_zero,
-                                FrameStatus::saturated, FrameStatus::non_finite, FrameStatus::missing}) {
+    for (const FrameStatus s :
+         {FrameStatus::ok, FrameStatus::wrong_length, FrameStatus::all_zero, FrameStatus::saturated,
+          FrameStatus::non_finite, FrameStatus::missing}) {
         EXPECT_STRNE(batdeck::to_string(s), "unknown");
     }
-    for (const ConfigStatus s :
-         {ConfigStatus::ok, ConfigStatus::bad_operating_frequency, ConfigStatus::bad_odr_divider,
-          ConfigStatus::bad_speed_of_sound, ConfigStatus::bad_threshold, ConfigStatus::bad_distance_band,
-          ConfigStatus::bad_speed_limit, ConfigStatus::bad_timing}) {
+    for (const ConfigStatus s : {ConfigStatus::ok, ConfigStatus::bad_operating_frequency,
+                                 ConfigStatus::bad_odr_divider, ConfigStatus::bad_speed_of_sound,
+                                 ConfigStatus::bad_threshold, ConfigStatus::bad_distance_band,
+                                 ConfigStatus::bad_speed_limit, ConfigStatus::bad_timing}) {
         EXPECT_STRNE(batdeck::to_string(s), "unknown");
     }
     EXPECT_STREQ(batdeck::to_string(FrameStatus::ok), "ok");

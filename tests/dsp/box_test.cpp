@@ -51,7 +51,8 @@ void mag16_constant_becomes_constant() {
                 ASSERT_EQ(y, c) << "K=" << K << " c=" << c << " n=" << n;
             } else {
                 // ramp-up from the zero padding: round((n + 1) c / K)
-                ASSERT_EQ(y, rounded_mean(std::uint64_t{c} * (n + 1), K)) << "K=" << K << " n=" << n;
+                ASSERT_EQ(y, rounded_mean(std::uint64_t{c} * (n + 1), K))
+                    << "K=" << K << " n=" << n;
                 ASSERT_LE(y, c);
             }
         }
@@ -98,8 +99,10 @@ void float_constant_becomes_constant() {
         FastTimeBox<float, K> b;
         const double tol = (4.0 * (K + 1) + 2.0) * static_cast<double>(c) * std::ldexp(1.0, -24);
         for (std::size_t n = 0; n < 4 * K; ++n) {
-            const double expected = static_cast<double>(c) * static_cast<double>(std::min(n + 1, K)) / K;
-            ASSERT_NEAR(static_cast<double>(b(c)), expected, tol) << "K=" << K << " c=" << c << " n=" << n;
+            const double expected =
+                static_cast<double>(c) * static_cast<double>(std::min(n + 1, K)) / K;
+            ASSERT_NEAR(static_cast<double>(b(c)), expected, tol)
+                << "K=" << K << " c=" << c << " n=" << n;
         }
     }
 }
@@ -133,9 +136,9 @@ TEST(FastTimeBox, Mag16RoundsToNearestHalvesUp) {
     EXPECT_EQ(b3(0), 1);  // 2/3
     EXPECT_EQ(b3(0), 0);  // 1/3
     FastTimeBox<Mag16, 2> b2;
-    EXPECT_EQ(b2(1), 1);  // 0.5 -> 1
-    EXPECT_EQ(b2(2), 2);  // 1.5 -> 2
-    EXPECT_EQ(b2(0), 1);  // 1.0
+    EXPECT_EQ(b2(1), 1);          // 0.5 -> 1
+    EXPECT_EQ(b2(2), 2);          // 1.5 -> 2
+    EXPECT_EQ(b2(0), 1);          // 1.0
     EXPECT_EQ(b2(65535), 32768);  // 32767.5 -> 32768
     EXPECT_EQ(b2(65535), 65535);
     FastTimeBox<Mag16, 4> b4;
@@ -171,7 +174,10 @@ void mag16_random_frames_exact(std::mt19937& rng) {
         std::vector<std::uint32_t> x(340);
         for (auto& v : x) {
             const int k = kind(rng);
-            v = static_cast<std::uint32_t>(k == 0 ? 65535 : k == 1 ? 0 : k < 5 ? any(rng) : floor_noise(rng));
+            v = static_cast<std::uint32_t>(k == 0   ? 65535
+                                           : k == 1 ? 0
+                                           : k < 5  ? any(rng)
+                                                    : floor_noise(rng));
         }
         FastTimeBox<Mag16, K> b;
         for (std::size_t n = 0; n < x.size(); ++n) {
@@ -257,7 +263,8 @@ TEST(FastTimeBox, FloatDriftOverA1360SampleFrameIsSmall) {
     EXPECT_LT(w8, 0.25);
     EXPECT_LT(w64, 0.25);
     std::printf("float box drift over 1360 samples up to 32767 LSB: K=2 %.4f, K=3 %.4f, "
-                "K=8 %.4f, K=64 %.4f LSB\n", w2, w3, w8, w64);
+                "K=8 %.4f, K=64 %.4f LSB\n",
+                w2, w3, w8, w64);
 }
 
 TEST(FastTimeBox, FloatDriftWithinAFewUlpOfTheLargestInputAsDocumented) {

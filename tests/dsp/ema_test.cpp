@@ -159,7 +159,8 @@ void mag16_converges_to_constant(std::uint32_t start, std::uint32_t c) {
         m.end_frame();
     }
     const double band = (K % 2 == 1) ? (K - 1) / 2.0 : K / 2.0;
-    EXPECT_LE(std::abs(static_cast<double>(m.values()[0]) - c), band) << "K=" << K << " from " << start;
+    EXPECT_LE(std::abs(static_cast<double>(m.values()[0]) - c), band)
+        << "K=" << K << " from " << start;
     // and it stops there
     const Mag16 settled = m.values()[0];
     (void)m(0, static_cast<Mag16>(c));
@@ -167,8 +168,8 @@ void mag16_converges_to_constant(std::uint32_t start, std::uint32_t c) {
 }
 
 TEST(SlowTimeEma, Mag16ConstantInputConverges) {
-    for (const auto& [a, b] : {std::pair{0U, 12000U}, std::pair{65535U, 3400U}, std::pair{3400U, 65535U},
-                               std::pair{12000U, 0U}}) {
+    for (const auto& [a, b] : {std::pair{0U, 12000U}, std::pair{65535U, 3400U},
+                               std::pair{3400U, 65535U}, std::pair{12000U, 0U}}) {
         mag16_converges_to_constant<2>(a, b);
         mag16_converges_to_constant<3>(a, b);
         mag16_converges_to_constant<4>(a, b);
@@ -202,10 +203,12 @@ TEST(SlowTimeEma, FloatConstantInputConverges) {
                 f3.end_frame();
                 f8.end_frame();
             }
-            EXPECT_NEAR(static_cast<double>(f3.values()[0]), static_cast<double>(c), 1e-3) << start << " -> " << c;
+            EXPECT_NEAR(static_cast<double>(f3.values()[0]), static_cast<double>(c), 1e-3)
+                << start << " -> " << c;
             // y stops moving once (c - y) / K is below half an ulp of y: within K/2 ulp of c
             // (ulp = 2^-11 here), i.e. 0.73e-3 at K = 3 and 1.95e-3 at K = 8.
-            EXPECT_NEAR(static_cast<double>(f8.values()[0]), static_cast<double>(c), 4.0 * std::ldexp(1.0, -11) + 1e-9)
+            EXPECT_NEAR(static_cast<double>(f8.values()[0]), static_cast<double>(c),
+                        4.0 * std::ldexp(1.0, -11) + 1e-9)
                 << start << " -> " << c;
         }
     }

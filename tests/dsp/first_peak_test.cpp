@@ -26,7 +26,8 @@ TEST(FirstPeak, PaperConstants) {
 
 TEST(FirstPeak, FirstStrictlyAbove) {
     const FirstPeakRanger<float> r{6000.0F};
-    const std::array<float, 8> v{1700.0F, 5999.9F, 6000.0F, 6000.1F, 9000.0F, 100.0F, 7000.0F, 0.0F};
+    const std::array<float, 8> v{1700.0F, 5999.9F, 6000.0F, 6000.1F,
+                                 9000.0F, 100.0F,  7000.0F, 0.0F};
     EXPECT_EQ(r(v), 3U) << "equal to the threshold is not a crossing";
     const std::array<float, 3> first{6001.0F, 0.0F, 7000.0F};
     EXPECT_EQ(r(first), 0U);

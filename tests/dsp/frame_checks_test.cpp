@@ -53,7 +53,8 @@ TEST(FrameChecks, IqSaturatedOnlyAfterTheMask) {
         EXPECT_EQ(check_frame(std::span<const IqSample>(g), 340, 20), FrameStatus::ok) << k;
     }
     // every kind of clipped sample
-    const std::array<IqSample, 5> clipped{{{32767, 0}, {0, 32767}, {-32767, 0}, {0, -32768}, {-32768, -32768}}};
+    const std::array<IqSample, 5> clipped{
+        {{32767, 0}, {0, 32767}, {-32767, 0}, {0, -32768}, {-32768, -32768}}};
     for (const IqSample c : clipped) {
         const std::vector<IqSample> g(340, c);
         EXPECT_EQ(check_frame(std::span<const IqSample>(g), 340, 20), FrameStatus::saturated);
@@ -97,13 +98,15 @@ TEST(FrameChecks, FloatMagnitudes) {
     EXPECT_EQ(check_frame(std::span<const float>(m), 340), FrameStatus::ok);
     m[5] = 3.0e38F;
     EXPECT_EQ(check_frame(std::span<const float>(m), 340), FrameStatus::ok);
-    for (const float bad : {std::numeric_limits<float>::quiet_NaN(), -std::numeric_limits<float>::quiet_NaN(),
-                            std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
-                            std::numeric_limits<float>::max(), -1.0F, -std::numeric_limits<float>::denorm_min()}) {
+    for (const float bad :
+         {std::numeric_limits<float>::quiet_NaN(), -std::numeric_limits<float>::quiet_NaN(),
+          std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+          std::numeric_limits<float>::max(), -1.0F, -std::numeric_limits<float>::denorm_min()}) {
         for (const std::size_t k : {0U, 170U, 339U}) {
             std::vector<float> g(340, 1700.0F);
             g[k] = bad;
-            EXPECT_EQ(check_frame(std::span<const float>(g), 340), FrameStatus::non_finite) << bad << " at " << k;
+            EXPECT_EQ(check_frame(std::span<const float>(g), 340), FrameStatus::non_finite)
+                << bad << " at " << k;
         }
     }
     // a bad value in an otherwise zero frame is non-finite, not all-zero

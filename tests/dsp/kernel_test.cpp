@@ -65,7 +65,9 @@ void check_round_div4() {
     alignas(16) std::array<std::int32_t, 4> in{};
     alignas(16) std::array<std::int32_t, 4> out{};
     for (std::int32_t d = -65535; d <= 65535; d += 4) {
-        for (std::int32_t l = 0; l < 4; ++l) { in[static_cast<std::size_t>(l)] = std::min(d + l, 65535); }
+        for (std::int32_t l = 0; l < 4; ++l) {
+            in[static_cast<std::size_t>(l)] = std::min(d + l, 65535);
+        }
         const __m128i r = batdeck::kernel_sse2::round_div4<Ks>(
             _mm_load_si128(reinterpret_cast<const __m128i*>(in.data())));
         _mm_store_si128(reinterpret_cast<__m128i*>(out.data()), r);
@@ -123,7 +125,8 @@ TEST(KernelSse2, Mag16OfFourPairs) {
                                       {-5, 12}}};
     for (std::size_t j = 0; j < p.size(); j += 4) {
         alignas(16) std::array<std::int32_t, 4> out{};
-        _mm_store_si128(reinterpret_cast<__m128i*>(out.data()), batdeck::kernel_sse2::mag16_4(&p[j]));
+        _mm_store_si128(reinterpret_cast<__m128i*>(out.data()),
+                        batdeck::kernel_sse2::mag16_4(&p[j]));
         for (std::size_t l = 0; l < 4; ++l) {
             EXPECT_EQ(out[l], reference_mag16(p[j + l])) << p[j + l].q << ", " << p[j + l].i;
         }
@@ -134,15 +137,15 @@ struct Corner {
     std::int16_t q, i;
 };
 constexpr std::array<Corner, 10> corners{{{-32768, -32768},
-                                           {32767, 32767},
-                                           {-32768, 32767},
-                                           {0, 0},
-                                           {0, -32768},
-                                           {32767, 0},
-                                           {1, 0},
-                                           {-1, -1},
-                                           {16384, -16384},
-                                           {23170, 23170}}};
+                                          {32767, 32767},
+                                          {-32768, 32767},
+                                          {0, 0},
+                                          {0, -32768},
+                                          {32767, 0},
+                                          {1, 0},
+                                          {-1, -1},
+                                          {16384, -16384},
+                                          {23170, 23170}}};
 
 std::vector<IqSample> random_frame(std::mt19937& rng, std::size_t n) {
     std::uniform_int_distribution<int> kind(0, 15);
@@ -158,7 +161,8 @@ std::vector<IqSample> random_frame(std::mt19937& rng, std::size_t n) {
         } else if (k < 6) {
             s = IqSample{static_cast<std::int16_t>(any(rng)), static_cast<std::int16_t>(any(rng))};
         } else {
-            s = IqSample{static_cast<std::int16_t>(small(rng)), static_cast<std::int16_t>(small(rng))};
+            s = IqSample{static_cast<std::int16_t>(small(rng)),
+                         static_cast<std::int16_t>(small(rng))};
         }
     }
     return f;
@@ -177,17 +181,22 @@ void check_kernel(Kernel kernel, std::size_t count, std::size_t ks_value,
         const std::vector<IqSample> frame = random_frame(rng, count);
         const bool seeded = trial % 5 != 0;
         if (trial % 50 == 0 || !seeded) {
-            for (std::size_t j = 0; j < count; ++j) { expected[j] = got[j] = static_cast<Mag16>(any(rng)); }
+            for (std::size_t j = 0; j < count; ++j) {
+                expected[j] = got[j] = static_cast<Mag16>(any(rng));
+            }
         }
         // thresholds: random, the paper's 12000, and the extremes
-        const int t = trial % 7 == 0 ? 0 : trial % 7 == 1 ? 65535 : trial % 7 == 2 ? 12000 : thr(rng);
+        const int t = trial % 7 == 0   ? 0
+                      : trial % 7 == 1 ? 65535
+                      : trial % 7 == 2 ? 12000
+                                       : thr(rng);
         const auto threshold = static_cast<Mag16>(t);
         const std::size_t want = reference(frame.data(), count, expected.data(), seeded, threshold);
         const std::size_t have = kernel(frame.data(), got.data(), seeded, threshold);
         ASSERT_EQ(have, want) << "K_s=" << ks_value << " count=" << count << " trial " << trial;
         for (std::size_t j = 0; j < count; ++j) {
-            ASSERT_EQ(got[j], expected[j]) << "K_s=" << ks_value << " count=" << count << " j=" << j
-                                           << " trial " << trial;
+            ASSERT_EQ(got[j], expected[j])
+                << "K_s=" << ks_value << " count=" << count << " j=" << j << " trial " << trial;
         }
     }
 }
@@ -231,13 +240,15 @@ TEST(KernelSse2, SqrtfEmaFirstCrossingInTheTail) {
     for (auto& s : frame) { s = IqSample{1700, 0}; }
     frame[12] = IqSample{8000, 0};
     std::array<Mag16, 13> state{};
-    EXPECT_EQ((batdeck::kernel_sse2::sqrtf_ema<3, 13>(frame.data(), state.data(), false, 12000)), 12U);
+    EXPECT_EQ((batdeck::kernel_sse2::sqrtf_ema<3, 13>(frame.data(), state.data(), false, 12000)),
+              12U);
     EXPECT_EQ(state[0], 3400);
     EXPECT_EQ(state[12], 16000);
     // seeded: 3400 + round((16000 - 3400) / 3) = 7600 at the tail, under the threshold
     std::array<Mag16, 13> state2{};
     state2.fill(3400);
-    EXPECT_EQ((batdeck::kernel_sse2::sqrtf_ema<3, 13>(frame.data(), state2.data(), true, 12000)), none);
+    EXPECT_EQ((batdeck::kernel_sse2::sqrtf_ema<3, 13>(frame.data(), state2.data(), true, 12000)),
+              none);
     EXPECT_EQ(state2[12], 7600);
     EXPECT_EQ(state2[0], 3400);
 }
@@ -286,9 +297,13 @@ TEST(KernelAvx2, FirstCrossingInBodyTailAndSecondVector) {
         frame[at] = IqSample{-6001, 0};
         if (at + 5 < 67) { frame[at + 5] = IqSample{-32768, -32768}; }  // a later, bigger peak
         std::array<Mag16, 67> state{};
-        EXPECT_EQ((batdeck::kernel_sse2::sqrtf_ema_avx2<3, 67>(frame.data(), state.data(), false, 12000)), at);
+        EXPECT_EQ(
+            (batdeck::kernel_sse2::sqrtf_ema_avx2<3, 67>(frame.data(), state.data(), false, 12000)),
+            at);
         std::array<Mag16, 67> state4{};
-        EXPECT_EQ((batdeck::kernel_sse2::sqrtf_ema<3, 67>(frame.data(), state4.data(), false, 12000)), at);
+        EXPECT_EQ(
+            (batdeck::kernel_sse2::sqrtf_ema<3, 67>(frame.data(), state4.data(), false, 12000)),
+            at);
         EXPECT_EQ(state, state4);
     }
 }
@@ -302,7 +317,8 @@ TEST(KernelSse2, BestKernelMatches) {
         std::array<Mag16, 67> b{};
         a.fill(5000);
         b.fill(5000);
-        const std::size_t ra = batdeck::kernel_sse2::sqrtf_ema_best<5, 67>(frame.data(), a.data(), true, 20000);
+        const std::size_t ra =
+            batdeck::kernel_sse2::sqrtf_ema_best<5, 67>(frame.data(), a.data(), true, 20000);
         const std::size_t rb = reference_chain<5>(frame.data(), 67, b.data(), true, 20000);
         ASSERT_EQ(ra, rb);
         ASSERT_EQ(a, b);

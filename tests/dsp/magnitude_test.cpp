@@ -23,7 +23,9 @@ using batdeck::ExactMagnitude;
 using batdeck::IqSample;
 using batdeck::SqrtfMagnitude;
 
-IqSample iq(int q, int i) { return IqSample{static_cast<std::int16_t>(q), static_cast<std::int16_t>(i)}; }
+IqSample iq(int q, int i) {
+    return IqSample{static_cast<std::int16_t>(q), static_cast<std::int16_t>(i)};
+}
 
 bool is_floor_sqrt(std::uint64_t n, std::uint64_t r) { return r * r <= n && n < (r + 1) * (r + 1); }
 
@@ -85,10 +87,12 @@ TEST_P(IsqrtExhaustive, FloorSqrtForEveryPossibleSquareSum) {
             ++bad;
         }
     }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     RecordProperty("values", static_cast<int>(end - begin));
     std::printf("isqrt chunk %d: [%llu, %llu) in %.2f s\n", GetParam(),
-                static_cast<unsigned long long>(begin), static_cast<unsigned long long>(end), seconds);
+                static_cast<unsigned long long>(begin), static_cast<unsigned long long>(end),
+                seconds);
     EXPECT_EQ(bad, 0U) << "first wrong n = " << first_bad << " -> "
                        << batdeck::isqrt(static_cast<std::uint32_t>(first_bad));
 }
@@ -151,9 +155,15 @@ TEST(ExactMagnitude, PythagoreanTriples) {
     expect_exact_on_all_signs(0, 1, 1);
     EXPECT_EQ(ExactMagnitude{}(iq(0, 0)), 0);
     // scaled up to the int16 limit
-    for (int k = 1; 4 * k <= 32767; ++k) { expect_exact_on_all_signs(3 * k, 4 * k, 5U * static_cast<unsigned>(k)); }
-    for (int k = 1; 12 * k <= 32767; ++k) { expect_exact_on_all_signs(5 * k, 12 * k, 13U * static_cast<unsigned>(k)); }
-    for (int k = 1; 21 * k <= 32767; ++k) { expect_exact_on_all_signs(20 * k, 21 * k, 29U * static_cast<unsigned>(k)); }
+    for (int k = 1; 4 * k <= 32767; ++k) {
+        expect_exact_on_all_signs(3 * k, 4 * k, 5U * static_cast<unsigned>(k));
+    }
+    for (int k = 1; 12 * k <= 32767; ++k) {
+        expect_exact_on_all_signs(5 * k, 12 * k, 13U * static_cast<unsigned>(k));
+    }
+    for (int k = 1; 21 * k <= 32767; ++k) {
+        expect_exact_on_all_signs(20 * k, 21 * k, 29U * static_cast<unsigned>(k));
+    }
     // -32768 is a leg too: 8192 * (4, 3, 5)
     EXPECT_EQ(ExactMagnitude{}(iq(-32768, 24576)), 40960);
     EXPECT_EQ(ExactMagnitude{}(iq(24576, -32768)), 40960);
@@ -197,7 +207,8 @@ TEST(ExactMagnitude, MatchesFloorOfDoubleSqrt) {
     for (int k = 0; k < 500000; ++k) {
         const int q = dist(rng);
         const int i = dist(rng);
-        const double exact = std::floor(std::sqrt(static_cast<double>(q) * q + static_cast<double>(i) * i));
+        const double exact =
+            std::floor(std::sqrt(static_cast<double>(q) * q + static_cast<double>(i) * i));
         ASSERT_EQ(static_cast<double>(ExactMagnitude{}(iq(q, i))), exact) << q << ", " << i;
     }
 }
@@ -272,7 +283,8 @@ TEST(SqrtfMagnitude, TruncatedDiffersOnlyJustBelowAPerfectSquare) {
         for (std::uint64_t n = lo; n <= hi; ++n) {
             const auto n32 = static_cast<std::uint32_t>(n);
             const std::uint64_t exact = batdeck::isqrt(n32);
-            const auto t = static_cast<std::uint64_t>(batdeck::arch::sqrt_f32(static_cast<float>(n32)));
+            const auto t =
+                static_cast<std::uint64_t>(batdeck::arch::sqrt_f32(static_cast<float>(n32)));
             if (t != exact) {
                 ++differ;
                 ASSERT_EQ(t, exact + 1) << n;  // only ever one too high
@@ -353,7 +365,8 @@ TEST(AlphaMaxBetaMin, HandValues) {
     EXPECT_FLOAT_EQ(AlphaMaxBetaMin{}(iq(-300, 400)), 0.96043387F * 400.0F + 0.39782473F * 300.0F);
     EXPECT_FLOAT_EQ(AlphaMaxBetaMin{}(iq(-32768, -32768)), (0.96043387F + 0.39782473F) * 32768.0F);
     // symmetric in sign and order
-    for (const auto& [a, b] : {std::pair{123, 4567}, std::pair{-32768, 17}, std::pair{32767, -32768}}) {
+    for (const auto& [a, b] :
+         {std::pair{123, 4567}, std::pair{-32768, 17}, std::pair{32767, -32768}}) {
         const float v = AlphaMaxBetaMin{}(iq(a, b));
         EXPECT_EQ(AlphaMaxBetaMin{}(iq(-a == 32768 ? a : -a, b)), v);
         EXPECT_EQ(AlphaMaxBetaMin{}(iq(b, a)), v);

@@ -58,7 +58,8 @@ TEST(PipelineSettings, ThresholdAsMag16) {
         const Mag16 thr = batdeck::threshold_as<Mag16>(t);
         EXPECT_EQ(thr, static_cast<Mag16>(std::floor(2.0 * static_cast<double>(t)))) << t;
         for (std::uint32_t y = 0; y <= 65535U; ++y) {
-            ASSERT_EQ(y > thr, static_cast<double>(y) / 2.0 > static_cast<double>(t)) << t << " y=" << y;
+            ASSERT_EQ(y > thr, static_cast<double>(y) / 2.0 > static_cast<double>(t))
+                << t << " y=" << y;
         }
     }
     EXPECT_EQ(batdeck::threshold_as<float>(6000.3F), 6000.3F);
@@ -73,7 +74,8 @@ TEST(PipelineSettings, ValueToLsb) {
 TEST(CrossingDetection, NoTarget) {
     const std::array<Mag16, 4> v{1, 2, 3, 4};
     const PipelineSettings s{};
-    const Detection d = batdeck::crossing_detection<Mag16>(v, batdeck::no_crossing, 20, Mag16{12000}, s);
+    const Detection d =
+        batdeck::crossing_detection<Mag16>(v, batdeck::no_crossing, 20, Mag16{12000}, s);
     EXPECT_TRUE(d.valid());
     EXPECT_FALSE(d.target);
     EXPECT_EQ(d.index, 0);

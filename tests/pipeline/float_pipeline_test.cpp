@@ -68,14 +68,18 @@ void detects_echoes(std::uint32_t seed) {
     std::uniform_real_distribution<double> phase(0.0, 2.0 * pi);
     for (const std::size_t k : {20U, 33U, 146U, 250U, 339U}) {
         Pipeline p;
-        for (int frame = 0; frame < 3; ++frame) { EXPECT_FALSE(p.process(noise_frame(rng)).target); }
+        for (int frame = 0; frame < 3; ++frame) {
+            EXPECT_FALSE(p.process(noise_frame(rng)).target);
+        }
         // a persistent echo of 12000 LSB: 1700 -> 5133 -> 7422 crosses 6000 on the 2nd frame
         // (K_s = 3; AlphaMaxBetaMin's 4 % error does not change that)
         Detection d{};
         int frames = 0;
         do {
             Frame f = noise_frame(rng);
-            for (std::size_t j = k; j < std::min(n_samples, k + 5); ++j) { f[j] = polar(12000.0, phase(rng)); }
+            for (std::size_t j = k; j < std::min(n_samples, k + 5); ++j) {
+                f[j] = polar(12000.0, phase(rng));
+            }
             d = p.process(f);
             ++frames;
         } while (!d.target && frames < 10);

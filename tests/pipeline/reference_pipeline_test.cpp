@@ -48,7 +48,8 @@ Frame noise_frame(std::mt19937& rng, double floor_lsb = 1700.0, double spread = 
     std::uniform_real_distribution<double> phase(0.0, 2.0 * pi);
     Frame f{};
     for (std::size_t k = 0; k < n_samples; ++k) {
-        f[k] = k < 20 ? polar(30000.0 - 1000.0 * static_cast<double>(k), phase(rng)) : polar(mag(rng), phase(rng));
+        f[k] = k < 20 ? polar(30000.0 - 1000.0 * static_cast<double>(k), phase(rng))
+                      : polar(mag(rng), phase(rng));
     }
     return f;
 }
@@ -85,7 +86,9 @@ void expect_same_detection(const Detection& a, const Detection& b) {
 /// M4 runs. Every behaviour below must hold on both.
 enum class Path { kernel, portable };
 
-void PrintTo(Path p, std::ostream* os) { *os << (p == Path::kernel ? "process" : "process_portable"); }
+void PrintTo(Path p, std::ostream* os) {
+    *os << (p == Path::kernel ? "process" : "process_portable");
+}
 
 class ReferencePipelineOnBothPaths : public ::testing::TestWithParam<Path> {
 protected:
@@ -102,7 +105,8 @@ INSTANTIATE_TEST_SUITE_P(Paths, ReferencePipelineOnBothPaths,
                          });
 
 TEST(ReferencePipeline, StateFitsIn700Bytes) {
-    static_assert(sizeof(reference_pipeline) <= 700, "issue 2: the reference pipeline's state is <= 700 bytes");
+    static_assert(sizeof(reference_pipeline) <= 700,
+                  "issue 2: the reference pipeline's state is <= 700 bytes");
     std::printf("sizeof(reference_pipeline) = %zu bytes\n", sizeof(reference_pipeline));
     EXPECT_LE(sizeof(reference_pipeline), 700U);
     // at least the 320 tracked samples of 16-bit state
@@ -139,7 +143,8 @@ TEST_P(ReferencePipelineOnBothPaths, EchoAtKnownIndex) {
         EXPECT_EQ(d.index, k);
         const batdeck::SampleGeometry g{};
         EXPECT_EQ(d.distance_m, g.distance_m(static_cast<float>(k)));
-        EXPECT_NEAR(static_cast<double>(d.distance_m), (static_cast<double>(k) - 4.0) * 0.01372, 1e-5);
+        EXPECT_NEAR(static_cast<double>(d.distance_m), (static_cast<double>(k) - 4.0) * 0.01372,
+                    1e-5);
         // first frame seeds the EMA: the filtered value is the magnitude, in half-LSB steps
         EXPECT_NEAR(static_cast<double>(d.amplitude), 9000.0, 1.0);
         EXPECT_EQ(d.amplitude, p.filtered(k));
@@ -267,8 +272,8 @@ TEST_P(ReferencePipelineOnBothPaths, SaturatedFrameIsRejectedAndLeavesTheState) 
     (void)run(p, first);
     (void)run(twin, first);
     const auto before = filtered_snapshot(p);
-    const std::array<IqSample, 6> clipped{{{32767, 0}, {-32768, 5}, {0, -32768}, {-32767, -32767},
-                                           {-32768, -32768}, {123, 32767}}};
+    const std::array<IqSample, 6> clipped{
+        {{32767, 0}, {-32768, 5}, {0, -32768}, {-32767, -32767}, {-32768, -32768}, {123, 32767}}};
     Frame sat = noise_frame(rng);  // the mask (ringdown) is not clipped
     std::uniform_int_distribution<std::size_t> pick(0, clipped.size() - 1);
     for (std::size_t k = 20; k < n_samples; ++k) { sat[k] = clipped[pick(rng)]; }
@@ -337,8 +342,11 @@ TEST(ReferencePipeline, WrongLengthIsRejectedOnEveryInput) {
         std::vector<std::uint16_t> amp(n, 9000);
         std::vector<float> mag(n, 9000.0F);
         EXPECT_EQ(p.process(std::span<const IqSample>(iq)).status, FrameStatus::wrong_length) << n;
-        EXPECT_EQ(p.process_portable(std::span<const IqSample>(iq)).status, FrameStatus::wrong_length) << n;
-        EXPECT_EQ(p.process(std::span<const std::uint16_t>(amp)).status, FrameStatus::wrong_length) << n;
+        EXPECT_EQ(p.process_portable(std::span<const IqSample>(iq)).status,
+                  FrameStatus::wrong_length)
+            << n;
+        EXPECT_EQ(p.process(std::span<const std::uint16_t>(amp)).status, FrameStatus::wrong_length)
+            << n;
         EXPECT_EQ(p.process(std::span<const float>(mag)).status, FrameStatus::wrong_length) << n;
     }
     EXPECT_EQ(filtered_snapshot(p), before);
@@ -352,9 +360,10 @@ TEST(ReferencePipeline, NonFiniteFloatInputIsRejectedAndLeavesTheState) {
     (void)p.process(first);
     (void)twin.process(first);
     const auto before = filtered_snapshot(p);
-    for (const float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
-                            -std::numeric_limits<float>::infinity(), -1.0F, -1.0e-30F,
-                            std::numeric_limits<float>::signaling_NaN()}) {
+    for (const float bad :
+         {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+          -std::numeric_limits<float>::infinity(), -1.0F, -1.0e-30F,
+          std::numeric_limits<float>::signaling_NaN()}) {
         for (const std::size_t at : {0U, 19U, 20U, 339U}) {
             std::vector<float> m(n_samples, 1700.0F);
             m[100] = 9000.0F;
@@ -379,7 +388,9 @@ TEST(ReferencePipeline, FloatMagnitudeInputMatchesIqInput) {
     reference_pipeline from_mag;
     for (int frame = 0; frame < 30; ++frame) {
         Frame f = noise_frame(rng);
-        if (frame % 3 != 0) { add_echo(f, 40 + static_cast<std::size_t>(frame) * 7, 9000.0, 10, rng); }
+        if (frame % 3 != 0) {
+            add_echo(f, 40 + static_cast<std::size_t>(frame) * 7, 9000.0, 10, rng);
+        }
         std::vector<float> m(n_samples);
         for (std::size_t k = 0; k < n_samples; ++k) { m[k] = batdeck::SqrtfMagnitude{}(f[k]); }
         expect_same_detection(from_iq.process(f), from_mag.process(std::span<const float>(m)));
@@ -470,8 +481,8 @@ TEST_P(ReferencePipelineOnBothPaths, ConfigureRejectsBadThresholdsAndKeepsTheOld
     good.threshold = 5000.0F;
     ASSERT_EQ(p.configure(good), ConfigStatus::ok);
     for (const float t : {0.0F, -0.0F, -1.0F, -6000.0F, std::numeric_limits<float>::quiet_NaN(),
-                          std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
-                          32767.5F, 32768.0F, 40000.0F}) {
+                          std::numeric_limits<float>::infinity(),
+                          -std::numeric_limits<float>::infinity(), 32767.5F, 32768.0F, 40000.0F}) {
         PipelineSettings s{};
         s.threshold = t;
         s.refine = true;

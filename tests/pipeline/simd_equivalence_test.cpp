@@ -86,10 +86,11 @@ std::array<IqSample, N> random_frame(std::mt19937& rng) {
         return ::testing::AssertionSuccess();
     }
     return ::testing::AssertionFailure()
-           << "status " << static_cast<int>(a.status) << "/" << static_cast<int>(b.status) << " target "
-           << a.target << "/" << b.target << " index " << a.index << "/" << b.index << " refined "
-           << a.refined_index << "/" << b.refined_index << " distance " << a.distance_m << "/"
-           << b.distance_m << " amplitude " << a.amplitude << "/" << b.amplitude;
+           << "status " << static_cast<int>(a.status) << "/" << static_cast<int>(b.status)
+           << " target " << a.target << "/" << b.target << " index " << a.index << "/" << b.index
+           << " refined " << a.refined_index << "/" << b.refined_index << " distance "
+           << a.distance_m << "/" << b.distance_m << " amplitude " << a.amplitude << "/"
+           << b.amplitude;
 }
 
 template <class Pipeline>
@@ -121,7 +122,8 @@ void compare_paths(std::uint32_t seed, int frames) {
         rejected += a.valid() ? 0 : 1;
         const auto va = fast.filtered_values();
         const auto vb = portable.filtered_values();
-        ASSERT_TRUE(std::equal(va.begin(), va.end(), vb.begin())) << "state differs after frame " << frame;
+        ASSERT_TRUE(std::equal(va.begin(), va.end(), vb.begin()))
+            << "state differs after frame " << frame;
     }
     // the random frames must exercise both outcomes and the rejections
     EXPECT_GT(targets, frames / 10);
@@ -157,15 +159,23 @@ TEST(PipelineSimd, OtherStagesHaveNoKernelAndStillAgree) {
 
 TEST(PipelineSimd, CornerFrames) {
     // Every after-mask sample at one corner value (the mask at another), seeded and unseeded.
-    const std::array<IqSample, 8> corners{{{-32768, -32768}, {32767, 32767}, {0, 0}, {1, 0}, {-32768, 0},
-                                           {0, 32767}, {23170, -23170}, {-32767, 1}}};
+    const std::array<IqSample, 8> corners{{{-32768, -32768},
+                                           {32767, 32767},
+                                           {0, 0},
+                                           {1, 0},
+                                           {-32768, 0},
+                                           {0, 32767},
+                                           {23170, -23170},
+                                           {-32767, 1}}};
     for (const IqSample a : corners) {
         for (const IqSample b : corners) {
             batdeck::reference_pipeline fast;
             batdeck::reference_pipeline portable;
             for (int frame = 0; frame < 3; ++frame) {
                 std::array<IqSample, 340> f{};
-                for (std::size_t k = 0; k < 340; ++k) { f[k] = k < 20 ? b : ((k + static_cast<std::size_t>(frame)) % 3 == 0 ? b : a); }
+                for (std::size_t k = 0; k < 340; ++k) {
+                    f[k] = k < 20 ? b : ((k + static_cast<std::size_t>(frame)) % 3 == 0 ? b : a);
+                }
                 ASSERT_TRUE(same(fast.process(f), portable.process_portable(f)));
                 const auto va = fast.filtered_values();
                 const auto vb = portable.filtered_values();
