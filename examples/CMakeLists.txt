@@ -71,3 +71,69 @@ if(BATDECK_BUILD_TESTS)
                 "-DEXPECT_STDERR=bad-amplitudes.csv:2:3: "
                 -P ${_expect})
 endif()
+
+# ---------------------------------------------------------------------------------------------
+# batdeck-sim: the echo and flight simulator (examples/sim). Needs batdeck::sim (Eigen),
+# nlohmann-json (scene files) and cairo (the pictures); all from Debian (scripts/setup-debian.sh).
+# ---------------------------------------------------------------------------------------------
+if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
+    find_package(nlohmann_json 3.10 CONFIG REQUIRED)
+    find_package(Threads REQUIRED)
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(BATDECK_CAIRO REQUIRED IMPORTED_TARGET cairo fontconfig)
+    file(GLOB BATDECK_SIM_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp")
+    list(SORT BATDECK_SIM_SOURCES)
+    add_executable(batdeck-sim ${BATDECK_SIM_SOURCES})
+    target_link_libraries(batdeck-sim PRIVATE batdeck_sim CLI11::CLI11 fmt::fmt
+                                              nlohmann_json::nlohmann_json PkgConfig::BATDECK_CAIRO
+                                              Threads::Threads)
+    batdeck_set_warnings(batdeck-sim)
+    batdeck_set_sanitizers(batdeck-sim)
+
+    if(BATDECK_BUILD_TESTS)
+        set(_sim_out "${CMAKE_CURRENT_BINARY_DIR}/sim-test-out")
+        # explore: the header of results.csv, the table on stdout, the pictures
+        add_test(NAME sim.explore_small
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=explore;--flights;2;--sensor;both;--seed;3;--max-time;20;--out;${_sim_out}"
+                    -DEXPECT_EXIT=0
+                    "-DEXPECT_STDOUT=Random exploration, ultrasound.*Time / distance until crash"
+                    "-DEXPECT_STDERR=wrote .*results.csv"
+                    -P ${_expect})
+        # a recording of a simulated flight goes through batdeck-replay
+        add_test(NAME sim.record_then_replay
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=record;--seconds;1.5;--seed;2;--log;${CMAKE_CURRENT_BINARY_DIR}/sim-flight.log"
+                    -DEXPECT_EXIT=0 "-DEXPECT_STDERR=replay it with"
+                    -P ${_expect})
+        add_test(NAME sim.replay_of_recording
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                    -DARGS=${CMAKE_CURRENT_BINARY_DIR}/sim-flight.log -DEXPECT_EXIT=0
+                    "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps\n0,0.000,"
+                    "-DEXPECT_STDERR=frames [0-9]+ over [0-9.]+ s: target"
+                    -P ${_expect})
+        set_tests_properties(sim.record_then_replay PROPERTIES FIXTURES_SETUP sim_recording)
+        set_tests_properties(sim.replay_of_recording PROPERTIES FIXTURES_REQUIRED sim_recording)
+        # the bundled office scene file is the built-in office
+        add_test(NAME sim.office_scene_file
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=scene;--write;${CMAKE_CURRENT_BINARY_DIR}/office.json"
+                    -DEXPECT_EXIT=0
+                    -DCOMPARE=${CMAKE_CURRENT_BINARY_DIR}/office.json|${_data}/scenes/office.json
+                    -P ${_expect})
+        # a scene file with an error: the message names the file and the field
+        file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-scene.json"
+             "{\"area\": {\"min\": [0, 0], \"max\": [5, 5]}, \"obstacles\": [\n"
+             "  {\"name\": \"wall\", \"shape\": \"box\", \"material\": \"concreet\",\n"
+             "   \"center\": [1, 1], \"size\": [1, 1], \"z\": [0, 2]}]}\n")
+        add_test(NAME sim.scene_error_names_file_and_field
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=explore;--flights;1;--scene;${CMAKE_CURRENT_BINARY_DIR}/bad-scene.json;--out;${_sim_out}"
+                    -DEXPECT_EXIT=nonzero
+                    "-DEXPECT_STDERR=bad-scene.json: obstacles\\[0\\].material: unknown material"
+                    -P ${_expect})
+        set_tests_properties(sim.explore_small sim.record_then_replay sim.replay_of_recording
+                             sim.office_scene_file sim.scene_error_names_file_and_field
+            PROPERTIES LABELS sim TIMEOUT 300)
+    endif()
+endif()

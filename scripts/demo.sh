@@ -29,3 +29,24 @@ echo "== closer than 0.80 m it turns, under 0.40 m it stops and rotates; then fr
 sed -n '106,118p' "$out/replay.csv"
 echo
 echo "full output: $out/replay.csv ($(($(wc -l <"$out/replay.csv") - 1)) measurements)"
+
+# ------------------------------------------------------------------------------------------------
+# Simulator (batdeck-sim): a small run of the paper's office experiment, ultrasound vs laser ToF,
+# the sensor characterisation, the motor-noise study and the row-of-objects comparison, with the
+# pictures and a one-page report in build/dev/demo/sim/report.md. About 20 s on 2 cores once
+# built. BATDECK_SIM_FLIGHTS sets the number of flights per sensor (the report's tables use more).
+# ------------------------------------------------------------------------------------------------
+cmake --build --preset dev --target batdeck-sim -j "$JOBS"
+sim_out=build/dev/demo/sim
+sim=build/dev/examples/batdeck-sim
+flights="${BATDECK_SIM_FLIGHTS:-12}"
+echo
+echo "== batdeck-sim explore --flights $flights --sensor both --seed 1 --out $sim_out"
+"$sim" explore --flights "$flights" --sensor both --seed 1 --out "$sim_out"
+echo
+echo "== batdeck-sim characterize --out $sim_out"
+"$sim" characterize --out "$sim_out"
+"$sim" noise --out "$sim_out" >/dev/null
+"$sim" compare --out "$sim_out" >/dev/null
+echo
+echo "report: $sim_out/report.md (pictures next to it; flight paths in $sim_out/flights/)"

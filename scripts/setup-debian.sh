@@ -20,6 +20,11 @@ PACKAGES=(
     libcli11-dev
     libfmt-dev
     nlohmann-json3-dev
+    # batdeck-sim's pictures (cairo, PNG) and their font
+    libcairo2-dev
+    libfontconfig-dev
+    pkg-config
+    fonts-dejavu-core
     # Cortex-M4 (STM32F405) cross build and emulation: preset m4, scripts/m4-cost.sh
     gcc-arm-none-eabi
     libnewlib-arm-none-eabi

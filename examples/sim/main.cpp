@@ -1,0 +1,665 @@
+// SPDX-License-Identifier: Apache-2.0
+// batdeck-sim: the echo and flight simulator. Reproduces the paper's office experiment
+// (ultrasound vs laser ToF), its sensor characterisation and motor-noise study, and writes
+// recordings that batdeck-replay reads.
+//
+//   batdeck-sim explore --flights N --sensor us|tof|both --seed S --out DIR [--scene FILE]
+//   batdeck-sim characterize --out DIR        wall at 0.5..4 m, 90°/45°, concrete/glass
+//   batdeck-sim noise --out DIR               receive-only motor noise vs K_s, K_f
+//   batdeck-sim compare --out DIR             the paper's row-of-objects comparison (RTI)
+//   batdeck-sim record --seconds 20 --out DIR a batdeck log of one simulated flight
+//   batdeck-sim scene --write FILE [--png FILE] [--scene FILE]
+//   batdeck-sim report --out DIR              (re)writes DIR/report.md
+//
+// Every command writes into DIR (CSV, PNG, a Markdown fragment) and refreshes DIR/report.md.
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <batdeck/host/batdeck_log.hpp>
+#include <batdeck/sim/experiments.hpp>
+#include <batdeck/sim/office.hpp>
+#include <batdeck/sim/scene_json.hpp>
+#include <batdeck/sim/simulator.hpp>
+
+#include "figures.hpp"
+
+namespace fs = std::filesystem;
+using batdeck::sim::FlightOptions;
+using batdeck::sim::FlightResult;
+using batdeck::sim::Scene;
+using batdeck::sim::SensorKind;
+
+namespace {
+
+struct Common {
+    std::string out = "sim-out";
+    std::string scene_file;
+    std::uint64_t seed = 1;
+    unsigned jobs = 0;
+    double fop_hz = 50000.0;
+};
+
+Scene load(const Common& c) {
+    return c.scene_file.empty() ? batdeck::sim::office_scene()
+                                : batdeck::sim::load_scene(c.scene_file);
+}
+
+void ensure_dir(const std::string& d) {
+    std::error_code ec;
+    fs::create_directories(d, ec);
+    if (ec) { throw std::runtime_error(d + ": cannot create the directory: " + ec.message()); }
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+    std::ofstream out(p, std::ios::binary);
+    out << text;
+    if (!out) { throw std::runtime_error(p.string() + ": cannot write"); }
+}
+
+std::string read_text(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    if (!in) { return {}; }
+    std::ostringstream os;
+    os << in.rdbuf();
+    return os.str();
+}
+
+std::string minsec(double s) {
+    const auto total = static_cast<long>(std::lround(s));
+    return fmt::format("{}'{:02}\"", total / 60, total % 60);
+}
+
+std::string csv_field(const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos) { return s; }
+    std::string q = "\"";
+    for (const char ch : s) { q += ch == '"' ? std::string("\"\"") : std::string(1, ch); }
+    return q + "\"";
+}
+
+const char* sensor_title(SensorKind k) {
+    return k == SensorKind::tof ? "laser ToF (VL53L1, 27\u00B0 FoV)"
+                                : "ultrasound (ICU-30201, 55\u00B0 FoV)";
+}
+
+// ------------------------------------------------------------------------------------------
+// report.md: the fragments of every command that ran in DIR, with their pictures
+// ------------------------------------------------------------------------------------------
+void write_report(const std::string& dir) {
+    std::string md = "# batdeck-sim report\n\n"
+                     "Simulated BatDeck experiments (the paper's \"Sensor and Noise "
+                     "Characterization\" and \"Experimental Evaluation\"), written by "
+                     "`batdeck-sim`. The firmware's `hal::SensingLoop` with "
+                     "`batdeck::reference_pipeline` and `control::OaController` flies the "
+                     "ultrasound drone; the laser-ToF drone runs the same controller on the "
+                     "VL53L1 model's distance.\n\n";
+    bool any = false;
+    for (const char* part : {"explore.md", "compare.md", "characterize.md", "noise.md"}) {
+        const std::string t = read_text(fs::path(dir) / part);
+        if (!t.empty()) {
+            md += t + "\n";
+            any = true;
+        }
+    }
+    if (!any) { md += "_No experiment has written into this folder yet._\n"; }
+    md += "## The model's constants and where they come from\n\n"
+          "| constant | value | source |\n|---|---|---|\n"
+          "| echo of an ideal plane at 1 m | 36000 LSB | calibrated: concrete at 90\u00B0 "
+          "reliably detected to 2.5 m, not at 3 m (paper) |\n"
+          "| beam | 55\u00B0 at -6 dB round trip (baffled piston, ka 3.5); -10 dB one way "
+          "to 90\u00B0; body shade -10 dB below 60\u00B0 | paper's FoV; side level: no wall "
+          "crash in the paper's 44 min needs >= -13 dB |\n"
+          "| air absorption | 1.7 dB/m at 50 kHz, 22 \u00B0C, 45 % RH | ISO 9613-1 |\n"
+          "| transmit, ringdown | 512 MUTCLK cycles = 8 samples; ringdown to the floor by "
+          "sample ~19 | paper (512 + 45 cycles, 20-sample mask) |\n"
+          "| PMUT bandwidth | 6 kHz (Q ~ 8): rise ~1 sample, fast-time noise correlation "
+          "0.22 | assumed |\n"
+          "| motor noise | Rayleigh mean 1700 LSB, slow-time correlation 0.45 | paper: "
+          "1700 AU floor; K_s = 3 halves the std |\n"
+          "| acoustic reflection | hard surfaces 0.95..0.99, upholstery 0.35, carpet 0.6 | "
+          "impedance ratio; absorption ~0.88 of porous upholstery |\n"
+          "| VL53L1 | 27\u00B0 FoV, 4 m for an 88 % target, strongest peak, glass passes "
+          "90 % | ST datasheet; paper |\n"
+          "| drone | radius 5 cm, velocity lag 0.2 s, yaw lag 0.1 s, drift 3 cm/s, height "
+          "+-1.2 cm, tilt = atan(a/g) | paper (10 cm drone); Crazyflie typical |\n"
+          "| battery | 350 mAh x 3.7 V, 11 W at 37 g (~m^1.5), 68..100 % usable | paper: "
+          "flights of 287..430 s |\n\n";
+
+    write_text(fs::path(dir) / "report.md", md);
+}
+
+// ------------------------------------------------------------------------------------------
+// explore
+// ------------------------------------------------------------------------------------------
+struct ExploreOptions {
+    int flights = 10;
+    std::string sensor = "us";
+    double max_time_s = 1200.0;
+    bool pictures = true;
+};
+
+std::vector<FlightResult> run_flights(const Scene& scene, SensorKind kind, const Common& c,
+                                      const ExploreOptions& e) {
+    const auto n = static_cast<std::size_t>(e.flights);
+    std::vector<FlightResult> results(n);
+    std::atomic<std::size_t> next{0};
+    std::atomic<std::size_t> done{0};
+    std::mutex io;
+    const unsigned hw = std::max(1U, std::thread::hardware_concurrency());
+    const unsigned jobs =
+        std::max(1U, std::min<unsigned>(c.jobs > 0 ? c.jobs : hw, static_cast<unsigned>(n)));
+    const auto worker = [&]() {
+        for (std::size_t i = next++; i < n; i = next++) {
+            FlightOptions o;
+            o.sensor = kind;
+            o.seed = batdeck::sim::mix_seed(c.seed, i);
+            o.max_time_s = e.max_time_s;
+            o.ultrasound.f_op_hz = c.fop_hz;
+            results[i] = batdeck::sim::fly(scene, o);
+            const FlightResult& r = results[i];
+            const std::lock_guard<std::mutex> lock(io);
+            fmt::print(stderr,
+                       "[{}] flight {:>2}/{}: {} after {:.1f} s, {:.1f} m ({} of {} done)\n",
+                       to_string(kind), i + 1, n,
+                       r.crashed ? "crash: " + r.cause
+                                 : (r.cause == "battery" ? std::string("battery low") : r.cause),
+                       r.time_s, r.distance_m, ++done, n);
+        }
+    };
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < jobs; ++t) { pool.emplace_back(worker); }
+    for (auto& t : pool) { t.join(); }
+    return results;
+}
+
+struct Summary {
+    double mean_time = 0.0;
+    double mean_distance = 0.0;
+    std::size_t crashes = 0;
+    double time_until_crash = 0.0;  // total / crashes (total when none crashed)
+    double distance_until_crash = 0.0;
+    std::map<std::string, std::size_t> causes;
+    std::map<std::string, std::size_t> categories;
+};
+
+Summary summarize(const std::vector<FlightResult>& rs) {
+    Summary s;
+    double t = 0.0;
+    double d = 0.0;
+    for (const auto& r : rs) {
+        t += r.time_s;
+        d += r.distance_m;
+        if (r.crashed) {
+            ++s.crashes;
+            ++s.causes[r.cause];
+            ++s.categories[r.category];
+        }
+    }
+    const auto n = static_cast<double>(std::max<std::size_t>(1, rs.size()));
+    s.mean_time = t / n;
+    s.mean_distance = d / n;
+    const auto c = static_cast<double>(std::max<std::size_t>(1, s.crashes));
+    s.time_until_crash = t / c;
+    s.distance_until_crash = d / c;
+    return s;
+}
+
+std::string table(SensorKind kind, const std::vector<FlightResult>& rs, const Summary& s,
+                  const std::string& scene, std::uint64_t seed, bool markdown) {
+    std::string t;
+    const auto row = [&](const std::string& a, const std::string& b, const std::string& c,
+                         const std::string& d, const std::string& e) {
+        t += markdown ? fmt::format("| {} | {} | {} | {} | {} |\n", a, b, c, d, e)
+                      : fmt::format(" {:>9} | {:>8} | {:>5} | {:>12} | {}\n", a, b, c, d, e);
+    };
+    t += markdown ? fmt::format("### Random exploration, {}\n\n", sensor_title(kind))
+                  : fmt::format("Random exploration, {}: {} flights in the {}, seed {}\n",
+                                sensor_title(kind), rs.size(), scene, seed);
+    if (markdown) {
+        t += fmt::format("{} flights in the {}, seed {}.\n\n", rs.size(), scene, seed);
+    }
+    row("Exp.", "Time [s]", "Crash", "Distance [m]", "End");
+    t += markdown ? "|---|---|---|---|---|\n"
+                  : "-----------+----------+-------+--------------+-----------------\n";
+    for (std::size_t i = 0; i < rs.size(); ++i) {
+        const auto& r = rs[i];
+        row(fmt::format("({})", i + 1), fmt::format("{:.0f}", r.time_s),
+            r.crashed ? (markdown ? "\u2713" : "yes") : (markdown ? "\u00D7" : "no"),
+            fmt::format("{:.1f}", r.distance_m), r.cause);
+    }
+    if (!markdown) { t += "-----------+----------+-------+--------------+-----------------\n"; }
+    row(markdown ? "**Average**" : "Average", fmt::format("{:.0f}", s.mean_time),
+        fmt::format("{:.0f}%", 100.0 * static_cast<double>(s.crashes) /
+                                   static_cast<double>(std::max<std::size_t>(1, rs.size()))),
+        fmt::format("{:.1f}", s.mean_distance), "");
+    const std::string until =
+        fmt::format("Time / distance until crash (total / crashes): {} / {:.1f} m{}",
+                    minsec(s.time_until_crash), s.distance_until_crash,
+                    s.crashes == 0 ? " (no crash: totals)" : "");
+    t += markdown ? "\n**" + until + "**\n" : until + "\n";
+    if (!s.categories.empty()) {
+        std::string cats;
+        for (const auto& [k, v] : s.categories) {
+            cats += fmt::format("{}{} {}", cats.empty() ? "" : ", ", k, v);
+        }
+        std::string causes;
+        for (const auto& [k, v] : s.causes) {
+            causes += fmt::format("{}{} {}", causes.empty() ? "" : ", ", k, v);
+        }
+        t += fmt::format("{}Crashes by kind: {}; by obstacle: {}\n", markdown ? "\n" : "", cats,
+                         causes);
+    }
+    return t;
+}
+
+int cmd_explore(const Common& c, const ExploreOptions& e) {
+    const Scene scene = load(c);
+    ensure_dir(c.out);
+    std::vector<SensorKind> kinds;
+    if (e.sensor == "us" || e.sensor == "both") { kinds.push_back(SensorKind::ultrasound); }
+    if (e.sensor == "tof" || e.sensor == "both") { kinds.push_back(SensorKind::tof); }
+    std::string csv = "flight,sensor,time_s,distance_m,end,cause\n";
+    std::string md = "## Random exploration (paper: Table I and \"Comparison to VL53L1\")\n\n";
+    std::map<SensorKind, Summary> sums;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (const SensorKind k : kinds) {
+        const std::vector<FlightResult> rs = run_flights(scene, k, c, e);
+        const Summary s = summarize(rs);
+        sums[k] = s;
+        for (std::size_t i = 0; i < rs.size(); ++i) {
+            const auto& r = rs[i];
+            csv += fmt::format("{},{},{:.2f},{:.2f},{},{}\n", i + 1, to_string(k), r.time_s,
+                               r.distance_m,
+                               r.crashed ? "crash" : (r.cause == "battery" ? "battery" : "time"),
+                               csv_field(r.crashed ? r.cause : ""));
+        }
+        fmt::print("{}\n", table(k, rs, s, scene.name, c.seed, false));
+        md += table(k, rs, s, scene.name, c.seed, true) + "\n";
+        if (e.pictures) {
+            std::vector<const FlightResult*> all;
+            for (const auto& r : rs) { all.push_back(&r); }
+            const std::string name = fmt::format("paths-{}.png", to_string(k));
+            batdeck_sim::draw_paths(
+                scene, all,
+                fmt::format("{}: {} flights in the {}", sensor_title(k), rs.size(), scene.name),
+                (fs::path(c.out) / name).string());
+            ensure_dir((fs::path(c.out) / "flights").string());
+            std::string links;
+            for (std::size_t i = 0; i < rs.size(); ++i) {
+                const std::string one = fmt::format("flights/{}-{:02}.png", to_string(k), i + 1);
+                batdeck_sim::draw_paths(
+                    scene, {&rs[i]},
+                    fmt::format("{}, flight {}: {:.0f} s, {:.1f} m, {}", sensor_title(k), i + 1,
+                                rs[i].time_s, rs[i].distance_m,
+                                rs[i].crashed
+                                    ? "crash: " + rs[i].cause
+                                    : (rs[i].cause == "battery" ? std::string("battery low")
+                                                                : rs[i].cause)),
+                    (fs::path(c.out) / one).string());
+                links += fmt::format("{}[{}]({})", i == 0 ? "" : " \u00B7 ", i + 1, one);
+            }
+            md += fmt::format("![{} paths]({})\n\nEach flight: {}\n\n", to_string(k), name, links);
+        }
+    }
+    if (sums.count(SensorKind::ultrasound) && sums.count(SensorKind::tof)) {
+        const Summary& u = sums[SensorKind::ultrasound];
+        const Summary& t = sums[SensorKind::tof];
+        const double ratio =
+            t.distance_until_crash > 0.0 ? u.distance_until_crash / t.distance_until_crash : 0.0;
+        const auto glass = t.categories.count("glass") ? t.categories.at("glass") : 0;
+        std::size_t soft_table = 0;
+        for (const char* k : {"soft", "under table"}) {
+            soft_table += u.categories.count(k) ? u.categories.at(k) : 0;
+        }
+        const std::string line = fmt::format(
+            "Distance until crash: ultrasound {:.1f} m, laser ToF {:.1f} m ({:.1f}x). ToF crashes "
+            "on glass: {} of {}. Ultrasound crashes on soft or under-table obstacles: {} of {}.",
+            u.distance_until_crash, t.distance_until_crash, ratio, glass, t.crashes, soft_table,
+            u.crashes);
+        fmt::print("{}\n", line);
+        md += "**" + line + "**\n\n";
+    }
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    fmt::print(stderr, "explore: {:.1f} s wall clock\n", wall);
+    write_text(fs::path(c.out) / "results.csv", csv);
+    write_text(fs::path(c.out) / "explore.md", md);
+    write_report(c.out);
+    fmt::print(stderr, "wrote {}/results.csv and {}/report.md\n", c.out, c.out);
+    return 0;
+}
+
+// ------------------------------------------------------------------------------------------
+// characterize, noise, compare
+// ------------------------------------------------------------------------------------------
+int cmd_characterize(const Common& c, std::size_t measurements) {
+    ensure_dir(c.out);
+    batdeck::sim::CharacterizeOptions o;
+    o.measurements = measurements;
+    o.seed = c.seed;
+    o.sensor.f_op_hz = c.fop_hz;
+    const batdeck::sim::EchoModel model(o.sensor, Scene{}.air);
+    const batdeck::SampleGeometry g = model.geometry();
+    std::vector<batdeck::sim::CharacterizationSeries> all;
+    // run the four series in parallel
+    const std::pair<double, const char*> cases[] = {
+        {90.0, "concrete"}, {90.0, "glass"}, {45.0, "concrete"}, {45.0, "glass"}};
+    all.resize(4);
+    std::vector<std::thread> pool;
+    std::atomic<std::size_t> next{0};
+    const unsigned jobs = c.jobs > 0 ? c.jobs : std::max(1U, std::thread::hardware_concurrency());
+    for (unsigned t = 0; t < std::min(4U, jobs); ++t) {
+        pool.emplace_back([&]() {
+            for (std::size_t i = next++; i < 4; i = next++) {
+                all[i] = batdeck::sim::characterize(cases[i].first, cases[i].second, o);
+            }
+        });
+    }
+    for (auto& t : pool) { t.join(); }
+
+    std::string csv = "angle_deg,material,distance_m,sample,range_m,mean,min,max\n";
+    std::string md = "## Sensor characterisation (paper: Figs. charac_90deg, charac_45deg, "
+                     "charac_90deg_glass)\n\n"
+                     "A wall at 0.5..4 m along the sensor's axis, the sensor at 90\u00B0 or "
+                     "45\u00B0 to it, hovering at 0.7 m with the hover's jitter; 100 "
+                     "measurements per distance through the reference pipeline (K_s = 3). A "
+                     "detection counts when the first peak lies within 10 cm of the wall's "
+                     "closest point (at 45\u00B0: d cos 45\u00B0, not d).\n\n";
+    md += "| distance along the axis | 90\u00B0 concrete | 90\u00B0 glass | 45\u00B0 concrete "
+          "(closest point) | 45\u00B0 glass (closest point) |\n|---|---|---|---|---|\n";
+    fmt::print("Characterisation: detections at the wall's closest point (of {} measurements), "
+               "mean first-peak distance\n",
+               measurements);
+    fmt::print("{:>6} | {:>18} | {:>18} | {:>18} | {:>18}\n", "d [m]", "90 concrete", "90 glass",
+               "45 concrete", "45 glass");
+    for (std::size_t di = 0; di < o.distances.size(); ++di) {
+        std::string line = fmt::format("{:>6.1f}", o.distances[di]);
+        std::string mdl = fmt::format("| {:.1f} m |", o.distances[di]);
+        for (const auto& s : all) {
+            const auto& p = s.points[di];
+            const std::string cell = fmt::format("{:>3}/{} ({:.2f} m)", p.detected, p.measurements,
+                                                 p.any_target > 0 ? p.mean_detected_m : 0.0);
+            line += " | " + fmt::format("{:>18}", cell);
+            mdl += fmt::format(" {}/{} at {:.2f} m |", p.detected, p.measurements, p.closest_m);
+        }
+        fmt::print("{}\n", line);
+        md += mdl + "\n";
+    }
+    md += "\n";
+    for (const auto& s : all) {
+        const std::string name = fmt::format("characterize-{:.0f}-{}.png", s.angle_deg, s.material);
+        batdeck_sim::draw_characterization(s, static_cast<double>(g.metres_per_sample()),
+                                           static_cast<double>(g.delay_samples()),
+                                           (fs::path(c.out) / name).string());
+        md += fmt::format("![{:.0f} deg {}]({})\n\n", s.angle_deg, s.material, name);
+        for (const auto& p : s.points) {
+            for (std::size_t k = 0; k < p.mean.size(); ++k) {
+                csv += fmt::format("{:.0f},{},{:.1f},{},{:.4f},{:.1f},{:.1f},{:.1f}\n", s.angle_deg,
+                                   s.material, p.distance_m, k,
+                                   static_cast<double>(g.distance_m(static_cast<float>(k))),
+                                   p.mean[k], p.min[k], p.max[k]);
+            }
+        }
+    }
+    write_text(fs::path(c.out) / "characterize.csv", csv);
+    write_text(fs::path(c.out) / "characterize.md", md);
+    write_report(c.out);
+    fmt::print(stderr, "wrote {}/characterize.csv, characterize-*.png, report.md\n", c.out);
+    return 0;
+}
+
+int cmd_noise(const Common& c, std::size_t measurements) {
+    ensure_dir(c.out);
+    batdeck::sim::NoiseOptions o;
+    o.measurements = measurements;
+    o.seed = c.seed;
+    o.sensor.f_op_hz = c.fop_hz;
+    const auto stats = batdeck::sim::noise_study(o);
+    std::string csv = "ks,kf,mean,median,std,p99,max\n";
+    std::string md = "## Motor noise (paper: Fig. motor_var)\n\nReceive only (nothing "
+                     "transmitted) while hovering, samples 20..339 of " +
+                     std::to_string(measurements) +
+                     " measurements, through the runtime pipeline with each filter.\n\n"
+                     "| K_s | K_f | mean | median | std | std vs unfiltered | 99th pct. | max |\n"
+                     "|---|---|---|---|---|---|---|---|\n";
+    fmt::print("Motor noise, receive only ({} measurements):\n", measurements);
+    fmt::print("{:>4} {:>4} {:>8} {:>8} {:>8} {:>10} {:>8} {:>8}\n", "K_s", "K_f", "mean", "median",
+               "std", "std/base", "p99", "max");
+    const double base = stats.empty() ? 1.0 : stats.front().std;
+    for (const auto& s : stats) {
+        fmt::print("{:>4} {:>4} {:>8.0f} {:>8.0f} {:>8.0f} {:>9.0f}% {:>8.0f} {:>8.0f}\n", s.ks,
+                   s.kf, s.mean, s.median, s.std, 100.0 * s.std / base, s.p99, s.max);
+        csv += fmt::format("{},{},{:.1f},{:.1f},{:.1f},{:.1f},{:.1f}\n", s.ks, s.kf, s.mean,
+                           s.median, s.std, s.p99, s.max);
+        md += fmt::format("| {} | {} | {:.0f} | {:.0f} | {:.0f} | {:.0f} % | {:.0f} | {:.0f} |\n",
+                          s.ks, s.kf, s.mean, s.median, s.std, 100.0 * s.std / base, s.p99, s.max);
+    }
+    md += "\n![noise vs filter](noise.png)\n\n";
+    batdeck_sim::draw_noise(stats, (fs::path(c.out) / "noise.png").string());
+    write_text(fs::path(c.out) / "noise.csv", csv);
+    write_text(fs::path(c.out) / "noise.md", md);
+    write_report(c.out);
+    fmt::print(stderr, "wrote {}/noise.csv, noise.png, report.md\n", c.out);
+    return 0;
+}
+
+int cmd_compare(const Common& c) {
+    ensure_dir(c.out);
+    const Scene scene = batdeck::sim::comparison_row_scene();
+    batdeck::sim::SweepOptions o;
+    o.seed = c.seed;
+    o.sensor.f_op_hz = c.fop_hz;
+    const auto frames = batdeck::sim::sweep(scene, o);
+    const batdeck::sim::EchoModel model(o.sensor, scene.air);
+    const batdeck::SampleGeometry g = model.geometry();
+    std::string csv = "t_s,x_m,us_m,tof_m\n";
+    std::size_t us_hits = 0;
+    std::size_t tof_hits = 0;
+    for (const auto& f : frames) {
+        csv += fmt::format("{:.3f},{:.4f},{},{}\n", f.t_s, f.x,
+                           f.us_m >= 0 ? fmt::format("{:.3f}", f.us_m) : "",
+                           f.tof_m >= 0 ? fmt::format("{:.3f}", f.tof_m) : "");
+        us_hits += f.us_m >= 0.0 && f.us_m < 1.3 ? 1U : 0U;
+        tof_hits += f.tof_m >= 0.0 && f.tof_m < 1.3 ? 1U : 0U;
+    }
+    batdeck_sim::draw_rti(frames, scene, static_cast<double>(g.range_m(340)) - 0.05,
+                          static_cast<double>(g.metres_per_sample()),
+                          static_cast<double>(g.delay_samples()),
+                          (fs::path(c.out) / "rti.png").string());
+    const std::string md = fmt::format(
+        "## Ultrasound vs laser ToF along a row of objects (paper: Fig. comp)\n\nThe drone "
+        "flies sideways at 0.1 m/s, facing a row 1 m ahead (wall, glass door, soft chair, "
+        "cupboard, cloth rack, bicycle). Background: the ultrasound's filtered echoes; white: "
+        "its first peak; red: the VL53L1's distance. An obstacle at the row (< 1.3 m) was "
+        "reported in {} of {} ultrasound measurements and {} of {} ToF measurements.\n\n"
+        "![range-time intensity](rti.png)\n\n",
+        us_hits, frames.size(), tof_hits, frames.size());
+    fmt::print("compare: {} measurements; an obstacle at the row seen by the ultrasound in {}, "
+               "by the ToF in {}\n",
+               frames.size(), us_hits, tof_hits);
+    write_text(fs::path(c.out) / "compare.csv", csv);
+    write_text(fs::path(c.out) / "compare.md", md);
+    write_report(c.out);
+    return 0;
+}
+
+// ------------------------------------------------------------------------------------------
+// record, scene
+// ------------------------------------------------------------------------------------------
+int cmd_record(const Common& c, double seconds, const std::string& log_path) {
+    const Scene scene = load(c);
+    const std::string path =
+        log_path.empty() ? (fs::path(c.out) / "flight.log").string() : log_path;
+    if (log_path.empty()) { ensure_dir(c.out); }
+    FlightOptions o;
+    o.sensor = SensorKind::ultrasound;
+    o.seed = batdeck::sim::mix_seed(c.seed, 0);
+    o.max_time_s = seconds;
+    o.ultrasound.f_op_hz = c.fop_hz;
+    batdeck::host::LogHeader h;
+    h.f_op_hz = c.fop_hz;
+    h.odr = o.measurement.odr;
+    h.samples = o.measurement.samples;
+    h.period_s = static_cast<double>(o.measurement.period_ms) * 1e-3;
+    h.kind = batdeck::host::SampleKind::iq;
+    h.extra = {{"source", "batdeck-sim"}, {"scene", scene.name}, {"seed", std::to_string(c.seed)}};
+    std::ofstream out(path, std::ios::binary);
+    if (!out) { throw std::runtime_error(path + ": cannot open for writing"); }
+    batdeck::host::BatdeckLogWriter writer(out, h);
+    std::size_t rows = 0;
+    batdeck::host::WriteStatus status = batdeck::host::WriteStatus::ok;
+    const FlightResult r =
+        batdeck::sim::fly(scene, o, [&](const batdeck::sim::MeasurementRecord& m) {
+            if (status != batdeck::host::WriteStatus::ok) { return; }
+            status = writer.write(m.t_s, m.iq);
+            ++rows;
+        });
+    if (status != batdeck::host::WriteStatus::ok || !writer.flush()) {
+        throw std::runtime_error(path + ": " + batdeck::host::to_string(status));
+    }
+    fmt::print(stderr,
+               "record: {} measurements over {:.1f} s ({}), {:.1f} m flown -> {}\n"
+               "replay it with: batdeck-replay {}\n",
+               rows, r.time_s, r.crashed ? "ended by a crash: " + r.cause : "no crash",
+               r.distance_m, path, path);
+    return 0;
+}
+
+int cmd_scene(const Common& c, const std::string& write, const std::string& png) {
+    const Scene scene = load(c);
+    if (!write.empty()) {
+        write_text(write, batdeck::sim::scene_to_json(scene).dump(2) + "\n");
+        fmt::print(stderr, "wrote {} ({} obstacles)\n", write, scene.obstacles.size());
+    }
+    if (!png.empty()) {
+        batdeck_sim::draw_paths(scene, {}, scene.name, png);
+        fmt::print(stderr, "wrote {}\n", png);
+    }
+    if (write.empty() && png.empty()) {
+        fmt::print("{}: {} obstacles, {} corners, area {:.1f} x {:.1f} m, flight height {:.2f} m\n",
+                   scene.name, scene.obstacles.size(), scene.corners.size(),
+                   scene.area_max.x() - scene.area_min.x(), scene.area_max.y() - scene.area_min.y(),
+                   scene.flight_height_m);
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"batdeck-sim: ultrasonic echo and flight simulator of the BatDeck paper "
+                 "(ICU-30201 vs VL53L1 on a Crazyflie 2.1)"};
+    app.require_subcommand(1);
+    Common c;
+    const auto common = [&c](CLI::App* s, bool scene) {
+        s->add_option("--out", c.out, "output folder")->capture_default_str();
+        s->add_option("--seed", c.seed, "random seed (a seed repeats a run exactly)")
+            ->capture_default_str();
+        s->add_option("--jobs", c.jobs, "threads (0: every core)")->capture_default_str();
+        s->add_option("--fop-hz", c.fop_hz, "the simulated sensor's operating frequency f_op")
+            ->check(CLI::Range(40000.0, 60000.0))
+            ->capture_default_str();
+        if (scene) {
+            s->add_option("--scene", c.scene_file,
+                          "scene file (JSON); default: the built-in office");
+        }
+    };
+
+    ExploreOptions e;
+    CLI::App* explore = app.add_subcommand("explore", "random-exploration flights (Table I)");
+    common(explore, true);
+    explore->add_option("--flights", e.flights, "number of flights")
+        ->check(CLI::Range(1, 100000))
+        ->capture_default_str();
+    explore->add_option("--sensor", e.sensor, "us, tof or both")
+        ->check(CLI::IsMember({"us", "tof", "both"}))
+        ->capture_default_str();
+    explore->add_option("--max-time", e.max_time_s, "safety stop per flight, seconds")
+        ->check(CLI::Range(1.0, 36000.0))
+        ->capture_default_str();
+    bool no_pictures = false;
+    explore->add_flag("--no-pictures", no_pictures, "skip the path pictures");
+
+    std::size_t char_n = 100;
+    CLI::App* characterize =
+        app.add_subcommand("characterize", "wall at 0.5..4 m, 90/45 deg, concrete/glass");
+    common(characterize, false);
+    characterize->add_option("--measurements", char_n, "measurements per distance")
+        ->check(CLI::Range(std::size_t{1}, std::size_t{100000}))
+        ->capture_default_str();
+
+    std::size_t noise_n = 500;
+    CLI::App* noise = app.add_subcommand("noise", "receive-only motor noise vs K_s and K_f");
+    common(noise, false);
+    noise->add_option("--measurements", noise_n, "measurements")
+        ->check(CLI::Range(std::size_t{20}, std::size_t{100000}))
+        ->capture_default_str();
+
+    CLI::App* compare =
+        app.add_subcommand("compare", "ultrasound vs ToF along a row of objects (RTI)");
+    common(compare, false);
+
+    double seconds = 20.0;
+    std::string log_path;
+    CLI::App* record = app.add_subcommand("record", "write a batdeck log of a simulated flight");
+    common(record, true);
+    record->add_option("--seconds", seconds, "flight time to record")
+        ->check(CLI::Range(0.1, 3600.0))
+        ->capture_default_str();
+    record->add_option("--log", log_path, "log file (default: OUT/flight.log)");
+
+    std::string write_json;
+    std::string png;
+    CLI::App* scene = app.add_subcommand("scene", "show, write (JSON) or draw a scene");
+    common(scene, true);
+    scene->add_option("--write", write_json, "write the scene as JSON");
+    scene->add_option("--png", png, "draw the floor plan");
+
+    CLI::App* report = app.add_subcommand("report", "(re)write OUT/report.md");
+    report->add_option("--out", c.out, "output folder")->capture_default_str();
+
+    CLI11_PARSE(app, argc, argv);
+    // cairo and fontconfig keep caches for the process; free them when done
+    struct Caches {
+        Caches() = default;
+        Caches(const Caches&) = delete;
+        Caches& operator=(const Caches&) = delete;
+        ~Caches() { batdeck_sim::release_picture_caches(); }
+    } caches;
+    try {
+        if (*explore) {
+            e.pictures = !no_pictures;
+            return cmd_explore(c, e);
+        }
+        if (*characterize) { return cmd_characterize(c, char_n); }
+        if (*noise) { return cmd_noise(c, noise_n); }
+        if (*compare) { return cmd_compare(c); }
+        if (*record) { return cmd_record(c, seconds, log_path); }
+        if (*scene) { return cmd_scene(c, write_json, png); }
+        if (*report) {
+            ensure_dir(c.out);
+            write_report(c.out);
+            return 0;
+        }
+    } catch (const std::exception& ex) {
+        fmt::print(stderr, "batdeck-sim: {}\n", ex.what());
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,219 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// Host only: the simulated Crazyflie 2.1. It tracks the controller's body-frame velocity and
+/// yaw-rate setpoint with a lag, drifts as a Flow-deck-stabilised drone does, holds its height
+/// with a small error, collides as a 10 cm drone, and runs on a 350 mAh battery.
+///
+/// Constants and where they come from:
+///   radius 0.05 m, half height 0.02 m  the "10-centimeter nano-drone" (92 mm motor to motor,
+///                                       ~30 mm from the deck underside to the propellers)
+///   velocity lag tau 0.20 s             first-order response of the Crazyflie's velocity PID
+///                                       with the Flow deck (typical; the paper gives none)
+///   yaw-rate lag tau 0.10 s             the attitude-rate loop is much faster
+///   drift 0.03 m/s (tau 1.5 s)          optical-flow velocity error of the Flow deck v2
+///   height error 0.012 m (tau 2 s)      the Flow deck's ToF height hold
+///   pitch = atan((a + 0.7/s * v) / g)   a quadrotor tilts to accelerate: nose down speeding
+///                                       up, nose up braking (up to ~25° when the controller
+///                                       cuts the speed), plus ~4° nose down at 1 m/s for the
+///                                       drag; the deck's sensor looks where the drone points
+///   power 11 W at 37 g, ~ mass^1.5     the paper's ~11 W; hover power grows with mass^1.5
+///                                       (momentum theory), so the 2 g ToF deck saves ~4 %
+///   battery 350 mAh x 3.7 V = 4.66 kJ   the paper's Tattu 350 mAh LiPo
+///   usable 0.68 .. 1.0 of it            down to the low-battery cut-off, varying with the
+///                                       battery's age and charge: spans the paper's
+///                                       battery-limited flights of 287 .. 430 s
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <numbers>
+#include <optional>
+#include <string>
+
+#include "batdeck/control/setpoint.hpp"
+#include "batdeck/sim/rng.hpp"
+#include "batdeck/sim/scene.hpp"
+
+namespace batdeck::sim {
+
+struct DroneParams {
+    double radius_m = 0.05;
+    double half_height_m = 0.02;
+    double velocity_tau_s = 0.20;
+    double yaw_tau_s = 0.10;
+    double drift_sigma_mps = 0.03;
+    double drift_tau_s = 1.5;
+    double yaw_noise_dps = 2.0;
+    double yaw_noise_tau_s = 1.0;
+    double height_sigma_m = 0.012;
+    double height_tau_s = 2.0;
+    double drag_per_s = 0.7;  ///< tilt needed against drag: atan(drag * v / g), ~4° at 1 m/s
+    double attitude_tau_s = 0.05;
+    double base_mass_g = 34.0;      ///< Crazyflie 2.1 + Flow deck v2 + motors, props, battery
+    double deck_mass_g = 3.0;       ///< BatDeck with one sensor (Multi-ranger with one: 2 g)
+    double sensor_power_w = 0.001;  ///< ICU-30201 < 1 mW (VL53L1: ~50 mW)
+    double reference_power_w = 11.0;
+    double reference_mass_g = 37.0;
+    double battery_mah = 350.0;
+    double battery_v = 3.7;
+    double usable_min = 0.68;
+    double usable_max = 1.0;
+
+    [[nodiscard]] double power_w() const {
+        const double m = (base_mass_g + deck_mass_g) / reference_mass_g;
+        return reference_power_w * std::pow(m, 1.5) + sensor_power_w;
+    }
+    [[nodiscard]] double battery_j() const { return battery_mah * 3.6 * battery_v; }
+};
+
+/// Where the drone is and how it moves.
+struct DroneState {
+    Eigen::Vector3d position{0.0, 0.0, 0.7};
+    double yaw = 0.0;                    ///< radians, counter-clockwise from east
+    Eigen::Vector2d velocity{0.0, 0.0};  ///< world frame, actual
+    Eigen::Vector2d tracked{0.0, 0.0};   ///< world frame, what the velocity loop achieved
+    double yaw_rate = 0.0;               ///< rad/s
+    double pitch = 0.0;                  ///< rad, positive nose up
+    double time_s = 0.0;
+    double distance_m = 0.0;
+    double energy_j = 0.0;
+};
+
+/// What the drone hit.
+struct Collision {
+    std::size_t obstacle = 0;
+    bool from_below = false;   ///< the drone was under it (a table top)
+    bool out_of_area = false;  ///< left the scene's area (a scene without walls)
+};
+
+/// Horizontal distance from a point to the obstacle's footprint (0 inside); a tube's
+/// footprint is its axis projected on the floor, widened by its radius.
+[[nodiscard]] inline double footprint_clearance(const Obstacle& o, const Eigen::Vector2d& p) {
+    if (o.shape != Shape::tube) { return o.footprint_distance(p); }
+    const Eigen::Vector2d a = o.p0.head<2>();
+    const Eigen::Vector2d b = o.p1.head<2>();
+    const Eigen::Vector2d ab = b - a;
+    const double l2 = ab.squaredNorm();
+    const double s = l2 > 1e-12 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    return std::max(0.0, (p - (a + s * ab)).norm() - o.radius);
+}
+
+/// Does a drone at `c` (its centre) touch obstacle `o`?
+[[nodiscard]] inline bool touches(const Obstacle& o, const Eigen::Vector3d& c,
+                                  const DroneParams& d) {
+    const double zlo = c.z() - d.half_height_m;
+    const double zhi = c.z() + d.half_height_m;
+    if (zhi < o.z0 || zlo > o.z1) { return false; }
+    if (o.shape != Shape::tube) {
+        if ((c.head<2>() - o.bound_center).norm() > o.bound_radius + d.radius_m) { return false; }
+        return o.footprint_distance(c.head<2>()) < d.radius_m;
+    }
+    // tube: closest point of the axis in a metric that stretches z by radius / half height,
+    // then the drone's cylinder (radius, half height) widened by the tube's radius
+    const double k = d.radius_m / d.half_height_m;
+    const Eigen::Vector3d scale(1.0, 1.0, k);
+    const Eigen::Vector3d a = o.p0.cwiseProduct(scale);
+    const Eigen::Vector3d b = o.p1.cwiseProduct(scale);
+    const Eigen::Vector3d p = c.cwiseProduct(scale);
+    const Eigen::Vector3d ab = b - a;
+    const double l2 = ab.squaredNorm();
+    const double s = l2 > 1e-12 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+    const Eigen::Vector3d q = o.p0 + s * (o.p1 - o.p0);
+    return (q.head<2>() - c.head<2>()).norm() < d.radius_m + o.radius &&
+           std::abs(q.z() - c.z()) < d.half_height_m + o.radius;
+}
+
+/// The first obstacle the drone touches, if any.
+[[nodiscard]] inline std::optional<Collision>
+find_collision(const Scene& scene, const Eigen::Vector3d& c, const DroneParams& d) {
+    for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
+        const Obstacle& o = scene.obstacles[i];
+        if (touches(o, c, d)) { return Collision{i, c.z() < o.z0, false}; }
+    }
+    if (c.z() - d.half_height_m <= 0.0) { return Collision{Scene::floor_index, false, false}; }
+    const double margin = 1.0;
+    if (c.x() < scene.area_min.x() - margin || c.y() < scene.area_min.y() - margin ||
+        c.x() > scene.area_max.x() + margin || c.y() > scene.area_max.y() + margin) {
+        return Collision{Scene::floor_index, false, true};
+    }
+    return std::nullopt;
+}
+
+/// Smallest horizontal clearance from `c` to anything the drone could meet at its height or
+/// fly under (obstacles starting below c.z + 0.5 m).
+[[nodiscard]] inline double clearance(const Scene& scene, const Eigen::Vector3d& c) {
+    double best = 1e9;
+    for (const Obstacle& o : scene.obstacles) {
+        if (o.z0 > c.z() + 0.5) { continue; }
+        best = std::min(best, footprint_clearance(o, c.head<2>()));
+    }
+    return best;
+}
+
+/// The dynamics: advance() integrates one small step under a setpoint.
+class FlightModel {
+public:
+    FlightModel(DroneParams p, double hover_height_m, Rng rng)
+        : p_(p), hover_(hover_height_m), rng_(rng), drift_x_(p.drift_sigma_mps, p.drift_tau_s),
+          drift_y_(p.drift_sigma_mps, p.drift_tau_s),
+          yaw_noise_(p.yaw_noise_dps * std::numbers::pi / 180.0, p.yaw_noise_tau_s),
+          height_(p.height_sigma_m, p.height_tau_s) {
+        drift_x_.start(rng_);
+        drift_y_.start(rng_);
+        yaw_noise_.start(rng_);
+        height_.start(rng_);
+    }
+
+    [[nodiscard]] const DroneParams& params() const { return p_; }
+    [[nodiscard]] DroneState& state() { return s_; }
+    [[nodiscard]] const DroneState& state() const { return s_; }
+
+    void place(const Eigen::Vector2d& xy, double yaw) {
+        s_.position = Eigen::Vector3d(xy.x(), xy.y(), hover_ + height_.value());
+        s_.yaw = yaw;
+    }
+
+    void advance(const control::Setpoint& sp, double dt) {
+        const double c = std::cos(s_.yaw);
+        const double s = std::sin(s_.yaw);
+        const auto fwd = static_cast<double>(sp.forward_mps);
+        const auto lat = static_cast<double>(sp.lateral_mps);
+        const Eigen::Vector2d want(c * fwd - s * lat, s * fwd + c * lat);
+        const double av = 1.0 - std::exp(-dt / p_.velocity_tau_s);
+        const Eigen::Vector2d accel = (want - s_.tracked) / p_.velocity_tau_s;
+        s_.tracked += (want - s_.tracked) * av;
+        // the tilt that produces this acceleration (and holds the speed against drag)
+        const Eigen::Vector2d heading(c, s);
+        const double a_fwd = accel.dot(heading) + p_.drag_per_s * s_.tracked.dot(heading);
+        const double want_pitch = -std::atan(a_fwd / 9.81);
+        s_.pitch += (want_pitch - s_.pitch) * (1.0 - std::exp(-dt / p_.attitude_tau_s));
+        const Eigen::Vector2d drift(drift_x_.step(dt, rng_), drift_y_.step(dt, rng_));
+        s_.velocity = s_.tracked + drift;
+        const double ay = 1.0 - std::exp(-dt / p_.yaw_tau_s);
+        const double want_rate = static_cast<double>(sp.yaw_rate_dps) * std::numbers::pi / 180.0;
+        s_.yaw_rate += (want_rate - s_.yaw_rate) * ay;
+        s_.yaw += (s_.yaw_rate + yaw_noise_.step(dt, rng_)) * dt;
+        s_.yaw = std::remainder(s_.yaw, 2.0 * std::numbers::pi);
+        const Eigen::Vector2d step = s_.velocity * dt;
+        s_.position.head<2>() += step;
+        s_.position.z() = hover_ + height_.step(dt, rng_);
+        s_.distance_m += step.norm();
+        s_.energy_j += p_.power_w() * dt;
+        s_.time_s += dt;
+    }
+
+private:
+    DroneParams p_;
+    double hover_;
+    Rng rng_;
+    OrnsteinUhlenbeck drift_x_;
+    OrnsteinUhlenbeck drift_y_;
+    OrnsteinUhlenbeck yaw_noise_;
+    OrnsteinUhlenbeck height_;
+    DroneState s_{};
+};
+
+}  // namespace batdeck::sim

@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// Host only: a sensor port over the simulated world, so the firmware's very
+/// `hal::SensingLoop` (with `batdeck::reference_pipeline` and `control::OaController`) flies
+/// the simulated drone.
+///
+/// The simulation owns a `SimWorld` (the scene, the sensor's pose, the clock) and moves it
+/// between loop steps; the port measures at the pose and time of each trigger(), like the
+/// real sensor does when the firmware triggers it. It reports the simulated sensor's own f_op
+/// (a per-sensor value, as SonicLib's ch_get_frequency does), which the loop hands to the
+/// pipeline.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "batdeck/core/iq_sample.hpp"
+#include "batdeck/hal/measurement.hpp"
+#include "batdeck/hal/port.hpp"
+#include "batdeck/sim/echo_model.hpp"
+#include "batdeck/sim/rng.hpp"
+#include "batdeck/sim/scene.hpp"
+
+namespace batdeck::sim {
+
+/// What the port looks at: moved by the simulation between measurements.
+struct SimWorld {
+    const Scene* scene = nullptr;
+    SensorPose pose{};
+    double time_s = 0.0;
+};
+
+class SimPort {
+public:
+    /// The world, the model and the noise must outlive the port.
+    SimPort(SimWorld& world, EchoModel& model, MotorNoise& noise, std::uint64_t seed)
+        : world_(&world), model_(&model), noise_(&noise), rng_(seed) {}
+
+    hal::PortStatus configure(const hal::MeasurementConfig& c) {
+        configured_ = false;
+        if (c.format != hal::SampleFormat::iq || c.samples == 0 ||
+            c.samples > hal::icu30201_max_samples || world_->scene == nullptr) {
+            return hal::PortStatus::bad_config;
+        }
+        model_->set_measurement(c.samples, c.odr, c.tx_cycles);
+        frame_.assign(c.samples, IqSample{0, 0});
+        configured_ = true;
+        triggered_ = false;
+        return hal::PortStatus::ok;
+    }
+
+    /// Measures now, at the world's pose.
+    hal::PortStatus trigger() {
+        if (!configured_) { return hal::PortStatus::not_configured; }
+        model_->measure(*world_->scene, world_->pose, frame_, *noise_, rng_);
+        stamp_us_ = now_us();
+        triggered_ = true;
+        ++measurements_;
+        return hal::PortStatus::ok;
+    }
+
+    [[nodiscard]] hal::PortStatus wait_ready(std::uint32_t /*timeout_ms*/) const {
+        return triggered_ ? hal::PortStatus::ok : hal::PortStatus::timeout;
+    }
+
+    hal::ReadResult read(std::span<IqSample> out) {
+        if (!triggered_) { return {hal::PortStatus::timeout, 0, 0}; }
+        triggered_ = false;
+        if (out.size() != frame_.size()) {
+            return {hal::PortStatus::wrong_length, static_cast<std::uint16_t>(frame_.size()),
+                    stamp_us_};
+        }
+        std::copy(frame_.begin(), frame_.end(), out.begin());
+        return {hal::PortStatus::ok, static_cast<std::uint16_t>(frame_.size()), stamp_us_};
+    }
+
+    /// The simulated sensor's calibrated operating frequency.
+    [[nodiscard]] float operating_frequency_hz() const {
+        return static_cast<float>(model_->sensor().f_op_hz);
+    }
+    [[nodiscard]] std::uint64_t now_us() const {
+        const double us = std::round(world_->time_s * 1e6);
+        return us > 0.0 ? static_cast<std::uint64_t>(us) : 0U;
+    }
+
+    /// The latest measured frame (for recordings and plots).
+    [[nodiscard]] std::span<const IqSample> frame() const { return frame_; }
+    [[nodiscard]] std::uint64_t measurements() const { return measurements_; }
+    [[nodiscard]] const EchoModel& model() const { return *model_; }
+
+private:
+    SimWorld* world_;
+    EchoModel* model_;
+    MotorNoise* noise_;
+    Rng rng_;
+    std::vector<IqSample> frame_;
+    std::uint64_t stamp_us_ = 0;
+    std::uint64_t measurements_ = 0;
+    bool configured_ = false;
+    bool triggered_ = false;
+};
+
+static_assert(hal::IqPort<SimPort>);
+
+}  // namespace batdeck::sim

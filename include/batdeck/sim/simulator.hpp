@@ -1,0 +1,276 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// Host only: one random-exploration flight, as in the paper's "In-field OA Tests".
+///
+/// Ultrasound: `hal::SensingLoop<SimPort, reference_pipeline, control::OaController>`, the
+/// code the Crazyflie runs, measures every 30 ms (33 Hz). Laser ToF: the same controller fed
+/// the VL53L1 model's distance at the same rate ("same avoidance algorithm"). Either way the
+/// setpoint of a measurement taken at t flies the drone from t + 30 ms (the paper's ~30 ms
+/// from the start of a measurement to the command), integrated in 5 ms steps with collision
+/// checks. A flight ends with a crash (any contact) or when the battery is spent.
+///
+/// Determinism: everything random comes from the flight's seed through separate streams
+/// (start pose, battery, sensor noise, drone, controller), so a seed repeats a flight bit for
+/// bit, and the ultrasound and ToF flights of one seed start from the same pose with the same
+/// battery.
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "batdeck/control/oa_controller.hpp"
+#include "batdeck/core/iq_sample.hpp"
+#include "batdeck/dsp/pipeline.hpp"
+#include "batdeck/hal/measurement.hpp"
+#include "batdeck/hal/sensing_loop.hpp"
+#include "batdeck/sim/echo_model.hpp"
+#include "batdeck/sim/flight.hpp"
+#include "batdeck/sim/rng.hpp"
+#include "batdeck/sim/scene.hpp"
+#include "batdeck/sim/sim_port.hpp"
+#include "batdeck/sim/tof_model.hpp"
+
+namespace batdeck::sim {
+
+enum class SensorKind : unsigned char { ultrasound, tof };
+
+[[nodiscard]] constexpr const char* to_string(SensorKind k) noexcept {
+    return k == SensorKind::tof ? "tof" : "us";
+}
+
+struct FlightOptions {
+    SensorKind sensor = SensorKind::ultrasound;
+    std::uint64_t seed = 1;
+    double max_time_s = 1200.0;  ///< safety stop (the battery ends flights at ~5..7 min)
+    bool stop_on_crash = true;   ///< false: count contacts and fly on (benchmarks)
+    double substep_s = 0.005;
+    double path_interval_s = 0.1;
+    UltrasoundSensor ultrasound{};
+    TofSettings tof{};
+    DroneParams drone{};
+    hal::MeasurementConfig measurement{};  ///< the paper's: 340 samples, N = 4, 30 ms
+    std::optional<Eigen::Vector3d> start;  ///< x, y, yaw; random when empty
+    double min_start_clearance_m = 0.5;
+    bool model_pitch = true;  ///< the sensors tilt with the drone
+};
+
+/// One point of the flown path.
+struct PathPoint {
+    double t_s = 0.0;
+    double x = 0.0;
+    double y = 0.0;
+    double yaw = 0.0;
+    double detected_m = std::numeric_limits<double>::quiet_NaN();  ///< NaN: nothing detected
+};
+
+/// A measurement as the flight saw it (for recordings and plots).
+struct MeasurementRecord {
+    double t_s = 0.0;
+    std::span<const IqSample> iq{};  ///< ultrasound only; valid during the callback
+    bool target = false;
+    double distance_m = 0.0;
+    float forward_mps = 0.0F;
+    float yaw_rate_dps = 0.0F;
+};
+
+struct FlightResult {
+    SensorKind sensor = SensorKind::ultrasound;
+    std::uint64_t seed = 0;
+    double time_s = 0.0;
+    double distance_m = 0.0;
+    bool crashed = false;
+    std::string cause;     ///< what was hit ("glass door", "under desk"), or "battery"
+    std::string category;  ///< glass, soft, under table, thin, hard, area
+    std::string material;
+    double endurance_s = 0.0;  ///< what the battery would have allowed
+    std::size_t measurements = 0;
+    std::size_t detections = 0;
+    std::size_t contacts = 0;  ///< with stop_on_crash = false
+    std::vector<PathPoint> path;
+    Eigen::Vector3d start{0.0, 0.0, 0.0};
+};
+
+/// Crash statistics group of a collision.
+[[nodiscard]] inline std::string crash_category(const Scene& scene, const Collision& c) {
+    if (c.out_of_area) { return "area"; }
+    if (c.obstacle == Scene::floor_index) { return "floor"; }
+    if (c.from_below) { return "under table"; }
+    const Obstacle& o = scene.obstacles[c.obstacle];
+    const Material& m = scene.materials[o.material];
+    if (m.soft) { return "soft"; }
+    if (m.optical_transmission > 0.5 && m.optical_reflectance < 0.05) { return "glass"; }
+    if (o.shape != Shape::box && o.radius < 0.05) { return "thin"; }
+    if (m.optical_transmission > 0.0) { return "thin"; }  // spoked wheels
+    return "hard";
+}
+
+[[nodiscard]] inline std::string crash_cause(const Scene& scene, const Collision& c) {
+    if (c.out_of_area) { return "left the area"; }
+    if (c.obstacle == Scene::floor_index) { return "floor"; }
+    const std::string& n = scene.obstacles[c.obstacle].name;
+    return c.from_below ? "under " + n : n;
+}
+
+/// A random start: inside the scene's area, clear of everything by `clearance_m`, not under
+/// a table, random heading.
+[[nodiscard]] inline Eigen::Vector3d random_start(const Scene& scene, double height,
+                                                  double clearance_m, Rng& rng) {
+    for (int attempt = 0; attempt < 100000; ++attempt) {
+        const Eigen::Vector3d c(rng.uniform(scene.area_min.x(), scene.area_max.x()),
+                                rng.uniform(scene.area_min.y(), scene.area_max.y()), height);
+        if (clearance(scene, c) >= clearance_m) {
+            return {c.x(), c.y(), rng.uniform(-std::numbers::pi, std::numbers::pi)};
+        }
+    }
+    return {0.5 * (scene.area_min.x() + scene.area_max.x()),
+            0.5 * (scene.area_min.y() + scene.area_max.y()), 0.0};
+}
+
+using MeasurementSink = std::function<void(const MeasurementRecord&)>;
+
+/// Flies one flight.
+[[nodiscard]] inline FlightResult fly(const Scene& scene, const FlightOptions& opt,
+                                      const MeasurementSink& sink = {}) {
+    FlightResult res;
+    res.sensor = opt.sensor;
+    res.seed = opt.seed;
+    Rng start_rng(mix_seed(opt.seed, 11));
+    Rng battery_rng(mix_seed(opt.seed, 12));
+    const Eigen::Vector3d start = opt.start ? *opt.start
+                                            : random_start(scene, scene.flight_height_m,
+                                                           opt.min_start_clearance_m, start_rng);
+    res.start = start;
+
+    DroneParams dp = opt.drone;
+    if (opt.sensor == SensorKind::tof) {
+        dp.deck_mass_g = 2.0;  // Multi-ranger deck with one VL53L1
+        dp.sensor_power_w = opt.tof.power_w;
+    }
+    const double usable = battery_rng.uniform(dp.usable_min, dp.usable_max);
+    const double budget_j = dp.battery_j() * usable;
+    res.endurance_s = budget_j / dp.power_w();
+
+    FlightModel drone(dp, scene.flight_height_m, Rng(mix_seed(opt.seed, 13)));
+    drone.place(start.head<2>(), start.z());
+    const double period_s = static_cast<double>(opt.measurement.period_ms) * 1e-3;
+
+    SimWorld world;
+    world.scene = &scene;
+    const auto sync_world = [&]() {
+        const DroneState& s = drone.state();
+        world.pose.position = s.position;
+        world.pose.yaw = s.yaw;
+        world.pose.pitch = opt.model_pitch ? s.pitch : 0.0;
+        world.pose.velocity = Eigen::Vector3d(s.velocity.x(), s.velocity.y(), 0.0);
+        world.time_s = s.time_s;
+    };
+    sync_world();
+
+    EchoModel model(opt.ultrasound, scene.air);
+    MotorNoise noise(opt.ultrasound.noise);
+    SimPort port(world, model, noise, mix_seed(opt.seed, 14));
+    batdeck::reference_pipeline pipeline;
+    control::OaController controller(mix_seed(opt.seed, 15));
+    std::vector<IqSample> buffer(opt.measurement.samples);
+    hal::SensingLoop<SimPort, batdeck::reference_pipeline> loop(port, pipeline, controller, buffer);
+    TofModel tof(opt.tof);
+    Rng tof_rng(mix_seed(opt.seed, 16));
+
+    if (opt.sensor == SensorKind::ultrasound) {
+        if (loop.start(opt.measurement) != hal::PortStatus::ok) {
+            res.cause = "sensor did not start";
+            return res;
+        }
+    }
+
+    control::Setpoint active{};  // hovering until the first measurement's setpoint arrives
+    double next_path_t = 0.0;
+    const auto substeps = static_cast<int>(std::lround(period_s / opt.substep_s));
+    const double dt = period_s / substeps;
+    for (;;) {
+        const DroneState& s = drone.state();
+        // one measurement at the current pose
+        MeasurementRecord rec;
+        rec.t_s = s.time_s;
+        control::Setpoint sp{};
+        if (opt.sensor == SensorKind::ultrasound) {
+            const hal::LoopStep step = loop.step();
+            sp = step.setpoint;
+            rec.iq = port.frame();
+            rec.target = step.fresh() && step.detection.has_target();
+            rec.distance_m = step.detection.distance_m;
+        } else {
+            const TofReading r = tof.measure(scene, world.pose, tof_rng);
+            const control::RangeMeasurement m =
+                r.target ? control::RangeMeasurement::obstacle_at(static_cast<float>(r.distance_m))
+                         : control::RangeMeasurement::free_range();
+            sp = controller(m, static_cast<float>(period_s));
+            rec.target = r.target;
+            rec.distance_m = r.distance_m;
+        }
+        rec.forward_mps = sp.forward_mps;
+        rec.yaw_rate_dps = sp.yaw_rate_dps;
+        ++res.measurements;
+        if (rec.target) { ++res.detections; }
+        if (sink) { sink(rec); }
+        if (s.time_s >= next_path_t) {
+            PathPoint p;
+            p.t_s = s.time_s;
+            p.x = s.position.x();
+            p.y = s.position.y();
+            p.yaw = s.yaw;
+            if (rec.target) { p.detected_m = rec.distance_m; }
+            res.path.push_back(p);
+            next_path_t += opt.path_interval_s;
+        }
+
+        // the drone flies the previous setpoint until this one arrives
+        bool ended = false;
+        for (int k = 0; k < substeps; ++k) {
+            drone.advance(active, dt);
+            const DroneState& now = drone.state();
+            if (now.energy_j >= budget_j) {
+                res.cause = "battery";
+                ended = true;
+                break;
+            }
+            if (const auto hit = find_collision(scene, now.position, dp)) {
+                if (opt.stop_on_crash || hit->out_of_area) {
+                    res.crashed = true;
+                    res.cause = crash_cause(scene, *hit);
+                    res.category = crash_category(scene, *hit);
+                    res.material = scene.material_of(hit->obstacle).name;
+                    ended = true;
+                    break;
+                }
+                ++res.contacts;
+            }
+        }
+        active = sp;
+        sync_world();
+        if (ended || drone.state().time_s >= opt.max_time_s) { break; }
+    }
+    if (res.cause.empty()) { res.cause = "time limit"; }
+    const DroneState& s = drone.state();
+    res.time_s = s.time_s;
+    res.distance_m = s.distance_m;
+    PathPoint last;
+    last.t_s = s.time_s;
+    last.x = s.position.x();
+    last.y = s.position.y();
+    last.yaw = s.yaw;
+    res.path.push_back(last);
+    return res;
+}
+
+}  // namespace batdeck::sim
