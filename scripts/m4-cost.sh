@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Cost report of batdeck on the emulated Cortex-M4F (a benchmark command, not a test):
 # instructions executed per 340-sample frame for each component and for the reference pipeline +
-# controller, a plain float loop for comparison, flash and RAM of pipeline + controller, the worst
-# stack depth, and a check that no division instruction sits in a per-sample loop.
+# controller, a plain float loop for comparison, the adaptive pipeline + controller (first frame,
+# start-up, steady state) over its own golden sequence, flash and RAM of both pipelines +
+# controller, the worst stack depths, and a check that no division instruction sits in a
+# per-sample loop.
 #
 #   scripts/m4-cost.sh            (builds preset m4, the QEMU plugin, runs, prints the table)
 #
@@ -20,7 +22,8 @@ OUT="$BUILD/m4-cost"
 bash scripts/setup-debian.sh >/dev/null
 cmake --preset m4 >/dev/null
 cmake --build --preset m4 -j "$JOBS" \
-    --target batdeck_m4_cost batdeck_m4_footprint batdeck_m4_footprint_base >/dev/null
+    --target batdeck_m4_cost batdeck_m4_footprint batdeck_m4_footprint_adaptive \
+    batdeck_m4_footprint_base >/dev/null
 
 mkdir -p "$OUT"
 CC_HOST="${CC:-cc}"
@@ -37,7 +40,7 @@ fi
 rm -f "$OUT/counts.txt"
 timeout 300 qemu-system-arm -M netduinoplus2 -nographic -monitor none \
     -semihosting-config enable=on,target=native \
-    -plugin "$OUT/libbatdeck_insn_count.so,base=0x$BASE,out=$OUT/counts.txt" \
+    -plugin "$OUT/libbatdeck_insn_count.so,base=0x$BASE,out=$OUT/counts.txt,runs=$OUT/runs.txt" \
     -kernel "$IMAGE" >"$OUT/image.txt" 2>&1 || {
     echo "m4-cost: the cost image failed:" >&2
     cat "$OUT/image.txt" >&2
@@ -45,7 +48,8 @@ timeout 300 qemu-system-arm -M netduinoplus2 -nographic -monitor none \
 }
 
 python3 bench/m4/cost_report.py \
-    --counts "$OUT/counts.txt" --image-output "$OUT/image.txt" \
+    --counts "$OUT/counts.txt" --runs "$OUT/runs.txt" --image-output "$OUT/image.txt" \
     --footprint "$BUILD/bench/m4/batdeck_m4_footprint.elf" \
     --footprint-base "$BUILD/bench/m4/batdeck_m4_footprint_base.elf" \
+    --footprint-adaptive "$BUILD/bench/m4/batdeck_m4_footprint_adaptive.elf" \
     --objdump arm-none-eabi-objdump --size arm-none-eabi-size

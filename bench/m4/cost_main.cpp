@@ -1,14 +1,17 @@
 // SPDX-License-Identifier: Apache-2.0
 // batdeck_m4_cost: the instruction-count image. Runs each component of the reference chain, the
 // reference pipeline (M4 kernel and portable loop), the controller, pipeline + controller and a
-// plain hand-written float loop of the same chain over the golden frames, each region between
-// two marker stores that the QEMU plugin (insn_count_plugin.c) uses to count the instructions
-// executed in between. scripts/m4-cost.sh builds and runs it and prints the table.
+// plain hand-written float loop of the same chain over the golden frames, then the adaptive
+// pipeline + controller over the adaptive golden sequence (first frame, start-up, steady state),
+// each region between two marker stores that the QEMU plugin (insn_count_plugin.c) uses to count
+// the instructions executed in between. scripts/m4-cost.sh builds and runs it and prints the
+// table.
 //
-// Without the plugin it is an ordinary test image: it checks that the kernel and the portable
-// loop agree on every frame and exits 0 if so.
+// Without the plugin it is an ordinary test image: it checks that the kernels and the portable
+// loops agree on every frame and exits 0 if so.
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -56,6 +59,18 @@ enum Region : std::uint32_t {
     plain_float_loop_and_controller,
     first_frame_pipeline_and_controller,
     frame_checks,
+    adaptive_first_frame,
+    adaptive_calibration,
+    adaptive_steady,
+    adaptive_pipeline_steady,
+    adaptive_portable_steady,
+    adaptive_rejected,
+    adaptive_amplitudes,
+    adaptive_residual,
+    adaptive_magnitude,
+    adaptive_prefilter,
+    adaptive_template,
+    adaptive_bands,
     region_end
 };
 
@@ -75,6 +90,18 @@ constexpr const char* region_names[region_end] = {
     "plain float loop + controller (baseline)",
     "first frame after reset: pipeline + controller",
     "frame checks: check_frame",
+    "adaptive + controller: first frame after reset",
+    "adaptive + controller: start-up (calibration, frames 2-48)",
+    "adaptive + controller: steady state",
+    "adaptive_pipeline::process alone: steady state",
+    "adaptive_pipeline::process_portable alone: steady state",
+    "adaptive + controller: rejected frame",
+    "adaptive + controller: on-sensor amplitudes, steady state",
+    "adaptive: residual magnitude (iq - template) + EMA, samples 0-63 (residual_ema_groups)",
+    "adaptive: sqrtf magnitude + EMA, samples 64-339 (sqrtf_ema_groups)",
+    "adaptive: band maxima + prefilter, 43 bands (BandPeakTracker::prefilter)",
+    "adaptive: ringdown template EMA, 64 samples (RingdownTemplate::learn)",
+    "adaptive: band peaks + thresholds, 43 bands (BandPeakTracker::update)",
 };
 
 template <class F>
@@ -168,6 +195,144 @@ struct State {
     alignas(4) std::array<IqSample, N> frame{};
 };
 
+// The adaptive pipeline + controller over the adaptive golden sequence, in order (its state
+// carries from frame to frame), with the sequence's resets and settings changes. Each frame is
+// measured in the region of its phase: the first frame after a reset (it seeds every filter), the
+// start-up hover (ringdown calibration, then band calibration: 48 valid frames), steady state.
+// A second pipeline runs process_portable() on the same frames; both must agree on every frame.
+struct AdaptiveState {
+    batdeck::adaptive_pipeline headline;
+    batdeck::adaptive_pipeline alone;
+    batdeck::adaptive_pipeline portable;
+    batdeck::control::OaController controller{1};
+    alignas(4) std::array<IqSample, N> frame{};
+    alignas(4) std::array<std::uint16_t, N> amplitudes{};
+    // copies of the pipeline's stages for the component regions
+    batdeck::RingdownTemplate<64> ringdown;
+    batdeck::BandPeakTracker<N, 8> bands;
+    alignas(4) std::array<Mag16, N> filtered{};
+    std::uint32_t maxima[batdeck::BandPeakTracker<N, 8>::pair_words] = {};
+};
+
+// The stages of a steady-state frame, each on a copy of the pipeline's state (the measured
+// pipelines are not touched): the window's residual loop, the |iq| loop of the rest, the band
+// maxima with the prefilter, the template's EMA, the band update (a frame with nothing detected
+// takes all of them).
+void adaptive_components(AdaptiveState& st, std::span<const IqSample> frame) {
+    namespace k4 = batdeck::kernel_cortex_m4;
+    std::memcpy(st.filtered.data(), st.alone.filtered_values().data(), sizeof st.filtered);
+    st.ringdown = st.alone.ringdown_template();
+    st.bands = st.alone.noise_peaks();
+    measure(adaptive_residual, [&] {
+        k4::residual_ema_groups<3, 16>(st.frame.data(), st.ringdown.values().data(),
+                                       st.filtered.data());
+    });
+    measure(adaptive_magnitude,
+            [&] { k4::sqrtf_ema_groups<3, 69>(st.frame.data() + 64, st.filtered.data() + 64); });
+    volatile std::uint32_t flags = 0;
+    measure(adaptive_prefilter, [&] { flags = st.bands.prefilter(st.filtered, st.maxima); });
+    (void)flags;
+    measure(adaptive_template, [&] { st.ringdown.learn(frame); });
+    measure(adaptive_bands, [&] { st.bands.update(st.filtered, N, st.maxima); });
+}
+
+void apply(batdeck::adaptive_pipeline& p, const batdeck::golden::AdaptiveInput& in) {
+    using batdeck::golden::AdaptiveAction;
+    if (in.reset != 0U) { p.reset(); }
+    switch (static_cast<AdaptiveAction>(in.action)) {
+        case AdaptiveAction::reconfigure: {
+            batdeck::AdaptiveSettings a;
+            a.peak_margin = 1.6F;
+            a.cfar_factor = 2.5F;
+            a.min_threshold = 2500.0F;
+            (void)p.configure(a);
+            break;
+        }
+        case AdaptiveAction::set_threshold: (void)p.set_threshold(7000.0F); break;
+        case AdaptiveAction::defaults:
+            (void)p.configure(batdeck::PipelineSettings{});
+            (void)p.configure(batdeck::AdaptiveSettings{});
+            break;
+        default: break;
+    }
+}
+
+bool same(const batdeck::Detection& a, const batdeck::Detection& b) {
+    return a.status == b.status && a.target == b.target && a.index == b.index &&
+           std::memcmp(&a.distance_m, &b.distance_m, sizeof(float)) == 0 &&
+           std::memcmp(&a.amplitude, &b.amplitude, sizeof(float)) == 0;
+}
+
+unsigned adaptive_costs(std::uint32_t& worst_stack) {
+    namespace golden = batdeck::golden;
+    AdaptiveState st;  // constructed here: firmware runs no global constructors
+    unsigned mismatches = 0;
+    unsigned since_reset = 0;  // valid frames since the last reset
+    constexpr unsigned startup = 32 + 16;
+    for (std::uint32_t k = 0; k < golden::adaptive_frame_count; ++k) {
+        const golden::AdaptiveInput& in = golden::adaptive_inputs[k];
+        std::memcpy(st.frame.data(), golden::adaptive_frames[k], sizeof st.frame);
+        apply(st.headline, in);
+        apply(st.alone, in);
+        apply(st.portable, in);
+        if (in.reset != 0U) { since_reset = 0; }
+        const bool rejected = golden::adaptive_expected[k].detection.status != 0;
+        const std::span<const IqSample> frame(st.frame.data(), in.length);
+        const float dt = std::bit_cast<float>(in.dt_bits);
+
+        if (static_cast<golden::AdaptiveAction>(in.action) == golden::AdaptiveAction::amplitudes) {
+            const batdeck::ExactMagnitude magnitude{};
+            for (std::size_t j = 0; j < N; ++j) { st.amplitudes[j] = magnitude(st.frame[j]); }
+            const std::span<const std::uint16_t> amp(st.amplitudes.data(), in.length);
+            batdeck::Detection d{};
+            measure(adaptive_amplitudes, [&] {
+                d = st.headline.process(amp);
+                (void)st.controller(d, dt);
+            });
+            (void)st.alone.process(amp);
+            mismatches += same(d, st.portable.process(amp)) ? 0U : 1U;
+            ++since_reset;
+            continue;
+        }
+
+        const std::uint32_t region = rejected                ? adaptive_rejected
+                                     : since_reset == 0      ? adaptive_first_frame
+                                     : since_reset < startup ? adaptive_calibration
+                                                             : adaptive_steady;
+        batdeck::image::paint_stack(4);
+        const std::uint32_t* const sp = batdeck::image::current_sp();
+        batdeck::Detection d{};
+        measure(region, [&] {
+            d = st.headline.process(frame);
+            (void)st.controller(d, dt);
+        });
+        const std::uint32_t used = static_cast<std::uint32_t>(
+            reinterpret_cast<const char*>(sp) -
+            reinterpret_cast<const char*>(batdeck::image::stack_low_water()));
+        worst_stack = used > worst_stack ? used : worst_stack;
+
+        batdeck::Detection a{};
+        batdeck::Detection p{};
+        if (region == adaptive_steady) {
+            adaptive_components(st, frame);
+            measure(adaptive_pipeline_steady, [&] { a = st.alone.process(frame); });
+            measure(adaptive_portable_steady, [&] { p = st.portable.process_portable(frame); });
+        } else {
+            a = st.alone.process(frame);
+            p = st.portable.process_portable(frame);
+        }
+        if (!same(d, a) || !same(d, p)) {
+            Line()
+                .str("MISMATCH: adaptive kernels and portable loops differ on frame ")
+                .u32(k)
+                .print();
+            ++mismatches;
+        }
+        since_reset += rejected ? 0U : 1U;
+    }
+    return mismatches;
+}
+
 }  // namespace
 
 extern "C" int batdeck_image_main() {
@@ -177,9 +342,15 @@ extern "C" int batdeck_image_main() {
     }
     Line().str("sizeof reference_pipeline ").u32(sizeof(batdeck::reference_pipeline)).print();
     Line().str("sizeof OaController ").u32(sizeof(batdeck::control::OaController)).print();
+    Line().str("sizeof adaptive_pipeline ").u32(sizeof(batdeck::adaptive_pipeline)).print();
 
     State st;  // constructed here: firmware runs no global constructors
     unsigned mismatches = 0;
+    if (!batdeck::kernel_cortex_m4::aligned(st.frame.data(), st.kernel.filtered_values().data())) {
+        // the kernel would take its one-sample fallback: same bits, twice the instructions
+        Line().str("MISMATCH: reference_pipeline state is not word-aligned").print();
+        ++mismatches;
+    }
     unsigned frames = 0;
     std::uint32_t worst_stack = 0;
     bool first_frame = true;
@@ -255,6 +426,9 @@ extern "C" int batdeck_image_main() {
     }
     Line().str("frames ").u32(frames).print();
     Line().str("stack pipeline+controller ").u32(worst_stack).print();
+    std::uint32_t adaptive_stack = 0;
+    mismatches += adaptive_costs(adaptive_stack);
+    Line().str("stack adaptive+controller ").u32(adaptive_stack).print();
     Line().str(mismatches == 0 ? "PASS" : "FAIL").print();
     return mismatches == 0 ? 0 : 1;
 }

@@ -6,8 +6,9 @@ Inputs: the instruction-count plugin's output (regions), the cost image's semiho
 (region names, sizeof, stack depth), the sizes of the two footprint images, and the disassembly
 of the footprint image (with line numbers) for the division check.
 
-Division check: the disassembly of batdeck_m4_footprint (the reference pipeline and the
-controller as firmware links them, each called once per frame, no loop around them) is turned
+Division check: the disassembly of batdeck_m4_footprint and batdeck_m4_footprint_adaptive (the
+reference and the adaptive pipeline with the controller as firmware links them, each called once
+per frame, no loop around them) is turned
 into a control-flow graph per function (branches, conditional branches, CBZ/CBNZ, returns). Every
 strongly connected component with a cycle is a loop; within a frame the only loops are the
 per-sample (and per-group) loops. No loop may contain SDIV, UDIV or VDIV, nor call (BL) a
@@ -44,7 +45,7 @@ def parse_image_output(path):
             if m:
                 names[int(m.group(1))] = m.group(2)
                 continue
-            m = re.match(r"(sizeof \S+|frames|stack pipeline\+controller) (\d+)$", line)
+            m = re.match(r"(sizeof \S+|frames|stack pipeline\+controller|stack adaptive\+controller) (\d+)$", line)
             if m:
                 facts[m.group(1)] = int(m.group(2))
             if line in ("PASS", "FAIL"):
@@ -204,9 +205,11 @@ def short(path):
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--counts", required=True)
+    ap.add_argument("--runs", default=None)
     ap.add_argument("--image-output", required=True)
     ap.add_argument("--footprint", required=True)
     ap.add_argument("--footprint-base", required=True)
+    ap.add_argument("--footprint-adaptive", required=True)
     ap.add_argument("--objdump", default="arm-none-eabi-objdump")
     ap.add_argument("--size", default="arm-none-eabi-size")
     args = ap.parse_args()
@@ -235,6 +238,28 @@ def main():
             mean, lo, hi, hits = per_frame(rid)
             print(f"| {names.get(rid, f'region {rid}')} | {mean:,.0f} | {lo:,} | {hi:,} | {hits} |")
 
+    print()
+    print("adaptive pipeline (learned ringdown, noise-following threshold) over the adaptive golden "
+          "sequence, in order; the reference row is the baseline of the same run\n")
+    print("| region | instructions / frame (mean) | min | max | frames |")
+    print("|---|---:|---:|---:|---:|")
+    for rid in [17, 16, 15, 20, 21, 18, 19, 22, 23, 24, 25, 26, 10]:
+        if rid in regions:
+            mean, lo, hi, hits = per_frame(rid)
+            print(f"| {names.get(rid, f'region {rid}')} | {mean:,.0f} | {lo:,} | {hi:,} | {hits} |")
+    if args.runs:
+        # one run of regions 15, 16, 17, 20 or 21 per frame of the adaptive sequence, in order
+        frames = []
+        with open(args.runs) as f:
+            for line in f:
+                rid, n = (int(x) for x in line.split())
+                if rid in (15, 16, 17, 20, 21):
+                    frames.append((n - overhead, len(frames), rid))
+        worst = sorted((x for x in frames if x[2] in (15, 16, 17)), reverse=True)[:5]
+        print()
+        print("most expensive frames of the adaptive sequence (adaptive + controller): " +
+              ", ".join(f"frame {k} ({names.get(rid, rid).split(': ')[-1]}) {n:,}" for n, k, rid in worst))
+
     text_full, ram_full, _ = section_sizes(args.size, args.footprint)
     text_base, ram_base, _ = section_sizes(args.size, args.footprint_base)
     flash = text_full - text_base
@@ -251,23 +276,46 @@ def main():
     print(f"| state: sizeof(OaController) | {ctrl} | |")
     print(f"| worst stack depth of pipeline + controller (stack painting) | {stack} | |")
 
-    functions = disassemble(args.objdump, args.footprint)
-    loops, bad, others = division_check(functions)
+    text_adaptive, ram_adaptive, _ = section_sizes(args.size, args.footprint_adaptive)
+    a_flash = text_adaptive - text_base
+    a_ram = ram_adaptive - ram_base
+    a_pipe = facts.get("sizeof adaptive_pipeline", 0)
+    a_stack = facts.get("stack adaptive+controller", 0)
     print()
-    print(f"division check ({len(loops)} loops in batdeck_m4_footprint, calls followed):")
-    if bad:
-        for lo, hi, addr, mnem, src in bad:
-            print(f"  FAIL: {mnem} at 0x{addr:x} inside the loop 0x{lo:x}..0x{hi:x} ({short(src)})")
-    else:
-        print("  no SDIV/UDIV/VDIV inside any per-sample loop")
-    for lo, hi, name in sorted(loops):
-        print(f"  loop 0x{lo:x}..0x{hi:x} in {name[:60]}")
-    for addr, mnem, name, src in others:
-        print(f"  outside loops: {mnem} at 0x{addr:x} ({short(src)})")
+    print("| footprint of adaptive pipeline + OaController | bytes | target |")
+    print("|---|---:|---|")
+    print(f"| flash (text, footprint image minus base image) | {a_flash:,} | |")
+    print(f"| RAM (data + bss, footprint image minus base image) | {a_ram:,} | |")
+    print(f"| state: sizeof(adaptive_pipeline), per sensor | {a_pipe:,} | <= 1,400 |")
+    print(f"| state: sizeof(OaController) | {ctrl} | |")
+    print(f"| worst stack depth of adaptive pipeline + controller (stack painting) | {a_stack} | |")
+
+    bad = []
+    for label, image in (("batdeck_m4_footprint", args.footprint),
+                         ("batdeck_m4_footprint_adaptive", args.footprint_adaptive)):
+        functions = disassemble(args.objdump, image)
+        loops, image_bad, others = division_check(functions)
+        bad += image_bad
+        print()
+        print(f"division check ({len(loops)} loops in {label}, calls followed):")
+        if image_bad:
+            for lo, hi, addr, mnem, src in image_bad:
+                print(f"  FAIL: {mnem} at 0x{addr:x} inside the loop 0x{lo:x}..0x{hi:x} ({short(src)})")
+        else:
+            print("  no SDIV/UDIV/VDIV inside any per-sample loop")
+        for lo, hi, name in sorted(loops):
+            print(f"  loop 0x{lo:x}..0x{hi:x} in {name[:60]}")
+        for addr, mnem, name, src in others:
+            print(f"  outside loops: {mnem} at 0x{addr:x} ({short(src)})")
 
     headline = per_frame(10)[0] if 10 in regions else float("inf")
     worst = per_frame(10)[2] if 10 in regions else float("inf")
-    ok = worst <= 4800 and flash <= 2048 and pipe <= 700 and not bad and facts.get("verdict") == "PASS"
+    a_steady = per_frame(17) if 17 in regions else (float("inf"),) * 3
+    a_cal = per_frame(16) if 16 in regions else (float("inf"),) * 3
+    a_worst = max(a_steady[2], a_cal[2])
+    a_ok = a_worst <= 6500 and 0 < a_pipe <= 1400
+    ok = worst <= 4800 and flash <= 2048 and pipe <= 700 and not bad and facts.get("verdict") == "PASS" \
+        and a_ok
     print()
     print(f"targets: pipeline + controller {headline:,.0f} (worst {worst:,}) <= 4,800 instructions/frame: "
           f"{'met' if worst <= 4800 else 'MISSED'}; flash {flash:,} <= 2,048 B: "
@@ -275,6 +323,11 @@ def main():
           f"{'met' if pipe <= 700 else 'MISSED'}; no division in per-sample loops: "
           f"{'met' if not bad else 'MISSED'}; kernel == portable on every frame: "
           f"{facts.get('verdict', '?')}")
+    print(f"targets: adaptive pipeline + controller {a_steady[0]:,.0f} in steady state (worst "
+          f"{a_steady[2]:,}), {a_cal[0]:,.0f} during the start-up (worst {a_cal[2]:,}) <= 6,500 "
+          f"instructions/frame: {'met' if a_worst <= 6500 else 'MISSED'}; per-sensor state {a_pipe:,} "
+          f"<= 1,400 B: {'met' if 0 < a_pipe <= 1400 else 'MISSED'} (the first frame after a reset, "
+          f"which seeds every filter, is reported but not held to the target)")
     return 0 if ok else 1
 
 

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// Footprint images: batdeck_m4_footprint runs the reference pipeline + OaController on a frame;
+// Footprint images: batdeck_m4_footprint runs the reference pipeline + OaController on a frame,
+// batdeck_m4_footprint_adaptive the adaptive pipeline + OaController (BATDECK_FOOTPRINT_ADAPTIVE);
 // batdeck_m4_footprint_base is the same image without them (BATDECK_FOOTPRINT_BASE). The
 // difference of their text and data+bss sizes is the flash and the RAM of pipeline + controller
 // (the caller's I/Q buffer is in both). The state lives in static storage, constructed in place
@@ -17,9 +18,14 @@ namespace {
 alignas(4) std::array<batdeck::IqSample, 340> frame;
 volatile float sink;
 
+#if defined(BATDECK_FOOTPRINT_ADAPTIVE)
+using Pipeline = batdeck::adaptive_pipeline;
+#else
+using Pipeline = batdeck::reference_pipeline;
+#endif
+
 #if !defined(BATDECK_FOOTPRINT_BASE)
-alignas(batdeck::reference_pipeline) unsigned char pipeline_storage[sizeof(
-    batdeck::reference_pipeline)];
+alignas(Pipeline) unsigned char pipeline_storage[sizeof(Pipeline)];
 alignas(batdeck::control::OaController) unsigned char controller_storage[sizeof(
     batdeck::control::OaController)];
 #endif
@@ -34,7 +40,7 @@ extern "C" int batdeck_image_main() {
 #if defined(BATDECK_FOOTPRINT_BASE)
     sink = static_cast<float>(frame[3].q);
 #else
-    auto* pipeline = ::new (static_cast<void*>(pipeline_storage)) batdeck::reference_pipeline();
+    auto* pipeline = ::new (static_cast<void*>(pipeline_storage)) Pipeline();
     auto* controller =
         ::new (static_cast<void*>(controller_storage)) batdeck::control::OaController(1);
     // once, without a loop around it: scripts/m4-cost.sh finds the per-sample loops as the

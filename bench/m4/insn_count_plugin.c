@@ -8,7 +8,8 @@
  * `base` (the image's batdeck_cost_markers): a store to base + 4*id (id 1..63) opens region id, a
  * store to base + 0 closes the open region. At exit the plugin writes, per region, how often it
  * ran and the total, smallest and largest number of instructions between the opening and the
- * closing store (the closing store included). Counts are instructions, not cycles.
+ * closing store (the closing store included); with runs=FILE also every run, in order. Counts
+ * are instructions, not cycles.
  */
 #include <inttypes.h>
 #include <stdio.h>
@@ -34,6 +35,7 @@ static int open_region = -1;
 static uint64_t opened_at;
 static struct region regions[REGIONS];
 static char out_path[512];
+static FILE* runs;  /* runs=<file>: one line "<id> <instructions>" per closed region, in order */
 
 static void on_store(unsigned int vcpu, batdeck_qemu_meminfo info, uint64_t vaddr, void* userdata) {
     (void)vcpu;
@@ -49,6 +51,7 @@ static void on_store(unsigned int vcpu, batdeck_qemu_meminfo info, uint64_t vadd
             if (r->hits == 0 || n < r->min) { r->min = n; }
             if (n > r->max) { r->max = n; }
             ++r->hits;
+            if (runs != NULL) { fprintf(runs, "%d %" PRIu64 "\n", open_region, n); }
         }
         open_region = -1;
     } else {
@@ -81,6 +84,7 @@ static void on_exit_report(batdeck_qemu_plugin_id id, void* userdata) {
                 k, r->hits, r->total, r->min, r->max);
     }
     if (f != stderr) { fclose(f); }
+    if (runs != NULL) { fclose(runs); }
 }
 
 BATDECK_QEMU_PLUGIN_EXPORT int qemu_plugin_install(batdeck_qemu_plugin_id id,
@@ -92,8 +96,15 @@ BATDECK_QEMU_PLUGIN_EXPORT int qemu_plugin_install(batdeck_qemu_plugin_id id,
             marker_base = strtoull(argv[k] + 5, NULL, 0);
         } else if (strncmp(argv[k], "out=", 4) == 0) {
             snprintf(out_path, sizeof out_path, "%s", argv[k] + 4);
+        } else if (strncmp(argv[k], "runs=", 5) == 0) {
+            runs = fopen(argv[k] + 5, "w");
+            if (runs == NULL) {
+                fprintf(stderr, "batdeck insn-count plugin: cannot write %s\n", argv[k] + 5);
+                return -1;
+            }
         } else {
-            fprintf(stderr, "batdeck insn-count plugin: unknown argument '%s' (base=, out=)\n",
+            fprintf(stderr,
+                    "batdeck insn-count plugin: unknown argument '%s' (base=, out=, runs=)\n",
                     argv[k]);
             return -1;
         }

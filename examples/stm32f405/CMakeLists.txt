@@ -4,7 +4,9 @@
 # talks to the emulator through semihosting (output, exit code).
 #
 #   batdeck_m4_golden       reference pipeline + OaController + SensingLoop over the golden
-#                           vectors (tests/golden), every output checked bit for bit
+#                           vectors (tests/golden), every output checked bit for bit; the adaptive
+#                           pipeline + controller over the adaptive sequence (outputs and state
+#                           hash), and its kernels against its portable loops on generated frames
 #   batdeck_m4_bad_selftest a deliberately bad image (heap, new, exceptions, RTTI, double) that the
 #                           symbol check must flag
 #

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // batdeck_m4_golden: the golden vectors on an (emulated) STM32F405. Runs the reference pipeline
 // (the Cortex-M4 kernel and the portable loop), the OaController (fixed seed) and the SensingLoop
-// over a replay port through every committed frame and compares every output bit for bit with
-// what the host computed (tests/golden/golden_vectors.hpp). Exit code 0 only if all match.
+// over a replay port through every committed frame, and the adaptive pipeline (its M4 kernels and
+// its portable loops) with a controller through the adaptive sequence, and compares every output
+// bit for bit with what the host computed (tests/golden/golden_vectors.hpp). Exit code 0 only if
+// all match.
 //
 //   qemu-system-arm -M netduinoplus2 -nographic -semihosting-config enable=on,target=native
 //       -kernel build/m4/examples/stm32f405/batdeck_m4_golden.elf
@@ -12,6 +14,7 @@
 
 #include "batdeck/batdeck.hpp"
 #include "batdeck/profile/profile.hpp"
+#include "golden/adaptive_stress.hpp"
 #include "golden/golden_run.hpp"
 #include "golden/golden_vectors.hpp"
 #include "semihosting.hpp"
@@ -126,6 +129,66 @@ extern "C" int batdeck_image_main() {
             frames_ok += bad == 0 ? 1U : 0U;
         }
     }
+    unsigned adaptive_ok = 0;
+    {
+        golden::AdaptiveGoldenRunner runner;  // ~7 kB: on the stack as well
+        for (std::uint32_t k = 0; k < golden::adaptive_frame_count; ++k) {
+            const golden::AdaptiveFrameResult r =
+                runner.step(golden::adaptive_frames[k], golden::adaptive_inputs[k]);
+            const golden::AdaptiveExpected& e = golden::adaptive_expected[k];
+            unsigned bad = compare(k, r.outputs.detection, e.detection, "adaptive");
+            bad += compare(k, r.outputs.setpoint, e.setpoint, "adaptive controller");
+            if (r.outputs.state_hash != e.state_hash) {
+                report("adaptive state hash", k, r.outputs.state_hash, e.state_hash);
+                ++bad;
+            }
+            if (r.outputs.calibrated != e.calibrated || r.outputs.mask != e.mask ||
+                r.outputs.ringdown_end != e.ringdown_end) {
+                report("adaptive calibrated/mask/ringdown_end", k, r.outputs.ringdown_end,
+                       e.ringdown_end);
+                ++bad;
+            }
+            if (!r.portable_agrees) {
+                Line()
+                    .str("MISMATCH adaptive frame ")
+                    .u32(k)
+                    .str(": process_portable() differs")
+                    .print();
+                ++bad;
+            }
+            if (!r.unaligned_agrees) {
+                Line()
+                    .str("MISMATCH adaptive frame ")
+                    .u32(k)
+                    .str(": 2-byte aligned frame differs")
+                    .print();
+                ++bad;
+            }
+            failures += bad;
+            adaptive_ok += bad == 0 ? 1U : 0U;
+        }
+    }
+    // The adaptive kernels (hand-written assembly here) against the portable loops on generated
+    // measurements, beyond the committed frames: random scenes, extreme samples, resets,
+    // settings changes, amplitude frames (tests/golden/adaptive_stress.hpp; the host test suite
+    // runs the same sequence).
+    unsigned stress_frames = 0;
+    for (const std::uint64_t seed : {1ULL, 2ULL, 3ULL}) {
+        golden::AdaptiveStress stress(seed);  // ~4 kB: on the stack
+        const golden::StressResult r = stress.run(700);
+        stress_frames += r.frames;
+        if (r.mismatches != 0) {
+            Line()
+                .str("MISMATCH adaptive stress seed ")
+                .u32(static_cast<std::uint32_t>(seed))
+                .str(": ")
+                .u32(r.mismatches)
+                .str(" frames differ, the first at frame ")
+                .u32(r.first_mismatch)
+                .print();
+            failures += r.mismatches;
+        }
+    }
     const std::uint32_t* const low = batdeck::image::stack_low_water();
     Line()
         .str("stack used by the golden run: ")
@@ -152,6 +215,15 @@ extern "C" int batdeck_image_main() {
         .str(" frames bit-identical to the host; ")
         .u32(failures)
         .str(" mismatches")
+        .print();
+    Line()
+        .str("batdeck_m4_golden: ")
+        .u32(adaptive_ok)
+        .str("/")
+        .u32(golden::adaptive_frame_count)
+        .str(" adaptive frames bit-identical to the host; ")
+        .u32(stress_frames)
+        .str(" generated frames compared with the portable loops")
         .print();
     Line().str(failures == 0 ? "PASS" : "FAIL").print();
     return failures == 0 ? 0 : 1;

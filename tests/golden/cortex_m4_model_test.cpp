@@ -204,6 +204,19 @@ TEST(CortexM4Kernel, AlignmentCheck) {
     EXPECT_FALSE(k4::aligned(odd, s.data()));
 }
 
+// The kernels' fast paths need word-aligned state: a layout change that leaves it on a halfword
+// boundary would keep every result (the fallback computes the same bits) and silently double the
+// cost on the drone, as it once did when the empty K_f = 1 box moved the EMA state by two bytes.
+TEST(CortexM4Kernel, PipelineStateIsWordAligned) {
+    alignas(4) std::array<IqSample, 4> f{};
+    const batdeck::reference_pipeline reference;
+    EXPECT_TRUE(k4::aligned(f.data(), reference.filtered_values().data()));
+    const batdeck::adaptive_pipeline adaptive;
+    EXPECT_TRUE(k4::aligned(f.data(), adaptive.filtered_values().data()));
+    EXPECT_TRUE(k4::aligned(adaptive.ringdown_template().values().data(),
+                            adaptive.filtered_values().data()));
+}
+
 int calls = 0;
 unsigned last_line = 0;
 void count_failure(const char* expression, const char* file, unsigned line) noexcept {

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "generate_golden: write error on %s\n", argv[1]);
         return 1;
     }
-    std::printf("generate_golden: %zu frames -> %s\n", seq.frames.size(), argv[1]);
+    std::printf("generate_golden: %zu + %zu adaptive frames -> %s\n", seq.frames.size(),
+                seq.adaptive_frames.size(), argv[1]);
     return 0;
 }

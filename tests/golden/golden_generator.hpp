@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "adaptive_world.hpp"
 #include "batdeck/sim/synthetic_echo.hpp"
 #include "golden_run.hpp"
 
@@ -24,6 +25,10 @@ struct GoldenSequence {
     std::vector<std::array<std::int16_t, 2 * frame_samples>> frames;
     std::vector<FrameInput> inputs;
     std::vector<Expected> expected;
+    // The adaptive pipeline's sequence (adaptive_world.hpp).
+    std::vector<std::array<std::int16_t, 2 * frame_samples>> adaptive_frames;
+    std::vector<AdaptiveInput> adaptive_inputs;
+    std::vector<AdaptiveExpected> adaptive_expected;
     bool kernels_agree = true;  ///< portable loop and unaligned fallback matched on every frame
 };
 
@@ -112,6 +117,141 @@ inline FrameInput with_reset() {
 }
 
 }  // namespace gen
+
+/// The adaptive pipeline's sequence (appended to `seq`): a free-space hover through the ringdown
+/// calibration (32 frames) and the band calibration (16 more), with motor-noise bursts, then
+/// steady state: bursts, an obstacle at 0.25 m inside the old 20-sample mask, obstacles just
+/// inside and beyond the template window, far and weak echoes, every rejection (all zero,
+/// saturated, wrong length), -32768 corners in and after the window, an echo inside the old
+/// mask at 0.11 m, on-sensor amplitude frames, settings changes, and a reset with a second
+/// start-up.
+inline void make_adaptive_sequence(GoldenSequence& seq) {
+    using gen::fbits;
+    AdaptiveWorld world(0xADA7DEC4ULL);
+    const auto add = [&](const AdaptiveScene& sc, AdaptiveInput in) {
+        std::array<IqSample, frame_samples> samples{};
+        world(samples, sc);
+        const gen::Frame f = gen::from_samples(samples);  // special frames are edited after
+        in.echo_index = static_cast<std::int16_t>(sc.echo_index);
+        in.burst = sc.burst_to > sc.burst_from ? 1U : 0U;
+        if (in.kind != static_cast<std::uint8_t>(FrameKind::special)) {
+            in.kind =
+                static_cast<std::uint8_t>(sc.echo_index >= 0 ? FrameKind::wall : FrameKind::free);
+        }
+        seq.adaptive_frames.push_back(f);
+        seq.adaptive_inputs.push_back(in);
+    };
+    const auto base = [] {
+        AdaptiveInput in{};
+        in.length = frame_samples;
+        in.dt_bits = fbits(0.030F);
+        return in;
+    };
+    const auto with = [&](AdaptiveAction a) {
+        AdaptiveInput in = base();
+        in.action = static_cast<std::uint8_t>(a);
+        return in;
+    };
+    const auto special = [&] {
+        AdaptiveInput in = base();
+        in.kind = static_cast<std::uint8_t>(FrameKind::special);
+        return in;
+    };
+    const auto echo = [](int index, std::int32_t lsb) {
+        AdaptiveScene sc;
+        sc.echo_index = index;
+        sc.echo_lsb = lsb;
+        return sc;
+    };
+    const auto burst = [](std::size_t from, std::size_t to, std::int32_t gain_q8) {
+        AdaptiveScene sc;
+        sc.burst_from = from;
+        sc.burst_to = to;
+        sc.burst_gain_q8 = gain_q8;
+        return sc;
+    };
+    const AdaptiveScene none{};
+
+    // Start-up hover in free space: 50 frames (calibration 32 + 16), two with bursts.
+    for (int n = 0; n < 50; ++n) {
+        if (n == 20) {
+            add(burst(100, 160, 384), base());
+        } else if (n == 40) {
+            add(burst(200, 280, 410), base());
+        } else {
+            add(none, base());
+        }
+    }
+    // Steady state.
+    for (int n = 0; n < 6; ++n) { add(none, base()); }
+    add(burst(60, 150, 384), base());   // a burst over the end of the template window
+    add(burst(150, 240, 435), base());  // a strong one further out
+    add(burst(20, 110, 410), base());
+    for (int n = 0; n < 6; ++n) { add(echo(22, 20000), base()); }  // 0.25 m: inside the old mask
+    for (int n = 0; n < 4; ++n) { add(none, base()); }
+    {
+        add(none, special());  // all zero
+        seq.adaptive_frames.back().fill(0);
+        add(none, special());  // saturated after the mask
+        gen::Frame& f = seq.adaptive_frames.back();
+        for (std::size_t k = 20; k < frame_samples; ++k) {
+            gen::put(f, k, k % 2 == 0 ? std::int16_t{-32768} : std::int16_t{32767},
+                     std::int16_t{32767});
+        }
+        AdaptiveInput in = base();
+        in.length = frame_samples - 1;  // wrong length
+        add(none, in);
+    }
+    for (int n = 0; n < 4; ++n) { add(echo(60, 18000), base()); }   // inside the window
+    for (int n = 0; n < 3; ++n) { add(echo(77, 18000), base()); }   // beyond it: learning goes on
+    for (int n = 0; n < 3; ++n) { add(echo(200, 16000), base()); }  // 2.7 m
+    add(echo(250, 9000), base());                                   // weak and far
+    for (int n = 0; n < 3; ++n) {  // a burst in front of an obstacle
+        AdaptiveScene sc = burst(30, 120, 435);
+        sc.echo_index = 180;
+        sc.echo_lsb = 20000;
+        add(sc, base());
+    }
+    {
+        add(echo(100, 12000), special());  // -32768 corners in and after the window
+        gen::Frame& f = seq.adaptive_frames.back();
+        const std::int16_t lo = -32768;
+        const std::int16_t hi = 32767;
+        for (const std::size_t k : {5U, 30U, 31U, 63U, 64U, 65U, 150U, 339U}) {
+            gen::put(f, k, lo, lo);
+        }
+        gen::put(f, 32, hi, lo);
+        gen::put(f, 33, lo, hi);
+        gen::put(f, 66, hi, hi);
+    }
+    for (int n = 0; n < 3; ++n) { add(echo(12, 20000), base()); }  // 0.11 m
+    for (int n = 0; n < 3; ++n) { add(none, base()); }
+    add(none, with(AdaptiveAction::amplitudes));
+    add(echo(120, 20000), with(AdaptiveAction::amplitudes));
+    add(none, with(AdaptiveAction::reconfigure));
+    add(none, base());
+    add(echo(100, 20000), base());
+    add(echo(100, 20000), with(AdaptiveAction::set_threshold));
+    add(none, base());
+    add(none, with(AdaptiveAction::defaults));
+    add(none, base());
+    // A reset: the next frame seeds, the start-up begins again (with an obstacle in view).
+    {
+        AdaptiveInput in = base();
+        in.reset = 1;
+        add(none, in);
+    }
+    for (int n = 0; n < 3; ++n) { add(echo(150, 15000), base()); }
+    add(none, base());
+
+    AdaptiveGoldenRunner runner;
+    for (std::size_t k = 0; k < seq.adaptive_frames.size(); ++k) {
+        const AdaptiveFrameResult r =
+            runner.step(seq.adaptive_frames[k].data(), seq.adaptive_inputs[k]);
+        seq.adaptive_expected.push_back(r.outputs);
+        seq.kernels_agree = seq.kernels_agree && r.portable_agrees && r.unaligned_agrees;
+    }
+}
 
 /// The sequence: an approach to a wall down to the stop distance, exploration ticks (one while
 /// blocked), free range, every rejection (all-zero, saturated, wrong length), -32768 corners and
@@ -241,6 +381,7 @@ inline GoldenSequence make_sequence() {
         seq.expected.push_back(r.outputs);
         seq.kernels_agree = seq.kernels_agree && r.portable_agrees && r.unaligned_agrees;
     }
+    make_adaptive_sequence(seq);
     return seq;
 }
 
@@ -324,6 +465,49 @@ inline std::string render_header(const GoldenSequence& seq) {
         s += render(e.loop.setpoint);
         std::snprintf(buf, sizeof buf, ", 0x%08X, %u}},\n", unsigned{e.loop.dt_s},
                       unsigned{e.loop.timestamp_us});
+        s += buf;
+    }
+    s += "};\n\n";
+
+    append(s, "inline constexpr std::uint32_t adaptive_frame_count = %llu;\n\n",
+           seq.adaptive_frames.size());
+    s += "/// The adaptive pipeline's I/Q frames (tests/golden/adaptive_world.hpp), q and i "
+         "interleaved.\n";
+    s += "alignas(4) inline constexpr std::int16_t adaptive_frames[adaptive_frame_count][680] = "
+         "{\n";
+    for (std::size_t k = 0; k < seq.adaptive_frames.size(); ++k) {
+        append(s, "    // adaptive frame %llu\n    {", k);
+        for (std::size_t j = 0; j < seq.adaptive_frames[k].size(); ++j) {
+            if (j % 24 == 0 && j != 0) { s += "\n     "; }
+            s += std::to_string(seq.adaptive_frames[k][j]);
+            s += j + 1 < seq.adaptive_frames[k].size() ? "," : "";
+        }
+        s += "},\n";
+    }
+    s += "};\n\n";
+    s += "/// {length, reset, action, kind, echo_index, burst, dt_bits}\n";
+    s += "inline constexpr AdaptiveInput adaptive_inputs[adaptive_frame_count] = {\n";
+    for (const AdaptiveInput& in : seq.adaptive_inputs) {
+        char buf[128];
+        std::snprintf(buf, sizeof buf, "    {%u, %u, %u, %u, %d, %u, 0x%08X},\n",
+                      unsigned{in.length}, unsigned{in.reset}, unsigned{in.action},
+                      unsigned{in.kind}, int{in.echo_index}, unsigned{in.burst},
+                      unsigned{in.dt_bits});
+        s += buf;
+    }
+    s += "};\n\n";
+    s += "/// {detection, setpoint, state_hash, calibrated, mask, ringdown_end} per frame.\n";
+    s += "inline constexpr AdaptiveExpected adaptive_expected[adaptive_frame_count] = {\n";
+    for (std::size_t k = 0; k < seq.adaptive_expected.size(); ++k) {
+        const AdaptiveExpected& e = seq.adaptive_expected[k];
+        append(s, "    // adaptive frame %llu\n", k);
+        s += "    {";
+        s += render(e.detection);
+        s += ",\n     ";
+        s += render(e.setpoint);
+        char buf[96];
+        std::snprintf(buf, sizeof buf, ",\n     0x%08X, %u, %u, %u},\n", unsigned{e.state_hash},
+                      unsigned{e.calibrated}, unsigned{e.mask}, unsigned{e.ringdown_end});
         s += buf;
     }
     s += "};\n\n}  // namespace batdeck::golden\n// clang-format on\n";

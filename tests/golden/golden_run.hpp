@@ -2,7 +2,8 @@
 #pragma once
 /// \file
 /// Runs the golden sequence through the reference pipeline, the controller and the sensing loop,
-/// frame by frame, and reports every output as bit patterns. Shared by the generator (which
+/// and the adaptive sequence through the adaptive pipeline and a controller, frame by frame, and
+/// reports every output as bit patterns. Shared by the generator (which
 /// records the results), the host test and the bare-metal image (which compare them with the
 /// committed ones). Firmware-safe: no heap, no exceptions, no double; construct it inside a
 /// function (the pipelines have no constexpr constructor, and firmware runs no global
@@ -170,6 +171,117 @@ private:
     alignas(4) std::array<IqSample, frame_samples> loop_buffer_{};
     hal::SensingLoop<ReplayPort, reference_pipeline> loop_;
     bool started_ = false;
+};
+
+/// FNV-1a over everything the adaptive pipeline keeps between frames: filter state, ringdown
+/// template and its frame count, band peaks and their frame counts.
+[[nodiscard]] inline std::uint32_t state_hash(const adaptive_pipeline& p) noexcept {
+    std::uint32_t h = 2166136261U;
+    const auto add16 = [&h](std::uint32_t v) noexcept {
+        for (int b = 0; b < 2; ++b) { h = (h ^ ((v >> (8 * b)) & 0xFFU)) * 16777619U; }
+    };
+    for (const Mag16 y : p.filtered_values()) { add16(y); }
+    for (const IqSample t : p.ringdown_template().values()) {
+        add16(static_cast<std::uint16_t>(t.q));
+        add16(static_cast<std::uint16_t>(t.i));
+    }
+    add16(p.ringdown_template().frames());
+    for (std::size_t b = 0; b < p.noise_peaks().bands; ++b) {
+        add16(p.noise_peaks().peak(b));
+        add16(p.noise_peaks().frames(b));
+    }
+    return h;
+}
+
+struct AdaptiveFrameResult {
+    AdaptiveExpected outputs;
+    bool portable_agrees;   ///< process_portable() gave the same detection and state
+    bool unaligned_agrees;  ///< a 2-byte aligned copy of the frame gave the same too
+};
+
+/// The adaptive pipeline + controller over the adaptive sequence: process() (the kernels where
+/// they apply), process_portable() and a 2-byte aligned copy side by side.
+class AdaptiveGoldenRunner {
+public:
+    AdaptiveGoldenRunner() noexcept : controller_(controller_seed) {}
+    AdaptiveGoldenRunner(const AdaptiveGoldenRunner&) = delete;
+    AdaptiveGoldenRunner& operator=(const AdaptiveGoldenRunner&) = delete;
+
+    AdaptiveFrameResult step(const std::int16_t* iq, const AdaptiveInput& in) noexcept {
+        AdaptiveFrameResult r{};
+        std::memcpy(aligned_.data(), iq, sizeof aligned_);
+        std::memcpy(unaligned_.samples, iq, sizeof unaligned_.samples);
+        adaptive_pipeline* const all[] = {&pipeline_, &portable_, &unaligned_pipeline_};
+        for (adaptive_pipeline* p : all) {
+            if (in.reset != 0U) { p->reset(); }
+            apply(*p, static_cast<AdaptiveAction>(in.action));
+        }
+
+        Detection d{};
+        Detection p{};
+        Detection u{};
+        if (static_cast<AdaptiveAction>(in.action) == AdaptiveAction::amplitudes) {
+            const ExactMagnitude magnitude{};
+            for (std::size_t k = 0; k < frame_samples; ++k) {
+                amplitudes_[k] = magnitude(aligned_[k]);
+            }
+            const std::span<const std::uint16_t> amp(amplitudes_.data(), in.length);
+            d = pipeline_.process(amp);
+            p = portable_.process(amp);
+            u = unaligned_pipeline_.process(amp);
+        } else {
+            d = pipeline_.process(std::span<const IqSample>(aligned_.data(), in.length));
+            p = portable_.process_portable(std::span<const IqSample>(aligned_.data(), in.length));
+            u = unaligned_pipeline_.process(
+                std::span<const IqSample>(unaligned_.samples, in.length));
+        }
+        const control::Setpoint sp = controller_(d, std::bit_cast<float>(in.dt_bits));
+
+        const std::uint32_t hash = state_hash(pipeline_);
+        r.outputs.detection = bits(d);
+        r.outputs.setpoint = bits(sp, controller_.mode());
+        r.outputs.state_hash = hash;
+        r.outputs.calibrated = pipeline_.ringdown_calibrated() ? 1U : 0U;
+        r.outputs.mask = static_cast<std::uint8_t>(pipeline_.mask());
+        r.outputs.ringdown_end = static_cast<std::uint16_t>(pipeline_.ringdown_end());
+        r.portable_agrees = bits(p) == r.outputs.detection && state_hash(portable_) == hash;
+        r.unaligned_agrees =
+            bits(u) == r.outputs.detection && state_hash(unaligned_pipeline_) == hash;
+        return r;
+    }
+
+private:
+    static void apply(adaptive_pipeline& p, AdaptiveAction a) noexcept {
+        switch (a) {
+            case AdaptiveAction::reconfigure: {
+                AdaptiveSettings s;
+                s.peak_margin = 1.6F;
+                s.cfar_factor = 2.5F;
+                s.min_threshold = 2500.0F;
+                (void)p.configure(s);
+                break;
+            }
+            case AdaptiveAction::set_threshold: (void)p.set_threshold(7000.0F); break;
+            case AdaptiveAction::defaults:
+                (void)p.configure(PipelineSettings{});
+                (void)p.configure(AdaptiveSettings{});
+                break;
+            default: break;
+        }
+    }
+
+    adaptive_pipeline pipeline_;
+    adaptive_pipeline portable_;
+    adaptive_pipeline unaligned_pipeline_;
+    control::OaController controller_;
+    alignas(4) std::array<IqSample, frame_samples> aligned_{};
+    struct alignas(4) Misaligned {
+        std::uint16_t pad;
+        IqSample samples[frame_samples];
+    };
+    static_assert(offsetof(Misaligned, samples) % 4 == 2);
+    Misaligned unaligned_{};
+    alignas(4) std::array<std::uint16_t, frame_samples> amplitudes_{};
 };
 
 }  // namespace batdeck::golden

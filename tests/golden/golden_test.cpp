@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// The golden vectors on the host: recomputing every frame gives the committed outputs bit for
-// bit (the bare-metal image batdeck_m4_golden checks the same on an emulated STM32F405), and the
+// The golden vectors on the host: recomputing every frame (reference and adaptive sequences)
+// gives the committed outputs bit for bit (the bare-metal image batdeck_m4_golden checks the same on an emulated STM32F405), and the
 // committed file is exactly what the generator produces from the current code.
 
 #include <gtest/gtest.h>
@@ -72,6 +72,53 @@ TEST(Golden, HostRecomputesEveryOutputBitForBit) {
             << describe(e.loop.setpoint) << ")";
         EXPECT_TRUE(r.portable_agrees) << "frame " << k << ": process_portable() differs";
         EXPECT_TRUE(r.unaligned_agrees) << "frame " << k << ": a 2-byte aligned frame differs";
+    }
+}
+
+TEST(Golden, AdaptiveSequenceCoversCalibrationAndTheEdgeCases) {
+    bool rejected[6] = {};
+    unsigned calibrated = 0;
+    unsigned inside_old_mask = 0;  // detections before sample 20 once calibrated
+    unsigned targets = 0;
+    unsigned resets = 0;
+    unsigned actions[5] = {};
+    for (std::uint32_t k = 0; k < adaptive_frame_count; ++k) {
+        const AdaptiveExpected& e = adaptive_expected[k];
+        rejected[e.detection.status] = true;
+        calibrated += e.calibrated;
+        targets += e.detection.target;
+        inside_old_mask += e.calibrated != 0 && e.detection.target != 0 && e.detection.index < 20;
+        resets += adaptive_inputs[k].reset;
+        ++actions[adaptive_inputs[k].action];
+    }
+    EXPECT_TRUE(rejected[0] && rejected[1] && rejected[2] && rejected[3]);
+    EXPECT_GE(calibrated, 60U);
+    EXPECT_GE(adaptive_frame_count - calibrated, 32U + 3U)
+        << "the start-up and the frames after the reset must be in the sequence";
+    EXPECT_GE(inside_old_mask, 3U);
+    EXPECT_GE(targets, 30U);
+    EXPECT_GE(resets, 1U);
+    for (const unsigned a : actions) { EXPECT_GE(a, 1U); }
+}
+
+TEST(Golden, AdaptiveHostRecomputesEveryOutputBitForBit) {
+    AdaptiveGoldenRunner runner;
+    for (std::uint32_t k = 0; k < adaptive_frame_count; ++k) {
+        const AdaptiveFrameResult r = runner.step(adaptive_frames[k], adaptive_inputs[k]);
+        const AdaptiveExpected& e = adaptive_expected[k];
+        EXPECT_EQ(r.outputs.detection, e.detection)
+            << "adaptive frame " << k << ": got " << describe(r.outputs.detection) << ", committed "
+            << describe(e.detection);
+        EXPECT_EQ(r.outputs.setpoint, e.setpoint)
+            << "adaptive frame " << k << ": got " << describe(r.outputs.setpoint) << ", committed "
+            << describe(e.setpoint);
+        EXPECT_EQ(r.outputs.state_hash, e.state_hash) << "adaptive frame " << k << ": state";
+        EXPECT_EQ(r.outputs.calibrated, e.calibrated) << "adaptive frame " << k;
+        EXPECT_EQ(r.outputs.mask, e.mask) << "adaptive frame " << k;
+        EXPECT_EQ(r.outputs.ringdown_end, e.ringdown_end) << "adaptive frame " << k;
+        EXPECT_TRUE(r.portable_agrees) << "adaptive frame " << k << ": process_portable() differs";
+        EXPECT_TRUE(r.unaligned_agrees)
+            << "adaptive frame " << k << ": a 2-byte aligned frame differs";
     }
 }
 

@@ -69,4 +69,35 @@ struct Expected {
     friend constexpr bool operator==(const Expected&, const Expected&) = default;
 };
 
+/// What happens to one frame of the adaptive pipeline's sequence.
+struct AdaptiveInput {
+    std::uint16_t length;     ///< samples handed over (340; fewer: a wrong-length frame)
+    std::uint8_t reset;       ///< reset the pipeline before this frame
+    std::uint8_t action;      ///< see AdaptiveAction, applied before the frame
+    std::uint8_t kind;        ///< see FrameKind
+    std::int16_t echo_index;  ///< first sample of the synthetic echo (-1: none); informational
+    std::uint8_t burst;       ///< a motor-noise burst in this frame; informational
+    std::uint32_t dt_bits;    ///< controller time step (float bits)
+    friend constexpr bool operator==(const AdaptiveInput&, const AdaptiveInput&) = default;
+};
+
+enum class AdaptiveAction : std::uint8_t {
+    none = 0,
+    amplitudes = 1,     ///< process the frame as on-sensor amplitudes (floor |iq|), not I/Q
+    reconfigure = 2,    ///< configure(AdaptiveSettings) with other margins, then the frame
+    set_threshold = 3,  ///< set_threshold(7000 LSB), then the frame
+    defaults = 4,       ///< back to the default settings (both kinds), then the frame
+};
+
+/// Everything expected of one frame of the adaptive sequence.
+struct AdaptiveExpected {
+    DetectionBits detection;     ///< adaptive_pipeline::process
+    SetpointBits setpoint;       ///< OaController fed these detections
+    std::uint32_t state_hash;    ///< FNV-1a of the filter state, template, band peaks and counts
+    std::uint8_t calibrated;     ///< ringdown_calibrated() after the frame
+    std::uint8_t mask;           ///< mask() after the frame
+    std::uint16_t ringdown_end;  ///< ringdown_end() after the frame
+    friend constexpr bool operator==(const AdaptiveExpected&, const AdaptiveExpected&) = default;
+};
+
 }  // namespace batdeck::golden

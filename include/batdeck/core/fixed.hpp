@@ -89,8 +89,17 @@ template <std::uint32_t K>
     static_assert(detail::is_power_of_two(K) || (K % 2U) == 1U,
                   "division-free exact rounding needs an odd divisor or a power of two");
     static_assert(K <= 1024U, "divisor too large for the exact-rounding argument");
-    constexpr RoundDivider divider(K);
-    return divider(d);
+    // RoundDivider's arithmetic, spelled out for a compile-time K so that -Os inlines it (a
+    // RoundDivider object makes GCC call its operator() out of line in per-sample loops).
+    if constexpr (K == 1U) {
+        return d;
+    } else if constexpr (detail::is_power_of_two(K)) {
+        return (d + static_cast<std::int32_t>(K / 2U)) >> detail::log2_exact(K);
+    } else {
+        constexpr std::int64_t multiplier = ((std::int64_t{1} << 32) + K / 2) / K;
+        return static_cast<std::int32_t>((std::int64_t{d} * multiplier + (std::int64_t{1} << 31)) >>
+                                         32);
+    }
 }
 
 /// round(n / K), halves up, for unsigned n < 2^26, without a division: multiply by

@@ -30,14 +30,27 @@
 /// (all zero, saturated, wrong length) touch no state, so they can never lower a threshold.
 ///
 /// Measured on simulated flights with noise floors of 1.7-6k AU, ringdown of 20-60 samples
-/// and motor-noise bursts (tests/dsp/adaptive_pipeline_test.cpp): false alarms in < 1 % of
+/// and motor-noise bursts (tests/pipeline/adaptive_pipeline_test.cpp): false alarms in < 1 % of
 /// target-free measurements and detection >= 95 % for an echo 6 dB above the local noise
 /// peaks, where the fixed chain reports phantom obstacles in most measurements once the floor
 /// exceeds ~3.5k AU.
 ///
-/// State: N x 2 B (EMA) + W x 4 B (template) + 3 B per band + settings: 1.2 kB at N = 340,
-/// W = 64.
+/// Cost: `process()` runs the kernels of dsp/kernel_cortex_m4.hpp for the reference shape (and
+/// every shape with K_s odd or a power of two, 8-sample bands, N a multiple of 4 up to 512 and W
+/// a multiple of 8) when the frame is 4-byte aligned (declare it alignas(4)): on the Cortex-M4
+/// 4.9-6.4k instructions per 340-sample frame with the controller (bench/m4/README.md), the
+/// portable loops take ~39k. They compute the same bits: each band's threshold without the CFAR
+/// term is kept up to date by the tracker, the band maxima of the filtered frame serve first
+/// as a prefilter (a band whose maximum is not above that threshold cannot hold the first peak,
+/// so the exact rule runs on the other bands only) and then for the band update.
+/// `process_portable()` is the specification: the portable magnitude, EMA, first-peak and band
+/// loops (the ringdown template's own EMA takes its packed form when the frame is aligned).
+///
+/// State: N x 2 B (EMA) + W x 4 B (template) + 6 B per band (peak, frame count, threshold) +
+/// settings: 1.3 kB at N = 340, W = 64.
 
+#include <array>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -49,6 +62,7 @@
 #include "batdeck/dsp/ema.hpp"
 #include "batdeck/dsp/first_peak.hpp"
 #include "batdeck/dsp/frame_checks.hpp"
+#include "batdeck/dsp/kernel_cortex_m4.hpp"
 #include "batdeck/dsp/magnitude.hpp"
 #include "batdeck/dsp/noise_floor.hpp"
 #include "batdeck/dsp/pipeline_settings.hpp"
@@ -133,24 +147,24 @@ public:
         if (const FrameStatus s = check_frame(frame, N, R); s != FrameStatus::ok) {
             return Detection::rejected(s);
         }
-        const bool calibrated = ringdown_calibrated();
-        const SqrtfMagnitude magnitude{};
-        filter([&](std::size_t i) noexcept {
-            return calibrated && i < W ? to_mag16(ringdown_.residual(i, frame[i]))
-                                       : to_mag16(magnitude(frame[i]));
-        });
-        const std::size_t first = detect(calibrated);
-        if (!calibrated || first == no_crossing || first >= W + cfar_guard) {
-            ringdown_.learn(frame);
+        if constexpr (kernel_shape) {
+            // The kernels need a 4-byte aligned frame (declare it alignas(4)); otherwise the
+            // portable loops run.
+            if (kernel_cortex_m4::aligned(frame.data(), ema_.data())) {
+                std::uint32_t maxima[BandPeakTracker<N, B>::pair_words];
+                return finish(frame, kernel_first_peak(frame.data(), maxima), maxima);
+            }
         }
-        if (!calibrated && ringdown_calibrated()) {
-            // The window's inputs change from |iq| to |iq - template|: restart its filter and
-            // its noise statistics from the next frame on.
-            floor_.reset_bands_before(W);
-            reseed_window_ = true;
+        return portable(frame);
+    }
+
+    /// The same as `process(frame)` on the portable per-sample loops: the reference the kernels
+    /// are tested against.
+    Detection process_portable(std::span<const IqSample> frame) noexcept {
+        if (const FrameStatus s = check_frame(frame, N, R); s != FrameStatus::ok) {
+            return Detection::rejected(s);
         }
-        learn_floor(first);
-        return crossing_detection<Mag16>(ema_.values(), first, 0, threshold_at_, settings_);
+        return portable(frame);
     }
 
     /// On-sensor amplitudes carry no phase: no ringdown subtraction (the mask stays R), the
@@ -158,6 +172,26 @@ public:
     Detection process(std::span<const std::uint16_t> amplitudes) noexcept {
         if (const FrameStatus s = check_frame(amplitudes, N); s != FrameStatus::ok) {
             return Detection::rejected(s);
+        }
+        if constexpr (kernel_shape) {
+            // The kernels: amplitudes to Mag16 with one UQADD16 per pair (a + a saturates at
+            // 65535: to_mag16), the EMA, then the band prefilter as for I/Q frames. The first
+            // frame after the calibration (which re-seeds the window) and a buffer without
+            // alignas(4) take the portable loops.
+            if (!reseed_window_ && kernel_cortex_m4::aligned4(amplitudes.data(), ema_.data())) {
+                if (ema_.seeded()) {
+                    kernel_cortex_m4::amplitude_ema_groups<Ks, groups>(amplitudes.data(),
+                                                                       ema_.data());
+                } else {
+                    kernel_cortex_m4::amplitude_ema_groups<Ks, groups, true>(amplitudes.data(),
+                                                                             ema_.data());
+                }
+                ema_.end_frame();
+                std::uint32_t maxima[BandPeakTracker<N, B>::pair_words];
+                const std::size_t first = prefiltered_first_peak(R, maxima);
+                learn_floor(first, maxima);
+                return crossing_detection<Mag16>(ema_.values(), first, 0, threshold_at_, settings_);
+            }
         }
         filter([&](std::size_t i) noexcept { return to_mag16(std::uint32_t{amplitudes[i]}); });
         const std::size_t first = detect(false);
@@ -195,6 +229,13 @@ public:
     [[nodiscard]] const BandPeakTracker<N, B>& noise_peaks() const noexcept { return floor_; }
 
 private:
+    static constexpr std::size_t groups = N / 4;  // groups of four samples (kernel shapes)
+    // Shapes the kernels take: groups of four samples, bands of 8 that the packed band kernels
+    // take (BandPeakTracker::packed), a template window of whole bands.
+    static constexpr bool kernel_shape = kernel_cortex_m4::supports_ks<Ks> &&
+                                         BandPeakTracker<N, B>::packed && (N % 4) == 0 &&
+                                         (W % B) == 0;
+
     static constexpr std::uint32_t q8(float f) noexcept {
         return static_cast<std::uint32_t>(f * 256.0F + 0.5F);
     }
@@ -207,6 +248,136 @@ private:
         peak_margin_q8_ = q8(a.peak_margin);
         cfar_q8_ = q8(a.cfar_factor);
         if (adaptive_.min_mask >= N) { adaptive_.min_mask = static_cast<std::uint16_t>(R); }
+        // Each band's threshold before the CFAR term (threshold_for() without it, the fixed
+        // threshold while the band is not calibrated), kept by the tracker for the prefilter.
+        floor_.set_rule(PeakThresholdRule{peak_margin_q8_, min_threshold_, fixed_threshold_,
+                                          adaptive_.floor_frames});
+    }
+
+    // The chain on the portable per-sample loops (the specification of the kernels).
+    Detection portable(std::span<const IqSample> frame) noexcept {
+        const bool calibrated = ringdown_calibrated();
+        const SqrtfMagnitude magnitude{};
+        filter([&](std::size_t i) noexcept {
+            return calibrated && i < W ? to_mag16(ringdown_.residual(i, frame[i]))
+                                       : to_mag16(magnitude(frame[i]));
+        });
+        return finish(frame, detect(calibrated), nullptr);
+    }
+
+    // Learning after the first peak `first` of a valid I/Q frame, and its Detection (`maxima`:
+    // the band maxima of the kernel path, or nullptr).
+    Detection finish(std::span<const IqSample> frame, std::size_t first,
+                     const std::uint32_t* maxima) noexcept {
+        const bool calibrated = ringdown_calibrated();
+        if (!calibrated || first == no_crossing || first >= W + cfar_guard) {
+            ringdown_.learn(frame);
+        }
+        if (!calibrated && ringdown_calibrated()) {
+            // The window's inputs change from |iq| to |iq - template|: restart its filter and
+            // its noise statistics from the next frame on.
+            floor_.reset_bands_before(W);
+            reseed_window_ = true;
+        }
+        learn_floor(first, maxima);
+        return crossing_detection<Mag16>(ema_.values(), first, 0, threshold_at_, settings_);
+    }
+
+    // The kernel path of process(): magnitudes (|iq - template| in the window once calibrated)
+    // and the EMA in groups of four samples, then every band's maximum, which serves twice: as
+    // the prefilter of the first-peak search (a band whose maximum lies at or below its
+    // threshold before the CFAR term cannot hold the first peak, so detect()'s exact rule runs
+    // on the other bands only, in order) and for the band update after it (`maxima`).
+    std::size_t kernel_first_peak(const IqSample* frame, std::uint32_t* maxima) noexcept {
+        const bool calibrated = ringdown_calibrated();
+        const std::size_t start = calibrated ? adaptive_.min_mask : R;
+        if constexpr (kernel_shape) {
+            Mag16* const y = ema_.data();
+            constexpr std::size_t wg = W / 4;
+            if (!ema_.seeded()) {  // the first frame after a reset (never calibrated): y = x
+                kernel_cortex_m4::sqrtf_ema_groups<Ks, groups, true>(frame, y);
+            } else if (calibrated) {
+                const IqSample* const t = ringdown_.values().data();
+                if (reseed_window_) {  // the first frame after the calibration: y = x
+                    kernel_cortex_m4::residual_ema_groups<Ks, wg, true>(frame, t, y);
+                } else {
+                    kernel_cortex_m4::residual_ema_groups<Ks, wg>(frame, t, y);
+                }
+                kernel_cortex_m4::sqrtf_ema_groups<Ks, groups - wg>(frame + W, y + W);
+            } else {
+                kernel_cortex_m4::sqrtf_ema_groups<Ks, groups>(frame, y);
+            }
+            ema_.end_frame();
+            reseed_window_ = false;
+            return prefiltered_first_peak(start, maxima);
+        }
+        threshold_at_ = fixed_threshold_;
+        return no_crossing;
+    }
+
+    // detect(), from the filtered frame: every band's maximum into `maxima`, and the exact rule
+    // on the bands whose maximum lies above their threshold (before the CFAR term), in order.
+    std::size_t prefiltered_first_peak(std::size_t start, std::uint32_t* maxima) noexcept {
+        if constexpr (kernel_shape) {
+            for (std::uint32_t bits = floor_.prefilter(ema_.values(), maxima); bits != 0;
+                 bits &= bits - 1U) {
+                const auto k = static_cast<std::size_t>(std::countr_zero(bits));
+                for (std::size_t b = 2 * k; b < 2 * k + 2 && b < floor_.bands; ++b) {
+                    const auto highest = static_cast<Mag16>(maxima[k] >> (16U * (b % 2)));
+                    const std::size_t end = (b + 1) * B < N ? (b + 1) * B : N;
+                    if (highest <= floor_.threshold(b) || end <= start) { continue; }
+                    if (const std::size_t i = first_peak_in(b * B, end, start); i != no_crossing) {
+                        return i;
+                    }
+                }
+            }
+        }
+        threshold_at_ = fixed_threshold_;
+        return no_crossing;
+    }
+
+    // detect()'s rule on the samples [begin, end) of one band whose maximum is above the band's
+    // threshold, or no_crossing. The CFAR sum is computed only for a sample above the band's
+    // threshold, and slid from one such sample to the next.
+    std::size_t first_peak_in(std::size_t begin, std::size_t end, std::size_t start) noexcept {
+        const Mag16* const y = ema_.data();
+        const std::uint32_t tb = floor_.threshold(begin / B);
+        std::size_t i = begin < start ? start : begin;
+        if (!band_calibrated(begin)) {  // the reference rule: fixed threshold, mask R
+            for (i = i < R ? R : i; i < end; ++i) {
+                if (y[i] > tb) {
+                    threshold_at_ = fixed_threshold_;
+                    return i;
+                }
+            }
+            return no_crossing;
+        }
+        const std::size_t full = start + cfar_guard + cfar_cells;  // >= 20: never 0
+        std::size_t summed = 0;  // the sample whose CFAR sum `sum` holds (0: none)
+        std::uint32_t sum = 0;
+        for (; i < end; ++i) {
+            const std::uint32_t v = y[i];
+            if (v <= tb) { continue; }
+            std::uint32_t t = tb;
+            if (i >= full) {
+                static_assert(cfar_cells == 16, "sum16 adds 16 cells");
+                if (summed == 0) {
+                    sum = kernel_cortex_m4::sum16(y + (i - cfar_guard - cfar_cells));
+                } else {
+                    for (; summed < i; ++summed) {  // slide from the previous sample
+                        sum += std::uint32_t{y[summed - cfar_guard]} -
+                               y[summed - cfar_guard - cfar_cells];
+                    }
+                }
+                summed = i;
+                const std::uint32_t by_cfar = ((sum / cfar_cells) * cfar_q8_) >> 8U;
+                if (v <= by_cfar) { continue; }
+                t = by_cfar > t ? by_cfar : t;
+            }
+            threshold_at_ = static_cast<Mag16>(t);
+            return i;
+        }
+        return no_crossing;
     }
 
     template <class Source>
@@ -273,14 +444,14 @@ private:
     // afterwards only the bands before the first detection do. Without the start-up phase a
     // high noise floor would trip the fixed threshold early in every frame and no band would
     // ever become target-free.
-    void learn_floor(std::size_t first) noexcept {
+    void learn_floor(std::size_t first, const std::uint32_t* maxima = nullptr) noexcept {
         const std::size_t startup =
             std::size_t{adaptive_.calibration_frames} + adaptive_.floor_frames;
         const bool hover = startup_frames_ < startup;
         if (hover) { ++startup_frames_; }
         const std::size_t clear =
             hover || first == no_crossing ? N : (first > cfar_guard ? first - cfar_guard : 0);
-        floor_.update(ema_.values(), clear);
+        floor_.update(ema_.values(), clear, maxima);
     }
 
     PipelineSettings settings_{};

@@ -11,15 +11,38 @@
 /// the upper tail of the band maximum (a detector then sets its threshold a margin above).
 /// Only bands that lie before the frame's first detection are updated (first-peak logic makes
 /// them target-free), and rejected frames never reach it, so a broken frame cannot lower it.
+///
+/// The tracker also keeps each band's detector threshold as a `PeakThresholdRule` derives it from
+/// the band's peak, current after every update (the adaptive pipeline's prefilter reads it). On
+/// the Cortex-M4 the update runs two bands per step on packed halfwords (kernel_cortex_m4.hpp),
+/// with the same results.
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 
 #include "batdeck/core/fixed.hpp"
+#include "batdeck/dsp/kernel_cortex_m4.hpp"
 
 namespace batdeck {
+
+/// A band's detector threshold from its tracked peak: `fixed` until the band has been updated
+/// `floor_frames` times, then max(`min`, peak x `margin_q8` / 256), saturated at 65535 (Mag16).
+struct PeakThresholdRule {
+    std::uint32_t margin_q8 = 256;  ///< Q8: 256 is 1.0; at most 64 x 256
+    Mag16 min = 0;
+    Mag16 fixed = 0xFFFF;
+    std::uint8_t floor_frames = 1;
+
+    [[nodiscard]] constexpr Mag16 operator()(Mag16 peak, std::uint8_t frames) const noexcept {
+        if (frames < floor_frames) { return fixed; }
+        const std::uint32_t by_peak = (std::uint32_t{peak} * margin_q8) >> 8U;
+        const std::uint32_t t = by_peak > min ? by_peak : min;
+        return static_cast<Mag16>(t < mag16_max ? t : mag16_max);
+    }
+};
 
 template <std::size_t N, std::size_t B = 8>
 class BandPeakTracker {
@@ -30,46 +53,161 @@ public:
     static constexpr std::size_t band_width = B;
     static constexpr std::size_t bands = (N + B - 1) / B;
 
+    constexpr BandPeakTracker() noexcept { refresh(0, bands); }
+
     constexpr void reset() noexcept {
-        peak_ = {};
-        count_ = {};
+        words_ = {};
+        unseeded_from_ = 0;
+        unseeded_to_ = bands;
+        refresh(0, bands);
     }
     constexpr void reset_bands_before(std::size_t sample) noexcept {
-        for (std::size_t b = 0; b < bands && b * B < sample; ++b) {
-            peak_[b] = 0;
-            count_[b] = 0;
+        std::size_t b = 0;
+        for (; b < bands && b * B < sample; ++b) {
+            words_[peak_at + b] = 0;
+            words_[frames_at + b] = 0;
+        }
+        refresh(0, b);
+        if (b != 0) {  // [0, b) is unseeded now (the range may keep bands that are not)
+            unseeded_to_ = static_cast<std::uint16_t>(
+                unseeded_from_ < unseeded_to_ && unseeded_to_ > b ? unseeded_to_ : b);
+            unseeded_from_ = 0;
         }
     }
 
+    /// The rule of `threshold()`; recomputes every band's threshold.
+    constexpr void set_rule(const PeakThresholdRule& rule) noexcept {
+        rule_ = rule;
+        packed_rule_ =
+            kernel_cortex_m4::BandRule{rule.margin_q8, std::uint32_t{rule.min} * 0x00010001U,
+                                       std::uint32_t{rule.fixed} * 0x00010001U,
+                                       std::uint32_t{rule.floor_frames} * 0x00010001U};
+        refresh(0, bands);
+    }
+    [[nodiscard]] constexpr const PeakThresholdRule& rule() const noexcept { return rule_; }
+
     /// Updates every band that ends at or before `clear_until` (exclusive sample index) with
-    /// the maximum of `filtered` over the band.
+    /// the maximum of `filtered` over the band, and its threshold.
     constexpr void update(std::span<const Mag16, N> filtered, std::size_t clear_until) noexcept {
-        for (std::size_t b = 0; b < bands; ++b) {
-            const std::size_t begin = b * B;
-            const std::size_t stop = begin + B < N ? begin + B : N;
-            if (stop > clear_until) { break; }
-            Mag16 hi = 0;
-            for (std::size_t i = begin; i < stop; ++i) { hi = filtered[i] > hi ? filtered[i] : hi; }
-            if (count_[b] == 0) {
-                peak_[b] = hi;
-            } else {
-                const std::int32_t p = peak_[b];
-                const std::int32_t d = std::int32_t{hi} - p;
-                peak_[b] = static_cast<Mag16>(p + (d > 0 ? round_div<4>(d) : round_div<32>(d)));
+        update(filtered, clear_until, nullptr);
+    }
+
+    /// Words of `band_maxima`: one per pair of bands.
+    static constexpr std::size_t pair_words = (bands + 1) / 2;
+    /// True when `prefilter` and the update from its maxima take the packed path: B = 8, at most
+    /// 32 pairs of bands, and whole pairs but for a last band of four values.
+    static constexpr bool packed = kernel_cortex_m4::supports_band_pairs<B> && pair_words <= 32 &&
+                                   (N / B) % 2 == 0 && (N % B == 0 || N % B == B / 2);
+
+    /// The first step of a first-peak search against the thresholds (`packed` trackers,
+    /// `filtered` 4-byte aligned): every band's maximum into maxima[k] (band 2k in the low half,
+    /// 2k + 1 in the high half), and the set of pairs of bands (bit k) in which a band's maximum
+    /// is above its threshold: no sample of the other bands exceeds its threshold. The maxima
+    /// then serve the update that follows (`update(filtered, clear_until, maxima)`).
+    std::uint32_t prefilter(std::span<const Mag16, N> filtered,
+                            std::uint32_t* maxima) const noexcept requires packed {
+        constexpr bool half = N % B == B / 2;
+        return kernel_cortex_m4::band_maxima(filtered.data(), thresholds(), maxima, (N / B) / 2,
+                                             half && (N / B) % 2 == 0);
+    }
+
+    /// `update(filtered, clear_until)` with the maxima of `prefilter` over the same values
+    /// (nullptr: computed here).
+    constexpr void update(std::span<const Mag16, N> filtered, std::size_t clear_until,
+                          const std::uint32_t* maxima) noexcept {
+        // Band b ends at min((b + 1) B, N): every band when the whole frame is clear, else the
+        // first clear_until / B.
+        const std::size_t count = clear_until >= N ? bands : clear_until / B;
+        std::size_t b = 0;
+        if constexpr (packed) {
+            if (!std::is_constant_evaluated() && maxima != nullptr) {
+                // A band's first update copies its maximum: with the peak set to it first, the
+                // packed step (hi - p = 0) leaves it there, so every band takes the same path.
+                const std::size_t seed_to = unseeded_to_ < count ? unseeded_to_ : count;
+                for (std::size_t k = unseeded_from_; k < seed_to; ++k) {
+                    if (words_[frames_at + k] == 0) {
+                        words_[peak_at + k] = static_cast<Mag16>(maxima[k / 2] >> (16U * (k % 2)));
+                    }
+                }
+                // Two bands per step on packed halfwords; the last band too when it holds four
+                // values.
+                constexpr bool half = N % B == B / 2;
+                const std::size_t whole = count == bands && N % B != 0 ? count - 1 : count;
+                const std::size_t pairs = whole / 2;
+                const bool last = half && count == bands;
+                kernel_cortex_m4::band_pairs<padded>(maxima, words_.data(), pairs, last,
+                                                     packed_rule_);
+                b = 2 * pairs + (last ? 1U : 0U);
             }
-            if (count_[b] < 0xFFU) { ++count_[b]; }
+        }
+        if (b != count) { one_by_one(filtered, b, count); }
+        if (unseeded_from_ < count) {  // [0, count) is seeded now
+            unseeded_from_ =
+                static_cast<std::uint16_t>(count < unseeded_to_ ? count : unseeded_to_);
         }
     }
 
     [[nodiscard]] static constexpr std::size_t band_of(std::size_t i) noexcept { return i / B; }
-    [[nodiscard]] constexpr Mag16 peak(std::size_t band) const noexcept { return peak_[band]; }
+
+    [[nodiscard]] constexpr Mag16 peak(std::size_t band) const noexcept {
+        return words_[peak_at + band];
+    }
     [[nodiscard]] constexpr std::uint8_t frames(std::size_t band) const noexcept {
-        return count_[band];
+        return static_cast<std::uint8_t>(words_[frames_at + band]);
+    }
+    /// The rule's threshold for the band's current peak and frame count.
+    [[nodiscard]] constexpr Mag16 threshold(std::size_t band) const noexcept {
+        return words_[threshold_at + band];
+    }
+    /// The thresholds of all bands (band b at index b).
+    [[nodiscard]] constexpr const Mag16* thresholds() const noexcept {
+        return words_.data() + threshold_at;
     }
 
 private:
-    std::array<Mag16, bands> peak_{};
-    std::array<std::uint8_t, bands> count_{};
+    // The portable update of the bands [from, to).
+    constexpr void one_by_one(std::span<const Mag16, N> filtered, std::size_t from,
+                              std::size_t to) noexcept {
+        for (std::size_t b = from; b < to; ++b) {
+            const std::size_t begin = b * B;
+            const std::size_t stop = begin + B < N ? begin + B : N;
+            Mag16 hi = 0;
+            for (std::size_t i = begin; i < stop; ++i) { hi = filtered[i] > hi ? filtered[i] : hi; }
+            Mag16& peak = words_[peak_at + b];
+            std::uint16_t& frames = words_[frames_at + b];
+            if (frames == 0) {
+                peak = hi;
+            } else {
+                const std::int32_t p = peak;
+                const std::int32_t d = std::int32_t{hi} - p;
+                peak = static_cast<Mag16>(p + (d > 0 ? round_div<4>(d) : round_div<32>(d)));
+            }
+            if (frames < 0xFFU) { ++frames; }
+            words_[threshold_at + b] = rule_(peak, static_cast<std::uint8_t>(frames));
+        }
+    }
+
+    constexpr void refresh(std::size_t from, std::size_t to) noexcept {
+        for (std::size_t b = from; b < to; ++b) {
+            words_[threshold_at + b] = rule_(peak(b), frames(b));
+        }
+    }
+
+    // One array of halfwords, so that a band's peak, frame count (at most 255) and threshold lie
+    // at fixed offsets from each other and a pair of bands is one 32-bit word in each: peaks at
+    // [0, padded), frame counts at [padded, 2 padded), thresholds at [2 padded, 3 padded).
+    static constexpr std::size_t padded = bands + (bands % 2);
+    static constexpr std::size_t peak_at = 0;
+    static constexpr std::size_t frames_at = padded;
+    static constexpr std::size_t threshold_at = 2 * padded;
+
+    alignas(4) std::array<std::uint16_t, 3 * padded> words_{};
+    PeakThresholdRule rule_{};
+    kernel_cortex_m4::BandRule packed_rule_{256U, 0U, 0xFFFFFFFFU, 0x00010001U};  // rule_, packed
+    // Bands that may not have been updated yet: [unseeded_from_, unseeded_to_) (every other band
+    // has a frame count of at least 1).
+    std::uint16_t unseeded_from_ = 0;
+    std::uint16_t unseeded_to_ = bands;
 };
 
 }  // namespace batdeck

@@ -212,7 +212,9 @@ private:
     PipelineSettings settings_{};
     FirstPeakRanger<Value> ranger_{};
     [[no_unique_address]] FastTimeBox<Value, Kf> box_{};
-    SlowTimeEma<Value, tracked, Ks> ema_{};
+    // 4-byte aligned (the state array is its first member): the Cortex-M4 kernel reads and writes
+    // it as 32-bit words (LDRD/STRD) and falls back to its one-sample loop on halfword alignment.
+    alignas(4) SlowTimeEma<Value, tracked, Ks> ema_{};
 };
 
 /// The paper's chain: single-precision magnitude, K_f = 1, K_s = 3, 20-sample ringdown mask,

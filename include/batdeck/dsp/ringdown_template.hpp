@@ -9,15 +9,18 @@
 /// averages out) and subtracted as a complex value: |iq - template| leaves the echo of an
 /// obstacle inside the ringdown, which the fixed 20-sample mask hides (< ~0.3 m at N = 4).
 /// The template is an EMA per sample over the first W samples, with an exact division-free
-/// update, 4 bytes per sample.
+/// update, 4 bytes per sample (4-byte aligned: a sample is one 32-bit word for the kernels, which
+/// update both components at once when the frame is aligned too).
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/core/iq_sample.hpp"
+#include "batdeck/dsp/kernel_cortex_m4.hpp"
 #include "batdeck/profile/arch.hpp"
 
 namespace batdeck {
@@ -39,6 +42,16 @@ public:
     /// Averages the first W samples of a frame into the template (the first frame seeds it).
     constexpr void learn(std::span<const IqSample> frame) noexcept {
         const std::size_t n = frame.size() < W ? frame.size() : W;
+        if constexpr (kernel_cortex_m4::supports_template_kt<Kt>) {
+            // Both components of a sample in one word (SHSUB16/SHADD16/SADD16 on the M4):
+            // the same values as the loop below.
+            if (!std::is_constant_evaluated() && frames_ != 0 &&
+                kernel_cortex_m4::aligned4(frame.data(), template_.data())) {
+                kernel_cortex_m4::template_ema<Kt>(frame.data(), template_.data(), n);
+                if (frames_ < 0xFFFFU) { ++frames_; }
+                return;
+            }
+        }
         for (std::size_t i = 0; i < n; ++i) {
             if (frames_ == 0) {
                 template_[i] = frame[i];
@@ -84,7 +97,8 @@ private:
         return static_cast<std::int16_t>(t + round_div<static_cast<std::uint32_t>(Kt)>(d));
     }
 
-    std::array<IqSample, W> template_{};
+    // 4-byte aligned: the kernels read a sample (both components) as one 32-bit word.
+    alignas(4) std::array<IqSample, W> template_{};
     std::uint16_t frames_ = 0;
 };
 

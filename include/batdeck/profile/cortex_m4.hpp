@@ -18,9 +18,18 @@
 /// | `smmlar(a, b, acc)`   | SMMLAR                                  | acc + ((a*b + 2^31) >> 32)     |
 /// | `usat<B>(x)`          | USAT                                    | clamp(x, 0, 2^B - 1)           |
 /// | `uqsub16(a, b)`       | UQSUB16                                 | per halfword max(a - b, 0)     |
+/// | `umax16(a, b)`        | USUB16, SEL                             | per halfword unsigned max      |
+/// | `shsub16(a, b)`       | SHSUB16                                 | per halfword floor((a - b) / 2), signed |
+/// | `shadd16(a, b)`       | SHADD16                                 | per halfword floor((a + b) / 2), signed |
+/// | `sadd16(a, b)`        | SADD16                                  | per halfword a + b (wraps)     |
+/// | `uhsub16(a, b)`       | UHSUB16                                 | per halfword floor((a - b) / 2) of unsigned halves, as int16 |
+/// | `uqadd8(a, b)`        | UQADD8                                  | per byte min(a + b, 255)       |
+/// | `uqadd16(a, b)`       | UQADD16                                 | per halfword min(a + b, 65535) |
+/// | `select_ge16(a, b, x, y)` | USUB16, SEL                         | per halfword a >= b (unsigned) ? x : y |
 /// | `vsqrt(x)`            | VSQRT.F32                               | correctly rounded sqrt         |
 /// | `mag16_from_sum(s)`   | VMOV, VCVT.F32.U32, VSQRT, VCVT.U16.F32 #1, VMOV | to_mag16(sqrtf((float)s)) |
 /// | `mag16_pair(s0, s1)`  | the same on two samples, one VMOV each way | two Mag16 magnitudes         |
+/// | `mag16_from_diff(q, i)` | VMOV, 2 VCVT.F32.S32, VMUL, VMLA, VSQRT, VCVT.U16.F32 #1, VMOV | to_mag16(sqrtf(rounded(q*q) + rounded(i*i))) |
 ///
 /// `mag16_from_sum` uses the fixed-point conversion VCVT.U16.F32 with one fraction bit: it
 /// computes trunc(2 x) saturated to 0 .. 65535, which is `to_mag16(x)` for every non-negative x
@@ -152,6 +161,133 @@ template <unsigned Bits>
 #endif
 }
 
+namespace detail {
+[[nodiscard]] constexpr std::uint32_t halves(std::int32_t lo, std::int32_t hi) noexcept {
+    return (static_cast<std::uint32_t>(lo) & 0xFFFFU) | (static_cast<std::uint32_t>(hi) << 16U);
+}
+}  // namespace detail
+
+/// USUB16 + SEL: the unsigned maximum of each 16-bit half (USUB16 sets the GE flags of the halves
+/// where a >= b, SEL takes those halves from a and the others from b).
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t umax16(std::uint32_t a,
+                                                                   std::uint32_t b) noexcept {
+#if defined(BATDECK_M4_ASM)
+    std::uint32_t r;
+    __asm__("usub16 %0, %1, %2\n\t"
+            "sel %0, %1, %2"
+            : "=&r"(r)
+            : "r"(a), "r"(b)
+            : "cc");
+    return r;
+#else
+    const std::uint32_t lo = (a & 0xFFFFU) >= (b & 0xFFFFU) ? (a & 0xFFFFU) : (b & 0xFFFFU);
+    const std::uint32_t hi = (a >> 16U) >= (b >> 16U) ? (a >> 16U) : (b >> 16U);
+    return lo | (hi << 16U);
+#endif
+}
+
+/// SHSUB16: per signed 16-bit half, floor((a - b) / 2), exact (the difference has 17 bits).
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t shsub16(std::uint32_t a,
+                                                                    std::uint32_t b) noexcept {
+#if defined(BATDECK_M4_ASM)
+    std::uint32_t r;
+    __asm__("shsub16 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
+    return r;
+#else
+    return detail::halves((detail::lo16(a) - detail::lo16(b)) >> 1,
+                          (detail::hi16(a) - detail::hi16(b)) >> 1);
+#endif
+}
+
+/// SHADD16: per signed 16-bit half, floor((a + b) / 2), exact.
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t shadd16(std::uint32_t a,
+                                                                    std::uint32_t b) noexcept {
+#if defined(BATDECK_M4_ASM)
+    std::uint32_t r;
+    __asm__("shadd16 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
+    return r;
+#else
+    return detail::halves((detail::lo16(a) + detail::lo16(b)) >> 1,
+                          (detail::hi16(a) + detail::hi16(b)) >> 1);
+#endif
+}
+
+/// SADD16: per 16-bit half, a + b modulo 2^16 (exact whenever the sum fits the half).
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t sadd16(std::uint32_t a,
+                                                                   std::uint32_t b) noexcept {
+#if defined(BATDECK_M4_ASM)
+    std::uint32_t r;
+    __asm__("sadd16 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b) : "cc");
+    return r;
+#else
+    return detail::halves(detail::lo16(a) + detail::lo16(b), detail::hi16(a) + detail::hi16(b));
+#endif
+}
+
+/// UHSUB16: per unsigned 16-bit half, floor((a - b) / 2) of the (17-bit signed) difference, as an
+/// int16 bit pattern: exact, whatever the order of a and b.
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t uhsub16(std::uint32_t a,
+                                                                    std::uint32_t b) noexcept {
+#if defined(BATDECK_M4_ASM)
+    std::uint32_t r;
+    __asm__("uhsub16 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
+    return r;
+#else
+    const auto lo = static_cast<std::int32_t>(a & 0xFFFFU) - static_cast<std::int32_t>(b & 0xFFFFU);
+    const auto hi = static_cast<std::int32_t>(a >> 16U) - static_cast<std::int32_t>(b >> 16U);
+    return detail::halves(lo >> 1, hi >> 1);
+#endif
+}
+
+/// UQADD8: per byte, the sum saturated at 255.
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t uqadd8(std::uint32_t a,
+                                                                   std::uint32_t b) noexcept {
+#if defined(BATDECK_M4_ASM)
+    std::uint32_t r;
+    __asm__("uqadd8 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
+    return r;
+#else
+    std::uint32_t r = 0;
+    for (unsigned k = 0; k < 32U; k += 8U) {
+        const std::uint32_t v = ((a >> k) & 0xFFU) + ((b >> k) & 0xFFU);
+        r |= (v > 0xFFU ? 0xFFU : v) << k;
+    }
+    return r;
+#endif
+}
+
+/// UQADD16: per unsigned 16-bit half, the sum saturated at 65535.
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t uqadd16(std::uint32_t a,
+                                                                    std::uint32_t b) noexcept {
+#if defined(BATDECK_M4_ASM)
+    std::uint32_t r;
+    __asm__("uqadd16 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
+    return r;
+#else
+    const std::uint32_t lo = (a & 0xFFFFU) + (b & 0xFFFFU);
+    const std::uint32_t hi = (a >> 16U) + (b >> 16U);
+    return (lo > 0xFFFFU ? 0xFFFFU : lo) | ((hi > 0xFFFFU ? 0xFFFFU : hi) << 16U);
+#endif
+}
+
+/// USUB16 + SEL: per 16-bit half, (a >= b, unsigned) ? x : y.
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t
+select_ge16(std::uint32_t a, std::uint32_t b, std::uint32_t x, std::uint32_t y) noexcept {
+#if defined(BATDECK_M4_ASM)
+    std::uint32_t r;
+    __asm__("usub16 %0, %1, %2\n\t"
+            "sel %0, %3, %4"
+            : "=&r"(r)
+            : "r"(a), "r"(b), "r"(x), "r"(y)
+            : "cc");
+    return r;
+#else
+    const std::uint32_t lo = (a & 0xFFFFU) >= (b & 0xFFFFU) ? x : y;
+    const std::uint32_t hi = (a >> 16U) >= (b >> 16U) ? x : y;
+    return (lo & 0xFFFFU) | (hi & 0xFFFF0000U);
+#endif
+}
+
 /// VSQRT.F32: the correctly rounded single-precision square root.
 [[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline float vsqrt(float x) noexcept {
     return arch::sqrt_f32(x);
@@ -193,6 +329,33 @@ BATDECK_M4_ALWAYS_INLINE inline void mag16_pair(std::uint32_t sum0, std::uint32_
 #else
     mag0 = mag16_from_sum(sum0);
     mag1 = mag16_from_sum(sum1);
+#endif
+}
+
+/// Mag16 magnitude of an integer difference vector (|q|, |i| <= 65535, exact in float):
+/// to_mag16(sqrtf(rounded(q * q) + rounded(i * i))), the products rounded before the sum as
+/// `RingdownTemplate::residual` computes them. On the M4 the sum is one VMUL and one VMLA: VMLA is
+/// the chained (not fused) multiply-accumulate, which rounds the product before adding it.
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t
+mag16_from_diff(std::int32_t q, std::int32_t i) noexcept {
+#if defined(BATDECK_M4_VFP_ASM)
+    std::uint32_t r;
+    __asm__("vmov s14, s15, %1, %2\n\t"
+            "vcvt.f32.s32 s14, s14\n\t"
+            "vcvt.f32.s32 s15, s15\n\t"
+            "vmul.f32 s14, s14, s14\n\t"
+            "vmla.f32 s14, s15, s15\n\t"
+            "vsqrt.f32 s14, s14\n\t"
+            "vcvt.u16.f32 s14, s14, #1\n\t"
+            "vmov %0, s14"
+            : "=r"(r)
+            : "r"(q), "r"(i)
+            : "s14", "s15");
+    return r;
+#else
+    const auto fq = static_cast<float>(q);
+    const auto fi = static_cast<float>(i);
+    return to_mag16(arch::sqrt_f32(arch::rounded(fq * fq) + arch::rounded(fi * fi)));
 #endif
 }
 
