@@ -71,8 +71,12 @@ TEST(Flight, ATenCentimetreDroneHitsATableTopFromBelow) {
     EXPECT_EQ(batdeck::sim::crash_category(s, *hit), "under table");
     // lower, it flies under the table; beside it (more than its radius away), it is clear
     EXPECT_FALSE(batdeck::sim::find_collision(s, {0.0, 0.0, 0.60}, d).has_value());
-    EXPECT_FALSE(batdeck::sim::find_collision(s, {0.86, 0.0, 0.70}, d).has_value());
-    EXPECT_TRUE(batdeck::sim::find_collision(s, {0.84, 0.0, 0.70}, d).has_value());
+    // (the desk's edge is at x = 0.8; the propeller envelope reaches 0.065 m)
+    EXPECT_DOUBLE_EQ(d.radius_m, 0.065);
+    EXPECT_FALSE(
+        batdeck::sim::find_collision(s, {0.8 + d.radius_m + 0.005, 0.0, 0.70}, d).has_value());
+    EXPECT_TRUE(
+        batdeck::sim::find_collision(s, {0.8 + d.radius_m - 0.005, 0.0, 0.70}, d).has_value());
 }
 
 TEST(Flight, BatteryLastsAsThePapersFlights) {

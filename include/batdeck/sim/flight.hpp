@@ -6,8 +6,12 @@
 /// with a small error, collides as a 10 cm drone, and runs on a 350 mAh battery.
 ///
 /// Constants and where they come from:
-///   radius 0.05 m, half height 0.02 m  the "10-centimeter nano-drone" (92 mm motor to motor,
-///                                       ~30 mm from the deck underside to the propellers)
+///   radius 0.065 m, half height 0.02 m the "10-centimeter nano-drone": motors 46 mm from the
+///                                       centre (92 mm motor to motor, diagonally) with the
+///                                       paper's 47 mm propellers, whose discs reach 56 mm
+///                                       ahead and 69.5 mm along the arms (0.065: their
+///                                       envelope as a circle); ~30 mm from the deck underside
+///                                       to the propellers
 ///   velocity lag tau 0.20 s             first-order response of the Crazyflie's velocity PID
 ///                                       with the Flow deck (typical; the paper gives none)
 ///   yaw-rate lag tau 0.10 s             the attitude-rate loop is much faster
@@ -40,7 +44,7 @@
 namespace batdeck::sim {
 
 struct DroneParams {
-    double radius_m = 0.05;
+    double radius_m = 0.065;
     double half_height_m = 0.02;
     double velocity_tau_s = 0.20;
     double yaw_tau_s = 0.10;

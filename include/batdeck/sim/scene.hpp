@@ -17,10 +17,20 @@
 /// Every hard surface reflects almost all of it (the impedance of concrete, glass, metal or
 /// wood is 10^4 times that of air: R > 0.99; the paper: "the US sensor performs similarly on
 /// glass as on concrete"); porous soft furnishing absorbs most: a sound-absorption
-/// coefficient of ~0.88 at 50 kHz for upholstery foam and fabric gives |R| = sqrt(1 - a)
-/// ~ 0.35 (-9 dB: the paper's "much weaker reflection" from the soft chair). Optical (940 nm, the VL53L1's VCSEL): diffuse reflectance (white paint ~0.8, the
-/// datasheet's white target 0.88, grey 0.17, black fabric ~0.05) and transmission (float
-/// glass passes ~90 % of the near infrared: the ToF ranges through it, "blind to glass").
+/// coefficient of ~0.88 at 50 kHz for thick upholstery foam and fabric (armchairs, coats)
+/// gives |R| = sqrt(1 - a) ~ 0.35 (-9 dB). A task chair's thin padding on its hard shell
+/// absorbs less: a ~ 0.75, |R| = 0.5 (-6 dB). That value is calibrated to the paper's
+/// comparison flight (`batdeck-sim compare`, its row's chair back 1.3 m ahead): "the ICU-30201
+/// successfully detects the soft chair" with "a much weaker reflection than from solid
+/// obstacles", and the VL53L1 "fails to see ... the first part of the chair". With 0.35 and a
+/// black 5 % fabric the model's ultrasound saw that chair back in 2 of the 100 measurements
+/// taken in front of its middle and the ToF in none; with 0.5 and a dark grey 12 % fabric the
+/// ultrasound sees it in ~80 (peaks ~6.5k LSB, just above the threshold, where the cupboard
+/// beside it saturates the receive chain) and the ToF in ~30 (tests/sim/comparison_test.cpp).
+/// Optical (940 nm, the VL53L1's VCSEL): diffuse reflectance (white paint ~0.8, the
+/// datasheet's white target 0.88, grey 0.17, dark grey fabric ~0.12, black rubber ~0.04) and
+/// transmission (float glass passes ~90 % of the near infrared: the ToF ranges through it,
+/// "blind to glass").
 
 #include <Eigen/Dense>
 
@@ -49,8 +59,8 @@ struct Material {
         // name, acoustic R, optical reflectance, optical transmission, soft
         {"concrete", 0.98, 0.75, 0.0, false},    // painted plaster/concrete: white-ish wall paint
         {"glass", 0.99, 0.0, 0.90, false},       // float glass: hard acoustically, clear at 940 nm
-        {"soft fabric", 0.35, 0.30, 0.0, true},  // upholstery: a ~ 0.88 at 50 kHz
-        {"dark fabric", 0.35, 0.05, 0.0, true},  // black office-chair fabric: dark for the ToF
+        {"soft fabric", 0.35, 0.30, 0.0, true},  // thick upholstery, coats: a ~ 0.88 at 50 kHz
+        {"dark fabric", 0.50, 0.12, 0.0, true},  // task chairs: thin padding, dark grey (see above)
         {"metal", 0.99, 0.35, 0.0, false},       // painted or brushed metal
         {"wood", 0.95, 0.50, 0.0, false},        // laminate, oak-look desk tops
         {"white laminate", 0.95, 0.80, 0.0, false},  // cupboard fronts
