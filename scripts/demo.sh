@@ -31,8 +31,9 @@ echo
 echo "full output: $out/replay.csv ($(($(wc -l <"$out/replay.csv") - 1)) measurements)"
 
 # ------------------------------------------------------------------------------------------------
-# Simulator (batdeck-sim): a small run of the paper's office experiment, ultrasound vs laser ToF,
-# the sensor characterisation, the motor-noise study and the row-of-objects comparison, with the
+# Simulator (batdeck-sim): a small run of the paper's office experiment, ultrasound (the paper's
+# fixed detector and the adaptive one, on the same flights) vs laser ToF, the sensor
+# characterisation, the motor-noise study and the row-of-objects comparison, with the
 # pictures and a one-page report in build/dev/demo/sim/report.md. About 20 s on 2 cores once
 # built. BATDECK_SIM_FLIGHTS sets the number of flights per sensor (the report's tables use more).
 # ------------------------------------------------------------------------------------------------
@@ -41,8 +42,8 @@ sim_out=build/dev/demo/sim
 sim=build/dev/examples/batdeck-sim
 flights="${BATDECK_SIM_FLIGHTS:-12}"
 echo
-echo "== batdeck-sim explore --flights $flights --sensor both --seed 1 --out $sim_out"
-"$sim" explore --flights "$flights" --sensor both --seed 1 --out "$sim_out"
+echo "== batdeck-sim explore --flights $flights --sensor both --detector both --seed 1 --out $sim_out"
+"$sim" explore --flights "$flights" --sensor both --detector both --seed 1 --out "$sim_out"
 echo
 echo "== batdeck-sim characterize --out $sim_out"
 "$sim" characterize --out "$sim_out"

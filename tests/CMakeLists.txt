@@ -289,3 +289,50 @@ if(EXISTS "${BATDECK_README}")
     batdeck_set_warnings(batdeck_readme_example)
     add_test(NAME readme.example COMMAND batdeck_readme_example)
 endif()
+
+# ---------------------------------------------------------------------------------------------
+# batdeck-sim explore with both detectors (issue 7): the same flights with the fixed and the
+# adaptive detector, the comparison on stdout and in report.md, results.csv with issue 6's
+# six columns, results-adaptive.csv and detections.csv. batdeck-sim is defined later
+# (examples/), the generator expression resolves it at generate time.
+# ---------------------------------------------------------------------------------------------
+if(TARGET batdeck_sim AND BATDECK_BUILD_EXAMPLES
+   AND EXISTS "${PROJECT_SOURCE_DIR}/examples/sim/main.cpp")
+    set(_sim_det_out "${CMAKE_CURRENT_BINARY_DIR}/sim-detector-out")
+    set(_sim_det_expect "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
+    add_test(NAME sim.explore_detector_both
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                "-DARGS=explore;--flights;2;--sensor;both;--detector;both;--seed;4;--max-time;12;--no-pictures;--out;${_sim_det_out}"
+                -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=fixed \\(paper, 6000 LSB\\) detector.*adaptive \\(self-calibrating\\) detector.*Fixed vs adaptive, same flights.*phantom detections"
+                "-DEXPECT_STDERR=\\[us-adaptive\\] flight.*wrote .*results.csv"
+                -P "${_sim_det_expect}")
+    # results.csv keeps issue 6's six columns (fixed detector and ToF); the adaptive flights
+    # have their own file with the same columns, the detection scores theirs
+    add_test(NAME sim.results_csv_has_the_six_columns
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND}
+                "-DARGS=-E;cat;${_sim_det_out}/results.csv" -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=^flight,sensor,time_s,distance_m,end,cause\n1,us,[^,\n]*,[^,\n]*,(crash|battery|time),[^,\n]*\n2,us,.*\n1,tof,[^,\n]*,[^,\n]*,(crash|battery|time),[^,\n]*\n2,tof,"
+                -P "${_sim_det_expect}")
+    add_test(NAME sim.results_adaptive_csv
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND}
+                "-DARGS=-E;cat;${_sim_det_out}/results-adaptive.csv" -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=^flight,sensor,time_s,distance_m,end,cause\n1,us,[^\n]*\n2,us,[^\n]*\n$"
+                -P "${_sim_det_expect}")
+    add_test(NAME sim.detections_csv_has_both_detectors
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND}
+                "-DARGS=-E;cat;${_sim_det_out}/detections.csv" -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=^flight,sensor,detector,measurements,[^\n]*\n1,us,fixed,[0-9]+,.*\n1,us,adaptive,[0-9]+,"
+                -P "${_sim_det_expect}")
+    add_test(NAME sim.report_compares_detectors
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND}
+                "-DARGS=-E;cat;${_sim_det_out}/report.md" -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=### Fixed vs adaptive detector on the same flights.*\\| same flights \\| fixed \\(paper\\) \\| adaptive \\|"
+                -P "${_sim_det_expect}")
+    set_tests_properties(sim.explore_detector_both PROPERTIES FIXTURES_SETUP sim_detector_run)
+    set(_sim_det_checks sim.results_csv_has_the_six_columns sim.results_adaptive_csv
+        sim.detections_csv_has_both_detectors sim.report_compares_detectors)
+    set_tests_properties(${_sim_det_checks} PROPERTIES FIXTURES_REQUIRED sim_detector_run)
+    set_tests_properties(sim.explore_detector_both ${_sim_det_checks}
+                         PROPERTIES LABELS sim TIMEOUT 300)
+endif()

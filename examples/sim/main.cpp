@@ -3,7 +3,8 @@
 // (ultrasound vs laser ToF), its sensor characterisation and motor-noise study, and writes
 // recordings that batdeck-replay reads.
 //
-//   batdeck-sim explore --flights N --sensor us|tof|both --seed S --out DIR [--scene FILE]
+//   batdeck-sim explore --flights N --sensor us|tof|both --detector fixed|adaptive|both
+//                       --seed S --out DIR [--scene FILE] [--hover M] [--hover-view free|scene]
 //   batdeck-sim characterize --out DIR        wall at 0.5..4 m, 90°/45°, concrete/glass
 //   batdeck-sim noise --out DIR               receive-only motor noise vs K_s, K_f
 //   batdeck-sim compare --out DIR             the paper's row-of-objects comparison (RTI)
@@ -18,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -106,9 +108,10 @@ void write_report(const std::string& dir) {
                      "Simulated BatDeck experiments (the paper's \"Sensor and Noise "
                      "Characterization\" and \"Experimental Evaluation\"), written by "
                      "`batdeck-sim`. The firmware's `hal::SensingLoop` with "
-                     "`batdeck::reference_pipeline` and `control::OaController` flies the "
-                     "ultrasound drone; the laser-ToF drone runs the same controller on the "
-                     "VL53L1 model's distance.\n\n";
+                     "`batdeck::reference_pipeline` (`--detector fixed`) or "
+                     "`batdeck::adaptive_pipeline` (`--detector adaptive`) and "
+                     "`control::OaController` flies the ultrasound drone; the laser-ToF drone "
+                     "runs the same controller on the VL53L1 model's distance.\n\n";
     bool any = false;
     for (const char* part : {"explore.md", "compare.md", "characterize.md", "noise.md"}) {
         const std::string t = read_text(fs::path(dir) / part);
@@ -132,12 +135,14 @@ void write_report(const std::string& dir) {
           "0.22 | assumed |\n"
           "| motor noise | Rayleigh mean 1700 LSB, slow-time correlation 0.45 | paper: "
           "1700 AU floor; K_s = 3 halves the std |\n"
-          "| acoustic reflection | hard surfaces 0.95..0.99, upholstery 0.35, carpet 0.6 | "
-          "impedance ratio; absorption ~0.88 of porous upholstery |\n"
+          "| acoustic reflection | hard surfaces 0.95..0.99, upholstery 0.35, task chairs "
+          "0.5, carpet 0.6 | impedance ratio; absorption ~0.88 of thick upholstery; task "
+          "chairs calibrated to the paper's comparison flight (chair detected, weaker) |\n"
           "| VL53L1 | 27\u00B0 FoV, 4 m for an 88 % target, strongest peak, glass passes "
           "90 % | ST datasheet; paper |\n"
-          "| drone | radius 5 cm, velocity lag 0.2 s, yaw lag 0.1 s, drift 3 cm/s, height "
-          "+-1.2 cm, tilt = atan(a/g) | paper (10 cm drone); Crazyflie typical |\n"
+          "| drone | radius 6.5 cm (propeller envelope), velocity lag 0.2 s, yaw lag 0.1 s, "
+          "drift 3 cm/s, height +-1.2 cm, tilt = atan(a/g) | paper (10 cm drone, 47 mm "
+          "propellers); Crazyflie typical |\n"
           "| battery | 350 mAh x 3.7 V, 11 W at 37 g (~m^1.5), 68..100 % usable | paper: "
           "flights of 287..430 s |\n\n";
 
@@ -150,11 +155,55 @@ void write_report(const std::string& dir) {
 struct ExploreOptions {
     int flights = 10;
     std::string sensor = "us";
+    std::string detector = "fixed";
+    int hover = -1;
+    std::string hover_view = "free";
     double max_time_s = 1200.0;
     bool pictures = true;
 };
 
-std::vector<FlightResult> run_flights(const Scene& scene, SensorKind kind, const Common& c,
+using batdeck::sim::Detector;
+
+// One series of flights: a sensor, and for the ultrasound a detector.
+struct Series {
+    SensorKind kind = SensorKind::ultrasound;
+    Detector detector = Detector::fixed;
+
+    [[nodiscard]] bool ultrasound() const { return kind == SensorKind::ultrasound; }
+    // detections.csv's detector column
+    [[nodiscard]] std::string detector_name() const {
+        return ultrasound() ? to_string(detector) : "none";
+    }
+    // file names: the fixed detector keeps the names of the runs before the adaptive one
+    [[nodiscard]] std::string tag() const {
+        return ultrasound() && detector == Detector::adaptive
+                   ? std::string(to_string(kind)) + "-adaptive"
+                   : std::string(to_string(kind));
+    }
+    [[nodiscard]] std::string title() const {
+        return ultrasound()
+                   ? fmt::format("{}, {} detector", sensor_title(kind),
+                                 detector == Detector::adaptive ? "adaptive (self-calibrating)"
+                                                                : "fixed (paper, 6000 LSB)")
+                   : sensor_title(kind);
+    }
+};
+
+FlightOptions flight_options(const Series& series, const Common& c, const ExploreOptions& e,
+                             std::size_t i) {
+    FlightOptions o;
+    o.sensor = series.kind;
+    o.detector = series.detector;
+    o.seed = batdeck::sim::mix_seed(c.seed, i);  // the same for every series: paired flights
+    o.max_time_s = e.max_time_s;
+    o.ultrasound.f_op_hz = c.fop_hz;
+    o.hover_measurements = e.hover;
+    o.hover_view = e.hover_view == "scene" ? batdeck::sim::HoverView::scene
+                                           : batdeck::sim::HoverView::free_space;
+    return o;
+}
+
+std::vector<FlightResult> run_flights(const Scene& scene, const Series& series, const Common& c,
                                       const ExploreOptions& e) {
     const auto n = static_cast<std::size_t>(e.flights);
     std::vector<FlightResult> results(n);
@@ -166,17 +215,12 @@ std::vector<FlightResult> run_flights(const Scene& scene, SensorKind kind, const
         std::max(1U, std::min<unsigned>(c.jobs > 0 ? c.jobs : hw, static_cast<unsigned>(n)));
     const auto worker = [&]() {
         for (std::size_t i = next++; i < n; i = next++) {
-            FlightOptions o;
-            o.sensor = kind;
-            o.seed = batdeck::sim::mix_seed(c.seed, i);
-            o.max_time_s = e.max_time_s;
-            o.ultrasound.f_op_hz = c.fop_hz;
-            results[i] = batdeck::sim::fly(scene, o);
+            results[i] = batdeck::sim::fly(scene, flight_options(series, c, e, i));
             const FlightResult& r = results[i];
             const std::lock_guard<std::mutex> lock(io);
             fmt::print(stderr,
                        "[{}] flight {:>2}/{}: {} after {:.1f} s, {:.1f} m ({} of {} done)\n",
-                       to_string(kind), i + 1, n,
+                       series.tag(), i + 1, n,
                        r.crashed ? "crash: " + r.cause
                                  : (r.cause == "battery" ? std::string("battery low") : r.cause),
                        r.time_s, r.distance_m, ++done, n);
@@ -191,11 +235,15 @@ std::vector<FlightResult> run_flights(const Scene& scene, SensorKind kind, const
 struct Summary {
     double mean_time = 0.0;
     double mean_distance = 0.0;
+    std::size_t flights = 0;
     std::size_t crashes = 0;
     double time_until_crash = 0.0;  // total / crashes (total when none crashed)
     double distance_until_crash = 0.0;
     std::map<std::string, std::size_t> causes;
     std::map<std::string, std::size_t> categories;
+    batdeck::sim::DetectionTruth truth;
+    std::size_t measurements = 0;
+    std::size_t detections = 0;
 };
 
 Summary summarize(const std::vector<FlightResult>& rs) {
@@ -205,12 +253,16 @@ Summary summarize(const std::vector<FlightResult>& rs) {
     for (const auto& r : rs) {
         t += r.time_s;
         d += r.distance_m;
+        s.truth += r.truth;
+        s.measurements += r.measurements;
+        s.detections += r.detections;
         if (r.crashed) {
             ++s.crashes;
             ++s.causes[r.cause];
             ++s.categories[r.category];
         }
     }
+    s.flights = rs.size();
     const auto n = static_cast<double>(std::max<std::size_t>(1, rs.size()));
     s.mean_time = t / n;
     s.mean_distance = d / n;
@@ -220,7 +272,19 @@ Summary summarize(const std::vector<FlightResult>& rs) {
     return s;
 }
 
-std::string table(SensorKind kind, const std::vector<FlightResult>& rs, const Summary& s,
+std::string counts(const std::map<std::string, std::size_t>& m) {
+    std::string out;
+    for (const auto& [k, v] : m) { out += fmt::format("{}{} {}", out.empty() ? "" : ", ", k, v); }
+    return out.empty() ? std::string("none") : out;
+}
+
+std::string percent(std::size_t part, std::size_t whole) {
+    return whole == 0 ? std::string("-")
+                      : fmt::format("{:.2f} %",
+                                    100.0 * static_cast<double>(part) / static_cast<double>(whole));
+}
+
+std::string table(const Series& series, const std::vector<FlightResult>& rs, const Summary& s,
                   const std::string& scene, std::uint64_t seed, bool markdown) {
     std::string t;
     const auto row = [&](const std::string& a, const std::string& b, const std::string& c,
@@ -228,9 +292,9 @@ std::string table(SensorKind kind, const std::vector<FlightResult>& rs, const Su
         t += markdown ? fmt::format("| {} | {} | {} | {} | {} |\n", a, b, c, d, e)
                       : fmt::format(" {:>9} | {:>8} | {:>5} | {:>12} | {}\n", a, b, c, d, e);
     };
-    t += markdown ? fmt::format("### Random exploration, {}\n\n", sensor_title(kind))
+    t += markdown ? fmt::format("### Random exploration, {}\n\n", series.title())
                   : fmt::format("Random exploration, {}: {} flights in the {}, seed {}\n",
-                                sensor_title(kind), rs.size(), scene, seed);
+                                series.title(), rs.size(), scene, seed);
     if (markdown) {
         t += fmt::format("{} flights in the {}, seed {}.\n\n", rs.size(), scene, seed);
     }
@@ -254,16 +318,83 @@ std::string table(SensorKind kind, const std::vector<FlightResult>& rs, const Su
                     s.crashes == 0 ? " (no crash: totals)" : "");
     t += markdown ? "\n**" + until + "**\n" : until + "\n";
     if (!s.categories.empty()) {
-        std::string cats;
-        for (const auto& [k, v] : s.categories) {
-            cats += fmt::format("{}{} {}", cats.empty() ? "" : ", ", k, v);
+        t += fmt::format("{}Crashes by kind: {}; by obstacle: {}\n", markdown ? "\n" : "",
+                         counts(s.categories), counts(s.causes));
+    }
+    return t;
+}
+
+// Fixed vs adaptive on the same flights (same seeds, start poses, batteries, noise draws).
+std::string detector_comparison(const std::vector<FlightResult>& fx,
+                                const std::vector<FlightResult>& ad, const Summary& f,
+                                const Summary& a, bool markdown) {
+    std::vector<std::array<std::string, 3>> rows;
+    const auto add = [&rows](std::string what, std::string x, std::string y) {
+        rows.push_back({std::move(what), std::move(x), std::move(y)});
+    };
+    const auto pct = [](std::size_t k, std::size_t n) {
+        return fmt::format("{:.0f} %", 100.0 * static_cast<double>(k) /
+                                           static_cast<double>(std::max<std::size_t>(1, n)));
+    };
+    add("mean time per flight", fmt::format("{:.0f} s", f.mean_time),
+        fmt::format("{:.0f} s", a.mean_time));
+    add("mean distance per flight", fmt::format("{:.1f} m", f.mean_distance),
+        fmt::format("{:.1f} m", a.mean_distance));
+    add("crashes", fmt::format("{} of {} ({})", f.crashes, f.flights, pct(f.crashes, f.flights)),
+        fmt::format("{} of {} ({})", a.crashes, a.flights, pct(a.crashes, a.flights)));
+    add("time until crash (total / crashes)", minsec(f.time_until_crash),
+        minsec(a.time_until_crash));
+    add("distance until crash", fmt::format("{:.1f} m", f.distance_until_crash),
+        fmt::format("{:.1f} m", a.distance_until_crash));
+    add("crashes by kind", counts(f.categories), counts(a.categories));
+    add("crashes by obstacle", counts(f.causes), counts(a.causes));
+    add("measurements after the hover", fmt::format("{}", f.measurements),
+        fmt::format("{}", a.measurements));
+    add("measurements with a detection", percent(f.detections, f.measurements),
+        percent(a.detections, a.measurements));
+    add("phantom detections (closer than every real echo, % of measurements)",
+        percent(f.truth.phantoms, f.truth.measurements),
+        percent(a.truth.phantoms, a.truth.measurements));
+    add("noise alarms (closer than every echo >= the floor's mean, % of measurements)",
+        percent(f.truth.noise_alarms, f.truth.measurements),
+        percent(a.truth.noise_alarms, a.truth.measurements));
+    add("detections with no real echo in range (% of such measurements)",
+        fmt::format("{} ({} of {})", percent(f.truth.free_alarms, f.truth.free),
+                    f.truth.free_alarms, f.truth.free),
+        fmt::format("{} ({} of {})", percent(a.truth.free_alarms, a.truth.free),
+                    a.truth.free_alarms, a.truth.free));
+    add("obstacle < 0.8 m not reported (% of such measurements)",
+        percent(f.truth.near_missed, f.truth.near), percent(a.truth.near_missed, a.truth.near));
+    const auto err = [](const batdeck::sim::DetectionTruth& t) {
+        return t.matched == 0 ? std::string("-")
+                              : fmt::format("{:.1f} cm", 100.0 * t.abs_error_sum /
+                                                             static_cast<double>(t.matched));
+    };
+    add("mean |reported - true| of the right detections", err(f.truth), err(a.truth));
+    std::size_t longer = 0;
+    std::size_t shorter = 0;
+    std::size_t fixed_only = 0;
+    std::size_t adaptive_only = 0;
+    for (std::size_t i = 0; i < std::min(fx.size(), ad.size()); ++i) {
+        longer += ad[i].distance_m > fx[i].distance_m ? 1U : 0U;
+        shorter += ad[i].distance_m < fx[i].distance_m ? 1U : 0U;
+        fixed_only += fx[i].crashed && !ad[i].crashed ? 1U : 0U;
+        adaptive_only += ad[i].crashed && !fx[i].crashed ? 1U : 0U;
+    }
+    add("paired: flights that flew farther", fmt::format("{}", shorter), fmt::format("{}", longer));
+    add("paired: crashed while the other did not", fmt::format("{}", fixed_only),
+        fmt::format("{}", adaptive_only));
+
+    std::string t;
+    if (markdown) {
+        t += "| same flights | fixed (paper) | adaptive |\n|---|---|---|\n";
+        for (const auto& r : rows) { t += fmt::format("| {} | {} | {} |\n", r[0], r[1], r[2]); }
+    } else {
+        t += fmt::format("{:<78} | {:>22} | {:>22}\n", "Fixed vs adaptive, same flights", "fixed",
+                         "adaptive");
+        for (const auto& r : rows) {
+            t += fmt::format("{:<78} | {:>22} | {:>22}\n", r[0], r[1], r[2]);
         }
-        std::string causes;
-        for (const auto& [k, v] : s.causes) {
-            causes += fmt::format("{}{} {}", causes.empty() ? "" : ", ", k, v);
-        }
-        t += fmt::format("{}Crashes by kind: {}; by obstacle: {}\n", markdown ? "\n" : "", cats,
-                         causes);
     }
     return t;
 }
@@ -271,41 +402,77 @@ std::string table(SensorKind kind, const std::vector<FlightResult>& rs, const Su
 int cmd_explore(const Common& c, const ExploreOptions& e) {
     const Scene scene = load(c);
     ensure_dir(c.out);
-    std::vector<SensorKind> kinds;
-    if (e.sensor == "us" || e.sensor == "both") { kinds.push_back(SensorKind::ultrasound); }
-    if (e.sensor == "tof" || e.sensor == "both") { kinds.push_back(SensorKind::tof); }
-    std::string csv = "flight,sensor,time_s,distance_m,end,cause\n";
+    std::vector<Series> all;
+    if (e.sensor == "us" || e.sensor == "both") {
+        if (e.detector == "fixed" || e.detector == "both") {
+            all.push_back({SensorKind::ultrasound, Detector::fixed});
+        }
+        if (e.detector == "adaptive" || e.detector == "both") {
+            all.push_back({SensorKind::ultrasound, Detector::adaptive});
+        }
+    }
+    if (e.sensor == "tof" || e.sensor == "both") { all.push_back({SensorKind::tof}); }
+    // results.csv: the six columns of Table I for the fixed (paper's) detector and the ToF;
+    // results-adaptive.csv: the same for the adaptive detector's flights; detections.csv: how
+    // each ultrasound flight's detections scored against the scene's echoes
+    const std::string header = "flight,sensor,time_s,distance_m,end,cause\n";
+    std::string csv = header;
+    std::string csv_adaptive = header;
+    std::string detections = "flight,sensor,detector,measurements,detections,phantoms,"
+                             "noise_alarms,free_measurements,free_alarms,near_measurements,"
+                             "near_missed\n";
     std::string md = "## Random exploration (paper: Table I and \"Comparison to VL53L1\")\n\n";
-    std::map<SensorKind, Summary> sums;
+    const int hover = e.hover >= 0
+                          ? e.hover
+                          : static_cast<int>(batdeck::AdaptiveSettings{}.calibration_frames +
+                                             batdeck::AdaptiveSettings{}.floor_frames);
+    md += fmt::format(
+        "Every flight starts with a {}-measurement hover ({:.2f} s, controller off) {}, "
+        "then explores; the fixed and the adaptive detector and the ToF fly the same seeds "
+        "from the same start poses with the same batteries.\n\n",
+        hover, 0.030 * hover,
+        e.hover_view == "scene" ? "at its start pose, looking into the room"
+                                : "at its start pose while the ultrasound looks at free space "
+                                  "(the adaptive detector's calibration)");
+    std::map<std::string, Summary> sums;
+    std::map<std::string, std::vector<FlightResult>> flown;
     const auto t0 = std::chrono::steady_clock::now();
-    for (const SensorKind k : kinds) {
-        const std::vector<FlightResult> rs = run_flights(scene, k, c, e);
+    for (const Series& series : all) {
+        const std::vector<FlightResult> rs = run_flights(scene, series, c, e);
         const Summary s = summarize(rs);
-        sums[k] = s;
+        sums[series.tag()] = s;
         for (std::size_t i = 0; i < rs.size(); ++i) {
             const auto& r = rs[i];
-            csv += fmt::format("{},{},{:.2f},{:.2f},{},{}\n", i + 1, to_string(k), r.time_s,
-                               r.distance_m,
+            const auto& t = r.truth;
+            std::string& out = series.detector == Detector::adaptive ? csv_adaptive : csv;
+            out += fmt::format("{},{},{:.2f},{:.2f},{},{}\n", i + 1, to_string(series.kind),
+                               r.time_s, r.distance_m,
                                r.crashed ? "crash" : (r.cause == "battery" ? "battery" : "time"),
                                csv_field(r.crashed ? r.cause : ""));
+            if (series.kind == SensorKind::ultrasound) {
+                detections +=
+                    fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", i + 1, to_string(series.kind),
+                                series.detector_name(), r.measurements, r.detections, t.phantoms,
+                                t.noise_alarms, t.free, t.free_alarms, t.near, t.near_missed);
+            }
         }
-        fmt::print("{}\n", table(k, rs, s, scene.name, c.seed, false));
-        md += table(k, rs, s, scene.name, c.seed, true) + "\n";
+        fmt::print("{}\n", table(series, rs, s, scene.name, c.seed, false));
+        md += table(series, rs, s, scene.name, c.seed, true) + "\n";
         if (e.pictures) {
-            std::vector<const FlightResult*> all;
-            for (const auto& r : rs) { all.push_back(&r); }
-            const std::string name = fmt::format("paths-{}.png", to_string(k));
+            std::vector<const FlightResult*> ptrs;
+            for (const auto& r : rs) { ptrs.push_back(&r); }
+            const std::string name = fmt::format("paths-{}.png", series.tag());
             batdeck_sim::draw_paths(
-                scene, all,
-                fmt::format("{}: {} flights in the {}", sensor_title(k), rs.size(), scene.name),
+                scene, ptrs,
+                fmt::format("{}: {} flights in the {}", series.title(), rs.size(), scene.name),
                 (fs::path(c.out) / name).string());
             ensure_dir((fs::path(c.out) / "flights").string());
             std::string links;
             for (std::size_t i = 0; i < rs.size(); ++i) {
-                const std::string one = fmt::format("flights/{}-{:02}.png", to_string(k), i + 1);
+                const std::string one = fmt::format("flights/{}-{:02}.png", series.tag(), i + 1);
                 batdeck_sim::draw_paths(
                     scene, {&rs[i]},
-                    fmt::format("{}, flight {}: {:.0f} s, {:.1f} m, {}", sensor_title(k), i + 1,
+                    fmt::format("{}, flight {}: {:.0f} s, {:.1f} m, {}", series.title(), i + 1,
                                 rs[i].time_s, rs[i].distance_m,
                                 rs[i].crashed
                                     ? "crash: " + rs[i].cause
@@ -314,12 +481,32 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
                     (fs::path(c.out) / one).string());
                 links += fmt::format("{}[{}]({})", i == 0 ? "" : " \u00B7 ", i + 1, one);
             }
-            md += fmt::format("![{} paths]({})\n\nEach flight: {}\n\n", to_string(k), name, links);
+            md += fmt::format("![{} paths]({})\n\nEach flight: {}\n\n", series.tag(), name, links);
         }
+        flown[series.tag()] = rs;
     }
-    if (sums.count(SensorKind::ultrasound) && sums.count(SensorKind::tof)) {
-        const Summary& u = sums[SensorKind::ultrasound];
-        const Summary& t = sums[SensorKind::tof];
+    if (sums.count("us") && sums.count("us-adaptive")) {
+        md += "### Fixed vs adaptive detector on the same flights\n\n"
+              "The same seeds, so every pair of flights starts from the same pose with the same "
+              "battery, motor-noise draws and exploration draws; they part once the detectors "
+              "report differently. The detections after the hover are scored against the echoes "
+              "the scene really returned (the truth of a measurement: its nearest echo of at "
+              "least twice the motor noise's mean, 6 dB above the floor; a detection within "
+              "0.15 m of it is right, one closer than it by more is a phantom; a noise alarm is "
+              "closer than "
+              "every echo of at least the floor's mean, so no echo can explain it). The adaptive "
+              "detector also reports real echoes weaker than the truth level, which count as "
+              "phantoms or as detections with no real echo in range.\n\n";
+        md += detector_comparison(flown["us"], flown["us-adaptive"], sums["us"],
+                                  sums["us-adaptive"], true) +
+              "\n";
+        fmt::print("{}\n", detector_comparison(flown["us"], flown["us-adaptive"], sums["us"],
+                                               sums["us-adaptive"], false));
+    }
+    const std::string us_tag = sums.count("us") ? "us" : "us-adaptive";
+    if (sums.count(us_tag) && sums.count("tof")) {
+        const Summary& u = sums[us_tag];
+        const Summary& t = sums["tof"];
         const double ratio =
             t.distance_until_crash > 0.0 ? u.distance_until_crash / t.distance_until_crash : 0.0;
         const auto glass = t.categories.count("glass") ? t.categories.at("glass") : 0;
@@ -328,10 +515,11 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
             soft_table += u.categories.count(k) ? u.categories.at(k) : 0;
         }
         const std::string line = fmt::format(
-            "Distance until crash: ultrasound {:.1f} m, laser ToF {:.1f} m ({:.1f}x). ToF crashes "
-            "on glass: {} of {}. Ultrasound crashes on soft or under-table obstacles: {} of {}.",
-            u.distance_until_crash, t.distance_until_crash, ratio, glass, t.crashes, soft_table,
-            u.crashes);
+            "Distance until crash: ultrasound{} {:.1f} m, laser ToF {:.1f} m ({:.1f}x). ToF "
+            "crashes on glass: {} of {}. Ultrasound crashes on soft or under-table obstacles: {} "
+            "of {}.",
+            us_tag == "us" ? "" : " (adaptive)", u.distance_until_crash, t.distance_until_crash,
+            ratio, glass, t.crashes, soft_table, u.crashes);
         fmt::print("{}\n", line);
         md += "**" + line + "**\n\n";
     }
@@ -339,9 +527,18 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     fmt::print(stderr, "explore: {:.1f} s wall clock\n", wall);
     write_text(fs::path(c.out) / "results.csv", csv);
+    std::string written = "results.csv";
+    if (sums.count("us-adaptive")) {
+        write_text(fs::path(c.out) / "results-adaptive.csv", csv_adaptive);
+        written += ", results-adaptive.csv";
+    }
+    if (sums.count("us") || sums.count("us-adaptive")) {
+        write_text(fs::path(c.out) / "detections.csv", detections);
+        written += ", detections.csv";
+    }
     write_text(fs::path(c.out) / "explore.md", md);
     write_report(c.out);
-    fmt::print(stderr, "wrote {}/results.csv and {}/report.md\n", c.out, c.out);
+    fmt::print(stderr, "wrote {} and report.md in {}\n", written, c.out);
     return 0;
 }
 
@@ -502,7 +699,8 @@ int cmd_compare(const Common& c) {
 // ------------------------------------------------------------------------------------------
 // record, scene
 // ------------------------------------------------------------------------------------------
-int cmd_record(const Common& c, double seconds, const std::string& log_path) {
+int cmd_record(const Common& c, double seconds, const std::string& log_path,
+               const std::string& detector) {
     const Scene scene = load(c);
     const std::string path =
         log_path.empty() ? (fs::path(c.out) / "flight.log").string() : log_path;
@@ -512,13 +710,17 @@ int cmd_record(const Common& c, double seconds, const std::string& log_path) {
     o.seed = batdeck::sim::mix_seed(c.seed, 0);
     o.max_time_s = seconds;
     o.ultrasound.f_op_hz = c.fop_hz;
+    o.detector = detector == "adaptive" ? Detector::adaptive : Detector::fixed;
     batdeck::host::LogHeader h;
     h.f_op_hz = c.fop_hz;
     h.odr = o.measurement.odr;
     h.samples = o.measurement.samples;
     h.period_s = static_cast<double>(o.measurement.period_ms) * 1e-3;
     h.kind = batdeck::host::SampleKind::iq;
-    h.extra = {{"source", "batdeck-sim"}, {"scene", scene.name}, {"seed", std::to_string(c.seed)}};
+    h.extra = {{"source", "batdeck-sim"},
+               {"scene", scene.name},
+               {"seed", std::to_string(c.seed)},
+               {"detector", to_string(o.detector)}};
     std::ofstream out(path, std::ios::binary);
     if (!out) { throw std::runtime_error(path + ": cannot open for writing"); }
     batdeck::host::BatdeckLogWriter writer(out, h);
@@ -590,6 +792,22 @@ int main(int argc, char** argv) {
     explore->add_option("--sensor", e.sensor, "us, tof or both")
         ->check(CLI::IsMember({"us", "tof", "both"}))
         ->capture_default_str();
+    explore
+        ->add_option("--detector", e.detector,
+                     "ultrasound detector: fixed (the paper's reference_pipeline), adaptive "
+                     "(adaptive_pipeline) or both (the same flights with each)")
+        ->check(CLI::IsMember({"fixed", "adaptive", "both"}))
+        ->capture_default_str();
+    explore
+        ->add_option("--hover", e.hover,
+                     "start-up hover, measurements (-1: the adaptive calibration, 48; 0: none)")
+        ->check(CLI::Range(-1, 100000))
+        ->capture_default_str();
+    explore
+        ->add_option("--hover-view", e.hover_view,
+                     "what the ultrasound sees while hovering: free (space) or scene")
+        ->check(CLI::IsMember({"free", "scene"}))
+        ->capture_default_str();
     explore->add_option("--max-time", e.max_time_s, "safety stop per flight, seconds")
         ->check(CLI::Range(1.0, 36000.0))
         ->capture_default_str();
@@ -623,6 +841,13 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0.1, 3600.0))
         ->capture_default_str();
     record->add_option("--log", log_path, "log file (default: OUT/flight.log)");
+    std::string record_detector = "fixed";
+    record
+        ->add_option("--detector", record_detector,
+                     "the detector that flies the recorded flight (the log starts with the "
+                     "48-measurement calibration hover either way)")
+        ->check(CLI::IsMember({"fixed", "adaptive"}))
+        ->capture_default_str();
 
     std::string write_json;
     std::string png;
@@ -650,7 +875,7 @@ int main(int argc, char** argv) {
         if (*characterize) { return cmd_characterize(c, char_n); }
         if (*noise) { return cmd_noise(c, noise_n); }
         if (*compare) { return cmd_compare(c); }
-        if (*record) { return cmd_record(c, seconds, log_path); }
+        if (*record) { return cmd_record(c, seconds, log_path, record_detector); }
         if (*scene) { return cmd_scene(c, write_json, png); }
         if (*report) {
             ensure_dir(c.out);

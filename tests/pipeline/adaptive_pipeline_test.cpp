@@ -1,17 +1,20 @@
 // SPDX-License-Identifier: Apache-2.0
 // Self-calibrating detection on simulated measurements far beyond the paper's conditions:
-// noise floors of 1.7-6k AU, ringdown of 20-60 samples, motor-noise bursts.
+// noise floors of 1.7-6k AU, ringdown of 20-60 samples, motor-noise bursts. The frames come from
+// the simulator's echo model (sim/echo_model.hpp: ringdown, pulse shape, correlated motor noise
+// with bursts and a level that varies along the frame), see tests/sim/noisy_sensor.hpp.
 
 #include <batdeck/batdeck.hpp>
 #include <batdeck/dsp/adaptive_pipeline.hpp>
 #include <gtest/gtest.h>
+
+#include "sim/noisy_sensor.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <random>
 #include <vector>
 
 namespace {
@@ -22,68 +25,10 @@ using batdeck::IqSample;
 constexpr std::size_t n_samples = 340;
 using Frame = std::array<IqSample, n_samples>;
 
-struct Conditions {
-    float floor_mean;    // mean magnitude of the noise, LSB
-    float ringdown_len;  // samples until the ringdown sinks into the floor
-    float burst_prob;    // probability of a motor-noise burst per measurement
-    std::uint32_t seed;
-};
-
-// Measurements of one sensor on one drone: Rayleigh noise whose level varies slowly with
-// range, bursts that raise it over a random span, a phase-stable ringdown with 2 % amplitude
-// and 0.02 rad phase jitter, and optionally one echo.
-class World {
-public:
-    explicit World(Conditions c) : c_(c), rng_(c.seed) {
-        tau_ = c.ringdown_len / std::log(ringdown_peak / c.floor_mean);
-    }
-
-    void operator()(Frame& f, int echo_index = -1, float echo_lsb = 0.0F) {
-        std::normal_distribution<float> unit(0.0F, 1.0F);
-        std::uniform_real_distribution<float> u01(0.0F, 1.0F);
-        const float sigma = c_.floor_mean / 1.2533141F;
-        std::size_t burst_from = n_samples;
-        std::size_t burst_to = n_samples;
-        float burst_gain = 1.0F;
-        if (u01(rng_) < c_.burst_prob) {
-            burst_from = static_cast<std::size_t>(u01(rng_) * 250.0F);
-            burst_to = burst_from + 30 + static_cast<std::size_t>(u01(rng_) * 60.0F);
-            burst_gain = 1.3F + 0.4F * u01(rng_);
-        }
-        const float ring_gain = 1.0F + 0.02F * unit(rng_);
-        const float ring_phase = 0.4F + 0.02F * unit(rng_);
-        const float echo_phase = 6.2831853F * u01(rng_);
-        for (std::size_t k = 0; k < n_samples; ++k) {
-            const auto t = static_cast<float>(k);
-            float s = sigma * (1.0F + 0.25F * std::sin(t / 45.0F));
-            if (k >= burst_from && k < burst_to) { s *= burst_gain; }
-            float re = s * unit(rng_);
-            float im = s * unit(rng_);
-            const float ring = ring_gain * ringdown_peak * std::exp(-t / tau_);
-            re += ring * std::cos(ring_phase + 0.7F * t);
-            im += ring * std::sin(ring_phase + 0.7F * t);
-            if (echo_index >= 0) {
-                const float v = (t - static_cast<float>(echo_index)) / 8.0F;
-                if (v >= 0.0F && v <= 1.0F) {
-                    const float env = echo_lsb * std::sin(3.1415927F * v);
-                    re += env * std::cos(echo_phase + 0.9F * t);
-                    im += env * std::sin(echo_phase + 0.9F * t);
-                }
-            }
-            f[k] = IqSample{clamp(im), clamp(re)};
-        }
-    }
-
-    static constexpr float ringdown_peak = 30000.0F;
-
-private:
-    static std::int16_t clamp(float v) {
-        return static_cast<std::int16_t>(std::clamp(std::lround(v), -32768L, 32767L));
-    }
-    Conditions c_;
-    std::mt19937 rng_;
-    float tau_;
-};
+using batdeck_test::Conditions;
+// The frames: the simulator's sensor (tests/sim/noisy_sensor.hpp) with the conditions' noise
+// floor, ringdown length and burst rate.
+using World = batdeck_test::SimulatedSensor;
 
 // The local noise peak: the largest K_s = 3 filtered value within +-8 samples of `index`
 // over 300 target-free measurements (bursts included), what "6 dB above the local floor

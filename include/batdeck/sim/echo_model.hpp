@@ -78,11 +78,31 @@ namespace batdeck::sim {
 /// harmonics drift slowly: `slow_correlation` = 0.45 (complex) is fitted so that the
 /// K_s = 3 EMA halves the noise standard deviation as the paper measured (white noise across
 /// measurements would give -55 %).
+///
+/// Beyond the paper's drone (other Crazyflies, other motors and props: noise floors of 2-6k AU,
+/// bursts), three more knobs, all off by default so that the default noise, and every random
+/// number drawn, stays what it was:
+///  - `range_variation`: the level varies slowly along the frame, mean_lsb x (1 + v sin(k /
+///    `range_variation_samples`)) at sample k (the motor harmonics leak unevenly through the
+///    receive chain's band-pass);
+///  - `burst_probability`: per measurement, a motor-noise burst raises the level by a factor
+///    drawn from [`burst_gain_min`, `burst_gain_max`] over `burst_min_samples` ..
+///    `burst_max_samples` samples starting anywhere in the first `burst_start_max` samples
+///    (a prop passing a cable, a motor's speed step). Its random draws come from the same
+///    generator, only when the probability is above zero.
 struct MotorNoiseSettings {
     bool enabled = true;
     double mean_lsb = 1700.0;
     double slow_correlation = 0.45;  ///< complex correlation between consecutive measurements
     double fast_correlation = -1.0;  ///< between neighbouring samples; < 0: exp(-pi B T_s)
+    double range_variation = 0.0;    ///< relative level ripple along the frame (0: flat)
+    double range_variation_samples = 45.0;  ///< its scale: sin(k / this)
+    double burst_probability = 0.0;         ///< per measurement (0: no bursts)
+    double burst_gain_min = 1.3;            ///< level factor during a burst
+    double burst_gain_max = 1.7;
+    double burst_min_samples = 30.0;  ///< burst length
+    double burst_max_samples = 90.0;
+    double burst_start_max = 250.0;  ///< bursts start at sample 0 .. this
 };
 
 class MotorNoise {
@@ -105,13 +125,30 @@ public:
             slow_.assign(frame.size(), {});
             started_ = false;
         }
+        std::size_t burst_from = frame.size();
+        std::size_t burst_to = frame.size();
+        double burst_gain = 1.0;
+        if (s_.burst_probability > 0.0 && rng.uniform() < s_.burst_probability) {
+            burst_from = static_cast<std::size_t>(rng.uniform(0.0, s_.burst_start_max));
+            burst_to = burst_from + static_cast<std::size_t>(
+                                        rng.uniform(s_.burst_min_samples, s_.burst_max_samples));
+            burst_gain = rng.uniform(s_.burst_gain_min, s_.burst_gain_max);
+        }
+        const bool shaped = s_.range_variation != 0.0 || burst_from < frame.size();
         std::complex<double> w(sigma * rng.normal(), sigma * rng.normal());
         for (std::size_t k = 0; k < frame.size(); ++k) {
             if (k > 0) {
                 w = rf * w + gf * std::complex<double>(sigma * rng.normal(), sigma * rng.normal());
             }
             slow_[k] = started_ ? rs * slow_[k] + gs * w : w;
-            frame[k] += slow_[k];
+            if (shaped) {
+                double level = 1.0 + s_.range_variation * std::sin(static_cast<double>(k) /
+                                                                   s_.range_variation_samples);
+                if (k >= burst_from && k < burst_to) { level *= burst_gain; }
+                frame[k] += level * slow_[k];
+            } else {
+                frame[k] += slow_[k];
+            }
         }
         started_ = true;
     }
@@ -136,6 +173,11 @@ struct UltrasoundSensor {
     double ringdown_lsb = 30000.0;        ///< while transmitting (the receive chain saturates)
     double ringdown_decay_samples = 2.1;  ///< after the burst and damping: floor at ~sample 19
     double ringdown_phase_rad = 0.6;
+    /// Measurement-to-measurement jitter of the ringdown (temperature, supply): relative
+    /// amplitude and phase (rad) standard deviations. 0 (the default): a stable ringdown, and no
+    /// random numbers drawn for it.
+    double ringdown_gain_jitter = 0.0;
+    double ringdown_phase_jitter_rad = 0.0;
     double full_scale = 32767.0;  ///< int16 I and Q
     bool transmit = true;         ///< false: receive only (the paper's noise measurement)
     MotorNoiseSettings noise{};
@@ -242,7 +284,13 @@ public:
         const std::size_t n = out.size();
         buf_.assign(n, {});
         if (s_.transmit) {
-            const std::complex<double> ring = std::polar(s_.ringdown_lsb, s_.ringdown_phase_rad);
+            double ring_lsb = s_.ringdown_lsb;
+            double ring_phase = s_.ringdown_phase_rad;
+            if (s_.ringdown_gain_jitter > 0.0 || s_.ringdown_phase_jitter_rad > 0.0) {
+                ring_lsb *= 1.0 + s_.ringdown_gain_jitter * rng.normal();
+                ring_phase += s_.ringdown_phase_jitter_rad * rng.normal();
+            }
+            const std::complex<double> ring = std::polar(ring_lsb, ring_phase);
             const double end = burst_s_ / ts_ + static_cast<double>(cic_delay_samples(s_.odr));
             for (std::size_t k = 0; k < n; ++k) {
                 const double x = static_cast<double>(k) - end;

@@ -55,7 +55,8 @@ public:
     /// Measures now, at the world's pose.
     hal::PortStatus trigger() {
         if (!configured_) { return hal::PortStatus::not_configured; }
-        model_->measure(*world_->scene, world_->pose, frame_, *noise_, rng_);
+        model_->echoes(*world_->scene, world_->pose, echoes_);  // = EchoModel::measure()
+        model_->render(echoes_, frame_, *noise_, rng_);
         stamp_us_ = now_us();
         triggered_ = true;
         ++measurements_;
@@ -88,6 +89,8 @@ public:
 
     /// The latest measured frame (for recordings and plots).
     [[nodiscard]] std::span<const IqSample> frame() const { return frame_; }
+    /// The echoes of the latest measurement (the truth behind frame(), for scoring).
+    [[nodiscard]] const std::vector<Echo>& echoes() const { return echoes_; }
     [[nodiscard]] std::uint64_t measurements() const { return measurements_; }
     [[nodiscard]] const EchoModel& model() const { return *model_; }
 
@@ -97,6 +100,7 @@ private:
     MotorNoise* noise_;
     Rng rng_;
     std::vector<IqSample> frame_;
+    std::vector<Echo> echoes_;
     std::uint64_t stamp_us_ = 0;
     std::uint64_t measurements_ = 0;
     bool configured_ = false;

@@ -3,8 +3,9 @@
 /// \file
 /// Host only: one random-exploration flight, as in the paper's "In-field OA Tests".
 ///
-/// Ultrasound: `hal::SensingLoop<SimPort, reference_pipeline, control::OaController>`, the
-/// code the Crazyflie runs, measures every 30 ms (33 Hz). Laser ToF: the same controller fed
+/// Ultrasound: `hal::SensingLoop<SimPort, reference_pipeline, control::OaController>` (or
+/// `adaptive_pipeline` with Detector::adaptive), the code the Crazyflie runs, measures every
+/// 30 ms (33 Hz). Laser ToF: the same controller fed
 /// the VL53L1 model's distance at the same rate ("same avoidance algorithm"). Either way the
 /// setpoint of a measurement taken at t flies the drone from t + 30 ms (the paper's ~30 ms
 /// from the start of a measurement to the command), integrated in 5 ms steps with collision
@@ -12,8 +13,16 @@
 ///
 /// Determinism: everything random comes from the flight's seed through separate streams
 /// (start pose, battery, sensor noise, drone, controller), so a seed repeats a flight bit for
-/// bit, and the ultrasound and ToF flights of one seed start from the same pose with the same
-/// battery.
+/// bit, and the ultrasound and ToF flights of one seed, with either detector, start from the
+/// same pose with the same battery, motor noise and controller draws (paired comparisons).
+///
+/// Start-up hover: every flight first hovers at its start pose for `hover_measurements` (48 =
+/// 1.44 s, what `adaptive_pipeline` needs: 32 frames that learn the ringdown, 16 more for the
+/// noise bands), measuring with the controller off, then explores. By default the ultrasound
+/// looks at free space during the hover (the scene without its obstacles: the pilot takes off
+/// facing an open direction, as the adaptive detector's calibration requires);
+/// HoverView::scene calibrates in the room itself. Both detectors and the ToF hover the same
+/// way, so their flights of one seed stay comparable.
 
 #include <Eigen/Dense>
 
@@ -30,6 +39,7 @@
 
 #include "batdeck/control/oa_controller.hpp"
 #include "batdeck/core/iq_sample.hpp"
+#include "batdeck/dsp/adaptive_pipeline.hpp"
 #include "batdeck/dsp/pipeline.hpp"
 #include "batdeck/hal/measurement.hpp"
 #include "batdeck/hal/sensing_loop.hpp"
@@ -48,8 +58,37 @@ enum class SensorKind : unsigned char { ultrasound, tof };
     return k == SensorKind::tof ? "tof" : "us";
 }
 
+/// The ultrasound's detector: the paper's fixed threshold (`batdeck::reference_pipeline`) or
+/// the self-calibrating one (`batdeck::adaptive_pipeline`).
+enum class Detector : unsigned char { fixed, adaptive };
+
+[[nodiscard]] constexpr const char* to_string(Detector d) noexcept {
+    return d == Detector::adaptive ? "adaptive" : "fixed";
+}
+
+/// What the ultrasound sees during the start-up hover.
+enum class HoverView : unsigned char {
+    free_space,  ///< the scene's floor and air without obstacles (the calibration the adaptive
+                 ///< detector asks for: take off with nothing within 4.6 m ahead)
+    scene,       ///< the real scene at the start pose (calibrating in a cluttered room)
+};
+
 struct FlightOptions {
     SensorKind sensor = SensorKind::ultrasound;
+    Detector detector = Detector::fixed;  ///< ultrasound only
+    AdaptiveSettings adaptive{};          ///< with Detector::adaptive; sets the hover length
+    /// Start-up hover before the exploration: measurements with the controller off (zero
+    /// setpoint: the drone hovers at its start pose; time and battery run). < 0: as long as
+    /// the adaptive detector calibrates (calibration_frames + floor_frames of `adaptive`,
+    /// 48 = 1.44 s). The same for every detector and sensor, so that the flights of one seed
+    /// stay comparable; 0 gives the flights without a hover.
+    int hover_measurements = -1;
+    HoverView hover_view = HoverView::free_space;
+    /// The truth the detections are scored against: the nearest echo the scene returned with
+    /// at least this amplitude (LSB; < 0: twice the motor noise's mean, 6 dB above the floor).
+    double truth_level_lsb = -1.0;
+    double truth_tolerance_m = 0.15;  ///< a detection within this of the truth is right
+    double near_m = 0.80;             ///< obstacles closer than this make the controller turn
     std::uint64_t seed = 1;
     double max_time_s = 1200.0;  ///< safety stop (the battery ends flights at ~5..7 min)
     bool stop_on_crash = true;   ///< false: count contacts and fly on (benchmarks)
@@ -76,6 +115,7 @@ struct PathPoint {
 /// A measurement as the flight saw it (for recordings and plots).
 struct MeasurementRecord {
     double t_s = 0.0;
+    bool hover = false;              ///< a start-up hover measurement (no controller)
     std::span<const IqSample> iq{};  ///< ultrasound only; valid during the callback
     bool target = false;
     double distance_m = 0.0;
@@ -83,8 +123,36 @@ struct MeasurementRecord {
     float yaw_rate_dps = 0.0F;
 };
 
+/// The ultrasound's detections after the hover, scored against the echoes the scene really
+/// returned (FlightOptions::truth_level_lsb).
+struct DetectionTruth {
+    std::size_t measurements = 0;  ///< scored measurements
+    std::size_t phantoms = 0;      ///< detections closer than every real echo (by > tolerance)
+    std::size_t noise_alarms = 0;  ///< detections closer than every echo of >= the floor's mean
+    std::size_t free = 0;          ///< measurements with no real echo within the frame's range
+    std::size_t free_alarms = 0;   ///< detections among those
+    std::size_t near = 0;          ///< measurements with a real echo closer than near_m
+    std::size_t near_missed = 0;   ///< ... not reported (nothing, or farther than tolerance)
+    std::size_t matched = 0;       ///< detections within the tolerance of the truth
+    double abs_error_sum = 0.0;    ///< of the matched detections, metres
+
+    DetectionTruth& operator+=(const DetectionTruth& o) {
+        measurements += o.measurements;
+        phantoms += o.phantoms;
+        noise_alarms += o.noise_alarms;
+        free += o.free;
+        free_alarms += o.free_alarms;
+        near += o.near;
+        near_missed += o.near_missed;
+        matched += o.matched;
+        abs_error_sum += o.abs_error_sum;
+        return *this;
+    }
+};
+
 struct FlightResult {
     SensorKind sensor = SensorKind::ultrasound;
+    Detector detector = Detector::fixed;
     std::uint64_t seed = 0;
     double time_s = 0.0;
     double distance_m = 0.0;
@@ -92,10 +160,12 @@ struct FlightResult {
     std::string cause;     ///< what was hit ("glass door", "under desk"), or "battery"
     std::string category;  ///< glass, soft, under table, thin, hard, area
     std::string material;
-    double endurance_s = 0.0;  ///< what the battery would have allowed
-    std::size_t measurements = 0;
-    std::size_t detections = 0;
-    std::size_t contacts = 0;  ///< with stop_on_crash = false
+    double endurance_s = 0.0;            ///< what the battery would have allowed
+    std::size_t hover_measurements = 0;  ///< start-up hover
+    std::size_t measurements = 0;        ///< after the hover
+    std::size_t detections = 0;          ///< after the hover
+    std::size_t contacts = 0;            ///< with stop_on_crash = false
+    DetectionTruth truth;                ///< ultrasound only
     std::vector<PathPoint> path;
     Eigen::Vector3d start{0.0, 0.0, 0.0};
 };
@@ -138,11 +208,33 @@ struct FlightResult {
 
 using MeasurementSink = std::function<void(const MeasurementRecord&)>;
 
-/// Flies one flight.
-[[nodiscard]] inline FlightResult fly(const Scene& scene, const FlightOptions& opt,
-                                      const MeasurementSink& sink = {}) {
+namespace detail {
+
+/// The nearest echo of at least `level` LSB among `echoes` (one-way metres), or +inf.
+[[nodiscard]] inline double nearest_echo_m(const std::vector<Echo>& echoes, double level) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Echo& e : echoes) {
+        if (std::abs(e.amplitude) >= level && e.distance_m < best) { best = e.distance_m; }
+    }
+    return best;
+}
+
+/// The empty room the calibration hover looks at: the scene's floor and air, no obstacles.
+[[nodiscard]] inline Scene free_space_of(const Scene& scene) {
+    Scene free = scene;
+    free.name = scene.name + " (free space)";
+    free.obstacles.clear();
+    free.corners.clear();
+    free.finalize();
+    return free;
+}
+
+template <class Pipeline>
+[[nodiscard]] FlightResult fly_with(const Scene& scene, const FlightOptions& opt,
+                                    const MeasurementSink& sink) {
     FlightResult res;
     res.sensor = opt.sensor;
+    res.detector = opt.detector;
     res.seed = opt.seed;
     Rng start_rng(mix_seed(opt.seed, 11));
     Rng battery_rng(mix_seed(opt.seed, 12));
@@ -164,6 +256,7 @@ using MeasurementSink = std::function<void(const MeasurementRecord&)>;
     drone.place(start.head<2>(), start.z());
     const double period_s = static_cast<double>(opt.measurement.period_ms) * 1e-3;
 
+    const Scene free_space = free_space_of(scene);
     SimWorld world;
     world.scene = &scene;
     const auto sync_world = [&]() {
@@ -179,10 +272,16 @@ using MeasurementSink = std::function<void(const MeasurementRecord&)>;
     EchoModel model(opt.ultrasound, scene.air);
     MotorNoise noise(opt.ultrasound.noise);
     SimPort port(world, model, noise, mix_seed(opt.seed, 14));
-    batdeck::reference_pipeline pipeline;
+    Pipeline pipeline;
+    if constexpr (requires { pipeline.configure(opt.adaptive); }) {
+        if (pipeline.configure(opt.adaptive) != ConfigStatus::ok) {
+            res.cause = "invalid adaptive settings";
+            return res;
+        }
+    }
     control::OaController controller(mix_seed(opt.seed, 15));
     std::vector<IqSample> buffer(opt.measurement.samples);
-    hal::SensingLoop<SimPort, batdeck::reference_pipeline> loop(port, pipeline, controller, buffer);
+    hal::SensingLoop<SimPort, Pipeline> loop(port, pipeline, controller, buffer);
     TofModel tof(opt.tof);
     Rng tof_rng(mix_seed(opt.seed, 16));
 
@@ -192,36 +291,76 @@ using MeasurementSink = std::function<void(const MeasurementRecord&)>;
             return res;
         }
     }
+    const double truth_level =
+        opt.truth_level_lsb >= 0.0 ? opt.truth_level_lsb : 2.0 * opt.ultrasound.noise.mean_lsb;
+    const double noise_level = opt.ultrasound.noise.mean_lsb;
+    const std::size_t hover_n =
+        opt.hover_measurements >= 0
+            ? static_cast<std::size_t>(opt.hover_measurements)
+            : std::size_t{opt.adaptive.calibration_frames} + opt.adaptive.floor_frames;
 
     control::Setpoint active{};  // hovering until the first measurement's setpoint arrives
     double next_path_t = 0.0;
     const auto substeps = static_cast<int>(std::lround(period_s / opt.substep_s));
     const double dt = period_s / substeps;
-    for (;;) {
+    for (std::size_t m = 0;; ++m) {
+        const bool hover = m < hover_n;
         const DroneState& s = drone.state();
         // one measurement at the current pose
         MeasurementRecord rec;
         rec.t_s = s.time_s;
+        rec.hover = hover;
         control::Setpoint sp{};
         if (opt.sensor == SensorKind::ultrasound) {
-            const hal::LoopStep step = loop.step();
+            world.scene = hover && opt.hover_view == HoverView::free_space ? &free_space : &scene;
+            // the start-up hover: measurements without the controller (the setpoint stays zero)
+            const hal::LoopStep step = hover ? loop.sense() : loop.step();
             sp = step.setpoint;
             rec.iq = port.frame();
             rec.target = step.fresh() && step.detection.has_target();
             rec.distance_m = step.detection.distance_m;
-        } else {
+            if (!hover) {
+                // the truth: the nearest echo the scene really returned
+                DetectionTruth& t = res.truth;
+                const double truth = nearest_echo_m(port.echoes(), truth_level);
+                const double d = rec.target ? rec.distance_m : 0.0;
+                ++t.measurements;
+                if (!std::isfinite(truth)) {
+                    ++t.free;
+                    if (rec.target) { ++t.free_alarms; }
+                }
+                if (rec.target && d < truth - opt.truth_tolerance_m) { ++t.phantoms; }
+                // nothing at all there: not even an echo as strong as the floor's mean
+                if (rec.target &&
+                    d < nearest_echo_m(port.echoes(), noise_level) - opt.truth_tolerance_m) {
+                    ++t.noise_alarms;
+                }
+                if (rec.target && std::abs(d - truth) <= opt.truth_tolerance_m) {
+                    ++t.matched;
+                    t.abs_error_sum += std::abs(d - truth);
+                }
+                if (truth < opt.near_m) {
+                    ++t.near;
+                    if (!rec.target || d > truth + opt.truth_tolerance_m) { ++t.near_missed; }
+                }
+            }
+        } else if (!hover) {
             const TofReading r = tof.measure(scene, world.pose, tof_rng);
-            const control::RangeMeasurement m =
+            const control::RangeMeasurement meas =
                 r.target ? control::RangeMeasurement::obstacle_at(static_cast<float>(r.distance_m))
                          : control::RangeMeasurement::free_range();
-            sp = controller(m, static_cast<float>(period_s));
+            sp = controller(meas, static_cast<float>(period_s));
             rec.target = r.target;
             rec.distance_m = r.distance_m;
         }
         rec.forward_mps = sp.forward_mps;
         rec.yaw_rate_dps = sp.yaw_rate_dps;
-        ++res.measurements;
-        if (rec.target) { ++res.detections; }
+        if (hover) {
+            ++res.hover_measurements;
+        } else {
+            ++res.measurements;
+            if (rec.target) { ++res.detections; }
+        }
         if (sink) { sink(rec); }
         if (s.time_s >= next_path_t) {
             PathPoint p;
@@ -271,6 +410,18 @@ using MeasurementSink = std::function<void(const MeasurementRecord&)>;
     last.yaw = s.yaw;
     res.path.push_back(last);
     return res;
+}
+
+}  // namespace detail
+
+/// Flies one flight: the start-up hover (FlightOptions::hover_measurements), then random
+/// exploration until a crash, the battery or max_time_s ends it.
+[[nodiscard]] inline FlightResult fly(const Scene& scene, const FlightOptions& opt,
+                                      const MeasurementSink& sink = {}) {
+    if (opt.sensor == SensorKind::ultrasound && opt.detector == Detector::adaptive) {
+        return detail::fly_with<batdeck::adaptive_pipeline>(scene, opt, sink);
+    }
+    return detail::fly_with<batdeck::reference_pipeline>(scene, opt, sink);
 }
 
 }  // namespace batdeck::sim
