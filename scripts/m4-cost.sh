@@ -7,6 +7,7 @@
 # per-sample loop.
 #
 #   scripts/m4-cost.sh            (builds preset m4, the QEMU plugin, runs, prints the table)
+#   BATDECK_M4_BUILD=build/mine scripts/m4-cost.sh   (preset m4 in another build directory)
 #
 # The counts come from a QEMU TCG plugin (bench/m4/insn_count_plugin.c, built here with the host
 # C compiler) that counts every executed guest instruction between marker stores of the image
@@ -16,12 +17,12 @@ set -euo pipefail
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 JOBS="${BATDECK_JOBS:-2}"
-BUILD=build/m4
+BUILD="${BATDECK_M4_BUILD:-build/m4}"
 OUT="$BUILD/m4-cost"
 
 bash scripts/setup-debian.sh >/dev/null
-cmake --preset m4 >/dev/null
-cmake --build --preset m4 -j "$JOBS" \
+cmake --preset m4 -B "$BUILD" >/dev/null
+cmake --build "$BUILD" -j "$JOBS" \
     --target batdeck_m4_cost batdeck_m4_footprint batdeck_m4_footprint_adaptive \
     batdeck_m4_footprint_base >/dev/null
 

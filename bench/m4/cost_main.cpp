@@ -21,6 +21,7 @@
 #include "batdeck/batdeck.hpp"
 #include "batdeck/dsp/kernel_cortex_m4.hpp"
 #include "batdeck/profile/cortex_m4.hpp"
+#include "golden/adaptive_world.hpp"
 #include "golden/golden_vectors.hpp"
 #include "semihosting.hpp"
 #include "startup.hpp"
@@ -71,6 +72,8 @@ enum Region : std::uint32_t {
     adaptive_prefilter,
     adaptive_template,
     adaptive_bands,
+    harsh_startup,
+    harsh_steady,
     region_end
 };
 
@@ -102,6 +105,8 @@ constexpr const char* region_names[region_end] = {
     "adaptive: band maxima + prefilter, 43 bands (BandPeakTracker::prefilter)",
     "adaptive: ringdown template EMA, 64 samples (RingdownTemplate::learn)",
     "adaptive: band peaks + thresholds, 43 bands (BandPeakTracker::update)",
+    "adaptive + controller: burst stream, start-up hover (frames 1-48)",
+    "adaptive + controller: burst stream, steady state (bursts in 25 % of frames)",
 };
 
 template <class F>
@@ -333,6 +338,63 @@ unsigned adaptive_costs(std::uint32_t& worst_stack) {
     return mismatches;
 }
 
+// The burst stream: the adaptive golden sequence's synthetic world (3.5k AU floor, 40-sample
+// ringdown) with random scenes, harsher than the sequence: a start-up hover of 48 frames without
+// echoes, then frames with an echo in two of three (anywhere in the frame, 2k-42k AU) and a
+// motor-noise burst in one of four (10-130 samples at 1-2.6 x the noise). The adaptive pipeline +
+// controller runs every frame in order (region harsh_startup for the hover, harsh_steady after
+// it); a second pipeline runs process_portable() on the same frames and must agree.
+struct HarshState {
+    batdeck::adaptive_pipeline headline;
+    batdeck::adaptive_pipeline portable;
+    batdeck::control::OaController controller{1};
+    batdeck::golden::AdaptiveWorld world{0xB0257ULL};
+    batdeck::control::Pcg32 rng{0xB0257ULL, 0x5CE7EULL};
+    alignas(4) std::array<IqSample, N> frame{};
+};
+
+constexpr std::uint32_t harsh_frames = 48 + 1000;
+
+unsigned harsh_costs(std::uint32_t& worst_stack) {
+    HarshState st;  // constructed here: firmware runs no global constructors
+    unsigned mismatches = 0;
+    const auto below = [&](std::uint32_t n) { return st.rng() % n; };
+    for (std::uint32_t k = 0; k < harsh_frames; ++k) {
+        const bool hover = k < 48;
+        batdeck::golden::AdaptiveScene sc;
+        if (!hover && below(3) != 0) {
+            sc.echo_index = static_cast<int>(below(340));
+            sc.echo_lsb = static_cast<std::int32_t>(2000 + below(40000));
+        }
+        if (below(4) == 0) {
+            sc.burst_from = below(300);
+            sc.burst_to = sc.burst_from + 10 + below(120);
+            sc.burst_gain_q8 = static_cast<std::int32_t>(256 + below(400));
+        }
+        st.world(st.frame, sc);
+        const std::span<const IqSample> frame(st.frame);
+        batdeck::image::paint_stack(4);
+        const std::uint32_t* const sp = batdeck::image::current_sp();
+        batdeck::Detection d{};
+        measure(hover ? harsh_startup : harsh_steady, [&] {
+            d = st.headline.process(frame);
+            (void)st.controller(d, 0.030F);
+        });
+        const std::uint32_t used = static_cast<std::uint32_t>(
+            reinterpret_cast<const char*>(sp) -
+            reinterpret_cast<const char*>(batdeck::image::stack_low_water()));
+        worst_stack = used > worst_stack ? used : worst_stack;
+        if (!same(d, st.portable.process_portable(frame))) {
+            Line()
+                .str("MISMATCH: adaptive kernels and portable loops differ on burst frame ")
+                .u32(k)
+                .print();
+            ++mismatches;
+        }
+    }
+    return mismatches;
+}
+
 }  // namespace
 
 extern "C" int batdeck_image_main() {
@@ -428,6 +490,7 @@ extern "C" int batdeck_image_main() {
     Line().str("stack pipeline+controller ").u32(worst_stack).print();
     std::uint32_t adaptive_stack = 0;
     mismatches += adaptive_costs(adaptive_stack);
+    mismatches += harsh_costs(adaptive_stack);
     Line().str("stack adaptive+controller ").u32(adaptive_stack).print();
     Line().str(mismatches == 0 ? "PASS" : "FAIL").print();
     return mismatches == 0 ? 0 : 1;

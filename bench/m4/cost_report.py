@@ -243,7 +243,7 @@ def main():
           "sequence, in order; the reference row is the baseline of the same run\n")
     print("| region | instructions / frame (mean) | min | max | frames |")
     print("|---|---:|---:|---:|---:|")
-    for rid in [17, 16, 15, 20, 21, 18, 19, 22, 23, 24, 25, 26, 10]:
+    for rid in [17, 16, 15, 20, 21, 28, 27, 18, 19, 22, 23, 24, 25, 26, 10]:
         if rid in regions:
             mean, lo, hi, hits = per_frame(rid)
             print(f"| {names.get(rid, f'region {rid}')} | {mean:,.0f} | {lo:,} | {hi:,} | {hits} |")
@@ -259,6 +259,20 @@ def main():
         print()
         print("most expensive frames of the adaptive sequence (adaptive + controller): " +
               ", ".join(f"frame {k} ({names.get(rid, rid).split(': ')[-1]}) {n:,}" for n, k, rid in worst))
+        # one run of region 27 or 28 per frame of the burst stream, in order
+        burst = []
+        with open(args.runs) as f:
+            for line in f:
+                rid, n = (int(x) for x in line.split())
+                if rid in (27, 28):
+                    burst.append((n - overhead, len(burst), rid))
+        if burst:
+            top = sorted(burst, reverse=True)[:5]
+            over = [x for x in burst if x[0] > 6500]
+            over6k = [x for x in burst if x[0] > 6000]
+            print("most expensive frames of the burst stream (adaptive + controller): " +
+                  ", ".join(f"frame {k} {n:,}" for n, k, rid in top) +
+                  f"; {len(over6k)} of {len(burst)} frames above 6,000, {len(over)} above 6,500")
 
     text_full, ram_full, _ = section_sizes(args.size, args.footprint)
     text_base, ram_base, _ = section_sizes(args.size, args.footprint_base)
@@ -312,7 +326,9 @@ def main():
     worst = per_frame(10)[2] if 10 in regions else float("inf")
     a_steady = per_frame(17) if 17 in regions else (float("inf"),) * 3
     a_cal = per_frame(16) if 16 in regions else (float("inf"),) * 3
-    a_worst = max(a_steady[2], a_cal[2])
+    a_harsh = per_frame(28) if 28 in regions else (float("inf"),) * 3
+    a_harsh_cal = per_frame(27) if 27 in regions else (float("inf"),) * 3
+    a_worst = max(a_steady[2], a_cal[2], a_harsh[2], a_harsh_cal[2])
     a_ok = a_worst <= 6500 and 0 < a_pipe <= 1400
     ok = worst <= 4800 and flash <= 2048 and pipe <= 700 and not bad and facts.get("verdict") == "PASS" \
         and a_ok
@@ -324,7 +340,8 @@ def main():
           f"{'met' if not bad else 'MISSED'}; kernel == portable on every frame: "
           f"{facts.get('verdict', '?')}")
     print(f"targets: adaptive pipeline + controller {a_steady[0]:,.0f} in steady state (worst "
-          f"{a_steady[2]:,}), {a_cal[0]:,.0f} during the start-up (worst {a_cal[2]:,}) <= 6,500 "
+          f"{a_steady[2]:,}), {a_cal[0]:,.0f} during the start-up (worst {a_cal[2]:,}), burst stream "
+          f"{a_harsh[0]:,.0f} (worst {max(a_harsh[2], a_harsh_cal[2]):,}) <= 6,500 "
           f"instructions/frame: {'met' if a_worst <= 6500 else 'MISSED'}; per-sensor state {a_pipe:,} "
           f"<= 1,400 B: {'met' if 0 < a_pipe <= 1400 else 'MISSED'} (the first frame after a reset, "
           f"which seeds every filter, is reported but not held to the target)")

@@ -20,9 +20,13 @@
 ///     first echo), so the CFAR never averages the target itself.
 ///  4. learning: at start-up the drone hovers in free space for calibration_frames +
 ///     floor_frames measurements (48, ~1.5 s at 33 Hz): the ringdown template learns from
-///     every valid frame of the first 32, the band peaks from every band of all 48. Afterwards
-///     the template learns only from frames with nothing detected inside its window, and a
-///     band only from frames whose first detection lies beyond it.
+///     every valid frame of the first 32, the band peaks from every band of all 48. When the
+///     template is calibrated, the bands inside its window (whose inputs change from |iq| to
+///     |iq - template|) restart from a peak of zero and climb to the subtracted noise peaks
+///     (1/4 of the excess per measurement) during the last 16 frames of the hover, so when it
+///     ends every band is calibrated and close obstacles (< ~0.3 m) are seen from the first
+///     frames on. Afterwards the template learns only from frames with nothing detected inside
+///     its window, and a band only from frames whose first detection lies beyond it.
 ///
 /// Safe degradation: a band whose peak has not been learned from `floor_frames`
 /// measurements uses the reference rule (fixed threshold, ringdown mask R), so until
@@ -38,11 +42,14 @@
 /// Cost: `process()` runs the kernels of dsp/kernel_cortex_m4.hpp for the reference shape (and
 /// every shape with K_s odd or a power of two, 8-sample bands, N a multiple of 4 up to 512 and W
 /// a multiple of 8) when the frame is 4-byte aligned (declare it alignas(4)): on the Cortex-M4
-/// 4.9-6.4k instructions per 340-sample frame with the controller (bench/m4/README.md), the
-/// portable loops take ~39k. They compute the same bits: each band's threshold without the CFAR
-/// term is kept up to date by the tracker, the band maxima of the filtered frame serve first
-/// as a prefilter (a band whose maximum is not above that threshold cannot hold the first peak,
-/// so the exact rule runs on the other bands only) and then for the band update.
+/// about 5.5k instructions per 340-sample frame with the controller in steady state, at most
+/// 6.4k on the golden sequence and 6.8k on a stream with motor-noise bursts in a quarter of the
+/// frames (bench/m4/README.md); the portable loops take ~29k. They compute the same bits: each
+/// band's threshold without the CFAR term is kept up to date by the tracker, the band maxima of
+/// the filtered frame serve first as a prefilter (a band whose maximum is not above that
+/// threshold cannot hold the first peak, so the exact rule runs on the other bands only: one
+/// word test per pair of values, the CFAR sum only for a value above the band's threshold, slid
+/// by one value to its neighbour) and then for the band update.
 /// `process_portable()` is the specification: the portable magnitude, EMA, first-peak and band
 /// loops (the ringdown template's own EMA takes its packed form when the frame is aligned).
 ///
@@ -53,6 +60,7 @@
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 
 #include "batdeck/core/detection.hpp"
@@ -68,6 +76,7 @@
 #include "batdeck/dsp/pipeline_settings.hpp"
 #include "batdeck/dsp/ringdown.hpp"
 #include "batdeck/dsp/ringdown_template.hpp"
+#include "batdeck/profile/cortex_m4.hpp"
 
 namespace batdeck {
 
@@ -273,13 +282,16 @@ private:
         if (!calibrated || first == no_crossing || first >= W + cfar_guard) {
             ringdown_.learn(frame);
         }
+        learn_floor(first, maxima);
         if (!calibrated && ringdown_calibrated()) {
             // The window's inputs change from |iq| to |iq - template|: restart its filter and
-            // its noise statistics from the next frame on.
-            floor_.reset_bands_before(W);
+            // its noise statistics from the next frame on. The window's bands restart from a
+            // peak of zero (after this frame's update, which still saw |iq|), so they climb to
+            // the subtracted noise peaks during the rest of the start-up hover (floor_frames
+            // frames) and are calibrated, and settled, when it ends.
+            floor_.restart_bands_before(W);
             reseed_window_ = true;
         }
-        learn_floor(first, maxima);
         return crossing_detection<Mag16>(ema_.values(), first, 0, threshold_at_, settings_);
     }
 
@@ -319,14 +331,22 @@ private:
     // on the bands whose maximum lies above their threshold (before the CFAR term), in order.
     std::size_t prefiltered_first_peak(std::size_t start, std::uint32_t* maxima) noexcept {
         if constexpr (kernel_shape) {
+            const Mag16* const thresholds = floor_.thresholds();  // 4-byte aligned
             for (std::uint32_t bits = floor_.prefilter(ema_.values(), maxima); bits != 0;
                  bits &= bits - 1U) {
                 const auto k = static_cast<std::size_t>(std::countr_zero(bits));
-                for (std::size_t b = 2 * k; b < 2 * k + 2 && b < floor_.bands; ++b) {
-                    const auto highest = static_cast<Mag16>(maxima[k] >> (16U * (b % 2)));
-                    const std::size_t end = (b + 1) * B < N ? (b + 1) * B : N;
-                    if (highest <= floor_.threshold(b) || end <= start) { continue; }
-                    if (const std::size_t i = first_peak_in(b * B, end, start); i != no_crossing) {
+                // Non-zero halves: the bands of the pair whose maximum is above the threshold
+                // (the padding band after an odd last band has a maximum of 0).
+                std::uint32_t over;
+                std::memcpy(&over, thresholds + 2 * k, sizeof over);
+                over = m4::uqsub16(maxima[k], over);
+                if ((over & 0xFFFFU) != 0U) {
+                    if (const std::size_t i = band_first_peak(2 * k, start); i != no_crossing) {
+                        return i;
+                    }
+                }
+                if ((over >> 16U) != 0U) {
+                    if (const std::size_t i = band_first_peak(2 * k + 1, start); i != no_crossing) {
                         return i;
                     }
                 }
@@ -334,6 +354,27 @@ private:
         }
         threshold_at_ = fixed_threshold_;
         return no_crossing;
+    }
+
+    // detect()'s rule on band b, whose maximum is above its threshold: a calibrated band whose
+    // samples all have their whole CFAR window takes band_first_peak (one word test per pair of
+    // values, the CFAR sum only for a value above the band's threshold), any other first_peak_in.
+    std::size_t band_first_peak(std::size_t b, std::size_t start) noexcept {
+        const std::size_t begin = b * B;
+        const std::size_t end = begin + B < N ? begin + B : N;
+        if (begin >= start + cfar_guard + cfar_cells &&
+            floor_.frames(b) >= adaptive_.floor_frames) {
+            static_assert(cfar_cells == 16 && cfar_guard == 4, "band_first_peak's window");
+            const std::uint32_t tb = floor_.threshold(b);
+            std::uint32_t by_cfar = 0;
+            const auto n = static_cast<std::uint32_t>(end - begin);
+            const std::uint32_t j =
+                kernel_cortex_m4::band_first_peak(ema_.data() + begin, n, tb, cfar_q8_, by_cfar);
+            if (j == n) { return no_crossing; }
+            threshold_at_ = static_cast<Mag16>(by_cfar > tb ? by_cfar : tb);
+            return begin + j;
+        }
+        return end <= start ? no_crossing : first_peak_in(begin, end, start);
     }
 
     // detect()'s rule on the samples [begin, end) of one band whose maximum is above the band's

@@ -31,9 +31,10 @@
 /// The second half of the file holds the kernels of `AdaptiveEchoPipeline`
 /// (dsp/adaptive_pipeline.hpp), with the same contract: the magnitude and EMA loops without the
 /// threshold test (|iq| as above, |iq - template| with VMUL + VMLA for the ringdown window, on-
-/// sensor amplitudes with UQADD16), the band maxima and first-peak prefilter, the band peaks and
-/// thresholds on pairs of bands, the template's EMA and the CFAR sum (bench/m4/README.md counts
-/// them). Those loops run on every machine (the adaptive pipeline's `process()` uses them on the
+/// sensor amplitudes with UQADD16), the band maxima and first-peak prefilter, the first-peak rule
+/// on a flagged band (`band_first_peak`: word tests against the band's threshold, the CFAR sum
+/// only for a value above it), the band peaks and thresholds on pairs of bands, the template's
+/// EMA and the CFAR sum (bench/m4/README.md counts them). Those loops run on every machine (the adaptive pipeline's `process()` uses them on the
 /// host as well), so the host test suite and the golden vectors cover their formulas; the
 /// hand-scheduled assembly they use on the M4 is checked by the golden image under QEMU, on the
 /// committed frames and on generated ones.
@@ -567,6 +568,134 @@ inline void amplitude_ema_groups(const std::uint16_t* amplitudes, Mag16* state) 
            halves(kdetail::load_u32(a + 2)) + halves(kdetail::load_u32(a + 4)) +
            halves(kdetail::load_u32(a + 6)) + halves(kdetail::load_u32(a + 8)) +
            halves(kdetail::load_u32(a + 10)) + halves(kdetail::load_u32(a + 12));
+}
+
+/// The first-peak rule of the adaptive pipeline on one band whose samples all have a full CFAR
+/// window: the offset of the first of the `n` values at y (n even, `y` 4-byte aligned, the 20
+/// values before it readable) that lies above `tb` and above its CFAR threshold
+/// ((sum of the 16 values 20 .. 5 before it) / 16 x `q8`) >> 8 (that threshold into `by_cfar`),
+/// or n. One word test (UQSUB16 against the threshold in both halves) per pair of values, and the
+/// CFAR sum (four LDRD, UXTAH and ADD with LSR #16 per word) only for a value above `tb`: on the
+/// M4 7 instructions per pair below the threshold, about 30 per value above it.
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t
+band_first_peak(const Mag16* y, std::uint32_t n, std::uint32_t tb, std::uint32_t q8,
+                std::uint32_t& by_cfar) noexcept {
+    const Mag16* const a = kdetail::assume_aligned4(y);
+    const std::uint32_t tb2 = tb * 0x00010001U;
+#if defined(BATDECK_M4_ASM)
+    std::uint32_t j;  // byte offset of the value under test
+    std::uint32_t v;
+    std::uint32_t sum;
+    std::uint32_t w0;
+    std::uint32_t w1;
+    std::uint32_t w2;
+    std::uint32_t w3;
+#define BATDECK_K4_HALVES(w)                                                                       \
+    "uxtah   %[s], %[s], " w "\n\t"                                                                \
+    "add     %[s], %[s], " w ", lsr #16\n\t"
+// The CFAR sum of the value at y + j from that of the value before it: + y[n - 5] - y[n - 21].
+#define BATDECK_K4_SLIDE                                                                           \
+    "add     %[w3], %[y], %[j]\n\t"                                                                \
+    "ldrh    %[w0], [%[w3], #-10]\n\t"                                                             \
+    "ldrh    %[w1], [%[w3], #-42]\n\t"                                                             \
+    "add     %[s], %[s], %[w0]\n\t"                                                                \
+    "sub     %[s], %[s], %[w1]\n\t"
+// The sum of the 16 values at [w3 - 40, w3 - 8) (w3 = y + j + odd; `base` sets it), into s.
+#define BATDECK_K4_SUM16(base)                                                                     \
+    base "ldrd    %[w0], %[w1], [%[w3], #-40]\n\t"                                                 \
+         "ldrd    %[w2], %[w3], [%[w3], #-32]\n\t"                                                 \
+         "uxth    %[s], %[w0]\n\t"                                                                 \
+         "add     %[s], %[s], %[w0], lsr #16\n\t" BATDECK_K4_HALVES("%[w1]")                       \
+             BATDECK_K4_HALVES("%[w2]") BATDECK_K4_HALVES("%[w3]") base                            \
+        "ldrd    %[w0], %[w1], [%[w3], #-24]\n\t"                                                  \
+        "ldrd    %[w2], %[w3], [%[w3], #-16]\n\t" BATDECK_K4_HALVES("%[w0]")                       \
+            BATDECK_K4_HALVES("%[w1]") BATDECK_K4_HALVES("%[w2]") BATDECK_K4_HALVES("%[w3]")
+    __asm__ volatile(
+        "movs    %[j], #0\n\t"
+        "1:\n\t"
+        "ldr     %[v], [%[y], %[j]]\n\t"  // a pair of values
+        "uqsub16 %[v], %[v], %[tb2]\n\t"  // non-zero: one of them above tb
+        "cmp     %[v], #0\n\t"
+        "bne     3f\n\t"
+        "2:\n\t"
+        "adds    %[j], %[j], #4\n\t"
+        "cmp     %[j], %[nb]\n\t"
+        "bne     1b\n\t"
+        "b       9f\n\t"
+        "3:\n\t"
+        "ldrh    %[v], [%[y], %[j]]\n\t"  // the even value: its window is 4-byte aligned
+        "cmp     %[v], %[tb]\n\t"
+        "bls     5f\n\t"                                   //
+        BATDECK_K4_SUM16("add     %[w3], %[y], %[j]\n\t")  // s: the CFAR sum of this value
+        "30:\n\t"
+        "lsrs    %[w0], %[s], #4\n\t"
+        "mul     %[w0], %[w0], %[q8]\n\t"
+        "cmp     %[v], %[w0], lsr #8\n\t"
+        "bhi     8f\n\t"
+        "adds    %[j], %[j], #2\n\t"      // the odd value after a rejected even one:
+        "ldrh    %[v], [%[y], %[j]]\n\t"  // slide the sum by one value
+        "cmp     %[v], %[tb]\n\t"
+        "bls     6f\n\t" BATDECK_K4_SLIDE "b       50f\n\t"
+        "5:\n\t"
+        "adds    %[j], %[j], #2\n\t"      // the odd value: the aligned 16 values one earlier,
+        "ldrh    %[v], [%[y], %[j]]\n\t"  // minus the first, plus the one after them
+        "cmp     %[v], %[tb]\n\t"
+        "bls     6f\n\t"                                                               //
+        BATDECK_K4_SUM16("add     %[w3], %[y], %[j]\n\tsub     %[w3], %[w3], #2\n\t")  //
+        "add     %[w3], %[y], %[j]\n\t"
+        "ldrh    %[w0], [%[w3], #-42]\n\t"
+        "ldrh    %[w1], [%[w3], #-10]\n\t"
+        "sub     %[s], %[s], %[w0]\n\t"
+        "add     %[s], %[s], %[w1]\n\t"
+        "50:\n\t"
+        "lsrs    %[w0], %[s], #4\n\t"
+        "mul     %[w0], %[w0], %[q8]\n\t"
+        "cmp     %[v], %[w0], lsr #8\n\t"
+        "bhi     8f\n\t"
+        "adds    %[j], %[j], #2\n\t"  // the next pair after a rejected odd value
+        "cmp     %[j], %[nb]\n\t"
+        "beq     9f\n\t"
+        "ldr     %[v], [%[y], %[j]]\n\t"
+        "uqsub16 %[v], %[v], %[tb2]\n\t"
+        "cmp     %[v], #0\n\t"
+        "beq     2b\n\t"
+        "ldrh    %[v], [%[y], %[j]]\n\t"
+        "cmp     %[v], %[tb]\n\t"
+        "bls     5b\n\t" BATDECK_K4_SLIDE  // the even value: slide the sum by one
+        "b       30b\n\t"
+        "6:\n\t"
+        "adds    %[j], %[j], #2\n\t"
+        "cmp     %[j], %[nb]\n\t"
+        "bne     1b\n\t"
+        "b       9f\n\t"
+        "8:\n\t"
+        "lsr     %[s], %[w0], #8\n\t"
+        "9:\n\t"
+        "lsr     %[j], %[j], #1\n\t"
+        : [j] "=&r"(j), [v] "=&r"(v), [s] "=&r"(sum), [w0] "=&r"(w0), [w1] "=&r"(w1),
+          [w2] "=&r"(w2), [w3] "=&r"(w3)
+        : [y] "r"(a), [nb] "r"(2 * n), [tb] "r"(tb), [tb2] "r"(tb2), [q8] "r"(q8)
+        : "cc", "memory");
+#undef BATDECK_K4_SUM16
+#undef BATDECK_K4_SLIDE
+#undef BATDECK_K4_HALVES
+    if (j != n) { by_cfar = sum; }
+    return j;
+#else
+    for (std::uint32_t k = 0; k < n; k += 2) {
+        if (m4::uqsub16(kdetail::load_u32(a + k), tb2) == 0U) { continue; }
+        for (std::uint32_t j = k; j < k + 2; ++j) {
+            const std::uint32_t v = a[j];
+            if (v <= tb) { continue; }
+            const std::uint32_t by = ((sum16(a + j - 20) >> 4U) * q8) >> 8U;
+            if (v > by) {
+                by_cfar = by;
+                return j;
+            }
+        }
+    }
+    return n;
+#endif
 }
 
 /// True when `template_ema` supports the template EMA length K_t (a power of two >= 4).

@@ -75,6 +75,24 @@ public:
         }
     }
 
+    /// Restarts every band that begins before `sample` from a peak of zero, as if updated once
+    /// (frame count 1): the asymmetric EMA then rises by 1/4 of the excess per measurement, so
+    /// after `floor_frames - 1` more updates the peak has climbed to within about 1 % of the
+    /// bands' typical maximum, whereas a peak seeded from a maximum that is too high (the
+    /// unsubtracted ringdown) would decay by only 1/32 per measurement. Until then the bands keep
+    /// the rule's fixed threshold.
+    constexpr void restart_bands_before(std::size_t sample) noexcept {
+        std::size_t b = 0;
+        for (; b < bands && b * B < sample; ++b) {
+            words_[peak_at + b] = 0;
+            words_[frames_at + b] = 1;
+        }
+        refresh(0, b);
+        if (unseeded_from_ < unseeded_to_ && unseeded_from_ < b) {  // [0, b) is seeded now
+            unseeded_from_ = static_cast<std::uint16_t>(b < unseeded_to_ ? b : unseeded_to_);
+        }
+    }
+
     /// The rule of `threshold()`; recomputes every band's threshold.
     constexpr void set_rule(const PeakThresholdRule& rule) noexcept {
         rule_ = rule;
