@@ -46,7 +46,7 @@ cmake --build "$BUILD" -j "$JOBS" --target "${targets[@]}"
 
 failed=()
 for r in "${READERS[@]}"; do
-    exe="$(find "$BUILD" -type f -name "batdeck_fuzz_$r" -perm -u+x | head -n 1)"
+    exe="$(find "$BUILD" -type f -name "batdeck_fuzz_$r" -perm -u+x -print -quit)"
     if [ -z "$exe" ]; then
         echo "[fuzz] error: batdeck_fuzz_$r was not built" >&2
         failed+=("$r")

@@ -87,7 +87,9 @@ echo "undefined symbols (provided by the firmware, SonicLib, icu_board.c and lib
 sed 's/^/    /' <<<"$undefined"
 "${prefix}size" -t "${objs[@]}"
 echo "largest stack frames (bytes):"
-cat "$out"/m4/*.su | sort -t$'\t' -k2 -n -r | head -n 8 | sed 's/^/    /'
+# sed reads all of its input: head would close the pipe early, and with pipefail the SIGPIPE
+# that sort then gets would fail the check (exit 141)
+cat "$out"/m4/*.su | sort -t$'\t' -k2 -n -r | sed -n '1,8s/^/    /p'
 
 if [ "$host" = 1 ]; then
     hcxx="${HOST_CXX:-c++}"
