@@ -74,6 +74,8 @@ enum Region : std::uint32_t {
     adaptive_bands,
     harsh_startup,
     harsh_steady,
+    adaptive_template_alternate,
+    adaptive_bands_alternate,
     region_end
 };
 
@@ -107,6 +109,10 @@ constexpr const char* region_names[region_end] = {
     "adaptive: band peaks + thresholds, 43 bands (BandPeakTracker::update)",
     "adaptive + controller: burst stream, start-up hover (frames 1-48)",
     "adaptive + controller: burst stream, steady state (bursts in 25 % of frames)",
+    "adaptive: ringdown template EMA, half window, 32 samples (RingdownTemplate::learn_alternate, "
+    "steady state)",
+    "adaptive: band peaks + thresholds, half of the bands (BandPeakTracker::update_alternate, "
+    "steady state)",
 };
 
 template <class F>
@@ -237,8 +243,16 @@ void adaptive_components(AdaptiveState& st, std::span<const IqSample> frame) {
     volatile std::uint32_t flags = 0;
     measure(adaptive_prefilter, [&] { flags = st.bands.prefilter(st.filtered, st.maxima); });
     (void)flags;
+    const batdeck::RingdownTemplate<64> ringdown = st.ringdown;
+    const batdeck::BandPeakTracker<N, 8> bands = st.bands;
     measure(adaptive_template, [&] { st.ringdown.learn(frame); });
     measure(adaptive_bands, [&] { st.bands.update(st.filtered, N, st.maxima); });
+    // the steady state's amortised forms: one half each (the halves alternate from frame to frame)
+    st.ringdown = ringdown;
+    st.bands = bands;
+    measure(adaptive_template_alternate, [&] { st.ringdown.learn_alternate(frame); });
+    measure(adaptive_bands_alternate,
+            [&] { st.bands.update_alternate(st.filtered, N, st.maxima); });
 }
 
 void apply(batdeck::adaptive_pipeline& p, const batdeck::golden::AdaptiveInput& in) {

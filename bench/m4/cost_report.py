@@ -243,7 +243,7 @@ def main():
           "sequence, in order; the reference row is the baseline of the same run\n")
     print("| region | instructions / frame (mean) | min | max | frames |")
     print("|---|---:|---:|---:|---:|")
-    for rid in [17, 16, 15, 20, 21, 28, 27, 18, 19, 22, 23, 24, 25, 26, 10]:
+    for rid in [17, 16, 15, 20, 21, 28, 27, 18, 19, 22, 23, 24, 29, 25, 30, 26, 10]:
         if rid in regions:
             mean, lo, hi, hits = per_frame(rid)
             print(f"| {names.get(rid, f'region {rid}')} | {mean:,.0f} | {lo:,} | {hi:,} | {hits} |")

@@ -174,7 +174,7 @@ private:
 };
 
 /// FNV-1a over everything the adaptive pipeline keeps between frames: filter state, ringdown
-/// template and its frame count, band peaks and their frame counts.
+/// template, its frame count and its half, band peaks, their frame counts and the next half.
 [[nodiscard]] inline std::uint32_t state_hash(const adaptive_pipeline& p) noexcept {
     std::uint32_t h = 2166136261U;
     const auto add16 = [&h](std::uint32_t v) noexcept {
@@ -186,10 +186,12 @@ private:
         add16(static_cast<std::uint16_t>(t.i));
     }
     add16(p.ringdown_template().frames());
+    add16(p.ringdown_template().phase());
     for (std::size_t b = 0; b < p.noise_peaks().bands; ++b) {
         add16(p.noise_peaks().peak(b));
         add16(p.noise_peaks().frames(b));
     }
+    add16(p.noise_peaks().phase());
     return h;
 }
 

@@ -27,6 +27,23 @@
 ///     ends every band is calibrated and close obstacles (< ~0.3 m) are seen from the first
 ///     frames on. Afterwards the template learns only from frames with nothing detected inside
 ///     its window, and a band only from frames whose first detection lies beyond it.
+///  5. amortised learning after the hover (steady state): the slow-time statistics change over
+///     seconds, so they need not learn from every sample of every frame. The template learns
+///     one half of its window per learning frame (samples 0-31, then 32-63, in turn) with
+///     K_t = 8 instead of 16: each sample learns every second learning frame, and
+///     1 - 1/8 per two frames is (1 - 1/16)^2 to within 1/256, the same time constant per
+///     second (~16 frames, ~0.5 s at 33 Hz); the template's own noise grows from 0.18 to 0.26
+///     of the frame noise (the residual's noise power from 1.032 to 1.067 times the frame's).
+///     The band tracker updates one half of the bands per frame (bands 0-21, then 22-42, in
+///     turn; a band still only when it lies before the first detection) with a rise of 1/2
+///     and a fall of 1/16 of the difference instead of 1/4 and 1/32: two frames of the old
+///     steps rise by 1 - (3/4)^2 = 0.44 and fall by 1 - (31/32)^2 = 0.06, so the time
+///     constants per second stay about the same (a step of the noise peaks is followed to
+///     90 % within one frame of the old rate, halfway down within two), and the ratio of rise
+///     to fall stays 8, so the peak settles at about the same upper tail of the band maximum.
+///     This takes about 600 instructions from every steady-state frame, the worst ones
+///     included. The start-up hover keeps learning everything from every frame at the old
+///     rates, so the calibration, and every output until the hover ends, is unchanged.
 ///
 /// Safe degradation: a band whose peak has not been learned from `floor_frames`
 /// measurements uses the reference rule (fixed threshold, ringdown mask R), so until
@@ -42,9 +59,11 @@
 /// Cost: `process()` runs the kernels of dsp/kernel_cortex_m4.hpp for the reference shape (and
 /// every shape with K_s odd or a power of two, 8-sample bands, N a multiple of 4 up to 512 and W
 /// a multiple of 8) when the frame is 4-byte aligned (declare it alignas(4)): on the Cortex-M4
-/// about 5.5k instructions per 340-sample frame with the controller in steady state, at most
-/// 6.4k on the golden sequence and 6.8k on a stream with motor-noise bursts in a quarter of the
-/// frames (bench/m4/README.md); the portable loops take ~29k. They compute the same bits: each
+/// about 5.2k instructions per 340-sample frame with the controller in steady state (1.39 x the
+/// reference pipeline + controller), at most 5.7k on the golden sequence and 6.3k on a stream
+/// with motor-noise bursts in a quarter of the frames (5.4k on average; 1.69 x the reference's
+/// worst frame, 0.78 x the plain float loop's; bench/m4/README.md), at most 5.96k during the
+/// start-up hover; the portable loops take ~27k. They compute the same bits: each
 /// band's threshold without the CFAR term is kept up to date by the tracker, the band maxima of
 /// the filtered frame serve first as a prefilter (a band whose maximum is not above that
 /// threshold cannot hold the first peak, so the exact rule runs on the other bands only: one
@@ -54,7 +73,8 @@
 /// loops (the ringdown template's own EMA takes its packed form when the frame is aligned).
 ///
 /// State: N x 2 B (EMA) + W x 4 B (template) + 6 B per band (peak, frame count, threshold) +
-/// settings: 1.3 kB at N = 340, W = 64.
+/// settings: 1,308 B at N = 340, W = 64 (sizeof; the halves of the amortised learning add a
+/// byte each).
 
 #include <array>
 #include <bit>
@@ -280,7 +300,11 @@ private:
                      const std::uint32_t* maxima) noexcept {
         const bool calibrated = ringdown_calibrated();
         if (!calibrated || first == no_crossing || first >= W + cfar_guard) {
-            ringdown_.learn(frame);
+            if (in_hover()) {
+                ringdown_.learn(frame);
+            } else {
+                ringdown_.learn_alternate(frame);
+            }
         }
         learn_floor(first, maxima);
         if (!calibrated && ringdown_calibrated()) {
@@ -486,13 +510,19 @@ private:
     // high noise floor would trip the fixed threshold early in every frame and no band would
     // ever become target-free.
     void learn_floor(std::size_t first, const std::uint32_t* maxima = nullptr) noexcept {
-        const std::size_t startup =
-            std::size_t{adaptive_.calibration_frames} + adaptive_.floor_frames;
-        const bool hover = startup_frames_ < startup;
-        if (hover) { ++startup_frames_; }
+        if (in_hover()) {
+            ++startup_frames_;
+            floor_.update(ema_.values(), N, maxima);
+            return;
+        }
         const std::size_t clear =
-            hover || first == no_crossing ? N : (first > cfar_guard ? first - cfar_guard : 0);
-        floor_.update(ema_.values(), clear, maxima);
+            first == no_crossing ? N : (first > cfar_guard ? first - cfar_guard : 0);
+        floor_.update_alternate(ema_.values(), clear, maxima);
+    }
+
+    // True during the start-up hover (its valid frames: calibration_frames + floor_frames).
+    [[nodiscard]] bool in_hover() const noexcept {
+        return startup_frames_ < std::size_t{adaptive_.calibration_frames} + adaptive_.floor_frames;
     }
 
     PipelineSettings settings_{};

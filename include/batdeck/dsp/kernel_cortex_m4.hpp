@@ -33,8 +33,9 @@
 /// threshold test (|iq| as above, |iq - template| with VMUL + VMLA for the ringdown window, on-
 /// sensor amplitudes with UQADD16), the band maxima and first-peak prefilter, the first-peak rule
 /// on a flagged band (`band_first_peak`: word tests against the band's threshold, the CFAR sum
-/// only for a value above it), the band peaks and thresholds on pairs of bands, the template's
-/// EMA and the CFAR sum (bench/m4/README.md counts them). Those loops run on every machine (the adaptive pipeline's `process()` uses them on the
+/// only for a value above it), the band peaks and thresholds on pairs of bands (with the steps of
+/// the every-frame update or of the alternating one of the steady state), the template's EMA
+/// (K_t = 16 over the window, K_t = 8 over its alternating halves) and the CFAR sum (bench/m4/README.md counts them). Those loops run on every machine (the adaptive pipeline's `process()` uses them on the
 /// host as well), so the host test suite and the golden vectors cover their formulas; the
 /// hand-scheduled assembly they use on the M4 is checked by the golden image under QEMU, on the
 /// committed frames and on generated ones.
@@ -719,9 +720,9 @@ BATDECK_M4_ALWAYS_INLINE inline void template_ema(const IqSample* frame, IqSampl
     IqSample* t = kdetail::assume_aligned4(tmpl);
     std::size_t k = 0;
 #if defined(BATDECK_M4_ASM)
-    if constexpr (Kt == 16) {
+    if constexpr (Kt == 16 || Kt == 8) {
         // Four samples per step: LDRD of the frame and of the template twice, five DSP
-        // instructions per sample, STRD twice.
+        // instructions per sample (four for K_t = 8: one halving less), STRD twice.
         const std::size_t quads = n / 4;
         if (quads != 0) {
             std::uint32_t x0;
@@ -731,33 +732,50 @@ BATDECK_M4_ALWAYS_INLINE inline void template_ema(const IqSample* frame, IqSampl
             std::uint32_t t0;
             std::uint32_t t1;
             const IqSample* const end = p + 4 * quads;
+#define BATDECK_K4_TEMPLATE_HALVE(xa, xb)                                                          \
+    "shadd16 " xa ", " xa ", %[zero]\n\t" /* / 2 */                                                \
+    "shadd16 " xb ", " xb ", %[zero]\n\t"
 #define BATDECK_K4_TEMPLATE_PAIR(xa, xb, ta, tb)                                                   \
     "shsub16 " xa ", " xa ", " ta "\n\t" /* h = floor((x - t) / 2) */                              \
     "shsub16 " xb ", " xb ", " tb "\n\t"                                                           \
-    "shadd16 " xa ", " xa ", %[bias]\n\t" /* floor((h + 4) / 2) */                                 \
-    "shadd16 " xb ", " xb ", %[bias]\n\t"                                                          \
-    "shadd16 " xa ", " xa ", %[zero]\n\t" /* / 2 */                                                \
-    "shadd16 " xb ", " xb ", %[zero]\n\t"                                                          \
-    "shadd16 " xa ", " xa ", %[zero]\n\t" /* / 2: round_div<16>(x - t) */                          \
-    "shadd16 " xb ", " xb ", %[zero]\n\t"                                                          \
-    "sadd16  " ta ", " ta ", " xa "\n\t"                                                           \
-    "sadd16  " tb ", " tb ", " xb "\n\t"
-            __asm__ volatile("1:\n\t"
-                             "ldrd    %[x0], %[x1], [%[p]], #8\n\t"
-                             "ldrd    %[x2], %[x3], [%[p]], #8\n\t"
-                             "ldrd    %[t0], %[t1], [%[t]]\n\t"                            //
-                             BATDECK_K4_TEMPLATE_PAIR("%[x0]", "%[x1]", "%[t0]", "%[t1]")  //
-                             "strd    %[t0], %[t1], [%[t]], #8\n\t"
-                             "ldrd    %[t0], %[t1], [%[t]]\n\t"                            //
-                             BATDECK_K4_TEMPLATE_PAIR("%[x2]", "%[x3]", "%[t0]", "%[t1]")  //
-                             "strd    %[t0], %[t1], [%[t]], #8\n\t"
-                             "cmp     %[p], %[end]\n\t"
-                             "bne     1b"
-                             : [x0] "=&r"(x0), [x1] "=&r"(x1), [x2] "=&r"(x2), [x3] "=&r"(x3),
-                               [t0] "=&r"(t0), [t1] "=&r"(t1), [p] "+r"(p), [t] "+r"(t)
-                             : [bias] "r"(bias), [zero] "r"(0U), [end] "r"(end)
-                             : "cc", "memory");
+    "shadd16 " xa ", " xa ", %[bias]\n\t" /* floor((h + K_t / 4) / 2) */                           \
+    "shadd16 " xb ", " xb                                                                          \
+    ", %[bias]\n\t" BATDECK_K4_TEMPLATE_HALVE(xa, xb) /* / 2: round_div<8>(x - t) */               \
+        BATDECK_K4_TEMPLATE_EXTRA(xa, xb)             /* K_t = 16: / 2 once more */                \
+        "sadd16  " ta ", " ta ", " xa "\n\t"                                                       \
+        "sadd16  " tb ", " tb ", " xb "\n\t"
+#define BATDECK_K4_TEMPLATE_EXTRA(xa, xb) ""
+#define BATDECK_K4_TEMPLATE_LOOP                                                                   \
+    "1:\n\t"                                                                                       \
+    "ldrd    %[x0], %[x1], [%[p]], #8\n\t"                                                         \
+    "ldrd    %[x2], %[x3], [%[p]], #8\n\t"                                                         \
+    "ldrd    %[t0], %[t1], [%[t]]\n\t" /* */                                                       \
+        BATDECK_K4_TEMPLATE_PAIR("%[x0]", "%[x1]", "%[t0]",                                        \
+                                 "%[t1]") "strd    %[t0], %[t1], [%[t]], #8\n\t"                   \
+                                          "ldrd    %[t0], %[t1], [%[t]]\n\t" /* */                 \
+        BATDECK_K4_TEMPLATE_PAIR("%[x2]", "%[x3]", "%[t0]",                                        \
+                                 "%[t1]") "strd    %[t0], %[t1], [%[t]], #8\n\t"                   \
+                                          "cmp     %[p], %[end]\n\t"                               \
+                                          "bne     1b"
+            if constexpr (Kt == 8) {
+                __asm__ volatile(BATDECK_K4_TEMPLATE_LOOP
+                                 : [x0] "=&r"(x0), [x1] "=&r"(x1), [x2] "=&r"(x2), [x3] "=&r"(x3),
+                                   [t0] "=&r"(t0), [t1] "=&r"(t1), [p] "+r"(p), [t] "+r"(t)
+                                 : [bias] "r"(bias), [zero] "r"(0U), [end] "r"(end)
+                                 : "cc", "memory");
+            } else {
+#undef BATDECK_K4_TEMPLATE_EXTRA
+#define BATDECK_K4_TEMPLATE_EXTRA(xa, xb) BATDECK_K4_TEMPLATE_HALVE(xa, xb)
+                __asm__ volatile(BATDECK_K4_TEMPLATE_LOOP
+                                 : [x0] "=&r"(x0), [x1] "=&r"(x1), [x2] "=&r"(x2), [x3] "=&r"(x3),
+                                   [t0] "=&r"(t0), [t1] "=&r"(t1), [p] "+r"(p), [t] "+r"(t)
+                                 : [bias] "r"(bias), [zero] "r"(0U), [end] "r"(end)
+                                 : "cc", "memory");
+            }
+#undef BATDECK_K4_TEMPLATE_LOOP
+#undef BATDECK_K4_TEMPLATE_EXTRA
 #undef BATDECK_K4_TEMPLATE_PAIR
+#undef BATDECK_K4_TEMPLATE_HALVE
             k = 4 * quads;
             p -= k;  // the tail below indexes from the start again
             t -= k;
@@ -816,6 +834,22 @@ namespace kdetail {
     const std::uint32_t fall =
         m4::shadd16(m4::shadd16(m4::shsub16(m4::shsub16(h, two), one), one), one);
     return m4::sadd16(p, m4::select_ge16(p, hi, fall, rise));
+}
+
+/// The step of the alternating band update (each band every second measurement): round_div<2>(d)
+/// and round_div<16>(d) of d = hi - p for both halves, from h = floor(d / 2) (UHSUB16): the rise
+/// gives p + ceil(d / 2) = hi - h (USUB16), the fall three halvings with the biases -2, +1, +1
+/// (floor((h - 2 + 2 + 4) / 8) = floor((d + 8) / 16)) added to p.
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t
+peak_step_alternate(std::uint32_t hi, std::uint32_t p) noexcept {
+    constexpr std::uint32_t one = 0x00010001U;
+    constexpr std::uint32_t two = 0x00020002U;
+    const std::uint32_t h = m4::uhsub16(hi, p);
+    // hi - h per halfword, wrapping (USUB16 in the kernel's assembly)
+    const std::uint32_t rise = ((hi - h) & 0xFFFFU) | (((hi >> 16U) - (h >> 16U)) << 16U);
+    const std::uint32_t fall =
+        m4::sadd16(p, m4::shadd16(m4::shadd16(m4::shsub16(h, two), one), one));
+    return m4::select_ge16(p, hi, fall, rise);
 }
 
 /// The thresholds of a pair of bands with the peaks p and frame counts `frames` (both halves).
@@ -937,7 +971,9 @@ BATDECK_M4_ALWAYS_INLINE inline std::uint32_t band_maxima(const Mag16* y, const 
 /// minimum and the fixed threshold of a band with too few frames for both halves). `w` is the
 /// tracker's halfword array (peaks at w[0], counts at w[P], thresholds at w[2 P]); 29
 /// instructions per pair on the M4.
-template <std::size_t P>
+/// With `Alternate` the peaks take the steps of the alternating update (`peak_step_alternate`:
+/// rise 1/2, fall 1/16 of the difference; 28 instructions per pair).
+template <std::size_t P, bool Alternate = false>
 BATDECK_M4_ALWAYS_INLINE inline void band_pairs(const std::uint32_t* maxima, std::uint16_t* w,
                                                 std::size_t pairs, bool half,
                                                 const BandRule& rule) noexcept {
@@ -953,18 +989,28 @@ BATDECK_M4_ALWAYS_INLINE inline void band_pairs(const std::uint32_t* maxima, std
     std::uint32_t n = pairs;               // becomes the minimum threshold once the end is in lr
     const std::uint32_t min2 = rule.min2;  // locals: addressed from sp, no register
     const std::uint32_t last = half ? 1U : 0U;
+#define BATDECK_K4_STEP                                                                            \
+    "uhsub16 %[w2], %[w0], %[w1]\n\t"                                                              \
+    "shadd16 %[w3], %[w2], %[one]\n\t"                                                             \
+    "shsub16 %[w2], %[w2], %[two]\n\t"                                                             \
+    "shsub16 %[w2], %[w2], %[one]\n\t"                                                             \
+    "shadd16 %[w2], %[w2], %[one]\n\t"                                                             \
+    "shadd16 %[w2], %[w2], %[one]\n\t"                                                             \
+    "usub16  %[w4], %[w1], %[w0]\n\t"                                                              \
+    "sel     %[w2], %[w2], %[w3]\n\t"                                                              \
+    "sadd16  %[w1], %[w1], %[w2]\n\t"
+#define BATDECK_K4_STEP_ALTERNATE                                                                  \
+    "uhsub16 %[w2], %[w0], %[w1]\n\t" /* h = floor((hi - p) / 2) */                                \
+    "usub16  %[w3], %[w0], %[w2]\n\t" /* rise: hi - h */                                           \
+    "shsub16 %[w2], %[w2], %[two]\n\t"                                                             \
+    "shadd16 %[w2], %[w2], %[one]\n\t"                                                             \
+    "shadd16 %[w2], %[w2], %[one]\n\t" /* round_div<16>(hi - p) */                                 \
+    "sadd16  %[w2], %[w1], %[w2]\n\t"  /* fall: p + it */                                          \
+    "usub16  %[w4], %[w1], %[w0]\n\t"                                                              \
+    "sel     %[w1], %[w2], %[w3]\n\t"
 #define BATDECK_K4_PEAKS(ld, st)                                                                   \
-    ld "     %[w1], [%[w]]\n\t" /* peaks */                                                        \
-       "uhsub16 %[w2], %[w0], %[w1]\n\t"                                                           \
-       "shadd16 %[w3], %[w2], %[one]\n\t"                                                          \
-       "shsub16 %[w2], %[w2], %[two]\n\t"                                                          \
-       "shsub16 %[w2], %[w2], %[one]\n\t"                                                          \
-       "shadd16 %[w2], %[w2], %[one]\n\t"                                                          \
-       "shadd16 %[w2], %[w2], %[one]\n\t"                                                          \
-       "usub16  %[w4], %[w1], %[w0]\n\t"                                                           \
-       "sel     %[w2], %[w2], %[w3]\n\t"                                                           \
-       "sadd16  %[w1], %[w1], %[w2]\n\t"                                                           \
-       "uxth    %[w0], %[w1]\n\t" /* thresholds */                                                 \
+    ld "     %[w1], [%[w]]\n\t"                         /* peaks */                                \
+        BATDECK_K4_PEAK_STEP "uxth    %[w0], %[w1]\n\t" /* thresholds */                           \
        "mul     %[w0], %[w0], %[m]\n\t"                                                            \
        "usat    %[w0], #16, %[w0], asr #8\n\t"                                                     \
        "lsr     %[w2], %[w1], #16\n\t"                                                             \
@@ -976,37 +1022,53 @@ BATDECK_M4_ALWAYS_INLINE inline void band_pairs(const std::uint32_t* maxima, std
        "uqadd8  %[w2], %[w2], %[one]\n\t" st "     %[w2], [%[w], %[frames]]\n\t"                   \
        "usub16  %[w3], %[w2], %[ff2]\n\t"                                                          \
        "sel     %[w0], %[w0], %[fixed2]\n\t" st "     %[w0], [%[w], %[thresholds]]\n\t"
-    __asm__ volatile(
-        "add     lr, %[mx], %[n], lsl #2\n\t"
-        "ldr     %[n], %[min2]\n\t"
-        "cmp     %[mx], lr\n\t"
-        "beq     2f\n\t"
-        "1:\n\t"
-        "ldr     %[w0], [%[mx]], #4\n\t"  // hi = max(band 2k) | max(band 2k + 1) << 16
-        BATDECK_K4_PEAKS("ldr", "str")    //
-        "str     %[w1], [%[w]], #4\n\t"
-        "cmp     %[mx], lr\n\t"
-        "bne     1b\n\t"
-        "2:\n\t"
-        "ldr     %[w0], %[last]\n\t"  // the last band of four values: the low halves only
-        "cmp     %[w0], #0\n\t"
-        "beq     9f\n\t"
-        "ldr     %[w0], [%[mx]]\n\t"      //
-        BATDECK_K4_PEAKS("ldrh", "strh")  //
-        "strh    %[w1], [%[w]]\n\t"
-        "9:\n\t"
-        : [w0] "=&r"(w0), [w1] "=&r"(w1), [w2] "=&r"(w2), [w3] "=&r"(w3), [w4] "=&r"(w4),
-          [mx] "+r"(mx), [w] "+r"(base), [n] "+r"(n)
-        : [one] "r"(0x00010001U), [two] "r"(0x00020002U), [m] "r"(rule.margin_q8),
-          [ff2] "r"(rule.floor_frames2), [fixed2] "r"(rule.fixed2), [min2] "m"(min2),
-          [last] "m"(last), [frames] "n"(2 * P), [thresholds] "n"(4 * P)
-        : "lr", "cc", "memory");
+#define BATDECK_K4_BAND_PAIRS                                                                           \
+    "add     lr, %[mx], %[n], lsl #2\n\t"                                                               \
+    "ldr     %[n], %[min2]\n\t"                                                                         \
+    "cmp     %[mx], lr\n\t"                                                                             \
+    "beq     2f\n\t"                                                                                    \
+    "1:\n\t"                                                                                            \
+    "ldr     %[w0], [%[mx]], #4\n\t" /* hi = max(band 2k) | max(band 2k + 1) << 16 */                   \
+        BATDECK_K4_PEAKS(                                                                               \
+            "ldr",                                                                                      \
+            "str") "str     %[w1], [%[w]], #4\n\t"                                                      \
+                   "cmp     %[mx], lr\n\t"                                                              \
+                   "bne     1b\n\t"                                                                     \
+                   "2:\n\t"                                                                             \
+                   "ldr     %[w0], %[last]\n\t" /* the last band of four values: the low halves only */ \
+                   "cmp     %[w0], #0\n\t"                                                              \
+                   "beq     9f\n\t"                                                                     \
+                   "ldr     %[w0], [%[mx]]\n\t" BATDECK_K4_PEAKS(                                       \
+                       "ldrh", "strh") "strh    %[w1], [%[w]]\n\t"                                      \
+                                       "9:\n\t"
+#define BATDECK_K4_BAND_PAIRS_OPERANDS                                                             \
+    : [w0] "=&r"(w0), [w1] "=&r"(w1), [w2] "=&r"(w2), [w3] "=&r"(w3), [w4] "=&r"(w4),             \
+      [mx] "+r"(mx), [w] "+r"(base), [n] "+r"(n)                                                   \
+    : [one] "r"(0x00010001U), [two] "r"(0x00020002U), [m] "r"(rule.margin_q8),                     \
+      [ff2] "r"(rule.floor_frames2), [fixed2] "r"(rule.fixed2), [min2] "m"(min2),                  \
+      [last] "m"(last), [frames] "n"(2 * P), [thresholds] "n"(4 * P)                               \
+    : "lr", "cc", "memory"
+    if constexpr (Alternate) {
+#define BATDECK_K4_PEAK_STEP BATDECK_K4_STEP_ALTERNATE
+        __asm__ volatile(BATDECK_K4_BAND_PAIRS BATDECK_K4_BAND_PAIRS_OPERANDS);
+#undef BATDECK_K4_PEAK_STEP
+    } else {
+#define BATDECK_K4_PEAK_STEP BATDECK_K4_STEP
+        __asm__ volatile(BATDECK_K4_BAND_PAIRS BATDECK_K4_BAND_PAIRS_OPERANDS);
+#undef BATDECK_K4_PEAK_STEP
+    }
+#undef BATDECK_K4_BAND_PAIRS_OPERANDS
+#undef BATDECK_K4_BAND_PAIRS
+#undef BATDECK_K4_STEP_ALTERNATE
+#undef BATDECK_K4_STEP
 #undef BATDECK_K4_PEAKS
 #else
     for (std::size_t k = 0; k <= pairs; ++k) {
         if (k == pairs && !half) { break; }
         std::uint16_t* const b = base + 2 * k;
-        const std::uint32_t p = kdetail::peak_step(maxima[k], kdetail::load_u32(b));
+        const std::uint32_t p = Alternate
+                                    ? kdetail::peak_step_alternate(maxima[k], kdetail::load_u32(b))
+                                    : kdetail::peak_step(maxima[k], kdetail::load_u32(b));
         const std::uint32_t frames = m4::uqadd8(kdetail::load_u32(b + P), 0x00010001U);
         const std::uint32_t t = kdetail::pair_threshold(p, frames, rule);
         if (k < pairs) {

@@ -16,6 +16,10 @@
 /// the band's peak, current after every update (the adaptive pipeline's prefilter reads it). On
 /// the Cortex-M4 the update runs two bands per step on packed halfwords (kernel_cortex_m4.hpp),
 /// with the same results.
+///
+/// `update_alternate` is the amortised form the adaptive pipeline uses after its start-up: one
+/// half of the bands per call, in turn, with a rise of 1/2 and a fall of 1/16, which keeps the
+/// time constants per second and the rise-to-fall ratio (8) of the every-frame form.
 
 #include <array>
 #include <cstddef>
@@ -57,6 +61,7 @@ public:
 
     constexpr void reset() noexcept {
         words_ = {};
+        phase_ = 0;
         unseeded_from_ = 0;
         unseeded_to_ = bands;
         refresh(0, bands);
@@ -165,6 +170,54 @@ public:
         }
     }
 
+    /// The alternating form of `update` (the adaptive pipeline's steady state): every call
+    /// updates one half of the bands, the first `half_bands` (the pairs [0, pair_words / 2)) and
+    /// the rest in turn, each of those that ends at or before `clear_until`, with the steps
+    /// rise 1/2 and fall 1/16 of the difference. A band then learns every second measurement, and
+    /// two such steps move its peak about as far as two of `update`'s (rise 1 - (3/4)^2 = 0.44,
+    /// fall 1 - (31/32)^2 = 0.06): the same time constants per second, the same ratio of rise
+    /// to fall (8), so the peak settles at about the same upper tail of the band maximum.
+    constexpr void update_alternate(std::span<const Mag16, N> filtered, std::size_t clear_until,
+                                    const std::uint32_t* maxima) noexcept {
+        const std::size_t count = clear_until >= N ? bands : clear_until / B;
+        const bool second = phase_ != 0;
+        phase_ = second ? 0 : 1;
+        const std::size_t from = second ? half_bands : 0;
+        const std::size_t to_half = second ? bands : half_bands;
+        const std::size_t to = count < to_half ? count : to_half;
+        if (from >= to) { return; }
+        std::size_t b = from;
+        if constexpr (packed) {
+            if (!std::is_constant_evaluated() && maxima != nullptr) {
+                // A band's first update copies its maximum, as in `update` (after the adaptive
+                // pipeline's start-up every band has been updated: the range is empty).
+                const std::size_t seed_from = unseeded_from_ > from ? unseeded_from_ : from;
+                const std::size_t seed_to = unseeded_to_ < to ? unseeded_to_ : to;
+                for (std::size_t k = seed_from; k < seed_to; ++k) {
+                    if (words_[frames_at + k] == 0) {
+                        words_[peak_at + k] = static_cast<Mag16>(maxima[k / 2] >> (16U * (k % 2)));
+                    }
+                }
+                constexpr bool half = N % B == B / 2;
+                const std::size_t whole = to == bands && N % B != 0 ? to - 1 : to;
+                const std::size_t pairs = (whole - from) / 2;
+                const bool last = half && to == bands;
+                kernel_cortex_m4::band_pairs<padded, true>(maxima + from / 2, words_.data() + from,
+                                                           pairs, last, packed_rule_);
+                b = from + 2 * pairs + (last ? 1U : 0U);
+            }
+        }
+        if (b != to) { one_by_one<true>(filtered, b, to); }
+        if (unseeded_from_ >= from && unseeded_from_ < to) {  // [unseeded_from_, to) is seeded
+            unseeded_from_ = static_cast<std::uint16_t>(to < unseeded_to_ ? to : unseeded_to_);
+        }
+    }
+    /// Bands of the first half of `update_alternate` (whole pairs).
+    static constexpr std::size_t half_bands =
+        2 * (pair_words / 2) < bands ? 2 * (pair_words / 2) : bands;
+    /// Which half `update_alternate` updates next (0: the first).
+    [[nodiscard]] constexpr std::uint8_t phase() const noexcept { return phase_; }
+
     [[nodiscard]] static constexpr std::size_t band_of(std::size_t i) noexcept { return i / B; }
 
     [[nodiscard]] constexpr Mag16 peak(std::size_t band) const noexcept {
@@ -183,14 +236,22 @@ public:
     }
 
 private:
-    // The portable update of the bands [from, to).
+    // The maximum of band b of `filtered`.
+    [[nodiscard]] static constexpr Mag16 max_of(std::span<const Mag16, N> filtered,
+                                                std::size_t b) noexcept {
+        const std::size_t begin = b * B;
+        const std::size_t stop = begin + B < N ? begin + B : N;
+        Mag16 hi = 0;
+        for (std::size_t i = begin; i < stop; ++i) { hi = filtered[i] > hi ? filtered[i] : hi; }
+        return hi;
+    }
+
+    // The portable update of the bands [from, to) (Alternate: the steps of update_alternate).
+    template <bool Alternate = false>
     constexpr void one_by_one(std::span<const Mag16, N> filtered, std::size_t from,
                               std::size_t to) noexcept {
         for (std::size_t b = from; b < to; ++b) {
-            const std::size_t begin = b * B;
-            const std::size_t stop = begin + B < N ? begin + B : N;
-            Mag16 hi = 0;
-            for (std::size_t i = begin; i < stop; ++i) { hi = filtered[i] > hi ? filtered[i] : hi; }
+            const Mag16 hi = max_of(filtered, b);
             Mag16& peak = words_[peak_at + b];
             std::uint16_t& frames = words_[frames_at + b];
             if (frames == 0) {
@@ -198,7 +259,11 @@ private:
             } else {
                 const std::int32_t p = peak;
                 const std::int32_t d = std::int32_t{hi} - p;
-                peak = static_cast<Mag16>(p + (d > 0 ? round_div<4>(d) : round_div<32>(d)));
+                if constexpr (Alternate) {
+                    peak = static_cast<Mag16>(p + (d > 0 ? round_div<2>(d) : round_div<16>(d)));
+                } else {
+                    peak = static_cast<Mag16>(p + (d > 0 ? round_div<4>(d) : round_div<32>(d)));
+                }
             }
             if (frames < 0xFFU) { ++frames; }
             words_[threshold_at + b] = rule_(peak, static_cast<std::uint8_t>(frames));
@@ -226,6 +291,7 @@ private:
     // has a frame count of at least 1).
     std::uint16_t unseeded_from_ = 0;
     std::uint16_t unseeded_to_ = bands;
+    std::uint8_t phase_ = 0;  // update_alternate's next half
 };
 
 }  // namespace batdeck

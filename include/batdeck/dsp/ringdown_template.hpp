@@ -10,7 +10,8 @@
 /// obstacle inside the ringdown, which the fixed 20-sample mask hides (< ~0.3 m at N = 4).
 /// The template is an EMA per sample over the first W samples, with an exact division-free
 /// update, 4 bytes per sample (4-byte aligned: a sample is one 32-bit word for the kernels, which
-/// update both components at once when the frame is aligned too).
+/// update both components at once when the frame is aligned too). `learn_alternate` is the
+/// amortised form (one half of the window per call, K_t / 2: the same time constant per second).
 
 #include <array>
 #include <cstddef>
@@ -37,7 +38,49 @@ public:
     constexpr void reset() noexcept {
         template_ = {};
         frames_ = 0;
+        phase_ = 0;
     }
+
+    /// The amortised form of `learn` (the adaptive pipeline's steady state): averages one half of
+    /// the window, the first W / 2 samples and the rest in turn, with K_t / 2 instead of K_t
+    /// (seeds the whole window when nothing has been learned yet). Each sample then learns every
+    /// second call, and (1 - 2 / K_t) per two calls is (1 - 1 / K_t)^2 to within 1 / K_t^2: the
+    /// same time constant per second (K_t = 16 at 33 Hz: ~0.5 s either way). The template's
+    /// noise grows from 1 / sqrt(2 K_t - 1) to 1 / sqrt(K_t - 1) of the frame noise (0.18 to
+    /// 0.26 of sigma at K_t = 16): the noise power of |iq - template| grows from 1.032 to 1.067
+    /// times the frame's (+3.3 %, 1.6 % in amplitude).
+    constexpr void learn_alternate(std::span<const IqSample> frame) noexcept
+        requires(Kt >= 2 && detail::is_power_of_two(static_cast<std::uint32_t>(Kt))) {
+        if (frames_ == 0) {
+            learn(frame);
+            return;
+        }
+        constexpr std::size_t half = W / 2;
+        const bool second = phase_ != 0;
+        phase_ = second ? 0 : 1;
+        const std::size_t from = second ? half : 0;
+        const std::size_t to_half = second ? W : half;
+        const std::size_t to = frame.size() < to_half ? frame.size() : to_half;
+        if (from < to) {
+            if constexpr (kernel_cortex_m4::supports_template_kt<Kt / 2>) {
+                if (!std::is_constant_evaluated() &&
+                    kernel_cortex_m4::aligned4(frame.data(), template_.data())) {
+                    kernel_cortex_m4::template_ema<Kt / 2>(frame.data() + from,
+                                                           template_.data() + from, to - from);
+                    if (frames_ < 0xFFFFU) { ++frames_; }
+                    return;
+                }
+            }
+            for (std::size_t i = from; i < to; ++i) {
+                template_[i].q = step<Kt / 2>(template_[i].q, frame[i].q);
+                template_[i].i = step<Kt / 2>(template_[i].i, frame[i].i);
+            }
+        }
+        if (frames_ < 0xFFFFU) { ++frames_; }
+    }
+
+    /// Which half `learn_alternate` averages next (0: the first).
+    [[nodiscard]] constexpr std::uint8_t phase() const noexcept { return phase_; }
 
     /// Averages the first W samples of a frame into the template (the first frame seeds it).
     constexpr void learn(std::span<const IqSample> frame) noexcept {
@@ -92,14 +135,16 @@ public:
     }
 
 private:
+    template <std::size_t K = Kt>
     static constexpr std::int16_t step(std::int16_t t, std::int16_t x) noexcept {
         const std::int32_t d = std::int32_t{x} - t;
-        return static_cast<std::int16_t>(t + round_div<static_cast<std::uint32_t>(Kt)>(d));
+        return static_cast<std::int16_t>(t + round_div<static_cast<std::uint32_t>(K)>(d));
     }
 
     // 4-byte aligned: the kernels read a sample (both components) as one 32-bit word.
     alignas(4) std::array<IqSample, W> template_{};
     std::uint16_t frames_ = 0;
+    std::uint8_t phase_ = 0;  // learn_alternate's next half
 };
 
 }  // namespace batdeck
