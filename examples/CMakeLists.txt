@@ -50,7 +50,7 @@ if(BATDECK_BUILD_TESTS)
     add_test(NAME replay.adaptive_detector
         COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
                 "-DARGS=--detector;adaptive;${_data}/synthetic-flight.log" -DEXPECT_EXIT=0
-                "-DEXPECT_STDERR=adaptive_pipeline.*false-alarm estimate: [0-9]+ isolated"
+                "-DEXPECT_STDERR=adaptive_pipeline.*false-alarm estimate: [0-9]+ isolated.*adaptive: ringdown learned from [0-9]+ frames, it sinks below 6000 LSB at sample 5 .*43 of 43 bands calibrated"
                 -P ${_expect})
     add_test(NAME replay.rejects_bad_options
         COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>

@@ -188,6 +188,32 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
         fmt::print(stderr, "  mean forward velocity {:.3f} m/s\n",
                    sum.forward_sum / static_cast<double>(sum.frames));
     }
+    if constexpr (requires { pipeline.ringdown_end(); }) {
+        // what the self-calibrating detector learned from this recording
+        const auto& peaks = pipeline.noise_peaks();
+        std::size_t calibrated = 0;
+        for (std::size_t b = 0; b < peaks.bands; ++b) {
+            if (pipeline.band_calibrated(b * peaks.band_width)) { ++calibrated; }
+        }
+
+        if (pipeline.ringdown_calibrated()) {
+            fmt::print(stderr,
+                       "  adaptive: ringdown learned from {} frames, it sinks below {:.0f} LSB "
+                       "at sample {} ({:.2f} m); detections from sample {}; {} of {} bands "
+                       "calibrated\n",
+                       pipeline.ringdown_template().frames(),
+                       static_cast<double>(settings.threshold), pipeline.ringdown_end(),
+                       static_cast<double>(settings.geometry.distance_m(
+                           static_cast<float>(pipeline.ringdown_end()))),
+                       pipeline.mask(), calibrated, peaks.bands);
+        } else {
+            fmt::print(stderr,
+                       "  adaptive: not calibrated ({} of {} ringdown frames): the reference "
+                       "rule throughout\n",
+                       pipeline.ringdown_template().frames(),
+                       pipeline.adaptive_settings().calibration_frames);
+        }
+    }
     return 0;
 }
 
