@@ -375,16 +375,7 @@ unsigned harsh_costs(std::uint32_t& worst_stack) {
     const auto below = [&](std::uint32_t n) { return st.rng() % n; };
     for (std::uint32_t k = 0; k < harsh_frames; ++k) {
         const bool hover = k < 48;
-        batdeck::golden::AdaptiveScene sc;
-        if (!hover && below(3) != 0) {
-            sc.echo_index = static_cast<int>(below(340));
-            sc.echo_lsb = static_cast<std::int32_t>(2000 + below(40000));
-        }
-        if (below(4) == 0) {
-            sc.burst_from = below(300);
-            sc.burst_to = sc.burst_from + 10 + below(120);
-            sc.burst_gain_q8 = static_cast<std::int32_t>(256 + below(400));
-        }
+        const batdeck::golden::AdaptiveScene sc = batdeck::golden::random_scene(below, !hover);
         st.world(st.frame, sc);
         const std::span<const IqSample> frame(st.frame);
         batdeck::image::paint_stack(4);

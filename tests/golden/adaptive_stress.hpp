@@ -82,16 +82,7 @@ private:
     }
 
     void make_frame() noexcept {
-        AdaptiveScene sc;
-        if (below(3) != 0) {
-            sc.echo_index = static_cast<int>(below(340));
-            sc.echo_lsb = static_cast<std::int32_t>(2000 + below(40000));
-        }
-        if (below(4) == 0) {
-            sc.burst_from = below(300);
-            sc.burst_to = sc.burst_from + 10 + below(120);
-            sc.burst_gain_q8 = static_cast<std::int32_t>(256 + below(400));
-        }
+        const AdaptiveScene sc = random_scene([this](std::uint32_t n) { return below(n); });
         world_(frame_, sc);
         // edits: extreme samples (the residual's and the SMUAD's corners), clipped stretches
         const std::uint32_t edits = below(4) == 0 ? below(40) : 0;

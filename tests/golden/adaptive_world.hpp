@@ -26,6 +26,25 @@ struct AdaptiveScene {
     std::int32_t burst_gain_q8 = 256;  ///< noise gain inside the burst (Q8)
 };
 
+/// A random scene of the generated streams (the stress test, the M4 cost report's burst
+/// stream): with `echoes`, an echo anywhere in the frame in two frames of three (2k-42k AU);
+/// a motor-noise burst of 10-130 samples at 1-2.6 x the noise in one frame of four. `below(n)`
+/// draws uniformly from 0 .. n - 1; the draws come in a fixed order, so a seed repeats a stream.
+template <class Below>
+constexpr AdaptiveScene random_scene(Below&& below, bool echoes = true) noexcept {
+    AdaptiveScene sc;
+    if (echoes && below(3) != 0) {
+        sc.echo_index = static_cast<int>(below(340));
+        sc.echo_lsb = static_cast<std::int32_t>(2000 + below(40000));
+    }
+    if (below(4) == 0) {
+        sc.burst_from = below(300);
+        sc.burst_to = sc.burst_from + 10 + below(120);
+        sc.burst_gain_q8 = static_cast<std::int32_t>(256 + below(400));
+    }
+    return sc;
+}
+
 class AdaptiveWorld {
 public:
     static constexpr std::size_t samples = 340;
