@@ -307,28 +307,23 @@ if(TARGET batdeck_sim AND BATDECK_BUILD_EXAMPLES
                 "-DEXPECT_STDOUT=fixed \\(paper, 6000 LSB\\) detector.*adaptive \\(self-calibrating\\) detector.*Fixed vs adaptive, same flights.*phantom detections"
                 "-DEXPECT_STDERR=\\[us-adaptive\\] flight.*wrote .*results.csv"
                 -P "${_sim_det_expect}")
+    # an output file of that run must match `regex`
+    function(batdeck_sim_output_test name file regex)
+        add_test(NAME ${name}
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND}
+                    "-DARGS=-E;cat;${_sim_det_out}/${file}" -DEXPECT_EXIT=0
+                    "-DEXPECT_STDOUT=${regex}" -P "${_sim_det_expect}")
+    endfunction()
     # results.csv keeps issue 6's six columns (fixed detector and ToF); the adaptive flights
     # have their own file with the same columns, the detection scores theirs
-    add_test(NAME sim.results_csv_has_the_six_columns
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND}
-                "-DARGS=-E;cat;${_sim_det_out}/results.csv" -DEXPECT_EXIT=0
-                "-DEXPECT_STDOUT=^flight,sensor,time_s,distance_m,end,cause\n1,us,[^,\n]*,[^,\n]*,(crash|battery|time),[^,\n]*\n2,us,.*\n1,tof,[^,\n]*,[^,\n]*,(crash|battery|time),[^,\n]*\n2,tof,"
-                -P "${_sim_det_expect}")
-    add_test(NAME sim.results_adaptive_csv
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND}
-                "-DARGS=-E;cat;${_sim_det_out}/results-adaptive.csv" -DEXPECT_EXIT=0
-                "-DEXPECT_STDOUT=^flight,sensor,time_s,distance_m,end,cause\n1,us,[^\n]*\n2,us,[^\n]*\n$"
-                -P "${_sim_det_expect}")
-    add_test(NAME sim.detections_csv_has_both_detectors
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND}
-                "-DARGS=-E;cat;${_sim_det_out}/detections.csv" -DEXPECT_EXIT=0
-                "-DEXPECT_STDOUT=^flight,sensor,detector,measurements,[^\n]*\n1,us,fixed,[0-9]+,.*\n1,us,adaptive,[0-9]+,"
-                -P "${_sim_det_expect}")
-    add_test(NAME sim.report_compares_detectors
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND}
-                "-DARGS=-E;cat;${_sim_det_out}/report.md" -DEXPECT_EXIT=0
-                "-DEXPECT_STDOUT=### Fixed vs adaptive detector on the same flights.*\\| same flights \\| fixed \\(paper\\) \\| adaptive \\|"
-                -P "${_sim_det_expect}")
+    batdeck_sim_output_test(sim.results_csv_has_the_six_columns results.csv
+        "^flight,sensor,time_s,distance_m,end,cause\n1,us,[^,\n]*,[^,\n]*,(crash|battery|time),[^,\n]*\n2,us,.*\n1,tof,[^,\n]*,[^,\n]*,(crash|battery|time),[^,\n]*\n2,tof,")
+    batdeck_sim_output_test(sim.results_adaptive_csv results-adaptive.csv
+        "^flight,sensor,time_s,distance_m,end,cause\n1,us,[^\n]*\n2,us,[^\n]*\n$")
+    batdeck_sim_output_test(sim.detections_csv_has_both_detectors detections.csv
+        "^flight,sensor,detector,measurements,[^\n]*\n1,us,fixed,[0-9]+,.*\n1,us,adaptive,[0-9]+,")
+    batdeck_sim_output_test(sim.report_compares_detectors report.md
+        "### Fixed vs adaptive detector on the same flights.*\\| same flights \\| fixed \\(paper\\) \\| adaptive \\|")
     set_tests_properties(sim.explore_detector_both PROPERTIES FIXTURES_SETUP sim_detector_run)
     set(_sim_det_checks sim.results_csv_has_the_six_columns sim.results_adaptive_csv
         sim.detections_csv_has_both_detectors sim.report_compares_detectors)
