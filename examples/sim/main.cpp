@@ -422,15 +422,15 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
                              "noise_alarms,free_measurements,free_alarms,near_measurements,"
                              "near_missed\n";
     std::string md = "## Random exploration (paper: Table I and \"Comparison to VL53L1\")\n\n";
-    const int hover = e.hover >= 0
-                          ? e.hover
-                          : static_cast<int>(batdeck::AdaptiveSettings{}.calibration_frames +
-                                             batdeck::AdaptiveSettings{}.floor_frames);
+    const FlightOptions hover_options = flight_options(Series{}, c, e, 0);
+    const std::size_t hover = hover_options.hover_count();
     md += fmt::format(
         "Every flight starts with a {}-measurement hover ({:.2f} s, controller off) {}, "
         "then explores; the fixed and the adaptive detector and the ToF fly the same seeds "
         "from the same start poses with the same batteries.\n\n",
-        hover, 0.030 * hover,
+        hover,
+        1e-3 * static_cast<double>(hover_options.measurement.period_ms) *
+            static_cast<double>(hover),
         e.hover_view == "scene" ? "at its start pose, looking into the room"
                                 : "at its start pose while the ultrasound looks at free space "
                                   "(the adaptive detector's calibration)");

@@ -44,6 +44,18 @@ struct HoverJitter {
     double tau_s = 1.0;
 };
 
+/// The paper's chain (`reference_pipeline`) set to the simulated sensor's f_op and ODR, as
+/// the firmware configures it from the port's calibration.
+[[nodiscard]] inline batdeck::reference_pipeline reference_pipeline_for(const UltrasoundSensor& s) {
+    batdeck::reference_pipeline pipeline;
+    PipelineSettings ps;
+    ps.geometry.f_op_hz = static_cast<float>(s.f_op_hz);
+    ps.geometry.odr = s.odr;
+    // a geometry it rejects keeps the defaults; batdeck-sim checks --fop-hz (40-60 kHz) first
+    (void)pipeline.configure(ps);
+    return pipeline;
+}
+
 /// A test wall for the characterisation: `distance_m` along the sensor's axis, its normal at
 /// `angle_deg` to the axis (90° in the paper's words = facing the sensor = normal along the
 /// axis; 45° = turned by 45°). The sensor sits at the origin looking along +x.
@@ -121,11 +133,7 @@ characterize(double angle_deg, const std::string& material, const CharacterizeOp
         jx.start(jitter_rng);
         jy.start(jitter_rng);
         jyaw.start(jitter_rng);
-        batdeck::reference_pipeline pipeline;
-        PipelineSettings ps;
-        ps.geometry.f_op_hz = static_cast<float>(opt.sensor.f_op_hz);
-        ps.geometry.odr = opt.sensor.odr;
-        (void)pipeline.configure(ps);
+        batdeck::reference_pipeline pipeline = reference_pipeline_for(opt.sensor);
         std::vector<IqSample> frame(opt.sensor.samples);
         CharacterizationPoint pt;
         pt.distance_m = d;
@@ -289,11 +297,7 @@ struct SweepOptions {
     OrnsteinUhlenbeck jyaw(opt.jitter.yaw_sigma_deg * std::numbers::pi / 180.0, opt.jitter.tau_s);
     jy.start(jitter_rng);
     jyaw.start(jitter_rng);
-    batdeck::reference_pipeline pipeline;
-    PipelineSettings ps;
-    ps.geometry.f_op_hz = static_cast<float>(opt.sensor.f_op_hz);
-    ps.geometry.odr = opt.sensor.odr;
-    (void)pipeline.configure(ps);
+    batdeck::reference_pipeline pipeline = reference_pipeline_for(opt.sensor);
     std::vector<IqSample> frame(opt.sensor.samples);
     std::vector<SweepFrame> out;
     const auto n = static_cast<std::size_t>((opt.x1 - opt.x0) / (opt.speed_mps * opt.period_s));

@@ -83,6 +83,13 @@ struct FlightOptions {
     /// 48 = 1.44 s). The same for every detector and sensor, so that the flights of one seed
     /// stay comparable; 0 gives the flights without a hover.
     int hover_measurements = -1;
+    /// The start-up hover's length in measurements (hover_measurements, or the adaptive
+    /// detector's calibration when it is < 0).
+    [[nodiscard]] std::size_t hover_count() const noexcept {
+        return hover_measurements >= 0
+                   ? static_cast<std::size_t>(hover_measurements)
+                   : std::size_t{adaptive.calibration_frames} + adaptive.floor_frames;
+    }
     HoverView hover_view = HoverView::free_space;
     /// The truth the detections are scored against: the nearest echo the scene returned with
     /// at least this amplitude (LSB; < 0: twice the motor noise's mean, 6 dB above the floor).
@@ -294,10 +301,7 @@ template <class Pipeline>
     const double truth_level =
         opt.truth_level_lsb >= 0.0 ? opt.truth_level_lsb : 2.0 * opt.ultrasound.noise.mean_lsb;
     const double noise_level = opt.ultrasound.noise.mean_lsb;
-    const std::size_t hover_n =
-        opt.hover_measurements >= 0
-            ? static_cast<std::size_t>(opt.hover_measurements)
-            : std::size_t{opt.adaptive.calibration_frames} + opt.adaptive.floor_frames;
+    const std::size_t hover_n = opt.hover_count();
 
     control::Setpoint active{};  // hovering until the first measurement's setpoint arrives
     double next_path_t = 0.0;
