@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "batdeck/batdeck.hpp"
+#include "support/iq.hpp"
 
 namespace {
 
@@ -33,11 +34,7 @@ constexpr std::size_t n_samples = 340;
 using Frame = std::array<IqSample, n_samples>;
 constexpr double pi = 3.14159265358979323846;
 
-IqSample polar(double m, double phi) {
-    const double q = std::clamp(std::round(m * std::cos(phi)), -32768.0, 32767.0);
-    const double i = std::clamp(std::round(m * std::sin(phi)), -32768.0, 32767.0);
-    return IqSample{static_cast<std::int16_t>(q), static_cast<std::int16_t>(i)};
-}
+using batdeck_test::polar;
 
 Frame noise_frame(std::mt19937& rng) {
     std::uniform_real_distribution<double> mag(1400.0, 2000.0);

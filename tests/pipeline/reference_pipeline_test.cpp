@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "batdeck/batdeck.hpp"
+#include "support/iq.hpp"
 
 namespace {
 
@@ -34,12 +35,7 @@ using Frame = std::array<IqSample, n_samples>;
 
 constexpr double pi = 3.14159265358979323846;
 
-/// A sample of magnitude `m` (LSB) at phase `phi`.
-IqSample polar(double m, double phi) {
-    const double q = std::clamp(std::round(m * std::cos(phi)), -32768.0, 32767.0);
-    const double i = std::clamp(std::round(m * std::sin(phi)), -32768.0, 32767.0);
-    return IqSample{static_cast<std::int16_t>(q), static_cast<std::int16_t>(i)};
-}
+using batdeck_test::polar;
 
 /// Motor-noise floor around 1700 LSB (1400 .. 2000, random phase) after a ringdown of
 /// ~30000 LSB in the first 20 samples.

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "batdeck/batdeck.hpp"
+#include "support/iq.hpp"
 
 namespace {
 
@@ -28,11 +29,7 @@ using batdeck::SqrtfMagnitude;
 
 constexpr double pi = 3.14159265358979323846;
 
-IqSample polar(double m, double phi) {
-    const double q = std::clamp(std::round(m * std::cos(phi)), -32768.0, 32767.0);
-    const double i = std::clamp(std::round(m * std::sin(phi)), -32768.0, 32767.0);
-    return IqSample{static_cast<std::int16_t>(q), static_cast<std::int16_t>(i)};
-}
+using batdeck_test::polar;
 
 /// Random frames of every kind: noise floors of random level, echoes of random amplitude and
 /// width, corner values (-32768, 32767, 0), sprinkled zero samples, and now and then a frame
