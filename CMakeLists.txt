@@ -25,6 +25,7 @@ endif()
 option(BATDECK_BUILD_TESTS "Build the unit tests and register the ctest checks" ${PROJECT_IS_TOP_LEVEL})
 option(BATDECK_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(BATDECK_BUILD_EXAMPLES "Build the examples (batdeck-demo, ...)" ${PROJECT_IS_TOP_LEVEL})
+option(BATDECK_BUILD_TOOLS "Build the host tools (batdeck-replay, batdeck-sim, ...)" ${PROJECT_IS_TOP_LEVEL})
 option(BATDECK_INSTALL "Generate install and package-export rules" ${PROJECT_IS_TOP_LEVEL})
 option(BATDECK_SANITIZE "Build tests and examples with AddressSanitizer + UBSan" OFF)
 option(BATDECK_WARNINGS_AS_ERRORS "Add -Werror to the project's own targets" ON)
@@ -69,8 +70,20 @@ target_include_directories(batdeck INTERFACE
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-# Host-only simulation headers (include/batdeck/sim/) need Eigen 3.4. They get their own target,
-# batdeck::sim, so that firmware consumers of batdeck::batdeck never depend on Eigen.
+# The three wings. Each has its own include root, so a firmware header cannot reach host code
+# (tests/CMakeLists.txt compiles every firmware header against include/ alone):
+#   batdeck::batdeck  include/        firmware library: header-only, allocation-free
+#   batdeck::host     host/include/   recording formats, replay port, runtime-shaped pipeline,
+#                                     synthetic echoes (standard library only)
+#   batdeck::sim      sim/include/    echo, ToF and flight simulator (Eigen 3.4)
+add_library(batdeck_host INTERFACE)
+add_library(batdeck::host ALIAS batdeck_host)
+set_target_properties(batdeck_host PROPERTIES EXPORT_NAME host)
+target_link_libraries(batdeck_host INTERFACE batdeck)
+target_include_directories(batdeck_host INTERFACE
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/host/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
 if(NOT TARGET Eigen3::Eigen)
     find_package(Eigen3 3.4 QUIET CONFIG)
 endif()
@@ -78,7 +91,10 @@ if(TARGET Eigen3::Eigen)
     add_library(batdeck_sim INTERFACE)
     add_library(batdeck::sim ALIAS batdeck_sim)
     set_target_properties(batdeck_sim PROPERTIES EXPORT_NAME sim)
-    target_link_libraries(batdeck_sim INTERFACE batdeck Eigen3::Eigen)
+    target_link_libraries(batdeck_sim INTERFACE batdeck_host Eigen3::Eigen)
+    target_include_directories(batdeck_sim INTERFACE
+        $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/sim/include>
+        $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 endif()
 
 # ---------------------------------------------------------------------------------------------
@@ -95,6 +111,9 @@ if(BATDECK_HOST_BUILD)
     endif()
     if(BATDECK_BUILD_BENCHMARKS)
         add_subdirectory(bench)
+    endif()
+    if(BATDECK_BUILD_TOOLS)
+        add_subdirectory(tools)
     endif()
     if(BATDECK_BUILD_EXAMPLES)
         add_subdirectory(examples)
@@ -114,13 +133,21 @@ if(BATDECK_INSTALL)
         CACHE STRING "Install directory of the batdeck CMake package files")
     mark_as_advanced(BATDECK_CMAKE_INSTALL_DIR)
 
-    install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/"
-        DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
-        FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h" PATTERN "*.inc")
+    foreach(wing_root IN ITEMS include host/include sim/include)
+        install(DIRECTORY "${PROJECT_SOURCE_DIR}/${wing_root}/"
+            DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
+            FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h" PATTERN "*.inc")
+    endforeach()
 
     install(TARGETS batdeck EXPORT batdeck-targets)
     install(EXPORT batdeck-targets
         FILE batdeck-targets.cmake
+        NAMESPACE batdeck::
+        DESTINATION "${BATDECK_CMAKE_INSTALL_DIR}")
+
+    install(TARGETS batdeck_host EXPORT batdeck-host-targets)
+    install(EXPORT batdeck-host-targets
+        FILE batdeck-host-targets.cmake
         NAMESPACE batdeck::
         DESTINATION "${BATDECK_CMAKE_INSTALL_DIR}")
 

@@ -10,7 +10,7 @@ endif()
 
 find_package(benchmark REQUIRED)
 
-set(BATDECK_BENCH_LIBRARY batdeck)
+set(BATDECK_BENCH_LIBRARY batdeck_host)
 if(TARGET batdeck_sim)
     set(BATDECK_BENCH_LIBRARY batdeck_sim)
 endif()

@@ -4,7 +4,7 @@
 
 #include <batdeck/batdeck.hpp>
 #include <batdeck/dsp/adaptive_pipeline.hpp>
-#include <batdeck/sim/synthetic_echo.hpp>
+#include <batdeck/host/synthetic_echo.hpp>
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -42,7 +42,7 @@ BENCHMARK(BM_OaControllerStep);
 
 template <class Pipeline>
 void run_pipeline(benchmark::State& state) {
-    batdeck::sim::SyntheticEcho echo(3);
+    batdeck::host::SyntheticEcho echo(3);
     std::vector<std::array<batdeck::IqSample, 340>> frames(64);
     for (std::size_t n = 0; n < frames.size(); ++n) {
         echo(frames[n], 0.5F + 0.05F * static_cast<float>(n));

@@ -18,7 +18,7 @@ mkdir -p "$out"
 recording=examples/data/synthetic-flight.log
 echo
 echo "== batdeck-replay $* $recording"
-build/dev/examples/batdeck-replay "$@" "$recording" >"$out/replay.csv"
+build/dev/tools/batdeck-replay "$@" "$recording" >"$out/replay.csv"
 echo
 echo "== approaching a wall from 3 m: forward velocity ramps up by 0.05 m/s per measurement"
 head -n 6 "$out/replay.csv"
@@ -39,7 +39,7 @@ echo "full output: $out/replay.csv ($(($(wc -l <"$out/replay.csv") - 1)) measure
 # ------------------------------------------------------------------------------------------------
 cmake --build --preset dev --target batdeck-sim -j "$JOBS"
 sim_out=build/dev/demo/sim
-sim=build/dev/examples/batdeck-sim
+sim=build/dev/tools/batdeck-sim
 flights="${BATDECK_SIM_FLIGHTS:-12}"
 echo
 echo "== batdeck-sim explore --flights $flights --sensor both --detector both --seed 1 --out $sim_out"

@@ -51,7 +51,7 @@ bash scripts/fuzz.sh || fail "fuzz"
 
 banner "clang-format --dry-run --Werror"
 dirs=()
-for d in include tests bench examples; do
+for d in include host sim tools tests bench examples; do
     [ -d "$d" ] && dirs+=("$d")
 done
 files=()

@@ -18,26 +18,28 @@ option(BATDECK_TEST_CONSUMER "Consumer (install/find_package/add_subdirectory) t
 
 set(BATDECK_INCLUDE_DIR "${PROJECT_SOURCE_DIR}/include")
 
-file(GLOB_RECURSE BATDECK_HEADERS CONFIGURE_DEPENDS RELATIVE "${BATDECK_INCLUDE_DIR}"
-    "${BATDECK_INCLUDE_DIR}/batdeck/*.hpp")
-list(SORT BATDECK_HEADERS)
-set(BATDECK_FIRMWARE_HEADERS "")
-set(BATDECK_NEEDS_EIGEN OFF)
-foreach(header IN LISTS BATDECK_HEADERS)
-    if(header MATCHES "^batdeck/sim/")
-        set(BATDECK_NEEDS_EIGEN ON)
-    elseif(NOT header MATCHES "^batdeck/host/")
-        list(APPEND BATDECK_FIRMWARE_HEADERS "${header}")
-    endif()
-endforeach()
-
-# Host-side code (tests, header checks) links batdeck::sim when the simulation headers exist.
-set(BATDECK_HOST_LIBRARY batdeck)
-if(BATDECK_NEEDS_EIGEN OR EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim")
+# The three wings' headers, each relative to its own include root. Firmware headers are compiled
+# against include/ alone, so one that reached host or simulator code would fail to compile.
+function(batdeck_glob_headers out root)
+    file(GLOB_RECURSE found CONFIGURE_DEPENDS RELATIVE "${root}" "${root}/batdeck/*.hpp")
+    list(SORT found)
+    set(${out} "${found}" PARENT_SCOPE)
+endfunction()
+batdeck_glob_headers(BATDECK_FIRMWARE_HEADERS "${BATDECK_INCLUDE_DIR}")
+batdeck_glob_headers(BATDECK_HOST_HEADERS "${PROJECT_SOURCE_DIR}/host/include")
+batdeck_glob_headers(BATDECK_SIM_HEADERS "${PROJECT_SOURCE_DIR}/sim/include")
+set(BATDECK_HEADERS ${BATDECK_FIRMWARE_HEADERS} ${BATDECK_HOST_HEADERS})
+if(BATDECK_SIM_HEADERS)
     if(NOT TARGET batdeck_sim)
-        message(FATAL_ERROR "include/batdeck/sim/ needs Eigen 3.4 (Debian: libeigen3-dev; "
+        message(FATAL_ERROR "sim/include/batdeck/sim/ needs Eigen 3.4 (Debian: libeigen3-dev; "
                             "run scripts/setup-debian.sh)")
     endif()
+    list(APPEND BATDECK_HEADERS ${BATDECK_SIM_HEADERS})
+endif()
+
+# Host-side code (tests, header checks) links every wing.
+set(BATDECK_HOST_LIBRARY batdeck_host)
+if(TARGET batdeck_sim)
     set(BATDECK_HOST_LIBRARY batdeck_sim)
 endif()
 
@@ -294,10 +296,10 @@ endif()
 # batdeck-sim explore with both detectors (issue 7): the same flights with the fixed and the
 # adaptive detector, the comparison on stdout and in report.md, results.csv with issue 6's
 # six columns, results-adaptive.csv and detections.csv. batdeck-sim is defined later
-# (examples/), the generator expression resolves it at generate time.
+# (tools/), the generator expression resolves it at generate time.
 # ---------------------------------------------------------------------------------------------
-if(TARGET batdeck_sim AND BATDECK_BUILD_EXAMPLES
-   AND EXISTS "${PROJECT_SOURCE_DIR}/examples/sim/main.cpp")
+if(TARGET batdeck_sim AND BATDECK_BUILD_TOOLS
+   AND EXISTS "${PROJECT_SOURCE_DIR}/tools/sim/main.cpp")
     set(_sim_det_out "${CMAKE_CURRENT_BINARY_DIR}/sim-detector-out")
     set(_sim_det_expect "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
     add_test(NAME sim.explore_detector_both

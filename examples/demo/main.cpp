@@ -9,12 +9,12 @@
 #include <cstdlib>
 
 #include <batdeck/batdeck.hpp>
-#include <batdeck/sim/synthetic_echo.hpp>
+#include <batdeck/host/synthetic_echo.hpp>
 
 int main(int argc, char** argv) {
     const unsigned seed = argc > 1 ? static_cast<unsigned>(std::strtoul(argv[1], nullptr, 10)) : 1U;
     batdeck::reference_pipeline pipeline;  // K_s = 3, K_f = 1, ringdown 20, threshold 6000
-    batdeck::sim::SyntheticEcho echo(seed);
+    batdeck::host::SyntheticEcho echo(seed);
     std::array<batdeck::IqSample, batdeck::reference_pipeline::samples> frame{};
 
     const auto& g = pipeline.settings().geometry;

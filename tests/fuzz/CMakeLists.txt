@@ -1,4 +1,4 @@
-# libFuzzer targets for the host-side recording readers (include/batdeck/host/).
+# libFuzzer targets for the host-side recording readers (host/include/batdeck/host/).
 #
 #   batdeck_fuzz_amplitude_csv   AmplitudeCsvReader  (+ write_amplitude_csv_row round trip)
 #   batdeck_fuzz_iq_csv          IqCsvReader         (+ write_iq_csv_row round trip)
@@ -33,7 +33,7 @@ add_custom_target(batdeck_fuzzers)
 foreach(reader IN LISTS BATDECK_FUZZ_READERS)
     set(target batdeck_fuzz_${reader})
     add_executable(${target} "${CMAKE_CURRENT_SOURCE_DIR}/${reader}_fuzz.cpp")
-    target_link_libraries(${target} PRIVATE batdeck)
+    target_link_libraries(${target} PRIVATE batdeck_host)
     target_compile_features(${target} PRIVATE cxx_std_20)
     target_compile_options(${target} PRIVATE ${BATDECK_FUZZ_FLAGS})
     target_link_options(${target} PRIVATE ${BATDECK_FUZZ_FLAGS})

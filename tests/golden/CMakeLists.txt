@@ -8,7 +8,7 @@
 # The bare-metal image that checks the same vectors on the emulated Cortex-M4 is
 # examples/stm32f405 (cross builds: cmake --preset m4).
 
-set(BATDECK_GOLDEN_LIBRARY batdeck)
+set(BATDECK_GOLDEN_LIBRARY batdeck_host)
 if(TARGET batdeck_sim)
     set(BATDECK_GOLDEN_LIBRARY batdeck_sim)
 endif()

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "adaptive_world.hpp"
-#include "batdeck/sim/synthetic_echo.hpp"
+#include "batdeck/host/synthetic_echo.hpp"
 #include "golden_run.hpp"
 
 namespace batdeck::golden {
@@ -66,9 +66,9 @@ public:
 
     /// A synthetic echo of a wall at `d` metres (d <= 0: no reflector).
     void wall(float d, FrameInput in = base(), float amplitude = 12000.0F) {
-        sim::SyntheticEchoSettings s;
+        host::SyntheticEchoSettings s;
         s.echo_amplitude_lsb = amplitude;
-        sim::SyntheticEcho echo(next_seed_++, s);
+        host::SyntheticEcho echo(next_seed_++, s);
         std::array<IqSample, frame_samples> samples{};
         echo(samples, d);
         in.kind = static_cast<std::uint8_t>(d > 0.0F ? FrameKind::wall : FrameKind::free);

@@ -2,7 +2,7 @@
 // The sensing loop against a port that injects every fault the HAL can report.
 
 #include <batdeck/batdeck.hpp>
-#include <batdeck/sim/synthetic_echo.hpp>
+#include <batdeck/host/synthetic_echo.hpp>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -73,7 +73,7 @@ public:
     std::uint32_t last_timeout_ms = 0;
 
 private:
-    batdeck::sim::SyntheticEcho echo_{7};
+    batdeck::host::SyntheticEcho echo_{7};
     std::uint64_t now_us_ = 1'000'000;
     std::uint64_t period_us_ = 30'000;
     std::uint64_t frame_ts_us_ = 0;

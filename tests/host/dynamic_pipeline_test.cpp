@@ -3,7 +3,7 @@
 
 #include <batdeck/batdeck.hpp>
 #include <batdeck/host/dynamic_pipeline.hpp>
-#include <batdeck/sim/synthetic_echo.hpp>
+#include <batdeck/host/synthetic_echo.hpp>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -32,7 +32,7 @@ void compare(PipelineShape shape, unsigned seed) {
     Fixed fixed;
     DynamicEchoPipeline dynamic(shape);
     ASSERT_TRUE(shape.problem().empty()) << shape.problem();
-    batdeck::sim::SyntheticEcho echo(seed);
+    batdeck::host::SyntheticEcho echo(seed);
     std::vector<IqSample> frame(Fixed::samples);
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> wall(0.2F, 5.0F);

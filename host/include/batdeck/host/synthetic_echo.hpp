@@ -19,7 +19,7 @@
 #include "batdeck/core/iq_sample.hpp"
 #include "batdeck/core/units.hpp"
 
-namespace batdeck::sim {
+namespace batdeck::host {
 
 struct SyntheticEchoSettings {
     SampleGeometry geometry{};
@@ -66,4 +66,4 @@ private:
     SyntheticEchoSettings s_;
 };
 
-}  // namespace batdeck::sim
+}  // namespace batdeck::host

@@ -20,7 +20,7 @@
 #include <string>
 
 #include <batdeck/host/batdeck_log.hpp>
-#include <batdeck/sim/synthetic_echo.hpp>
+#include <batdeck/host/synthetic_echo.hpp>
 
 namespace {
 
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
         return 1;
     }
     batdeck::host::BatdeckLogWriter writer(out, header);
-    batdeck::sim::SyntheticEcho echo(seed);
+    batdeck::host::SyntheticEcho echo(seed);
     std::array<batdeck::IqSample, 340> frame{};
     std::array<std::uint16_t, 340> amplitudes{};
     double t_s = 0.0;

@@ -1,0 +1,136 @@
+# The host tools (installed into bin/): batdeck-replay, batdeck-make-recording and batdeck-sim.
+# Their tests run them on the bundled data in examples/data/.
+include(GNUInstallDirs)
+
+# Host tools: batdeck-replay (a recording through the sensing loop) and batdeck-make-recording
+# (the generator of the bundled synthetic recording). Options with CLI11, output with fmt.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(fmt CONFIG REQUIRED)
+
+foreach(tool IN ITEMS replay make-recording)
+    add_executable(batdeck-${tool} "${CMAKE_CURRENT_SOURCE_DIR}/${tool}/main.cpp")
+    target_link_libraries(batdeck-${tool} PRIVATE batdeck_host CLI11::CLI11 fmt::fmt)
+    batdeck_set_warnings(batdeck-${tool})
+    batdeck_set_sanitizers(batdeck-${tool})
+endforeach()
+
+if(BATDECK_BUILD_TESTS)
+    set(_expect "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
+    set(_data "${PROJECT_SOURCE_DIR}/examples/data")
+    # The bundled recording is exactly what the committed generator writes.
+    add_test(NAME recording.bundled_is_reproducible
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-make-recording>
+                -DARGS=${CMAKE_CURRENT_BINARY_DIR}/synthetic-flight.log -DEXPECT_EXIT=0
+                -DCOMPARE=${CMAKE_CURRENT_BINARY_DIR}/synthetic-flight.log|${_data}/synthetic-flight.log
+                -P ${_expect})
+    add_test(NAME replay.bundled_recording
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                -DARGS=${_data}/synthetic-flight.log -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps\n0,0.000,224,3.0184,"
+                "-DEXPECT_STDERR=frames 200 over 5.97 s: target 161, free 37, rejected 2"
+                -P ${_expect})
+    add_test(NAME replay.runtime_shape
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                "-DARGS=--ks;5;--kf;3;--ringdown;25;${_data}/synthetic-flight.log" -DEXPECT_EXIT=0
+                "-DEXPECT_STDERR=runtime pipeline: K_s 5, K_f 3, ringdown 25"
+                -P ${_expect})
+    add_test(NAME replay.adaptive_detector
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                "-DARGS=--detector;adaptive;${_data}/synthetic-flight.log" -DEXPECT_EXIT=0
+                "-DEXPECT_STDERR=adaptive_pipeline.*false-alarm estimate: [0-9]+ isolated.*adaptive: ringdown learned from [0-9]+ frames, it sinks below 6000 LSB at sample 5 .*43 of 43 bands calibrated"
+                -P ${_expect})
+    add_test(NAME replay.rejects_bad_options
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                "-DARGS=--ks;6;${_data}/synthetic-flight.log" -DEXPECT_EXIT=nonzero
+                "-DEXPECT_STDERR=K_s must be 1..1024 and odd or a power of two"
+                -P ${_expect})
+    add_test(NAME replay.missing_file
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                -DARGS=${CMAKE_CURRENT_BINARY_DIR}/no-such-file.csv -DEXPECT_EXIT=nonzero
+                "-DEXPECT_STDERR=no-such-file.csv"
+                -P ${_expect})
+    # Malformed input: non-zero exit and the located message file:line:column: reason.
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-amplitudes.csv" "1,2,3\n4,x,6\n")
+    add_test(NAME replay.malformed_csv_is_located
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                "-DARGS=--format;amp;--samples;3;--ringdown;1;${CMAKE_CURRENT_BINARY_DIR}/bad-amplitudes.csv"
+                -DEXPECT_EXIT=nonzero
+                "-DEXPECT_STDERR=bad-amplitudes.csv:2:3: "
+                -P ${_expect})
+endif()
+
+# ---------------------------------------------------------------------------------------------
+# batdeck-sim: the echo and flight simulator (tools/sim). Needs batdeck::sim (Eigen),
+# nlohmann-json (scene files) and cairo (the pictures); all from Debian (scripts/setup-debian.sh).
+# ---------------------------------------------------------------------------------------------
+if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
+    find_package(nlohmann_json 3.10 CONFIG REQUIRED)
+    find_package(Threads REQUIRED)
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(BATDECK_CAIRO REQUIRED IMPORTED_TARGET cairo fontconfig)
+    file(GLOB BATDECK_SIM_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp")
+    list(SORT BATDECK_SIM_SOURCES)
+    add_executable(batdeck-sim ${BATDECK_SIM_SOURCES})
+    target_link_libraries(batdeck-sim PRIVATE batdeck_sim CLI11::CLI11 fmt::fmt
+                                              nlohmann_json::nlohmann_json PkgConfig::BATDECK_CAIRO
+                                              Threads::Threads)
+    batdeck_set_warnings(batdeck-sim)
+    batdeck_set_sanitizers(batdeck-sim)
+
+    if(BATDECK_BUILD_TESTS)
+        set(_sim_out "${CMAKE_CURRENT_BINARY_DIR}/sim-test-out")
+        # explore: the header of results.csv, the table on stdout, the pictures
+        add_test(NAME sim.explore_small
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=explore;--flights;2;--sensor;both;--seed;3;--max-time;20;--out;${_sim_out}"
+                    -DEXPECT_EXIT=0
+                    "-DEXPECT_STDOUT=Random exploration, ultrasound.*Time / distance until crash"
+                    "-DEXPECT_STDERR=wrote .*results.csv"
+                    -P ${_expect})
+        # a recording of a simulated flight goes through batdeck-replay
+        add_test(NAME sim.record_then_replay
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=record;--seconds;1.5;--seed;2;--log;${CMAKE_CURRENT_BINARY_DIR}/sim-flight.log"
+                    -DEXPECT_EXIT=0 "-DEXPECT_STDERR=replay it with"
+                    -P ${_expect})
+        add_test(NAME sim.replay_of_recording
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                    -DARGS=${CMAKE_CURRENT_BINARY_DIR}/sim-flight.log -DEXPECT_EXIT=0
+                    "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps\n0,0.000,"
+                    "-DEXPECT_STDERR=frames [0-9]+ over [0-9.]+ s: target"
+                    -P ${_expect})
+        set_tests_properties(sim.record_then_replay PROPERTIES FIXTURES_SETUP sim_recording)
+        set_tests_properties(sim.replay_of_recording PROPERTIES FIXTURES_REQUIRED sim_recording)
+        # the bundled office scene file is the built-in office
+        add_test(NAME sim.office_scene_file
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=scene;--write;${CMAKE_CURRENT_BINARY_DIR}/office.json"
+                    -DEXPECT_EXIT=0
+                    -DCOMPARE=${CMAKE_CURRENT_BINARY_DIR}/office.json|${_data}/scenes/office.json
+                    -P ${_expect})
+        # a scene file with an error: the message names the file and the field
+        file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-scene.json"
+             "{\"area\": {\"min\": [0, 0], \"max\": [5, 5]}, \"obstacles\": [\n"
+             "  {\"name\": \"wall\", \"shape\": \"box\", \"material\": \"concreet\",\n"
+             "   \"center\": [1, 1], \"size\": [1, 1], \"z\": [0, 2]}]}\n")
+        add_test(NAME sim.scene_error_names_file_and_field
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=explore;--flights;1;--scene;${CMAKE_CURRENT_BINARY_DIR}/bad-scene.json;--out;${_sim_out}"
+                    -DEXPECT_EXIT=nonzero
+                    "-DEXPECT_STDERR=bad-scene.json: obstacles\\[0\\].material: unknown material"
+                    -P ${_expect})
+        set_tests_properties(sim.explore_small sim.record_then_replay sim.replay_of_recording
+                             sim.office_scene_file sim.scene_error_names_file_and_field
+            PROPERTIES LABELS sim TIMEOUT 300)
+    endif()
+endif()
+
+if(BATDECK_INSTALL)
+    set(_batdeck_tools batdeck-replay batdeck-make-recording)
+    if(TARGET batdeck-sim)
+        list(APPEND _batdeck_tools batdeck-sim)
+    endif()
+    install(TARGETS ${_batdeck_tools} RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+    install(DIRECTORY "${PROJECT_SOURCE_DIR}/examples/data/"
+        DESTINATION "${CMAKE_INSTALL_DATADIR}/batdeck")
+endif()
