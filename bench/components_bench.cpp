@@ -72,7 +72,7 @@ struct Inputs {
         for (int pass = 0; pass < 2; ++pass) {
             for (std::size_t f = 0; f < iq.size() / N; ++f) {
                 (void)p.process(iq.subspan(f * N, N));
-                const auto v = p.filtered_values();
+                const auto v = p.tracked_values();
                 for (std::size_t k = 0; k < v.size(); ++k) {
                     filtered[f * N + ringdown + k] = v[k];
                 }

@@ -210,7 +210,7 @@ void BM_PlainLoopSkipMask(benchmark::State& state) { plain_loop<ringdown>(state)
 // one frame to the next, as on the drone.
 
 template <std::size_t N, class Magnitude, class Value, std::size_t Ks, std::size_t Kf>
-using Pipeline = batdeck::EchoPipeline<N, Magnitude, Value, Ks, Kf, ringdown>;
+using Pipeline = batdeck::EchoPipeline<N, Ks, ringdown, Kf, Magnitude, Value>;
 
 template <template <std::size_t> class Make, bool Portable>
 void pipeline(benchmark::State& state) {

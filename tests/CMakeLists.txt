@@ -228,6 +228,9 @@ foreach(source IN LISTS BATDECK_COMPILE_FAIL_SOURCES)
         get_target_property(eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
         list(APPEND extra_includes ${eigen_includes})
     endif()
+    if(stem MATCHES "^user_profile_")  # a project's batdeck_user_profile.hpp on the path
+        list(APPEND extra_includes "${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/user_profile")
+    endif()
     batdeck_add_compile_fail_test("compile_fail.${stem}" "${source}" "${regex}"
         INCLUDE_DIRECTORIES ${extra_includes})
 endforeach()

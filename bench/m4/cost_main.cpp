@@ -481,8 +481,8 @@ extern "C" int batdeck_image_main() {
             (void)st.plain_controller(plain_measurement(st.plain.run(st.frame.data())), 0.030F);
         });
 
-        const auto a = st.kernel.filtered_values();
-        const auto b = st.portable.filtered_values();
+        const auto a = st.kernel.tracked_values();
+        const auto b = st.portable.tracked_values();
         bool same = dk.status == dp.status && dk.target == dp.target && dk.index == dp.index &&
                     std::memcmp(&dk.distance_m, &dp.distance_m, sizeof(float)) == 0;
         for (std::size_t j = 0; j < T; ++j) { same = same && a[j] == b[j]; }

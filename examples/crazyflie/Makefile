@@ -20,9 +20,13 @@ export BATDECK_SONICLIB_DIR := $(abspath $(SONICLIB_DIR))
 
 # The ICU-30201 talks SPI mode 3; the firmware's deck SPI driver is mode 0 unless it is built
 # with DECK_SPI_MODE3, which applies to every deck on the bus. Set to 0 to keep mode 0.
+# `override`: a plain += loses against `make EXTRA_CFLAGS=...` on the command line, which
+# would silently drive the ICU in mode 0 (ci/check.sh tests every way of passing it).
 BATDECK_SPI_MODE3 ?= 1
 ifeq ($(BATDECK_SPI_MODE3),1)
-EXTRA_CFLAGS += -DDECK_SPI_MODE3
+ifeq ($(filter -DDECK_SPI_MODE3,$(EXTRA_CFLAGS)),)
+override EXTRA_CFLAGS += -DDECK_SPI_MODE3
+endif
 endif
 
 # make -C does not update $(PWD), which oot.mk uses by default.
@@ -40,3 +44,13 @@ $(error Crazyflie firmware not found at $(CRAZYFLIE_BASE) (set CRAZYFLIE_BASE, s
 endif
 
 include $(CRAZYFLIE_BASE)/tools/make/oot.mk
+
+# The firmware's clean removes what lies under build/, but Kbuild writes an out-of-tree app's
+# objects next to its sources, where the next build would reuse them: remove them too.
+BATDECK_OBJECTS = \( -name '*.o' -o -name '*.a' -o -name '.*.cmd' -o -name '.*.d' \
+                  -o -name '.*.tmp' -o -name '*.su' \) -type f
+.PHONY: batdeck-clean-objects
+clean: batdeck-clean-objects
+batdeck-clean-objects:
+	find $(OOT) -maxdepth 1 $(BATDECK_OBJECTS) -delete
+	find $(OOT)/src $(wildcard $(OOT)/soniclib) $(BATDECK_OBJECTS) -delete

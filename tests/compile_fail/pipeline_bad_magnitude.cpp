@@ -8,7 +8,7 @@ struct NotAMagnitude {
 };
 
 int main() {
-    batdeck::EchoPipeline<340, NotAMagnitude, float, 3> p;
+    batdeck::EchoPipeline<340, 3, 20, 1, NotAMagnitude, float> p;
     (void)p;
     return 0;
 }

@@ -3,7 +3,7 @@
 #include "batdeck/dsp/pipeline.hpp"
 
 int main() {
-    batdeck::EchoPipeline<340, batdeck::SqrtfMagnitude, double, 3> p;
+    batdeck::EchoPipeline<340, 3, 20, 1, batdeck::SqrtfMagnitude, double> p;
     (void)p;
     return 0;
 }

@@ -3,7 +3,7 @@
 #include "batdeck/dsp/pipeline.hpp"
 
 int main() {
-    batdeck::EchoPipeline<8, batdeck::SqrtfMagnitude, float, 3, 9, 2> p;
+    batdeck::EchoPipeline<8, 3, 2, 9, batdeck::SqrtfMagnitude, float> p;
     (void)p;
     return 0;
 }

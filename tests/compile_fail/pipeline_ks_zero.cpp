@@ -3,7 +3,7 @@
 #include "batdeck/dsp/pipeline.hpp"
 
 int main() {
-    batdeck::EchoPipeline<340, batdeck::SqrtfMagnitude, batdeck::Mag16, 0> p;
+    batdeck::EchoPipeline<340, 0> p;
     (void)p;
     return 0;
 }

@@ -3,7 +3,7 @@
 #include "batdeck/dsp/pipeline.hpp"
 
 int main() {
-    batdeck::EchoPipeline<32, batdeck::SqrtfMagnitude, batdeck::Mag16, 3, 1, 32> p;
+    batdeck::EchoPipeline<32, 3, 32> p;
     (void)p;
     return 0;
 }

@@ -3,7 +3,7 @@
 #include "batdeck/dsp/pipeline.hpp"
 
 int main() {
-    batdeck::EchoPipeline<1, batdeck::SqrtfMagnitude, batdeck::Mag16, 3, 1, 0> p;
+    batdeck::EchoPipeline<1, 3, 0> p;
     (void)p;
     return 0;
 }

@@ -96,14 +96,11 @@ TEST(FirstPeak, ConstexprUse) {
     EXPECT_EQ(r(std::span<const int>(v)), 2U);
 }
 
-TEST(Ringdown, Mask) {
-    using M = batdeck::RingdownMask<20>;
-    static_assert(M::first_eligible == 20);
-    for (std::size_t i = 0; i < 20; ++i) { EXPECT_FALSE(M::eligible(i)) << i; }
-    for (std::size_t i = 20; i < 400; ++i) { EXPECT_TRUE(M::eligible(i)) << i; }
-    static_assert(batdeck::RingdownMask<0>::eligible(0));
-    // the paper's mask spans about 0.27 m at N = 4 (20 * 13.72 mm)
-    EXPECT_NEAR(20 * 0.01372, 0.27, 0.01);
+TEST(FirstPeak, CrossesIsStrictlyAbove) {
+    constexpr FirstPeakRanger<int> r{5};
+    static_assert(!r.crosses(5));
+    static_assert(r.crosses(6));
+    EXPECT_FALSE(r.crosses(4));
 }
 
 }  // namespace

@@ -130,7 +130,7 @@ TEST(CortexM4Kernel, PackedEmaEqualsSlowTimeEma) {
 // The kernel against a pipeline's portable loop over a sequence of frames.
 template <std::size_t N, std::size_t Ks>
 void check_kernel_on(std::span<const std::array<IqSample, N>> frames) {
-    using Pipeline = batdeck::EchoPipeline<N, batdeck::SqrtfMagnitude, Mag16, Ks, 1, 20>;
+    using Pipeline = batdeck::EchoPipeline<N, Ks>;
     Pipeline reference;
     alignas(4) std::array<Mag16, Pipeline::tracked + 2> state{};
     bool seeded = false;
@@ -142,7 +142,7 @@ void check_kernel_on(std::span<const std::array<IqSample, N>> frames) {
         seeded = true;
         const std::size_t expect = d.target ? std::size_t{d.index} - 20 : batdeck::no_crossing;
         ASSERT_EQ(first, expect) << "N " << N << " Ks " << Ks << " frame " << f;
-        const auto v = reference.filtered_values();
+        const auto v = reference.tracked_values();
         for (std::size_t k = 0; k < v.size(); ++k) {
             ASSERT_EQ(state[k], v[k])
                 << "N " << N << " Ks " << Ks << " frame " << f << " sample " << k;
@@ -210,7 +210,7 @@ TEST(CortexM4Kernel, AlignmentCheck) {
 TEST(CortexM4Kernel, PipelineStateIsWordAligned) {
     alignas(4) std::array<IqSample, 4> f{};
     const batdeck::reference_pipeline reference;
-    EXPECT_TRUE(k4::aligned(f.data(), reference.filtered_values().data()));
+    EXPECT_TRUE(k4::aligned(f.data(), reference.tracked_values().data()));
     const batdeck::adaptive_pipeline adaptive;
     EXPECT_TRUE(k4::aligned(f.data(), adaptive.filtered_values().data()));
     EXPECT_TRUE(k4::aligned(adaptive.ringdown_template().values().data(),

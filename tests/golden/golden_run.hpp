@@ -99,7 +99,7 @@ public:
     GoldenRunner() noexcept
         : controller_(controller_seed), loop_controller_(controller_seed),
           loop_(port_, loop_pipeline_, loop_controller_, std::span<IqSample>(loop_buffer_)) {
-        started_ = loop_.start(hal::MeasurementConfig{}) == hal::PortStatus::ok;
+        started_ = loop_.start(hal::MeasurementConfig{}).ok();
     }
     GoldenRunner(const GoldenRunner&) = delete;
     GoldenRunner& operator=(const GoldenRunner&) = delete;

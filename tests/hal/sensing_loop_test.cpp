@@ -17,6 +17,7 @@ using batdeck::hal::LoopStep;
 using batdeck::hal::MeasurementConfig;
 using batdeck::hal::PortStatus;
 using batdeck::hal::ReadResult;
+using batdeck::hal::StartStatus;
 
 enum class Fault {
     none,
@@ -37,7 +38,10 @@ public:
     float calibrated_f_op_hz = 49500.0F;
     bool configured = false;
 
+    bool refuse = false;
+
     PortStatus configure(const MeasurementConfig& c) {
+        if (refuse) { return PortStatus::bus_error; }
         period_us_ = std::uint64_t{c.period_ms} * 1000U;
         samples_ = c.samples;
         configured = true;
@@ -95,7 +99,7 @@ struct Rig {
 
 TEST(SensingLoop, StartTakesTheCalibratedFrequency) {
     Rig rig;
-    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
     EXPECT_EQ(rig.pipeline.settings().geometry.f_op_hz, 49500.0F);
     EXPECT_TRUE(rig.loop.configured());
 }
@@ -103,12 +107,29 @@ TEST(SensingLoop, StartTakesTheCalibratedFrequency) {
 TEST(SensingLoop, RefusesAMismatchedOrInvalidConfiguration) {
     Rig rig;
     MeasurementConfig c;
-    c.samples = 200;  // the pipeline is built for 340
-    EXPECT_EQ(rig.loop.start(c), PortStatus::bad_config);
+    c.samples = 200;  // the buffer holds 340
+    EXPECT_EQ(rig.loop.start(c), StartStatus::buffer_mismatch);
     c = {};
     c.period_ms = 10;  // shorter than the 27.2 ms of listening
-    EXPECT_EQ(rig.loop.start(c), PortStatus::bad_config);
+    const batdeck::hal::StartResult r = rig.loop.start(c);
+    EXPECT_EQ(r, StartStatus::bad_measurement);
+    EXPECT_EQ(r.measurement, batdeck::hal::MeasurementConfigStatus::bad_period);
+    EXPECT_STREQ(to_string(r), to_string(batdeck::hal::MeasurementConfigStatus::bad_period));
     EXPECT_FALSE(rig.port.configured);
+
+    // A 200-sample buffer and measurement, but a pipeline built for 340: another cause.
+    std::array<IqSample, 200> small{};
+    batdeck::hal::SensingLoop<FaultPort, batdeck::reference_pipeline> other{rig.port, rig.pipeline,
+                                                                            rig.controller, small};
+    c.period_ms = 30;
+    c.samples = 200;
+    EXPECT_EQ(other.start(c), StartStatus::pipeline_mismatch);
+
+    rig.port.refuse = true;
+    const batdeck::hal::StartResult refused = rig.loop.start(MeasurementConfig{});
+    EXPECT_EQ(refused, StartStatus::port_refused);
+    EXPECT_EQ(refused.port, PortStatus::bus_error);
+    EXPECT_FALSE(rig.loop.configured());
 }
 
 TEST(SensingLoop, StepBeforeStartIsNotConfiguredAndSafe) {
@@ -121,7 +142,7 @@ TEST(SensingLoop, StepBeforeStartIsNotConfiguredAndSafe) {
 
 TEST(SensingLoop, GoodFramesDriveTheController) {
     Rig rig;
-    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
     LoopStep s;
     for (int k = 0; k < 40; ++k) { s = rig.loop.step(); }
     ASSERT_TRUE(s.fresh());
@@ -140,7 +161,7 @@ TEST(SensingLoop, EveryFaultStopsForwardMotionWithinOnePeriodAndGoodDataResumes)
         Rig rig;
         rig.port.script.assign(30, Fault::none);
         rig.port.script.push_back(f);
-        ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+        ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
         LoopStep s;
         for (int k = 0; k < 30; ++k) { s = rig.loop.step(); }
         ASSERT_GT(s.setpoint.forward_mps, 0.4F) << "fault " << static_cast<int>(f);
@@ -158,7 +179,7 @@ TEST(SensingLoop, StatusesNameTheFault) {
     rig.port.script = {Fault::none,       Fault::timeout, Fault::bus_error,
                        Fault::short_read, Fault::none,    Fault::repeated_timestamp,
                        Fault::saturated,  Fault::all_zero};
-    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
     EXPECT_TRUE(rig.loop.step().fresh());
     EXPECT_EQ(rig.loop.step().port, PortStatus::timeout);
     EXPECT_EQ(rig.loop.step().port, PortStatus::bus_error);
@@ -174,7 +195,7 @@ TEST(SensingLoop, LongOutageHoversAfterTheTimeout) {
     rig.port.wall_m = 0.6F;  // turning
     rig.port.script.assign(30, Fault::none);
     for (int k = 0; k < 10; ++k) { rig.port.script.push_back(Fault::timeout); }
-    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
     LoopStep s;
     for (int k = 0; k < 30; ++k) { s = rig.loop.step(); }
     ASSERT_NE(s.setpoint.yaw_rate_dps, 0.0F);
@@ -193,7 +214,7 @@ TEST(SensingLoop, LongOutageHoversAfterTheTimeout) {
 
 TEST(SensingLoop, SinkReceivesEverySetpoint) {
     Rig rig;
-    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
     int calls = 0;
     batdeck::control::Setpoint last{};
     for (int k = 0; k < 5; ++k) {
@@ -206,13 +227,9 @@ TEST(SensingLoop, SinkReceivesEverySetpoint) {
     EXPECT_EQ(calls, 5);
 }
 
-}  // namespace
-
-namespace {
-
 TEST(SensingLoop, SenseRunsThePipelineWithoutTheController) {
     Rig rig;
-    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
     for (int k = 0; k < 10; ++k) {
         const LoopStep s = rig.loop.sense();
         EXPECT_TRUE(s.fresh());
@@ -228,18 +245,126 @@ TEST(SensingLoop, PipelineSettingsRefusedAreNamed) {
     Rig rig;
     batdeck::PipelineSettings s;
     s.threshold = -1.0F;
-    EXPECT_EQ(rig.loop.start(MeasurementConfig{}, s), PortStatus::bad_settings);
+    const batdeck::hal::StartResult r = rig.loop.start(MeasurementConfig{}, s);
+    EXPECT_EQ(r, StartStatus::settings_refused);
+    EXPECT_EQ(r.settings, batdeck::ConfigStatus::bad_threshold);
     EXPECT_FALSE(rig.loop.configured());
 }
 
 TEST(SensingLoop, SetThresholdKeepsTheCalibratedGeometry) {
     Rig rig;
-    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), PortStatus::ok);
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
     ASSERT_EQ(rig.pipeline.set_threshold(7000.0F), batdeck::ConfigStatus::ok);
     EXPECT_EQ(rig.pipeline.settings().threshold, 7000.0F);
     EXPECT_EQ(rig.pipeline.settings().geometry.f_op_hz, 49500.0F);
     EXPECT_EQ(rig.pipeline.set_threshold(0.0F), batdeck::ConfigStatus::bad_threshold);
     EXPECT_EQ(rig.pipeline.settings().threshold, 7000.0F);
+}
+
+TEST(SensingLoop, StartKeepsAThresholdSetBefore) {
+    Rig rig;
+    ASSERT_EQ(rig.pipeline.set_threshold(8000.0F), batdeck::ConfigStatus::ok);
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
+    EXPECT_EQ(rig.pipeline.settings().threshold, 8000.0F);  // not put back to 6000
+    EXPECT_EQ(rig.pipeline.settings().geometry.f_op_hz, 49500.0F);
+    // Settings given to start() are taken as given, f_op and ODR from the sensor.
+    batdeck::PipelineSettings s;
+    s.threshold = 7000.0F;
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}, s), StartStatus::ok);
+    EXPECT_EQ(rig.pipeline.settings().threshold, 7000.0F);
+    EXPECT_EQ(rig.pipeline.settings().geometry.f_op_hz, 49500.0F);
+}
+
+TEST(SensingLoop, AControllerIsSteppedByOneLoopOnly) {
+    Rig rig;
+    FaultPort port_b;
+    batdeck::reference_pipeline pipeline_b;
+    std::array<IqSample, 340> buffer_b{};
+    batdeck::hal::SensingLoop<FaultPort, batdeck::reference_pipeline> second{
+        port_b, pipeline_b, rig.controller, buffer_b};
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
+    EXPECT_EQ(second.start(MeasurementConfig{}), StartStatus::controller_in_use);
+    EXPECT_FALSE(second.configured());
+    EXPECT_FALSE(port_b.configured);  // refused before touching the sensor
+    // Stepping both anyway: the refused loop does not move the controller.
+    for (int k = 0; k < 5; ++k) {
+        (void)rig.loop.step();
+        (void)second.step();
+    }
+    EXPECT_NEAR(rig.controller.last().forward_mps, 0.25F, 1e-6F);  // 5 x 0.05, not 0.50
+    EXPECT_NEAR(rig.controller.elapsed_s(), 0.15F, 1e-6F);
+    // Restarting the owner is fine; after stop() the other loop may take over.
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
+    rig.loop.stop();
+    EXPECT_FALSE(rig.loop.configured());
+    EXPECT_EQ(second.start(MeasurementConfig{}), StartStatus::ok);
+}
+
+// Two sensors, one controller.
+struct TwoSensorRig {
+    using Channel = batdeck::hal::SensorChannel<FaultPort, batdeck::reference_pipeline>;
+    std::array<FaultPort, 2> ports;
+    std::array<batdeck::reference_pipeline, 2> pipelines;
+    batdeck::control::OaController controller{5};
+    std::array<std::array<IqSample, 340>, 2> buffers{};
+    batdeck::hal::MultiSensorLoop<Channel, 2> loop{
+        {Channel{ports[0], pipelines[0], buffers[0]}, Channel{ports[1], pipelines[1], buffers[1]}},
+        controller};
+};
+
+TEST(MultiSensorLoop, StepsTheControllerOncePerPeriodWithTheNearestObstacle) {
+    TwoSensorRig rig;
+    rig.ports[0].wall_m = 3.0F;
+    rig.ports[1].wall_m = 1.0F;
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
+    EXPECT_TRUE(rig.loop.configured());
+    batdeck::hal::MultiLoopStep<2> s;
+    for (int k = 0; k < 5; ++k) { s = rig.loop.step(); }
+    ASSERT_TRUE(s.fresh());
+    ASSERT_TRUE(s.sensors[0].detection.has_target());
+    ASSERT_TRUE(s.sensors[1].detection.has_target());
+    EXPECT_EQ(s.measurement.distance_m, s.sensors[1].detection.distance_m);
+    EXPECT_LT(s.sensors[1].detection.distance_m, s.sensors[0].detection.distance_m);
+    EXPECT_NEAR(s.setpoint.forward_mps, 0.25F, 1e-6F);  // once per period: 5 x 0.05
+    EXPECT_NEAR(rig.controller.elapsed_s(), 0.15F, 1e-6F);
+    EXPECT_NEAR(rig.controller.distance_m(), s.sensors[1].detection.distance_m, 1e-6F);
+}
+
+TEST(MultiSensorLoop, OneSensorWithoutFreshDataStopsForwardMotion) {
+    TwoSensorRig rig;
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
+    for (int k = 0; k < 5; ++k) { (void)rig.loop.step(); }
+    rig.ports[1].script = {Fault::timeout};
+    const batdeck::hal::MultiLoopStep<2> s = rig.loop.step();
+    EXPECT_TRUE(s.sensors[0].fresh());
+    EXPECT_EQ(s.sensors[1].port, PortStatus::timeout);
+    EXPECT_FALSE(s.fresh());
+    EXPECT_EQ(s.setpoint.forward_mps, 0.0F);
+    EXPECT_EQ(s.mode, batdeck::control::OaMode::dropout);
+}
+
+TEST(MultiSensorLoop, SaysWhichSensorRefusedAndReleasesTheController) {
+    TwoSensorRig rig;
+    rig.ports[1].refuse = true;
+    std::size_t which = 9;
+    const batdeck::hal::StartResult r = rig.loop.start(MeasurementConfig{}, &which);
+    EXPECT_EQ(r, StartStatus::port_refused);
+    EXPECT_EQ(which, 1U);
+    EXPECT_FALSE(rig.loop.configured());
+    EXPECT_FALSE(rig.controller.claimed());
+}
+
+TEST(MultiSensorLoop, NearestOfNeedsEverySensor) {
+    std::array<LoopStep, 3> steps{};
+    EXPECT_EQ(batdeck::hal::nearest_of(steps).kind, batdeck::control::RangeMeasurement::Kind::free);
+    steps[1].detection.target = true;
+    steps[1].detection.distance_m = 2.0F;
+    steps[2].detection.target = true;
+    steps[2].detection.distance_m = 0.5F;
+    EXPECT_EQ(batdeck::hal::nearest_of(steps).distance_m, 0.5F);
+    steps[0].stale = true;
+    EXPECT_EQ(batdeck::hal::nearest_of(steps).kind,
+              batdeck::control::RangeMeasurement::Kind::no_data);
 }
 
 }  // namespace

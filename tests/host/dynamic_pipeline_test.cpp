@@ -8,6 +8,8 @@
 
 #include <array>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace {
@@ -30,8 +32,8 @@ void expect_same(const Detection& a, const Detection& b, int frame) {
 template <class Fixed>
 void compare(PipelineShape shape, unsigned seed) {
     Fixed fixed;
+    ASSERT_EQ(shape, Fixed::shape());  // one shape type: the fixed pipeline's own
     DynamicEchoPipeline dynamic(shape);
-    ASSERT_TRUE(shape.problem().empty()) << shape.problem();
     batdeck::host::SyntheticEcho echo(seed);
     std::vector<IqSample> frame(Fixed::samples);
     std::mt19937 rng(seed);
@@ -57,14 +59,11 @@ TEST(DynamicEchoPipeline, MatchesOtherShapes) {
     using batdeck::ExactMagnitude;
     using batdeck::Mag16;
     using batdeck::SqrtfMagnitude;
-    compare<EchoPipeline<340, SqrtfMagnitude, Mag16, 5, 3, 20>>(
-        {340, 20, 5, 3, MagnitudeKind::sqrtf}, 2);
-    compare<EchoPipeline<200, ExactMagnitude, Mag16, 1, 1, 30>>(
-        {200, 30, 1, 1, MagnitudeKind::exact}, 3);
-    compare<EchoPipeline<170, AlphaMaxBetaMin, Mag16, 4, 2, 10>>(
+    compare<EchoPipeline<340, 5, 20, 3>>({340, 20, 5, 3, MagnitudeKind::sqrtf}, 2);
+    compare<EchoPipeline<200, 1, 30, 1, ExactMagnitude>>({200, 30, 1, 1, MagnitudeKind::exact}, 3);
+    compare<EchoPipeline<170, 4, 10, 2, AlphaMaxBetaMin>>(
         {170, 10, 4, 2, MagnitudeKind::alpha_max_beta_min}, 4);
-    compare<EchoPipeline<340, SqrtfMagnitude, Mag16, 3, 5, 2>>({340, 2, 3, 5, MagnitudeKind::sqrtf},
-                                                               5);
+    compare<EchoPipeline<340, 3, 2, 5>>({340, 2, 3, 5, MagnitudeKind::sqrtf}, 5);
 }
 
 TEST(DynamicEchoPipeline, AmplitudeFramesMatch) {
@@ -80,12 +79,57 @@ TEST(DynamicEchoPipeline, AmplitudeFramesMatch) {
 }
 
 TEST(DynamicEchoPipeline, ShapeProblemsAreNamed) {
-    EXPECT_FALSE((PipelineShape{340, 340, 3, 1, MagnitudeKind::sqrtf}).problem().empty());
-    EXPECT_FALSE((PipelineShape{340, 20, 6, 1, MagnitudeKind::sqrtf}).problem().empty());
-    EXPECT_FALSE((PipelineShape{340, 20, 0, 1, MagnitudeKind::sqrtf}).problem().empty());
-    EXPECT_FALSE((PipelineShape{340, 20, 3, 0, MagnitudeKind::sqrtf}).problem().empty());
-    EXPECT_FALSE((PipelineShape{1, 0, 3, 1, MagnitudeKind::sqrtf}).problem().empty());
-    EXPECT_TRUE((PipelineShape{}).problem().empty());
+    using batdeck::ShapeStatus;
+    EXPECT_EQ((PipelineShape{340, 340, 3, 1, MagnitudeKind::sqrtf}).validate(),
+              ShapeStatus::bad_ringdown);
+    EXPECT_EQ((PipelineShape{340, 20, 6, 1, MagnitudeKind::sqrtf}).validate(),
+              ShapeStatus::bad_slow_time);
+    EXPECT_EQ((PipelineShape{340, 20, 0, 1, MagnitudeKind::sqrtf}).validate(),
+              ShapeStatus::bad_slow_time);
+    EXPECT_EQ((PipelineShape{340, 20, 3, 0, MagnitudeKind::sqrtf}).validate(),
+              ShapeStatus::bad_fast_time);
+    EXPECT_EQ((PipelineShape{1, 0, 3, 1, MagnitudeKind::sqrtf}).validate(),
+              ShapeStatus::bad_sample_count);
+    EXPECT_EQ((PipelineShape{340, 20, 3, 1, MagnitudeKind::custom}).validate(),
+              ShapeStatus::bad_magnitude);
+    EXPECT_EQ((PipelineShape{}).validate(), ShapeStatus::ok);
+    EXPECT_EQ(PipelineShape{}, batdeck::reference_pipeline::shape());
+}
+
+TEST(DynamicEchoPipeline, RefusesAnInvalidShapeWithTheReason) {
+    // K_s = 6 has no division-free exact rounding: refused, never run as another K_s.
+    try {
+        const DynamicEchoPipeline p(PipelineShape{340, 20, 6, 1, MagnitudeKind::sqrtf});
+        FAIL() << "K_s = 6 was accepted as " << p.shape().ks;
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("K_s must be"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(DynamicEchoPipeline(PipelineShape{340, 340, 3, 1, MagnitudeKind::sqrtf}),
+                 std::invalid_argument);
+}
+
+TEST(DynamicEchoPipeline, SetThresholdKeepsTheRestAndRefusesNonsense) {
+    DynamicEchoPipeline p;
+    batdeck::PipelineSettings s;
+    s.refine = true;
+    ASSERT_EQ(p.configure(s), batdeck::ConfigStatus::ok);
+    ASSERT_EQ(p.set_threshold(8000.0F), batdeck::ConfigStatus::ok);
+    EXPECT_EQ(p.settings().threshold, 8000.0F);
+    EXPECT_TRUE(p.settings().refine);
+    EXPECT_EQ(p.set_threshold(0.0F), batdeck::ConfigStatus::bad_threshold);
+    EXPECT_EQ(p.settings().threshold, 8000.0F);
+}
+
+TEST(DynamicEchoPipeline, FilteredValuesCoverTheWholeFrame) {
+    DynamicEchoPipeline p;
+    std::vector<IqSample> frame(340, IqSample{300, 400});
+    (void)p.process(frame);
+    const auto v = p.filtered_values();
+    ASSERT_EQ(v.size(), 340U);
+    EXPECT_EQ(v[0], 0);
+    EXPECT_EQ(v[19], 0);
+    EXPECT_EQ(v[20], batdeck::to_mag16(500.0F));
+    EXPECT_EQ(batdeck::from_mag16(v[339]), p.filtered(339));
 }
 
 TEST(DynamicEchoPipeline, WrongLengthIsRejected) {

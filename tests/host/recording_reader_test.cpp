@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // RecordingReader: the three formats behind one run-time choice (what batdeck-replay uses).
 
+#include <batdeck/hal/measurement.hpp>
 #include <gtest/gtest.h>
 
 #include <cstddef>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "batdeck/host/formats.hpp"
@@ -43,7 +45,10 @@ TEST(RecordingReader, FormatNames) {
     EXPECT_TRUE(batdeck::host::sample_kind_from("iq", k));
     EXPECT_EQ(k, SampleKind::iq);
     EXPECT_FALSE(batdeck::host::sample_kind_from("IQ", k));
-    EXPECT_STREQ(batdeck::host::to_string(SampleKind::amplitude), "amp");
+    EXPECT_STREQ(batdeck::to_string(SampleKind::amplitude), "amp");
+    EXPECT_STREQ(batdeck::to_string(SampleKind::iq), "iq");
+    // One type for recordings and the sensor configuration: the two cannot disagree.
+    static_assert(std::is_same_v<SampleKind, batdeck::hal::SampleFormat>);
 }
 
 TEST(RecordingReader, AmplitudeCsv) {

@@ -35,7 +35,7 @@ using World = batdeck_test::SimulatedSensor;
 // peaks" refers to.
 float local_noise_peak(Conditions c, int index) {
     World w({c.floor_mean, c.ringdown_len, c.burst_prob, c.seed + 1000});
-    batdeck::EchoPipeline<n_samples, batdeck::SqrtfMagnitude, batdeck::Mag16, 3, 1, 0> p;
+    batdeck::EchoPipeline<n_samples, 3, 0> p;
     batdeck::PipelineSettings s;
     s.threshold = 32000.0F;
     EXPECT_EQ(p.configure(s), batdeck::ConfigStatus::ok);

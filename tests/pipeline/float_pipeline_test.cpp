@@ -101,18 +101,18 @@ TEST(FloatPipeline, ReferenceFloatPipelineIsThePapersChain) {
 
 TEST(FloatPipeline, DetectsEchoes) {
     detects_echoes<batdeck::reference_float_pipeline>(1);
-    detects_echoes<EchoPipeline<340, ExactMagnitude, float>>(2);
-    detects_echoes<EchoPipeline<340, AlphaMaxBetaMin, float>>(3);
-    detects_echoes<EchoPipeline<340, ExactMagnitude, Mag16>>(4);
-    detects_echoes<EchoPipeline<340, AlphaMaxBetaMin, Mag16>>(5);
+    detects_echoes<EchoPipeline<340, 3, 20, 1, ExactMagnitude, float>>(2);
+    detects_echoes<EchoPipeline<340, 3, 20, 1, AlphaMaxBetaMin, float>>(3);
+    detects_echoes<EchoPipeline<340, 3, 20, 1, ExactMagnitude>>(4);
+    detects_echoes<EchoPipeline<340, 3, 20, 1, AlphaMaxBetaMin>>(5);
 }
 
 TEST(FloatPipeline, FilteredValuesAreTheMagnitudeStage) {
     std::mt19937 rng(6);
     const Frame f = noise_frame(rng);
     batdeck::reference_float_pipeline s;
-    EchoPipeline<340, ExactMagnitude, float> e;
-    EchoPipeline<340, AlphaMaxBetaMin, float> a;
+    EchoPipeline<340, 3, 20, 1, ExactMagnitude, float> e;
+    EchoPipeline<340, 3, 20, 1, AlphaMaxBetaMin, float> a;
     (void)s.process(f);
     (void)e.process(f);
     (void)a.process(f);
@@ -204,7 +204,7 @@ TEST(FloatPipeline, BoxKf3HandComputed) {
     // one frame (seeds the EMA, so filtered = box output), flat 1700 with echoes:
     //  - a single sample of 9000 at 100: means 4133.3, 4133.3, 4133.3 -> not detected
     //  - three samples of 9000 at 200..202: 4133.3, 6566.7 -> detected at 201
-    using P = EchoPipeline<340, SqrtfMagnitude, float, 3, 3>;
+    using P = EchoPipeline<340, 3, 20, 3, SqrtfMagnitude, float>;
     static_assert(P::fast_time_length == 3);
     static_assert(P::first_computed == 18);
     P p;
@@ -224,7 +224,7 @@ TEST(FloatPipeline, BoxKf3HandComputed) {
     EXPECT_NEAR(static_cast<double>(d.amplitude), (1700.0 + 18000.0) / 3.0, 1e-3);
 
     // the same chain with 16-bit state
-    EchoPipeline<340, SqrtfMagnitude, Mag16, 3, 3> q;
+    EchoPipeline<340, 3, 20, 3> q;
     const Detection e = q.process(f);
     ASSERT_TRUE(e.target);
     EXPECT_EQ(e.index, 201);
@@ -240,7 +240,7 @@ TEST(FloatPipeline, BoxHistoryReachesIntoTheMask) {
     Frame f = flat_frame(1700);
     f[18] = IqSample{9000, 0};
     f[19] = IqSample{9000, 0};
-    EchoPipeline<340, SqrtfMagnitude, float, 3, 3> box3;
+    EchoPipeline<340, 3, 20, 3, SqrtfMagnitude, float> box3;
     const Detection d = box3.process(f);
     ASSERT_TRUE(d.target);
     EXPECT_EQ(d.index, 20);
@@ -251,14 +251,14 @@ TEST(FloatPipeline, BoxHistoryReachesIntoTheMask) {
     // samples before R - K_f + 1 are not used at all
     Frame g = flat_frame(1700);
     g[17] = IqSample{32767, 0};
-    EchoPipeline<340, SqrtfMagnitude, float, 3, 3> box3b;
+    EchoPipeline<340, 3, 20, 3, SqrtfMagnitude, float> box3b;
     EXPECT_FALSE(box3b.process(g).target);
     EXPECT_NEAR(static_cast<double>(box3b.filtered(20)), 1700.0, 1e-3);
 }
 
 TEST(FloatPipeline, BoxLongerThanTheMaskPadsWithZeros) {
     // K_f - 1 > R: the box starts at sample 0 and the samples before it count as zero.
-    using P = EchoPipeline<16, SqrtfMagnitude, float, 1, 8, 4>;
+    using P = EchoPipeline<16, 1, 4, 8, SqrtfMagnitude, float>;
     static_assert(P::first_computed == 0);
     P p;
     std::array<IqSample, 16> f{};
@@ -279,7 +279,7 @@ TEST(FloatPipeline, BoxLongerThanTheMaskPadsWithZeros) {
 
 TEST(FloatPipeline, BoxStateDoesNotLeakAcrossFrames) {
     // The box restarts with every frame: the last samples of one frame never enter the next.
-    EchoPipeline<340, SqrtfMagnitude, float, 1, 3> p;  // K_s = 1: filtered = box output
+    EchoPipeline<340, 1, 20, 3, SqrtfMagnitude, float> p;  // K_s = 1: filtered = box output
     Frame f = flat_frame(1700);
     f[338] = IqSample{32767, 0};
     f[339] = IqSample{32767, 0};

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <iterator>
 #include <limits>
 #include <ostream>
 #include <random>
@@ -615,10 +616,18 @@ TEST_P(ReferencePipelineOnBothPaths, FilteredAccessors) {
     EXPECT_EQ(p.filtered(339), 1700.0F);
     EXPECT_EQ(p.filtered(340), 0.0F) << "0 past the end";
     EXPECT_EQ(p.filtered(100000), 0.0F);
-    const auto v = p.filtered_values();
+    const auto v = p.tracked_values();
     static_assert(decltype(v)::extent == 320);
     EXPECT_EQ(v[0], 3400);
     EXPECT_EQ(v[319], 3400);
+    // filtered_values() covers the whole frame, as in every pipeline: 0 inside the mask.
+    const auto all = p.filtered_values();
+    ASSERT_EQ(all.size(), 340U);
+    EXPECT_EQ(all[0], 0);
+    EXPECT_EQ(all[19], 0);
+    EXPECT_EQ(all[20], 3400);
+    EXPECT_EQ(all[339], 3400);
+    EXPECT_EQ(std::distance(all.begin(), all.end()), 340);
 }
 
 }  // namespace

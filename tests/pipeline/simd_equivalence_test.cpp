@@ -117,8 +117,8 @@ void compare_paths(std::uint32_t seed, int frames) {
         ASSERT_TRUE(same(a, b)) << "frame " << frame;
         targets += a.has_target() ? 1 : 0;
         rejected += a.valid() ? 0 : 1;
-        const auto va = fast.filtered_values();
-        const auto vb = portable.filtered_values();
+        const auto va = fast.tracked_values();
+        const auto vb = portable.tracked_values();
         ASSERT_TRUE(std::equal(va.begin(), va.end(), vb.begin()))
             << "state differs after frame " << frame;
     }
@@ -131,27 +131,27 @@ void compare_paths(std::uint32_t seed, int frames) {
 TEST(PipelineSimd, ReferencePipeline) { compare_paths<batdeck::reference_pipeline>(1, 4000); }
 
 TEST(PipelineSimd, SlowTimeLengths) {
-    compare_paths<EchoPipeline<340, SqrtfMagnitude, Mag16, 1>>(2, 1000);
-    compare_paths<EchoPipeline<340, SqrtfMagnitude, Mag16, 2>>(3, 1000);
-    compare_paths<EchoPipeline<340, SqrtfMagnitude, Mag16, 3>>(4, 1000);
-    compare_paths<EchoPipeline<340, SqrtfMagnitude, Mag16, 4>>(5, 1000);
-    compare_paths<EchoPipeline<340, SqrtfMagnitude, Mag16, 5>>(6, 1000);
-    compare_paths<EchoPipeline<340, SqrtfMagnitude, Mag16, 7>>(7, 1000);
+    compare_paths<EchoPipeline<340, 1>>(2, 1000);
+    compare_paths<EchoPipeline<340, 2>>(3, 1000);
+    compare_paths<EchoPipeline<340>>(4, 1000);
+    compare_paths<EchoPipeline<340, 4>>(5, 1000);
+    compare_paths<EchoPipeline<340, 5>>(6, 1000);
+    compare_paths<EchoPipeline<340, 7>>(7, 1000);
 }
 
 TEST(PipelineSimd, TrackedCountsThatAreNotVectorMultiples) {
     // tracked = N - R: 67 (8 * 8 + 3), 13, 1, 333 (with R = 7)
-    compare_paths<EchoPipeline<87, SqrtfMagnitude, Mag16, 3>>(8, 1500);
-    compare_paths<EchoPipeline<33, SqrtfMagnitude, Mag16, 5>>(9, 1500);
-    compare_paths<EchoPipeline<21, SqrtfMagnitude, Mag16, 2>>(10, 1500);
-    compare_paths<EchoPipeline<340, SqrtfMagnitude, Mag16, 3, 1, 7>>(11, 1000);
-    compare_paths<EchoPipeline<1360, SqrtfMagnitude, Mag16, 3>>(12, 300);
+    compare_paths<EchoPipeline<87>>(8, 1500);
+    compare_paths<EchoPipeline<33, 5>>(9, 1500);
+    compare_paths<EchoPipeline<21, 2>>(10, 1500);
+    compare_paths<EchoPipeline<340, 3, 7>>(11, 1000);
+    compare_paths<EchoPipeline<1360>>(12, 300);
 }
 
 TEST(PipelineSimd, OtherStagesHaveNoKernelAndStillAgree) {
-    compare_paths<EchoPipeline<340, batdeck::ExactMagnitude, Mag16, 3>>(13, 500);
-    compare_paths<EchoPipeline<340, SqrtfMagnitude, Mag16, 3, 3>>(14, 500);
-    compare_paths<EchoPipeline<340, SqrtfMagnitude, float, 3>>(15, 500);
+    compare_paths<EchoPipeline<340, 3, 20, 1, batdeck::ExactMagnitude>>(13, 500);
+    compare_paths<EchoPipeline<340, 3, 20, 3>>(14, 500);
+    compare_paths<EchoPipeline<340, 3, 20, 1, SqrtfMagnitude, float>>(15, 500);
 }
 
 TEST(PipelineSimd, CornerFrames) {
@@ -174,8 +174,8 @@ TEST(PipelineSimd, CornerFrames) {
                     f[k] = k < 20 ? b : ((k + static_cast<std::size_t>(frame)) % 3 == 0 ? b : a);
                 }
                 ASSERT_TRUE(same(fast.process(f), portable.process_portable(f)));
-                const auto va = fast.filtered_values();
-                const auto vb = portable.filtered_values();
+                const auto va = fast.tracked_values();
+                const auto vb = portable.tracked_values();
                 ASSERT_TRUE(std::equal(va.begin(), va.end(), vb.begin()));
             }
         }

@@ -167,7 +167,7 @@ TEST(SimPort, TheFirmwareSensingLoopRunsOnIt) {
     std::vector<IqSample> buffer(340);
     batdeck::hal::SensingLoop<batdeck::sim::SimPort, batdeck::reference_pipeline> loop(
         port, pipeline, controller, buffer);
-    ASSERT_EQ(loop.start(batdeck::hal::MeasurementConfig{}), batdeck::hal::PortStatus::ok);
+    ASSERT_TRUE(loop.start(batdeck::hal::MeasurementConfig{}).ok());
     EXPECT_FLOAT_EQ(pipeline.settings().geometry.f_op_hz, 48800.0F);  // the port's f_op
     for (int i = 0; i < 5; ++i) {
         world.time_s += 0.030;

@@ -105,13 +105,9 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
     batdeck::hal::SensingLoop<batdeck::host::ReplayPort, Pipeline, batdeck::control::OaController,
                               Sample>
         loop(port, pipeline, controller, buffer);
-    if (const auto s = loop.start(config, settings); s != batdeck::hal::PortStatus::ok) {
-        const auto why = batdeck::hal::validate(config);
-        fmt::print(stderr, "batdeck-replay: {}: cannot start: {}{}\n", reader.name(),
-                   batdeck::hal::to_string(s),
-                   why != batdeck::hal::MeasurementConfigStatus::ok
-                       ? std::string(" (") + batdeck::hal::to_string(why) + ")"
-                       : std::string());
+    if (const auto s = loop.start(config, settings); !s.ok()) {
+        fmt::print(stderr, "batdeck-replay: {}: cannot start: {}\n", reader.name(),
+                   batdeck::hal::to_string(s));
         return 1;
     }
 
@@ -354,8 +350,9 @@ int main(int argc, char** argv) {
     shape.magnitude = opt.magnitude == "exact"  ? batdeck::host::MagnitudeKind::exact
                       : opt.magnitude == "fast" ? batdeck::host::MagnitudeKind::alpha_max_beta_min
                                                 : batdeck::host::MagnitudeKind::sqrtf;
-    if (const std::string problem = shape.problem(); !problem.empty()) {
-        fmt::print(stderr, "batdeck-replay: {}\n", problem);
+    if (const batdeck::ShapeStatus problem = shape.validate();
+        problem != batdeck::ShapeStatus::ok) {
+        fmt::print(stderr, "batdeck-replay: {}\n", batdeck::to_string(problem));
         return 1;
     }
 

@@ -91,6 +91,75 @@ echo "largest stack frames (bytes):"
 # that sort then gets would fail the check (exit 141)
 cat "$out"/m4/*.su | sort -t$'\t' -k2 -n -r | sed -n '1,8s/^/    /p'
 
+# 4. The app's Makefile against a stand-in of the firmware's make (ci/fake-firmware): the SPI
+#    mode define reaches the firmware however EXTRA_CFLAGS is passed (command line,
+#    environment, not at all), BATDECK_SPI_MODE3=0 drops it, and `make clean` removes the
+#    objects Kbuild leaves next to the app's sources.
+if command -v make >/dev/null; then
+    fw="$here/fake-firmware"
+    mk=(make --no-print-directory -C "$app" CRAZYFLIE_BASE="$fw" SONICLIB_DIR="$here/stubs")
+    spi_mode3() { # prints the firmware make's command line of a dry run, checks the define
+        local want="$1"
+        shift
+        local line
+        line="$("$@" -n all | grep -- "-C $fw" | head -n 1)"
+        if [ "$want" = yes ] && ! grep -q -- "-DDECK_SPI_MODE3" <<<"$line"; then
+            echo "error: DECK_SPI_MODE3 lost: $*" >&2
+            echo "$line" >&2
+            exit 1
+        fi
+        if [ "$want" = no ] && grep -q -- "-DDECK_SPI_MODE3" <<<"$line"; then
+            echo "error: DECK_SPI_MODE3 kept although BATDECK_SPI_MODE3=0: $*" >&2
+            exit 1
+        fi
+    }
+    echo "MAKE DECK_SPI_MODE3 with and without EXTRA_CFLAGS"
+    spi_mode3 yes "${mk[@]}"
+    spi_mode3 yes "${mk[@]}" EXTRA_CFLAGS="-DBATDECK_INT1_IO=4"
+    spi_mode3 yes env EXTRA_CFLAGS="-DBATDECK_INT1_IO=4" "${mk[@]}"
+    spi_mode3 yes "${mk[@]}" EXTRA_CFLAGS="-DDECK_SPI_MODE3"
+    spi_mode3 no "${mk[@]}" BATDECK_SPI_MODE3=0 EXTRA_CFLAGS="-DX"
+    grep -q -- '-DBATDECK_INT1_IO=4' <<<"$("${mk[@]}" -n all EXTRA_CFLAGS=-DBATDECK_INT1_IO=4)" || {
+        echo "error: the user's EXTRA_CFLAGS did not reach the firmware" >&2
+        exit 1
+    }
+
+    echo "MAKE clean removes the app's objects"
+    copy="$out/app-copy"
+    rm -rf "$copy"
+    mkdir -p "$copy"
+    cp -R "$app/." "$copy/"
+    rm -rf "$copy/build"
+    touch "$copy/src/icu_board.o" "$copy/src/.icu_board.o.cmd" "$copy/src/cxx/app_main.o" \
+        "$copy/src/cxx/.app_main.o.d" "$copy/src/built-in.o" "$copy/built-in.o"
+    make --no-print-directory -s -C "$copy" CRAZYFLIE_BASE="$fw" SONICLIB_DIR="$here/stubs" \
+        BATDECK_ROOT="$root" clean >/dev/null
+    left="$(find "$copy" \( -name '*.o' -o -name '.*.cmd' -o -name '.*.d' \) -print)"
+    if [ -n "$left" ]; then
+        echo "error: make clean left the app's objects:" >&2
+        echo "$left" >&2
+        exit 1
+    fi
+    [ -f "$copy/src/icu_board.c" ] || {
+        echo "error: make clean removed a source" >&2
+        exit 1
+    }
+    rm -rf "$copy"
+
+    echo "CPP INT1 pin choices (src/batdeck_board.h)"
+    for io in 2 4; do
+        "${prefix}gcc" -E -dM -DBATDECK_INT1_IO=$io "$app/src/batdeck_board.h" |
+            grep -q "BATDECK_INT1_EXTI_CALLBACK EXTI$([ $io = 2 ] && echo 5 || echo 12)_Callback" || {
+            echo "error: BATDECK_INT1_IO=$io does not select its EXTI line" >&2
+            exit 1
+        }
+    done
+    if "${prefix}gcc" -E -DBATDECK_INT1_IO=3 "$app/src/batdeck_board.h" >/dev/null 2>&1; then
+        echo "error: INT1 on IO3 (EXTI line 4, the syslink flow-control pin's) was accepted" >&2
+        exit 1
+    fi
+fi
+
 if [ "$host" = 1 ]; then
     hcxx="${HOST_CXX:-c++}"
     echo "HOST host_check.cpp"

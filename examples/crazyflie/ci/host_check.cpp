@@ -177,7 +177,7 @@ struct Rig {
 
 void check_flight() {
     Rig rig;
-    CHECK(rig.app.start(batdeck_cf::paper_measurement()) == PortStatus::ok);
+    CHECK(rig.app.start(batdeck_cf::paper_measurement()).ok());
     batdeck_cf::AppOutput o = rig.tick();
     CHECK(!o.send && o.state == FlightState::idle && o.step.fresh());
 
@@ -253,7 +253,7 @@ void check_flight() {
 
 void check_sensor_loss() {
     Rig rig;
-    CHECK(rig.app.start(batdeck_cf::paper_measurement()) == PortStatus::ok);
+    CHECK(rig.app.start(batdeck_cf::paper_measurement()).ok());
     rig.params.enable = true;
     batdeck_cf::AppOutput o;
     for (int k = 0; k < 60; ++k) { o = rig.tick(); }
@@ -291,7 +291,10 @@ void check_sensor_loss() {
 void check_no_sensor() {
     Rig rig;
     rig.bus.open_ok = false;
-    CHECK(rig.app.start(batdeck_cf::paper_measurement()) == PortStatus::bus_error);
+    {
+        const batdeck::hal::StartResult r = rig.app.start(batdeck_cf::paper_measurement());
+        CHECK(r == batdeck::hal::StartStatus::port_refused && r.port == PortStatus::bus_error);
+    }
     rig.params.enable = true;
     batdeck_cf::AppOutput o = rig.tick();
     CHECK(!o.send && o.state == FlightState::locked_out);

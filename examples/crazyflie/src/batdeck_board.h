@@ -7,12 +7,15 @@
  *   CS     DECK_GPIO_IO1 (PB8), active low
  *   INT1   DECK_GPIO_IO2 (PB5) -> EXTI line 5 (EXTI9_5 interrupt, EXTI5_Callback)
  *
- * The INT1 pin, its EXTI port/pin source/line and its callback must match each other:
- *   IO1 PB8  EXTI_PortSourceGPIOB EXTI_PinSource8  EXTI_Line8  EXTI8_Callback
- *   IO2 PB5  EXTI_PortSourceGPIOB EXTI_PinSource5  EXTI_Line5  EXTI5_Callback
- *   IO3 PB4  EXTI_PortSourceGPIOB EXTI_PinSource4  EXTI_Line4  EXTI4_Callback
- *   IO4 PC12 EXTI_PortSourceGPIOC EXTI_PinSource12 EXTI_Line12 EXTI12_Callback
- * Another deck driver that defines the same EXTIn_Callback fails to link (duplicate symbol).
+ * INT1 needs an EXTI line that no firmware driver owns. An STM32 EXTI line serves one pin
+ * number on one port, and its EXTIn_Callback is a single symbol, so BATDECK_INT1_IO picks one
+ * of the two deck pins whose line is free in a default build:
+ *   2  IO2 PB5   EXTI line 5   EXTI5_Callback   (the default; the Loco deck takes line 5
+ *                                                only with its alternative pins)
+ *   4  IO4 PC12  EXTI line 12  EXTI12_Callback  (then CS must stay off IO4)
+ * IO3 (PB4) is refused: line 4 belongs to the syslink flow-control pin (PA4, EXTI4_Callback
+ * in the firmware's uart_syslink.c). IO1 (PB8) is the chip select; line 8 is the load-cell
+ * deck's.
  */
 #ifndef BATDECK_BOARD_H
 #define BATDECK_BOARD_H
@@ -21,12 +24,25 @@
 #define BATDECK_CS_PIN DECK_GPIO_IO1
 #endif
 
-#ifndef BATDECK_INT1_PIN
+#ifndef BATDECK_INT1_IO
+#define BATDECK_INT1_IO 2
+#endif
+#if BATDECK_INT1_IO == 2
 #define BATDECK_INT1_PIN DECK_GPIO_IO2
 #define BATDECK_INT1_EXTI_PORT_SOURCE EXTI_PortSourceGPIOB
 #define BATDECK_INT1_EXTI_PIN_SOURCE EXTI_PinSource5
 #define BATDECK_INT1_EXTI_LINE EXTI_Line5
 #define BATDECK_INT1_EXTI_CALLBACK EXTI5_Callback
+#elif BATDECK_INT1_IO == 4
+#define BATDECK_INT1_PIN DECK_GPIO_IO4
+#define BATDECK_INT1_EXTI_PORT_SOURCE EXTI_PortSourceGPIOC
+#define BATDECK_INT1_EXTI_PIN_SOURCE EXTI_PinSource12
+#define BATDECK_INT1_EXTI_LINE EXTI_Line12
+#define BATDECK_INT1_EXTI_CALLBACK EXTI12_Callback
+#elif BATDECK_INT1_IO == 3
+#error "BatDeck: INT1 cannot be on IO3 (PB4): EXTI line 4 is the syslink flow-control pin's (EXTI4_Callback in uart_syslink.c); use BATDECK_INT1_IO=4"
+#else
+#error "BatDeck: BATDECK_INT1_IO must be 2 (IO2, PB5) or 4 (IO4, PC12)"
 #endif
 
 /* Deck SPI clock: prescaler 8 of the 84 MHz APB2 clock (10.5 MHz; the firmware calls it

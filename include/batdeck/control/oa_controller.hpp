@@ -98,7 +98,7 @@ public:
     }
 
     /// Applies new settings; on error keeps the previous ones and says why.
-    constexpr ConfigStatus configure(const OaControllerSettings& s) noexcept {
+    [[nodiscard]] constexpr ConfigStatus configure(const OaControllerSettings& s) noexcept {
         const ConfigStatus status = s.validate();
         if (status == ConfigStatus::ok) { apply(s); }
         return status;
@@ -189,6 +189,19 @@ public:
     [[nodiscard]] constexpr float distance_m() const noexcept { return distance_m_; }
     [[nodiscard]] constexpr Setpoint last() const noexcept { return output(); }
 
+    /// One sensing loop steps this controller: stepped by two, it would advance twice per
+    /// period (twice the speed-up, twice the clock). A loop claims it when it starts (false:
+    /// another loop holds it) and releases it when it stops. Kept across reset().
+    [[nodiscard]] constexpr bool claim(const void* loop) noexcept {
+        if (owner_ != nullptr && owner_ != loop) { return false; }
+        owner_ = loop;
+        return true;
+    }
+    constexpr void release(const void* loop) noexcept {
+        if (owner_ == loop) { owner_ = nullptr; }
+    }
+    [[nodiscard]] constexpr bool claimed() const noexcept { return owner_ != nullptr; }
+
 private:
     constexpr void apply(const OaControllerSettings& s) noexcept {
         s_ = s;
@@ -209,6 +222,7 @@ private:
     float distance_m_ = 0.0F;
     bool has_distance_ = false;
     OaMode mode_ = OaMode::failsafe;
+    const void* owner_ = nullptr;
 };
 
 }  // namespace batdeck::control

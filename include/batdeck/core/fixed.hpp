@@ -3,13 +3,14 @@
 /// \file
 /// The 16-bit magnitude format of the firmware pipelines and division-free integer rounding.
 ///
-/// State RAM is the scarce resource on the Crazyflie (~38 kB free in a default build), so the
-/// reference pipeline keeps its slow-time state in 16 bits per sample (paper: 1.4 kB for the
-/// whole measurement). A magnitude is stored in half-LSB steps (Q15.1): 0 .. 65535 stands for
+/// State RAM is the scarce resource on the Crazyflie, so the reference pipeline keeps its
+/// slow-time state in 16 bits per sample (sizeof is its cost: bench/README.md). A magnitude is stored in half-LSB steps (Q15.1): 0 .. 65535 stands for
 /// 0 .. 32767.5 LSB, the int16 full scale. Magnitudes above full scale (both I and Q large,
 /// i.e. at the clipping limit anyway) saturate there.
 
 #include <cstdint>
+
+#include "batdeck/profile/assert.hpp"
 
 namespace batdeck {
 
@@ -61,9 +62,9 @@ public:
     [[nodiscard]] static constexpr bool supports(std::uint32_t k) noexcept {
         return k >= 1 && k <= 1024U && (detail::is_power_of_two(k) || (k % 2U) == 1U);
     }
-    /// `k` must satisfy `supports(k)`; other values divide by 1.
+    /// `k` must satisfy `supports(k)` (asserted; without assertions other values divide by 1).
     constexpr explicit RoundDivider(std::uint32_t k) noexcept
-        : divisor_(supports(k) ? k : 1U),
+        : divisor_((BATDECK_ASSERT(supports(k)), supports(k) ? k : 1U)),
           shift_(detail::is_power_of_two(divisor_) ? detail::log2_exact(divisor_) : 0U),
           multiplier_(((std::int64_t{1} << 32) + divisor_ / 2) / divisor_) {}
 
@@ -109,8 +110,9 @@ public:
     [[nodiscard]] static constexpr bool supports(std::uint32_t k) noexcept {
         return k >= 1 && k <= 4096U;
     }
+    /// `k` must satisfy `supports(k)` (asserted; without assertions other values divide by 1).
     constexpr explicit UnsignedRoundDivider(std::uint32_t k) noexcept
-        : divisor_(supports(k) ? k : 1U),
+        : divisor_((BATDECK_ASSERT(supports(k)), supports(k) ? k : 1U)),
           multiplier_(((std::uint64_t{1} << 38) + divisor_ - 1) / divisor_) {}
 
     [[nodiscard]] constexpr std::uint32_t operator()(std::uint32_t n) const noexcept {

@@ -9,7 +9,7 @@ namespace batdeck {
 
 /// Verdict on one input frame. Anything but `ok` means the frame was rejected before it
 /// touched any filter state, and a controller must treat it as "no fresh data".
-enum class FrameStatus : std::uint8_t {
+enum class [[nodiscard]] FrameStatus : std::uint8_t{
     ok,            ///< processed; the Detection holds a target or "no target"
     wrong_length,  ///< the frame does not hold the pipeline's sample count
     all_zero,      ///< every sample is zero: a dead bus or a sensor that did not measure
@@ -32,7 +32,8 @@ enum class FrameStatus : std::uint8_t {
 
 /// Verdict on a runtime configuration. Values fixed at compile time are checked with
 /// static_assert instead; these are the ones a user may set from a file or a parameter.
-enum class ConfigStatus : std::uint8_t {
+/// [[nodiscard]]: a refused setting keeps the previous one, and the caller must know.
+enum class [[nodiscard]] ConfigStatus : std::uint8_t{
     ok,
     bad_operating_frequency,  ///< f_op not finite or outside 20 kHz .. 250 kHz
     bad_odr_divider,          ///< ODR divider not 2, 4 or 8

@@ -94,6 +94,7 @@
 #include "batdeck/dsp/magnitude.hpp"
 #include "batdeck/dsp/noise_floor.hpp"
 #include "batdeck/dsp/pipeline_settings.hpp"
+#include "batdeck/dsp/pipeline_shape.hpp"
 #include "batdeck/dsp/ringdown.hpp"
 #include "batdeck/dsp/ringdown_template.hpp"
 #include "batdeck/profile/cortex_m4.hpp"
@@ -122,8 +123,8 @@ struct AdaptiveSettings {
     }
 };
 
-template <std::size_t N = 340, std::size_t Ks = 3, std::size_t W = 64,
-          std::size_t R = paper_ringdown_samples, std::size_t B = 8>
+template <std::size_t N = 340, std::size_t Ks = 3, std::size_t R = paper_ringdown_samples,
+          std::size_t W = 64, std::size_t B = 8>
 class AdaptiveEchoPipeline {
     static_assert(N >= 32 && N <= 4096, "AdaptiveEchoPipeline: N must be 32 .. 4096");
     static_assert(R < N, "AdaptiveEchoPipeline: the ringdown mask R must be shorter than N");
@@ -143,6 +144,10 @@ public:
 
     [[nodiscard]] static constexpr std::size_t sample_count() noexcept { return N; }
     [[nodiscard]] static constexpr std::size_t ringdown_samples() noexcept { return R; }
+    [[nodiscard]] static constexpr PipelineShape shape() noexcept {
+        return {N, R, static_cast<std::uint32_t>(Ks), 1, MagnitudeKind::sqrtf};
+    }
+    static constexpr float full_scale = mag16_full_scale;
 
     ConfigStatus configure(const PipelineSettings& s) noexcept {
         const ConfigStatus status = s.validate(mag16_full_scale);
@@ -222,10 +227,16 @@ public:
                 return crossing_detection<Mag16>(ema_.values(), first, 0, threshold_at_, settings_);
             }
         }
-        filter([&](std::size_t i) noexcept { return to_mag16(std::uint32_t{amplitudes[i]}); });
-        const std::size_t first = detect(false);
-        learn_floor(first);
-        return crossing_detection<Mag16>(ema_.values(), first, 0, threshold_at_, settings_);
+        return without_phase(
+            [&](std::size_t i) noexcept { return to_mag16(std::uint32_t{amplitudes[i]}); });
+    }
+
+    /// Float magnitudes in LSB (host tools, simulators): as amplitudes, on the portable loops.
+    Detection process(std::span<const float> magnitudes) noexcept {
+        if (const FrameStatus s = check_frame(magnitudes, N); s != FrameStatus::ok) {
+            return Detection::rejected(s);
+        }
+        return without_phase([&](std::size_t i) noexcept { return to_mag16(magnitudes[i]); });
     }
 
     [[nodiscard]] bool ringdown_calibrated() const noexcept {
@@ -445,6 +456,15 @@ private:
         return no_crossing;
     }
 
+    // Magnitudes without phase (amplitudes, floats): no ringdown subtraction, mask R.
+    template <class Source>
+    Detection without_phase(Source&& source) noexcept {
+        filter(source);
+        const std::size_t first = detect(false);
+        learn_floor(first);
+        return crossing_detection<Mag16>(ema_.values(), first, 0, threshold_at_, settings_);
+    }
+
     template <class Source>
     void filter(Source&& source) noexcept {
         if (!ema_.seeded()) {
@@ -541,6 +561,6 @@ private:
 
 /// The reference chain with self-calibration: N = 340, K_s = 3, a 64-sample ringdown
 /// template, 8-sample noise bands.
-using adaptive_pipeline = AdaptiveEchoPipeline<340, 3, 64, paper_ringdown_samples, 8>;
+using adaptive_pipeline = AdaptiveEchoPipeline<340, 3, paper_ringdown_samples, 64, 8>;
 
 }  // namespace batdeck

@@ -10,6 +10,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 
 #include "batdeck/core/fixed.hpp"
 
@@ -17,6 +18,19 @@ namespace batdeck {
 
 template <class T, std::size_t Kf>
 class FastTimeBox;
+
+/// One Mag16 box step over a caller-held ring of the last K_f inputs (K_f = ring.size()):
+/// returns the new running sum. The compile-time box and the host's runtime-shaped pipeline
+/// both run it; the caller divides by K_f.
+template <std::size_t Extent, class Pos>
+constexpr std::uint32_t box_push(std::span<Mag16, Extent> ring, Pos& pos, std::uint32_t& sum,
+                                 Mag16 x) noexcept {
+    sum += x;
+    sum -= ring[pos];
+    ring[pos] = x;
+    pos = static_cast<std::size_t>(pos) + 1 == ring.size() ? Pos{0} : static_cast<Pos>(pos + 1);
+    return sum;
+}
 
 /// Mag16 version: exact integer mean, halves rounded up, with no division.
 template <std::size_t Kf>
@@ -40,11 +54,8 @@ public:
         if constexpr (Kf == 1) {
             return x;
         } else {
-            sum_ += x;
-            sum_ -= ring_[pos_];
-            ring_[pos_] = x;
-            pos_ = pos_ + 1 == Kf ? 0 : pos_ + 1;
-            return static_cast<Mag16>(round_div_unsigned<static_cast<std::uint32_t>(Kf)>(sum_));
+            return static_cast<Mag16>(round_div_unsigned<static_cast<std::uint32_t>(Kf)>(
+                box_push(std::span<Mag16, Kf>(ring_), pos_, sum_, x)));
         }
     }
 

@@ -24,6 +24,15 @@ namespace batdeck {
 template <class T, std::size_t N, std::size_t Ks>
 class SlowTimeEma;
 
+/// One Mag16 EMA update, y + round((x - y) / K_s): `divide` is `round_div<K_s>` for a
+/// compile-time K_s or a RoundDivider for one chosen at run time (host tools), so both
+/// pipelines run this one formula.
+template <class Divide>
+[[nodiscard]] constexpr Mag16 ema_step(Mag16 y, Mag16 x, const Divide& divide) noexcept {
+    const std::int32_t old = y;
+    return static_cast<Mag16>(old + divide(std::int32_t{x} - old));
+}
+
 /// Mag16 version: the update rounds (x - y) / K_s to the nearest half-LSB step without a
 /// division (see `round_div`). Error against the real-valued recursion fed the same inputs:
 /// each step rounds by at most (K_s - 1) / (2 K_s) steps for odd K_s (d / K_s is never a
@@ -59,9 +68,10 @@ public:
     }
     constexpr Mag16 seed(std::size_t i, Mag16 x) noexcept { return state_[i] = x; }
     constexpr Mag16 update(std::size_t i, Mag16 x) noexcept {
-        const std::int32_t y = state_[i];
-        const std::int32_t d = std::int32_t{x} - y;
-        return state_[i] = static_cast<Mag16>(y + round_div<static_cast<std::uint32_t>(Ks)>(d));
+        return state_[i] = ema_step(
+                   state_[i], x, [](std::int32_t d) constexpr noexcept {
+                       return round_div<static_cast<std::uint32_t>(Ks)>(d);
+                   });
     }
 
     /// The filtered frame (the state after the latest frame).

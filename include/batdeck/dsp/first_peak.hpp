@@ -24,11 +24,15 @@ template <class T>
 struct FirstPeakRanger {
     T threshold{};
 
+    /// Whether a filtered value is a detection: strictly above the threshold. The pipelines
+    /// ask this while they filter (one pass over the frame), the scan below after it.
+    [[nodiscard]] constexpr bool crosses(T value) const noexcept { return value > threshold; }
+
     /// Index of the first crossing in `filtered` at or after `begin`, or `no_crossing`.
     [[nodiscard]] constexpr std::size_t operator()(std::span<const T> filtered,
                                                    std::size_t begin = 0) const noexcept {
         for (std::size_t i = begin; i < filtered.size(); ++i) {
-            if (filtered[i] > threshold) { return i; }
+            if (crosses(filtered[i])) { return i; }
         }
         return no_crossing;
     }

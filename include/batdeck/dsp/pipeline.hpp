@@ -29,19 +29,21 @@
 #include "batdeck/dsp/kernel_sse2.hpp"
 #include "batdeck/dsp/magnitude.hpp"
 #include "batdeck/dsp/pipeline_settings.hpp"
+#include "batdeck/dsp/pipeline_shape.hpp"
 #include "batdeck/dsp/ringdown.hpp"
 
 namespace batdeck {
 
-/// The echo pipeline.
+/// The echo pipeline. Template parameters in the order every pipeline uses (N, K_s, R, then
+/// its own):
 /// \tparam N          samples per measurement (ICU-30201: at most 340)
+/// \tparam Ks         slow-time EMA length (1 = off)
+/// \tparam R          ringdown mask in samples
+/// \tparam Kf         fast-time box length (1 = off)
 /// \tparam Magnitude  I/Q -> magnitude stage (`SqrtfMagnitude`, `ExactMagnitude`, `AlphaMaxBetaMin`)
 /// \tparam Value      number type of the filters: `Mag16` (16-bit state, firmware) or `float`
-/// \tparam Ks         slow-time EMA length (1 = off)
-/// \tparam Kf         fast-time box length (1 = off)
-/// \tparam R          ringdown mask in samples
-template <std::size_t N, class Magnitude = SqrtfMagnitude, class Value = Mag16, std::size_t Ks = 3,
-          std::size_t Kf = 1, std::size_t R = paper_ringdown_samples>
+template <std::size_t N, std::size_t Ks = 3, std::size_t R = paper_ringdown_samples,
+          std::size_t Kf = 1, class Magnitude = SqrtfMagnitude, class Value = Mag16>
 class EchoPipeline {
     static_assert(N >= 2 && N <= 4096, "EchoPipeline: N (samples per frame) must be in 2 .. 4096");
     static_assert(R < N,
@@ -68,13 +70,19 @@ public:
     /// Largest threshold the value type can exceed, in LSB.
     static constexpr float full_scale = std::is_same_v<Value, Mag16> ? mag16_full_scale : 3.0e38F;
 
-    EchoPipeline() noexcept { apply(PipelineSettings{}); }
+    /// constexpr: a pipeline at namespace scope can be `constinit` (the Crazyflie runs no
+    /// global constructors).
+    constexpr EchoPipeline() noexcept : ranger_{threshold_as<Value>(settings_.threshold)} {}
 
     [[nodiscard]] static constexpr std::size_t sample_count() noexcept { return N; }
     [[nodiscard]] static constexpr std::size_t ringdown_samples() noexcept { return R; }
+    [[nodiscard]] static constexpr PipelineShape shape() noexcept {
+        return {N, R, static_cast<std::uint32_t>(Ks), static_cast<std::uint32_t>(Kf),
+                magnitude_kind_of<Magnitude>};
+    }
 
     /// Applies new settings; on error keeps the previous ones and says why.
-    ConfigStatus configure(const PipelineSettings& s) noexcept {
+    [[nodiscard]] constexpr ConfigStatus configure(const PipelineSettings& s) noexcept {
         const ConfigStatus status = s.validate(full_scale);
         if (status == ConfigStatus::ok) { apply(s); }
         return status;
@@ -82,14 +90,14 @@ public:
     [[nodiscard]] const PipelineSettings& settings() const noexcept { return settings_; }
     /// Changes only the threshold (LSB), keeping the geometry a SensingLoop set from the
     /// sensor's calibrated f_op.
-    ConfigStatus set_threshold(float threshold_lsb) noexcept {
+    [[nodiscard]] constexpr ConfigStatus set_threshold(float threshold_lsb) noexcept {
         PipelineSettings s = settings_;
         s.threshold = threshold_lsb;
         return configure(s);
     }
 
     /// Forgets the slow-time history; the next frame seeds the filter again.
-    void reset() noexcept { ema_.reset(); }
+    constexpr void reset() noexcept { ema_.reset(); }
 
     /// One measurement of I/Q samples (SonicLib order).
     Detection process(std::span<const IqSample> frame) noexcept {
@@ -131,11 +139,15 @@ public:
     }
 
     /// Filtered magnitude (LSB) of sample i after the latest frame; 0 inside the mask.
-    [[nodiscard]] float filtered(std::size_t i) const noexcept {
+    [[nodiscard]] constexpr float filtered(std::size_t i) const noexcept {
         return i < R || i >= N ? 0.0F : value_to_lsb(ema_.values()[i - R]);
     }
+    /// The latest filtered frame, all N samples (0 inside the mask).
+    [[nodiscard]] constexpr FilteredFrame<Value> filtered_values() const noexcept {
+        return {ema_.values(), R};
+    }
     /// The filter state itself: samples R .. N-1 of the latest filtered frame.
-    [[nodiscard]] std::span<const Value, tracked> filtered_values() const noexcept {
+    [[nodiscard]] constexpr std::span<const Value, tracked> tracked_values() const noexcept {
         return ema_.values();
     }
 
@@ -156,7 +168,7 @@ private:
         }
     }
 
-    void apply(const PipelineSettings& s) noexcept {
+    constexpr void apply(const PipelineSettings& s) noexcept {
         settings_ = s;
         ranger_.threshold = threshold_as<Value>(s.threshold);
     }
@@ -190,7 +202,7 @@ private:
         for (std::size_t i = R; i < N; ++i) {
             const Value b = box_(source(i));
             const Value y = Seeded ? ema_.update(i - R, b) : ema_.seed(i - R, b);
-            if (y > ranger_.threshold && first == no_crossing) { first = i - R; }
+            if (ranger_.crosses(y) && first == no_crossing) { first = i - R; }
         }
         return first;
     }
@@ -218,11 +230,11 @@ private:
 };
 
 /// The paper's chain: single-precision magnitude, K_f = 1, K_s = 3, 20-sample ringdown mask,
-/// threshold 6000, 340 samples at N = 4, with 16-bit state (<= 700 bytes).
-using reference_pipeline = EchoPipeline<340, SqrtfMagnitude, Mag16, 3, 1, paper_ringdown_samples>;
+/// threshold 6000, 340 samples at N = 4, with 16-bit state.
+using reference_pipeline = EchoPipeline<340, 3, paper_ringdown_samples, 1, SqrtfMagnitude, Mag16>;
 
 /// The same chain with float state, for host studies that want the unquantised filter output.
 using reference_float_pipeline =
-    EchoPipeline<340, SqrtfMagnitude, float, 3, 1, paper_ringdown_samples>;
+    EchoPipeline<340, 3, paper_ringdown_samples, 1, SqrtfMagnitude, float>;
 
 }  // namespace batdeck

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <span>
 #include <type_traits>
 
@@ -15,6 +16,7 @@
 #include "batdeck/core/status.hpp"
 #include "batdeck/core/units.hpp"
 #include "batdeck/dsp/first_peak.hpp"
+#include "batdeck/profile/assert.hpp"
 
 namespace batdeck {
 
@@ -29,6 +31,60 @@ struct PipelineSettings {
         if (!(threshold > 0.0F && threshold < full_scale)) { return ConfigStatus::bad_threshold; }
         return ConfigStatus::ok;
     }
+};
+
+/// A pipeline's filtered frame, all N samples: the values after the ringdown mask as the
+/// filter holds them, and 0 inside the mask (never filtered, so no state is kept for them).
+template <class T>
+class FilteredFrame {
+public:
+    constexpr FilteredFrame(std::span<const T> after_mask, std::size_t ringdown) noexcept
+        : after_mask_(after_mask), ringdown_(ringdown) {}
+
+    [[nodiscard]] constexpr std::size_t size() const noexcept {
+        return ringdown_ + after_mask_.size();
+    }
+    /// Sample i of the frame (i < size()).
+    [[nodiscard]] constexpr T operator[](std::size_t i) const noexcept {
+        BATDECK_ASSERT(i < size());
+        return i < ringdown_ ? T{} : after_mask_[i - ringdown_];
+    }
+    [[nodiscard]] constexpr std::size_t ringdown() const noexcept { return ringdown_; }
+    /// The filter state itself: samples ringdown .. size() - 1.
+    [[nodiscard]] constexpr std::span<const T> after_mask() const noexcept { return after_mask_; }
+
+    class iterator {
+    public:
+        using iterator_category = std::forward_iterator_tag;
+        using value_type = T;
+        using difference_type = std::ptrdiff_t;
+        using pointer = const T*;
+        using reference = T;
+
+        constexpr iterator() noexcept = default;
+        constexpr iterator(const FilteredFrame* f, std::size_t i) noexcept : f_(f), i_(i) {}
+        [[nodiscard]] constexpr T operator*() const noexcept { return (*f_)[i_]; }
+        constexpr iterator& operator++() noexcept {
+            ++i_;
+            return *this;
+        }
+        constexpr iterator operator++(int) noexcept {
+            iterator old = *this;
+            ++i_;
+            return old;
+        }
+        friend constexpr bool operator==(const iterator&, const iterator&) = default;
+
+    private:
+        const FilteredFrame* f_ = nullptr;
+        std::size_t i_ = 0;
+    };
+    [[nodiscard]] constexpr iterator begin() const noexcept { return {this, 0}; }
+    [[nodiscard]] constexpr iterator end() const noexcept { return {this, size()}; }
+
+private:
+    std::span<const T> after_mask_;
+    std::size_t ringdown_;
 };
 
 /// A filter value in sensor LSB.

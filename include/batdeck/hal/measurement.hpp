@@ -19,12 +19,12 @@
 
 #include <cstdint>
 
+#include "batdeck/core/sample_format.hpp"
 #include "batdeck/core/units.hpp"
 
 namespace batdeck::hal {
 
-/// What a frame holds: baseband I/Q pairs or the sensor's own amplitudes (CH_OUTPUT_AMP).
-enum class SampleFormat : std::uint8_t { iq, amplitude };
+using batdeck::SampleFormat;
 
 /// The ICU-30201 delivers at most 340 samples per measurement.
 inline constexpr std::uint16_t icu30201_max_samples = 340;
@@ -45,7 +45,7 @@ struct MeasurementConfig {
     }
 };
 
-enum class MeasurementConfigStatus : std::uint8_t {
+enum class [[nodiscard]] MeasurementConfigStatus : std::uint8_t {
     ok,
     bad_geometry,      ///< f_op or ODR divider out of range (see SampleGeometry::validate)
     bad_sample_count,  ///< 0 or above the sensor's 340

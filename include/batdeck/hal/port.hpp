@@ -25,7 +25,8 @@
 
 namespace batdeck::hal {
 
-enum class PortStatus : std::uint8_t {
+/// [[nodiscard]]: every port call can fail, and a failure must reach the controller.
+enum class [[nodiscard]] PortStatus : std::uint8_t {
     ok,
     timeout,         ///< no data-ready within the timeout
     bus_error,       ///< SPI transfer failed or the sensor did not answer
@@ -33,7 +34,6 @@ enum class PortStatus : std::uint8_t {
     not_configured,  ///< a measurement was requested before a successful configure
     end_of_data,     ///< a recording has no more frames (host ports only)
     bad_config,      ///< configure() refused the measurement settings
-    bad_settings,    ///< the pipeline refused its settings (threshold, geometry)
 };
 
 [[nodiscard]] constexpr const char* to_string(PortStatus s) noexcept {
@@ -45,7 +45,6 @@ enum class PortStatus : std::uint8_t {
         case PortStatus::not_configured: return "not configured";
         case PortStatus::end_of_data: return "end of data";
         case PortStatus::bad_config: return "bad configuration";
-        case PortStatus::bad_settings: return "pipeline settings refused";
     }
     return "unknown";
 }

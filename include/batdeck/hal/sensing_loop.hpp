@@ -3,22 +3,33 @@
 /// \file
 /// One sensing loop for firmware and host: port -> pipeline -> controller -> setpoint.
 ///
-/// The Crazyflie task calls `step()` once per period (33 Hz); the replay tool and the
-/// simulator call the same function with their own ports. Every failure on the way
-/// (timeout, bus error, short read, a repeated timestamp, a frame the pipeline rejects)
-/// reaches the controller as "no fresh data", so it stops forward motion at once and
-/// hovers after its data timeout.
+/// The Crazyflie task calls `step()` once per period; the replay tool and the simulator call
+/// the same function with their own ports. Every failure on the way (timeout, bus error,
+/// short read, a repeated timestamp, a frame the pipeline rejects) reaches the controller as
+/// "no fresh data", so it never moves forward on a measurement it cannot trust.
+///
+/// Several sensors, one controller: `MultiSensorLoop` senses with every `SensorChannel` and
+/// steps the controller once per period with their fused measurement. A controller that
+/// offers `claim()` (OaController does) is stepped by one loop only: two loops stepping it
+/// would advance it twice per period, so the second `start()` is refused.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 
 #include "batdeck/control/oa_controller.hpp"
 #include "batdeck/control/setpoint.hpp"
 #include "batdeck/core/detection.hpp"
+#include "batdeck/core/iq_sample.hpp"
+#include "batdeck/core/status.hpp"
+#include "batdeck/dsp/echo_detector.hpp"
 #include "batdeck/dsp/pipeline.hpp"
+#include "batdeck/dsp/pipeline_settings.hpp"
 #include "batdeck/hal/measurement.hpp"
 #include "batdeck/hal/port.hpp"
+#include "batdeck/profile/assert.hpp"
 
 namespace batdeck::hal {
 
@@ -38,56 +49,99 @@ struct LoopStep {
     }
 };
 
-template <class Port, class Pipeline, class Controller = control::OaController,
-          class Sample = IqSample>
-    requires SensorPort<Port, Sample>
-class SensingLoop {
+/// Why `start()` refused; each cause has its own value.
+enum class StartStatus : std::uint8_t {
+    ok,
+    bad_measurement,    ///< the MeasurementConfig is invalid (see `measurement`)
+    buffer_mismatch,    ///< the frame buffer does not hold `config.samples` samples
+    pipeline_mismatch,  ///< the pipeline's sample count differs from `config.samples`
+    port_refused,       ///< the port's configure() failed (see `port`)
+    settings_refused,   ///< the pipeline refused its settings (see `settings`)
+    controller_in_use,  ///< another loop steps this controller
+};
+
+/// What `start()` did, with the cause from the layer that refused.
+struct [[nodiscard]] StartResult {
+    StartStatus status = StartStatus::ok;
+    MeasurementConfigStatus measurement = MeasurementConfigStatus::ok;
+    PortStatus port = PortStatus::ok;
+    ConfigStatus settings = ConfigStatus::ok;
+
+    [[nodiscard]] constexpr bool ok() const noexcept { return status == StartStatus::ok; }
+    friend constexpr bool operator==(const StartResult& r, StartStatus s) noexcept {
+        return r.status == s;
+    }
+};
+
+[[nodiscard]] constexpr const char* to_string(StartResult r) noexcept {
+    switch (r.status) {
+        case StartStatus::ok: return "ok";
+        case StartStatus::bad_measurement: return to_string(r.measurement);
+        case StartStatus::buffer_mismatch: return "frame buffer size differs from the sample count";
+        case StartStatus::pipeline_mismatch:
+            return "pipeline sample count differs from the measurement's";
+        case StartStatus::port_refused: return to_string(r.port);
+        case StartStatus::settings_refused: return to_string(r.settings);
+        case StartStatus::controller_in_use: return "controller already stepped by another loop";
+    }
+    return "unknown";
+}
+
+/// One sensor: a port, its pipeline and its frame buffer. It senses (trigger, wait, read,
+/// process) but steps no controller; SensingLoop and MultiSensorLoop do.
+template <class Port, class Pipeline, class Sample = IqSample>
+    requires SensorPort<Port, Sample> && EchoDetector<Pipeline>
+class SensorChannel {
 public:
     using sample_type = Sample;
+    using port_type = Port;
+    using pipeline_type = Pipeline;
 
-    /// The loop keeps references: the caller owns the port, the pipeline, the controller and
-    /// the frame buffer (on the Crazyflie the buffer must not be in CCM RAM: SPI uses DMA).
-    /// The buffer holds exactly one frame: `pipeline.sample_count()` samples.
-    SensingLoop(Port& port, Pipeline& pipeline, Controller& controller,
-                std::span<Sample> buffer) noexcept
-        : port_(port), pipeline_(pipeline), controller_(controller), buffer_(buffer) {}
+    /// Keeps references: the caller owns the port, the pipeline and the frame buffer (on the
+    /// Crazyflie the buffer must not be in CCM RAM: SPI uses DMA). The buffer holds exactly
+    /// one frame: `pipeline.sample_count()` samples.
+    constexpr SensorChannel(Port& port, Pipeline& pipeline, std::span<Sample> buffer) noexcept
+        : port_(&port), pipeline_(&pipeline), buffer_(buffer) {}
 
-    /// Configures the sensor and the pipeline. The pipeline's geometry takes the sensor's
-    /// calibrated f_op and the configured ODR divider; `settings` gives the rest.
-    PortStatus start(const MeasurementConfig& config,
-                     PipelineSettings settings = PipelineSettings{}) noexcept {
+    /// Configures the sensor and the pipeline. The pipeline keeps its settings (threshold,
+    /// refine, speed of sound) and takes the sensor's calibrated f_op and the configured ODR.
+    [[nodiscard]] StartResult start(const MeasurementConfig& config) noexcept {
+        return start(config, pipeline_->settings());
+    }
+    /// The same with new pipeline settings; their f_op and ODR are replaced as above.
+    [[nodiscard]] StartResult start(const MeasurementConfig& config,
+                                    PipelineSettings settings) noexcept {
         configured_ = false;
-        if (validate(config) != MeasurementConfigStatus::ok || config.samples != buffer_.size() ||
-            config.samples != pipeline_.sample_count()) {
-            return PortStatus::bad_config;
+        StartResult r;
+        r.measurement = validate(config);
+        if (r.measurement != MeasurementConfigStatus::ok) {
+            r.status = StartStatus::bad_measurement;
+        } else if (config.samples != buffer_.size()) {
+            r.status = StartStatus::buffer_mismatch;
+        } else if (config.samples != pipeline_->sample_count()) {
+            r.status = StartStatus::pipeline_mismatch;
+        } else if (r.port = port_->configure(config); r.port != PortStatus::ok) {
+            r.status = StartStatus::port_refused;
+        } else {
+            settings.geometry.f_op_hz = static_cast<float>(port_->operating_frequency_hz());
+            settings.geometry.odr = config.odr;
+            r.settings = pipeline_->configure(settings);
+            if (r.settings != ConfigStatus::ok) { r.status = StartStatus::settings_refused; }
         }
-        if (const PortStatus s = port_.configure(config); s != PortStatus::ok) { return s; }
-        settings.geometry.f_op_hz = static_cast<float>(port_.operating_frequency_hz());
-        settings.geometry.odr = config.odr;
-        if (pipeline_.configure(settings) != ConfigStatus::ok) { return PortStatus::bad_settings; }
-        config_ = config;
-        configured_ = true;
-        have_step_ = false;
-        have_frame_ = false;
-        return PortStatus::ok;
+        if (r.ok()) {
+            config_ = config;
+            configured_ = true;
+            have_step_ = false;
+            have_frame_ = false;
+        }
+        return r;
     }
 
-    /// One measurement: trigger, wait, read, process, control.
-    LoopStep step() noexcept {
-        LoopStep out = sense();
-        const control::RangeMeasurement m = out.fresh()
-                                                ? control::RangeMeasurement::from(out.detection)
-                                                : control::RangeMeasurement::missing();
-        out.setpoint = controller_(m, out.dt_s);
-        out.mode = controller_.mode();
-        return out;
-    }
-
-    /// One measurement without the controller (e.g. on the ground before take-off): the
-    /// setpoint stays zero and the controller's clock does not run.
+    /// One measurement without a controller: trigger, wait, read, process. The setpoint stays
+    /// zero; `mode` is left for the caller.
     LoopStep sense() noexcept {
         LoopStep out;
-        const std::uint64_t now = port_.now_us();
+        const std::uint64_t now = port_->now_us();
         // The difference fits 32 bits for any sane period (71 min); converting it avoids a
         // 64-bit-to-float helper on the M4.
         const std::uint64_t elapsed = now >= last_step_us_ ? now - last_step_us_ : 0U;
@@ -99,10 +153,10 @@ public:
         last_step_us_ = now;
         out.detection = Detection::rejected(FrameStatus::missing);
 
-        out.port = configured_ ? port_.trigger() : PortStatus::not_configured;
-        if (out.port == PortStatus::ok) { out.port = port_.wait_ready(config_.ready_timeout_ms); }
+        out.port = configured_ ? port_->trigger() : PortStatus::not_configured;
+        if (out.port == PortStatus::ok) { out.port = port_->wait_ready(config_.ready_timeout_ms); }
         if (out.port == PortStatus::ok) {
-            const ReadResult r = port_.read(buffer_);
+            const ReadResult r = port_->read(buffer_);
             out.port = r.status;
             if (out.port == PortStatus::ok && r.samples != buffer_.size()) {
                 out.port = PortStatus::wrong_length;
@@ -114,11 +168,110 @@ public:
                 last_frame_us_ = r.timestamp_us;
                 if (!out.stale) {
                     out.detection =
-                        pipeline_.process(std::span<const Sample>(buffer_.data(), buffer_.size()));
+                        pipeline_->process(std::span<const Sample>(buffer_.data(), buffer_.size()));
                 }
             }
         }
-        out.mode = controller_.mode();
+        return out;
+    }
+
+    /// No more measurements until the next successful start().
+    constexpr void stop() noexcept { configured_ = false; }
+
+    [[nodiscard]] constexpr const MeasurementConfig& config() const noexcept { return config_; }
+    [[nodiscard]] constexpr bool configured() const noexcept { return configured_; }
+    [[nodiscard]] constexpr Pipeline& pipeline() const noexcept { return *pipeline_; }
+    [[nodiscard]] constexpr Port& port() const noexcept { return *port_; }
+
+private:
+    Port* port_;
+    Pipeline* pipeline_;
+    std::span<Sample> buffer_;
+    MeasurementConfig config_{};
+    std::uint64_t last_step_us_ = 0;
+    std::uint64_t last_frame_us_ = 0;
+    bool have_step_ = false;
+    bool have_frame_ = false;
+    bool configured_ = false;
+};
+
+namespace detail {
+
+// A controller that offers claim()/release() is stepped by one loop only.
+template <class Controller>
+[[nodiscard]] constexpr bool claim(Controller& c, const void* loop) noexcept {
+    if constexpr (requires { c.claim(loop); }) {
+        return c.claim(loop);
+    } else {
+        return true;
+    }
+}
+template <class Controller>
+constexpr void release(Controller& c, const void* loop) noexcept {
+    if constexpr (requires { c.release(loop); }) { c.release(loop); }
+}
+
+}  // namespace detail
+
+template <class Port, class Pipeline, class Controller = control::OaController,
+          class Sample = IqSample>
+    requires SensorPort<Port, Sample> && EchoDetector<Pipeline>
+class SensingLoop {
+public:
+    using sample_type = Sample;
+    using channel_type = SensorChannel<Port, Pipeline, Sample>;
+
+    /// The loop keeps references: the caller owns the port, the pipeline, the controller and
+    /// the frame buffer (see SensorChannel). constexpr, so a loop at namespace scope can be
+    /// `constinit`.
+    constexpr SensingLoop(Port& port, Pipeline& pipeline, Controller& controller,
+                          std::span<Sample> buffer) noexcept
+        : channel_(port, pipeline, buffer), controller_(&controller) {}
+
+    /// Configures the sensor and the pipeline (see SensorChannel::start) and claims the
+    /// controller; refused with `controller_in_use` while another started loop steps it.
+    [[nodiscard]] StartResult start(const MeasurementConfig& config) noexcept {
+        return start(config, channel_.pipeline().settings());
+    }
+    [[nodiscard]] StartResult start(const MeasurementConfig& config,
+                                    const PipelineSettings& settings) noexcept {
+        if (!detail::claim(*controller_, this)) {
+            channel_.stop();
+            StartResult r;
+            r.status = StartStatus::controller_in_use;
+            return r;
+        }
+        const StartResult r = channel_.start(config, settings);
+        if (!r.ok()) { detail::release(*controller_, this); }
+        return r;
+    }
+    /// Stops measuring and lets another loop step the controller.
+    constexpr void stop() noexcept {
+        channel_.stop();
+        detail::release(*controller_, this);
+    }
+
+    /// One measurement: trigger, wait, read, process, control. Before a successful start()
+    /// the controller is not stepped (it may belong to another loop): the setpoint is hover.
+    LoopStep step() noexcept {
+        LoopStep out = sense();
+        if (!configured()) {
+            out.mode = control::OaMode::failsafe;
+            return out;
+        }
+        const control::RangeMeasurement m = out.fresh()
+                                                ? control::RangeMeasurement::from(out.detection)
+                                                : control::RangeMeasurement::missing();
+        out.setpoint = (*controller_)(m, out.dt_s);
+        out.mode = controller_->mode();
+        return out;
+    }
+
+    /// One measurement without the controller (e.g. on the ground before take-off): the
+    /// setpoint stays zero and the controller's clock does not run.
+    LoopStep sense() noexcept {
+        LoopStep out = channel_.sense();
+        out.mode = controller_->mode();
         return out;
     }
 
@@ -130,20 +283,118 @@ public:
         return s;
     }
 
-    [[nodiscard]] const MeasurementConfig& config() const noexcept { return config_; }
-    [[nodiscard]] bool configured() const noexcept { return configured_; }
+    [[nodiscard]] constexpr const MeasurementConfig& config() const noexcept {
+        return channel_.config();
+    }
+    [[nodiscard]] constexpr bool configured() const noexcept { return channel_.configured(); }
 
 private:
-    Port& port_;
-    Pipeline& pipeline_;
-    Controller& controller_;
-    std::span<Sample> buffer_;
-    MeasurementConfig config_{};
-    std::uint64_t last_step_us_ = 0;
-    std::uint64_t last_frame_us_ = 0;
-    bool have_step_ = false;
-    bool have_frame_ = false;
-    bool configured_ = false;
+    channel_type channel_;
+    Controller* controller_;
+};
+
+/// What one period of a MultiSensorLoop saw and decided.
+template <std::size_t Sensors>
+struct MultiLoopStep {
+    std::array<LoopStep, Sensors> sensors{};  ///< each sensor's step (setpoint left zero)
+    control::RangeMeasurement measurement{};  ///< what the controller got
+    control::Setpoint setpoint{};
+    control::OaMode mode = control::OaMode::failsafe;
+    float dt_s = 0.0F;  ///< the first sensor's time since its previous step
+
+    /// Every sensor delivered a trusted measurement.
+    [[nodiscard]] constexpr bool fresh() const noexcept {
+        return measurement.kind != control::RangeMeasurement::Kind::no_data;
+    }
+};
+
+/// Fuses one period's sensor steps: the nearest obstacle any of them sees, free when none
+/// sees one. A sensor without fresh data makes the whole measurement missing: the obstacle
+/// it would have seen may be the nearest, so the controller must not move forward.
+template <std::size_t Sensors>
+[[nodiscard]] constexpr control::RangeMeasurement
+nearest_of(const std::array<LoopStep, Sensors>& steps) noexcept {
+    control::RangeMeasurement out = control::RangeMeasurement::free_range();
+    for (const LoopStep& s : steps) {
+        if (!s.fresh()) { return control::RangeMeasurement::missing(); }
+        const control::RangeMeasurement m = control::RangeMeasurement::from(s.detection);
+        if (m.kind == control::RangeMeasurement::Kind::obstacle &&
+            (out.kind != control::RangeMeasurement::Kind::obstacle ||
+             m.distance_m < out.distance_m)) {
+            out = m;
+        }
+    }
+    return out;
+}
+
+/// Several sensors, one controller: every period each channel senses in turn (the ICUs
+/// transmit one after the other, so they do not hear each other's bursts), then the
+/// controller steps once with the nearest obstacle. Sizes are template parameters; nothing
+/// is allocated.
+template <class Channel, std::size_t Sensors, class Controller = control::OaController>
+class MultiSensorLoop {
+    static_assert(Sensors >= 1, "MultiSensorLoop: at least one sensor");
+
+public:
+    using channel_type = Channel;
+    static constexpr std::size_t sensors = Sensors;
+
+    constexpr MultiSensorLoop(const std::array<Channel, Sensors>& channels,
+                              Controller& controller) noexcept
+        : channels_(channels), controller_(&controller) {}
+
+    /// Starts every channel with the same measurement (each pipeline keeps its settings) and
+    /// claims the controller. On the first refusal, says which sensor and why.
+    [[nodiscard]] StartResult start(const MeasurementConfig& config,
+                                    std::size_t* failed_sensor = nullptr) noexcept {
+        if (!detail::claim(*controller_, this)) {
+            stop();
+            StartResult r;
+            r.status = StartStatus::controller_in_use;
+            return r;
+        }
+        for (std::size_t k = 0; k < Sensors; ++k) {
+            const StartResult r = channels_[k].start(config);
+            if (!r.ok()) {
+                stop();
+                if (failed_sensor != nullptr) { *failed_sensor = k; }
+                return r;
+            }
+        }
+        return StartResult{};
+    }
+    constexpr void stop() noexcept {
+        for (Channel& c : channels_) { c.stop(); }
+        detail::release(*controller_, this);
+    }
+
+    /// One period: every sensor senses, then the controller steps once (not before a
+    /// successful start(): the setpoint is hover).
+    MultiLoopStep<Sensors> step() noexcept {
+        MultiLoopStep<Sensors> out;
+        for (std::size_t k = 0; k < Sensors; ++k) { out.sensors[k] = channels_[k].sense(); }
+        out.dt_s = out.sensors[0].dt_s;
+        out.measurement = nearest_of(out.sensors);
+        if (!configured()) { return out; }
+        out.setpoint = (*controller_)(out.measurement, out.dt_s);
+        out.mode = controller_->mode();
+        return out;
+    }
+
+    [[nodiscard]] constexpr Channel& channel(std::size_t k) noexcept {
+        BATDECK_ASSERT(k < Sensors);
+        return channels_[k];
+    }
+    [[nodiscard]] constexpr bool configured() const noexcept {
+        for (const Channel& c : channels_) {
+            if (!c.configured()) { return false; }
+        }
+        return true;
+    }
+
+private:
+    std::array<Channel, Sensors> channels_;
+    Controller* controller_;
 };
 
 }  // namespace batdeck::hal

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "batdeck/profile/user.hpp"
+
 #if defined(__SSE2__) && !defined(BATDECK_NO_SIMD)
 #include <emmintrin.h>
 #define BATDECK_ARCH_SSE2 1

@@ -3,7 +3,7 @@
 /// \file
 /// Assertion policy: `BATDECK_ASSERT(condition)` for programming errors (never for bad input,
 /// which gets a status code). Chosen with `BATDECK_ASSERT_POLICY` before the first batdeck
-/// include (or in a `batdeck_user_profile.hpp`, see profile.hpp):
+/// include (or in a `batdeck_user_profile.hpp`, see profile/user.hpp):
 ///
 /// | policy                         | on failure                                                |
 /// |--------------------------------|-----------------------------------------------------------|
@@ -18,6 +18,8 @@
 /// (`__builtin_trap`, UDF on the M4: a HardFault the debugger stops at). With
 /// `BATDECK_ASSERT_NO_TEXT` the handler receives null strings, so the expression and file names
 /// cost no flash.
+
+#include "batdeck/profile/user.hpp"
 
 #define BATDECK_ASSERT_POLICY_NONE 0
 #define BATDECK_ASSERT_POLICY_ASSERT 1

@@ -59,7 +59,7 @@ void appMain() {
     // never runs global constructors.
     batdeck_cf::App& app = batdeck_cf::create_app(usecTimestamp());
     const batdeck::hal::MeasurementConfig config = batdeck_cf::paper_measurement();
-    const batdeck::hal::PortStatus started = app.start(config, batdeck_cf_param.threshold);
+    const batdeck::hal::StartResult started = app.start(config, batdeck_cf_param.threshold);
     DEBUG_PRINT("ICU-30201 %s, %u B static RAM\n", batdeck::hal::to_string(started),
                 static_cast<unsigned>(batdeck_cf::app_static_ram_bytes()));
 

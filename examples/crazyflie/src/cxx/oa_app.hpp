@@ -94,10 +94,11 @@ public:
 
     /// Configures the sensor and the pipeline; on failure `tick` retries every
     /// `restart_interval_s` while on the ground.
-    batdeck::hal::PortStatus start(const batdeck::hal::MeasurementConfig& config,
-                                   float threshold_lsb = batdeck::paper_threshold) noexcept {
+    [[nodiscard]] batdeck::hal::StartResult
+    start(const batdeck::hal::MeasurementConfig& config,
+          float threshold_lsb = batdeck::paper_threshold) noexcept {
         config_ = config;
-        batdeck::PipelineSettings s;
+        batdeck::PipelineSettings s = pipeline_.settings();
         s.threshold = threshold_lsb;
         if (s.validate(Pipeline::full_scale) != batdeck::ConfigStatus::ok) {
             s.threshold = batdeck::paper_threshold;
@@ -200,7 +201,7 @@ public:
     }
 
     [[nodiscard]] FlightState state() const noexcept { return state_; }
-    [[nodiscard]] batdeck::hal::PortStatus start_status() const noexcept { return start_status_; }
+    [[nodiscard]] batdeck::hal::StartResult start_status() const noexcept { return start_status_; }
     [[nodiscard]] float threshold_lsb() const noexcept { return pipeline_.settings().threshold; }
     [[nodiscard]] const Controller& controller() const noexcept { return controller_; }
 
@@ -240,11 +241,9 @@ private:
     }
 
     void reset_controller() noexcept {
-        // OaController has no reset(): a fresh object (new exploration seed per flight).
-        const batdeck::control::OaControllerSettings s = controller_.settings();
+        // A new exploration seed per flight; reset() keeps the settings and the loop's claim.
         ++flights_;
-        controller_ = Controller{seed_ + flights_};
-        (void)controller_.configure(s);
+        controller_.reset(seed_ + flights_);
     }
 
     void apply_threshold(float t) noexcept {
@@ -267,7 +266,9 @@ private:
     float since_fresh_s_ = 0.0F;
     float since_start_s_ = 0.0F;
     float requested_threshold_ = batdeck::paper_threshold;
-    batdeck::hal::PortStatus start_status_ = batdeck::hal::PortStatus::not_configured;
+    batdeck::hal::StartResult start_status_{batdeck::hal::StartStatus::port_refused,
+                                            batdeck::hal::MeasurementConfigStatus::ok,
+                                            batdeck::hal::PortStatus::not_configured};
     std::uint16_t motors_off_count_ = 0;
     FlightState state_ = FlightState::idle;
     bool locked_ = false;

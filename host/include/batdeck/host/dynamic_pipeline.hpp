@@ -4,66 +4,58 @@
 /// Host only: the echo pipeline with its shape chosen at run time (sample count, ringdown,
 /// K_s, K_f, magnitude stage), for tools that take them from a command line or a log header.
 ///
-/// It uses the same stage formulas, the same frame checks and the same Detection assembly as
-/// the firmware `EchoPipeline` (Mag16 state), and the tests require bit-identical results
-/// for equal shapes. Firmware uses `EchoPipeline`, whose sizes are template parameters.
+/// It runs the dsp stages' own steps (`box_push`, `ema_step`), the same frame checks and the
+/// same Detection assembly as the firmware `EchoPipeline` (Mag16 state); the tests require
+/// bit-identical results for equal shapes. Firmware uses `EchoPipeline`, whose sizes are
+/// template parameters.
 
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "batdeck/core/detection.hpp"
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/core/iq_sample.hpp"
+#include "batdeck/dsp/box.hpp"
+#include "batdeck/dsp/ema.hpp"
 #include "batdeck/dsp/first_peak.hpp"
 #include "batdeck/dsp/frame_checks.hpp"
 #include "batdeck/dsp/magnitude.hpp"
 #include "batdeck/dsp/pipeline_settings.hpp"
+#include "batdeck/dsp/pipeline_shape.hpp"
 
 namespace batdeck::host {
 
-enum class MagnitudeKind : std::uint8_t { sqrtf, exact, alpha_max_beta_min };
-
-struct PipelineShape {
-    std::size_t samples = 340;
-    std::size_t ringdown = 20;
-    std::uint32_t ks = 3;
-    std::uint32_t kf = 1;
-    MagnitudeKind magnitude = MagnitudeKind::sqrtf;
-
-    /// Empty when the shape is usable, else the reason.
-    [[nodiscard]] std::string problem() const {
-        if (samples < 2 || samples > 4096) { return "sample count must be 2..4096"; }
-        if (ringdown >= samples) { return "ringdown mask must be shorter than the frame"; }
-        if (!RoundDivider::supports(ks)) { return "K_s must be 1..1024 and odd or a power of two"; }
-        if (kf < 1 || kf > 64 || kf > samples) {
-            return "K_f must be 1..64 and at most the sample count";
-        }
-        return {};
-    }
-};
+using batdeck::MagnitudeKind;
+using batdeck::PipelineShape;
 
 class DynamicEchoPipeline {
 public:
-    /// `shape` must have no problem(); an invalid one is replaced by the reference shape.
-    explicit DynamicEchoPipeline(PipelineShape shape = {})
-        : shape_(shape.problem().empty() ? shape : PipelineShape{}), ema_divider_(shape_.ks),
-          box_divider_(shape_.kf), state_(shape_.samples - shape_.ringdown, 0),
-          ring_(shape_.kf, 0) {
-        settings_ = PipelineSettings{};
-        threshold_ = threshold_as<Mag16>(settings_.threshold);
-    }
+    static constexpr float full_scale = mag16_full_scale;
 
-    ConfigStatus configure(const PipelineSettings& s) {
-        const ConfigStatus status = s.validate(mag16_full_scale);
+    /// Throws std::invalid_argument naming the reason when `shape.validate()` refuses it
+    /// (check first with validate() to avoid the exception).
+    explicit DynamicEchoPipeline(PipelineShape shape = {})
+        : shape_(checked(shape)), ema_divider_(shape_.ks), box_divider_(shape_.kf),
+          state_(shape_.samples - shape_.ringdown, 0),
+          ring_(shape_.kf, 0), ranger_{threshold_as<Mag16>(settings_.threshold)} {}
+
+    [[nodiscard]] ConfigStatus configure(const PipelineSettings& s) {
+        const ConfigStatus status = s.validate(full_scale);
         if (status == ConfigStatus::ok) {
             settings_ = s;
-            threshold_ = threshold_as<Mag16>(s.threshold);
+            ranger_.threshold = threshold_as<Mag16>(s.threshold);
         }
         return status;
+    }
+    [[nodiscard]] ConfigStatus set_threshold(float threshold_lsb) {
+        PipelineSettings s = settings_;
+        s.threshold = threshold_lsb;
+        return configure(s);
     }
     [[nodiscard]] const PipelineSettings& settings() const { return settings_; }
     [[nodiscard]] const PipelineShape& shape() const { return shape_; }
@@ -86,7 +78,8 @@ public:
                 });
             case MagnitudeKind::alpha_max_beta_min:
                 return run([&](std::size_t i) { return to_mag16(AlphaMaxBetaMin{}(frame[i])); });
-            case MagnitudeKind::sqrtf: break;
+            case MagnitudeKind::sqrtf:
+            case MagnitudeKind::custom: break;  // custom: refused by the constructor
         }
         return run([&](std::size_t i) { return to_mag16(SqrtfMagnitude{}(frame[i])); });
     }
@@ -108,41 +101,43 @@ public:
         return i < shape_.ringdown || i >= shape_.samples ? 0.0F
                                                           : from_mag16(state_[i - shape_.ringdown]);
     }
-    [[nodiscard]] std::span<const Mag16> filtered_values() const { return state_; }
+    /// The latest filtered frame, all samples (0 inside the mask).
+    [[nodiscard]] FilteredFrame<Mag16> filtered_values() const {
+        return {std::span<const Mag16>(state_), shape_.ringdown};
+    }
+    /// The filter state itself: samples ringdown .. samples - 1.
+    [[nodiscard]] std::span<const Mag16> tracked_values() const { return state_; }
 
 private:
+    static PipelineShape checked(const PipelineShape& shape) {
+        if (const ShapeStatus s = shape.validate(); s != ShapeStatus::ok) {
+            throw std::invalid_argument(std::string("DynamicEchoPipeline: ") + to_string(s));
+        }
+        return shape;
+    }
+
     template <class Source>
     Detection run(Source&& source) {
         const std::size_t r = shape_.ringdown;
         const std::size_t kf = shape_.kf;
         const std::size_t first_computed = r >= kf - 1 ? r - (kf - 1) : 0;
-        // Fast-time box: running sum over a ring, exactly as FastTimeBox<Mag16, K_f>.
         std::fill(ring_.begin(), ring_.end(), Mag16{0});
         std::size_t pos = 0;
         std::uint32_t sum = 0;
         const auto box = [&](Mag16 x) -> Mag16 {
             if (kf == 1) { return x; }
-            sum += x;
-            sum -= ring_[pos];
-            ring_[pos] = x;
-            pos = pos + 1 == kf ? 0 : pos + 1;
-            return static_cast<Mag16>(box_divider_(sum));
+            return static_cast<Mag16>(box_divider_(box_push(std::span<Mag16>(ring_), pos, sum, x)));
         };
         for (std::size_t i = first_computed; i < r; ++i) { (void)box(source(i)); }
         std::size_t first = no_crossing;
         for (std::size_t i = r; i < shape_.samples; ++i) {
             const Mag16 b = box(source(i));
             Mag16& y = state_[i - r];
-            if (seeded_) {
-                const std::int32_t old = y;
-                y = static_cast<Mag16>(old + ema_divider_(std::int32_t{b} - old));
-            } else {
-                y = b;
-            }
-            if (first == no_crossing && y > threshold_) { first = i - r; }
+            y = seeded_ ? ema_step(y, b, ema_divider_) : b;
+            if (ranger_.crosses(y) && first == no_crossing) { first = i - r; }
         }
         seeded_ = true;
-        return crossing_detection<Mag16>(state_, first, r, threshold_, settings_);
+        return crossing_detection<Mag16>(state_, first, r, ranger_.threshold, settings_);
     }
 
     PipelineShape shape_;
@@ -151,7 +146,7 @@ private:
     std::vector<Mag16> state_;
     std::vector<Mag16> ring_;
     PipelineSettings settings_{};
-    Mag16 threshold_ = 0;
+    FirstPeakRanger<Mag16> ranger_;
     bool seeded_ = false;
 };
 

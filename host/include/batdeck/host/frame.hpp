@@ -10,17 +10,14 @@
 #include <vector>
 
 #include "batdeck/core/iq_sample.hpp"
+#include "batdeck/core/sample_format.hpp"
 
 namespace batdeck::host {
 
-/// What a recording holds per sample: on-sensor amplitudes (SonicLib `CH_OUTPUT_AMP`, uint16)
-/// or raw baseband I/Q pairs (`ch_iq_sample_t`, Q first).
-enum class SampleKind : std::uint8_t { amplitude, iq };
-
-/// The spelling used in batdeck-log headers and on command lines: "amp" or "iq".
-[[nodiscard]] constexpr const char* to_string(SampleKind k) noexcept {
-    return k == SampleKind::iq ? "iq" : "amp";
-}
+/// What a recording holds per sample: the same type as `hal::MeasurementConfig::format`
+/// (on-sensor amplitudes, SonicLib `CH_OUTPUT_AMP`, or raw I/Q pairs, Q first). Its spelling
+/// is `batdeck::to_string(SampleKind)`: "amp" or "iq".
+using SampleKind = SampleFormat;
 
 /// Parses "amp" or "iq"; false (and `out` untouched) for anything else.
 [[nodiscard]] constexpr bool sample_kind_from(std::string_view s, SampleKind& out) noexcept {

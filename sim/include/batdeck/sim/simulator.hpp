@@ -293,7 +293,7 @@ template <class Pipeline>
     Rng tof_rng(mix_seed(opt.seed, 16));
 
     if (opt.sensor == SensorKind::ultrasound) {
-        if (loop.start(opt.measurement) != hal::PortStatus::ok) {
+        if (!loop.start(opt.measurement).ok()) {
             res.cause = "sensor did not start";
             return res;
         }
