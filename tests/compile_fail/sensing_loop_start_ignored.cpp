@@ -6,23 +6,15 @@
 
 #include "batdeck/dsp/pipeline.hpp"
 #include "batdeck/hal/sensing_loop.hpp"
-
-struct Port {
-    batdeck::hal::PortStatus configure(const batdeck::hal::MeasurementConfig&);
-    batdeck::hal::PortStatus trigger();
-    batdeck::hal::PortStatus wait_ready(std::uint32_t);
-    batdeck::hal::ReadResult read(std::span<batdeck::IqSample>);
-    float operating_frequency_hz() const;
-    std::uint64_t now_us() const;
-};
+#include "declared_port.hpp"
 
 int main() {
-    Port port;
+    DeclaredPort port{};
     batdeck::reference_pipeline pipeline;
     batdeck::control::OaController controller;
     std::array<batdeck::IqSample, 340> buffer{};
-    batdeck::hal::SensingLoop<Port, batdeck::reference_pipeline> loop(port, pipeline, controller,
-                                                                      buffer);
+    batdeck::hal::SensingLoop<DeclaredPort, batdeck::reference_pipeline> loop(port, pipeline,
+                                                                              controller, buffer);
     loop.start(batdeck::hal::MeasurementConfig{});
     return 0;
 }

@@ -14,6 +14,7 @@
 #    arithmetic (malloc/free/_sbrk, operator new/delete, __cxa_*, _Unwind_*, typeinfo,
 #    __aeabi_d*, __aeabi_f2d, ...), and prints the undefined symbols (what the firmware
 #    and SonicLib must provide), the static RAM and the largest stack frames.
+#    No object may need a global constructor (.init_array, _GLOBAL__sub_I_*).
 # 3. Unless --no-host: builds ci/host_check.cpp with the host compiler (ASan/UBSan) and runs it:
 #    the port, the flight rules and the setpoint conversion against a fake SonicLib bus.
 #
@@ -81,6 +82,16 @@ bad="$(grep -E "$forbidden" <<<"$undefined" || true)"
 if [ -n "$bad" ]; then
     echo "error: forbidden symbols referenced by the app's objects:" >&2
     echo "$bad" >&2
+    exit 1
+fi
+# No global constructor: the firmware runs none, so a namespace-scope object that needs one
+# would stay unconstructed (every library type is constexpr-constructible; see
+# tests/hal/constinit_test.cpp).
+ctors="$("${prefix}objdump" -h "${objs[@]}" | grep -E '\.(init_array|ctors|preinit_array)' || true)"
+ctors+="$("${prefix}nm" "${objs[@]}" | grep -E '_GLOBAL__sub_I_' || true)"
+if [ -n "$ctors" ]; then
+    echo "error: the app's objects need a global constructor:" >&2
+    echo "$ctors" >&2
     exit 1
 fi
 echo "undefined symbols (provided by the firmware, SonicLib, icu_board.c and libgcc/newlib):"
