@@ -1,10 +1,20 @@
 # cmake -DCOMMAND=<exe> [-DARGS=a;b;c] -DEXPECT_EXIT=0|nonzero [-DEXPECT_STDOUT=<regex>]
-#       [-DEXPECT_STDERR=<regex>] [-DCOMPARE=<fileA>|<fileB>] -P run_and_expect.cmake
-# Runs a tool and checks its exit code, its output and optionally that two files are equal.
+#       [-DEXPECT_STDERR=<regex>] [-DCOMPARE=<fileA>|<fileB>] [-DEXPECT_PNG=<file>] [-DINPUT=<file>]
+#       -P run_and_expect.cmake
+# Runs a tool and checks its exit code, its output and optionally that two files are equal or
+# that it wrote a PNG picture (removed first, so a stale one does not count). INPUT is the
+# tool's standard input.
 if(NOT DEFINED COMMAND)
     message(FATAL_ERROR "run_and_expect: COMMAND is required")
 endif()
-execute_process(COMMAND "${COMMAND}" ${ARGS}
+if(DEFINED EXPECT_PNG)
+    file(REMOVE "${EXPECT_PNG}")
+endif()
+set(input_args)
+if(DEFINED INPUT)
+    set(input_args INPUT_FILE "${INPUT}")
+endif()
+execute_process(COMMAND "${COMMAND}" ${ARGS} ${input_args}
     RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 string(LENGTH "${out}" out_len)
 message(STATUS "exit ${rc}; stdout ${out_len} bytes; stderr:\n${err}")
@@ -29,5 +39,15 @@ if(DEFINED COMPARE)
     execute_process(COMMAND "${CMAKE_COMMAND}" -E compare_files "${a}" "${b}" RESULT_VARIABLE same)
     if(NOT same EQUAL 0)
         message(FATAL_ERROR "${a} and ${b} differ")
+    endif()
+endif()
+if(DEFINED EXPECT_PNG)
+    if(NOT EXISTS "${EXPECT_PNG}")
+        message(FATAL_ERROR "${EXPECT_PNG} was not written")
+    endif()
+    file(READ "${EXPECT_PNG}" signature LIMIT 8 HEX)
+    file(SIZE "${EXPECT_PNG}" png_bytes)
+    if(NOT signature STREQUAL "89504e470d0a1a0a" OR png_bytes LESS 2000)
+        message(FATAL_ERROR "${EXPECT_PNG} is not a PNG picture (${png_bytes} bytes)")
     endif()
 endif()

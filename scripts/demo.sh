@@ -18,17 +18,19 @@ mkdir -p "$out"
 recording=examples/data/synthetic-flight.log
 echo
 echo "== batdeck-replay $* $recording"
-build/dev/tools/batdeck-replay "$@" "$recording" >"$out/replay.csv"
+build/dev/tools/batdeck-replay --plot "$out/replay.png" --summary-json "$out/summary.json" \
+    "$@" "$recording" >"$out/replay.csv"
 echo
 echo "== approaching a wall from 3 m: forward velocity ramps up by 0.05 m/s per measurement"
 head -n 6 "$out/replay.csv"
-echo "== frame 60 comes back all zero (a dead bus), frame 90 repeats a timestamp (stale):"
-echo "   no distance, and the controller stops forward motion for that measurement"
+echo "== frame 60 comes back all zero (a dead bus: status all_zero), frame 90 repeats a timestamp"
+echo "   (status stale): no distance, and the controller stops forward motion (mode dropout)"
 sed -n '60,63p;90,93p' "$out/replay.csv"
 echo "== closer than 0.80 m it turns, under 0.40 m it stops and rotates; then free space:"
 sed -n '106,118p' "$out/replay.csv"
 echo
-echo "full output: $out/replay.csv ($(($(wc -l <"$out/replay.csv") - 1)) measurements)"
+echo "full output: $out/replay.csv ($(($(wc -l <"$out/replay.csv") - 1)) measurements), its summary"
+echo "$out/summary.json and a range-time picture $out/replay.png"
 
 # ------------------------------------------------------------------------------------------------
 # Simulator (batdeck-sim): a small run of the paper's office experiment, ultrasound (the paper's

@@ -6,13 +6,23 @@ include(GNUInstallDirs)
 # (the generator of the bundled synthetic recording). Options with CLI11, output with fmt.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt CONFIG REQUIRED)
+# batdeck-replay's summary (JSON) and the tools' pictures (tools/common/plot.hpp: cairo, PNG)
+find_package(nlohmann_json 3.10 CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(BATDECK_CAIRO REQUIRED IMPORTED_TARGET cairo fontconfig)
 
 foreach(tool IN ITEMS replay make-recording)
-    add_executable(batdeck-${tool} "${CMAKE_CURRENT_SOURCE_DIR}/${tool}/main.cpp")
+    file(GLOB _sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${tool}/*.cpp")
+    list(SORT _sources)
+    add_executable(batdeck-${tool} ${_sources})
+    # tools include their shared code as "common/..." and their own as "<tool>/..."
+    target_include_directories(batdeck-${tool} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
     target_link_libraries(batdeck-${tool} PRIVATE batdeck_host CLI11::CLI11 fmt::fmt)
     batdeck_set_warnings(batdeck-${tool})
     batdeck_set_sanitizers(batdeck-${tool})
 endforeach()
+target_link_libraries(batdeck-replay PRIVATE nlohmann_json::nlohmann_json
+                                             PkgConfig::BATDECK_CAIRO)
 
 if(BATDECK_BUILD_TESTS)
     set(_expect "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
@@ -26,9 +36,66 @@ if(BATDECK_BUILD_TESTS)
     add_test(NAME replay.bundled_recording
         COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
                 -DARGS=${_data}/synthetic-flight.log -DEXPECT_EXIT=0
-                "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps\n0,0.000,224,3.0184,"
+                "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode\n0,0.000,224,3.0184,6293.0,0.050,0.00,ok,cruising\n"
                 "-DEXPECT_STDERR=frames 200 over 5.97 s: target 161, free 37, rejected 2"
                 -P ${_expect})
+    # the dead-bus frame 60 and the stale frame 90 are marked, and the controller stops
+    add_test(NAME replay.status_column
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                -DARGS=${_data}/synthetic-flight.log -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=\n60,1.800,,,,0.000,0.00,all_zero,dropout\n.*\n90,2.670,,,,0.000,0.00,stale,dropout\n"
+                -P ${_expect})
+    # --dump, --summary-json and --plot write their files; the summary's figures are the text's
+    set(_out "${CMAKE_CURRENT_BINARY_DIR}/replay-out")
+    file(MAKE_DIRECTORY "${_out}")
+    add_test(NAME replay.outputs
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                "-DARGS=--dump;${_out}/dump.csv;--summary-json;${_out}/summary.json;--plot;${_out}/replay.png;${_data}/synthetic-flight.log"
+                -DEXPECT_EXIT=0 -DEXPECT_PNG=${_out}/replay.png -P ${_expect})
+    add_test(NAME replay.summary_json
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND} "-DARGS=-E;cat;${_out}/summary.json"
+                -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=\"frames\": 200,.*\"targets\": 161,.*\"free\": 37,.*\"rejected\": 2,.*\"all-zero frame\": 1"
+                -P ${_expect})
+    # one filtered and one threshold row per processed frame (198 of 200), 340 values each
+    add_test(NAME replay.dump
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND} "-DARGS=-E;cat;${_out}/dump.csv"
+                -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=^frame,t_s,row,0,1,2,[0-9,]*,339\n0,0.000,filtered,0,.*\n0,0.000,threshold,6000,.*\n59,1.770,threshold,[0-9,.]*\n61,1.830,filtered,.*\n199,5.970,threshold,6000[0-9,.]*\n$"
+                -P ${_expect})
+    set_tests_properties(replay.outputs PROPERTIES FIXTURES_SETUP replay_outputs)
+    set_tests_properties(replay.summary_json replay.dump PROPERTIES FIXTURES_REQUIRED replay_outputs)
+    # "-" reads standard input
+    add_test(NAME replay.stdin
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay> -DARGS=-
+                -DINPUT=${_data}/synthetic-flight.log -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode\n0,0.000,224,3.0184,"
+                "-DEXPECT_STDERR=<stdin> \\(log, 340 samples.*frames 200 over 5.97 s"
+                -P ${_expect})
+    # an empty input is an error, not "frames 0"
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/empty.csv" "")
+    add_test(NAME replay.empty_input_is_an_error
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                -DARGS=${CMAKE_CURRENT_BINARY_DIR}/empty.csv -DEXPECT_EXIT=nonzero
+                "-DEXPECT_STDERR=empty.csv: no measurement in the input"
+                -P ${_expect})
+    # a CSV that does not parse says why: another separator, or a log read as a CSV
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/semicolons.csv" "1;2;3\n4;5;6\n")
+    add_test(NAME replay.csv_names_the_separator
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                "-DARGS=--format;amp;--samples;3;--ringdown;1;${CMAKE_CURRENT_BINARY_DIR}/semicolons.csv"
+                -DEXPECT_EXIT=nonzero
+                "-DEXPECT_STDERR=semicolons.csv:1:[0-9]+: .*separated by ';'"
+                -P ${_expect})
+    add_test(NAME replay.log_read_as_csv_suggests_format_log
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                "-DARGS=--format;amp;${_data}/synthetic-flight.log" -DEXPECT_EXIT=nonzero
+                "-DEXPECT_STDERR=synthetic-flight.log:[0-9]+:[0-9]+: .*--format log"
+                -P ${_expect})
+    # 8-bit options show their default as a number in --help (CLI11 would print a character)
+    add_test(NAME replay.help_shows_numbers
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay> -DARGS=--help
+                -DEXPECT_EXIT=0 "-DEXPECT_STDOUT=--floor-frames [^\n]*=16\n" -P ${_expect})
     add_test(NAME replay.runtime_shape
         COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
                 "-DARGS=--ks;5;--kf;3;--ringdown;25;${_data}/synthetic-flight.log" -DEXPECT_EXIT=0
@@ -64,13 +131,11 @@ endif()
 # nlohmann-json (scene files) and cairo (the pictures); all from Debian (scripts/setup-debian.sh).
 # ---------------------------------------------------------------------------------------------
 if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
-    find_package(nlohmann_json 3.10 CONFIG REQUIRED)
     find_package(Threads REQUIRED)
-    find_package(PkgConfig REQUIRED)
-    pkg_check_modules(BATDECK_CAIRO REQUIRED IMPORTED_TARGET cairo fontconfig)
     file(GLOB BATDECK_SIM_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp")
     list(SORT BATDECK_SIM_SOURCES)
     add_executable(batdeck-sim ${BATDECK_SIM_SOURCES})
+    target_include_directories(batdeck-sim PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
     target_link_libraries(batdeck-sim PRIVATE batdeck_sim CLI11::CLI11 fmt::fmt
                                               nlohmann_json::nlohmann_json PkgConfig::BATDECK_CAIRO
                                               Threads::Threads)
@@ -96,7 +161,7 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         add_test(NAME sim.replay_of_recording
             COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
                     -DARGS=${CMAKE_CURRENT_BINARY_DIR}/sim-flight.log -DEXPECT_EXIT=0
-                    "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps\n0,0.000,"
+                    "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode\n0,0.000,"
                     "-DEXPECT_STDERR=frames [0-9]+ over [0-9.]+ s: target"
                     -P ${_expect})
         set_tests_properties(sim.record_then_replay PROPERTIES FIXTURES_SETUP sim_recording)

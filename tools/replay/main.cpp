@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // batdeck-replay: runs a recording through the sensing loop the firmware runs (replay port ->
-// pipeline -> obstacle-avoidance controller) and prints one CSV row per measurement.
+// pipeline -> obstacle-avoidance controller) and prints one CSV row per measurement: its
+// detection, the setpoint, the frame's status (ok, why it was rejected, stale, timeout) and the
+// controller's mode.
 //
 //   batdeck-replay [--format auto|amp|iq|log] [--fop-hz 50000] [--odr-div 4] [--samples 340]
 //                  [--ks 3] [--kf 1] [--ringdown 20] [--threshold 6000] [--period-ms 30]
-//                  [--no-cic] [--refine] [--magnitude sqrtf|exact|fast] [--seed 1] FILE
+//                  [--no-cic] [--refine] [--magnitude sqrtf|exact|fast] [--seed 1]
+//                  [--dump FILE] [--summary-json FILE] [--plot FILE.png] FILE|-
 //
 // Defaults are the paper's reference pipeline; with them the firmware's own
 // batdeck::reference_pipeline runs. A batdeck log carries f_op, ODR divider, sample count,
@@ -12,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <array>
@@ -19,9 +23,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
+#include <iterator>
 #include <map>
+#include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <batdeck/batdeck.hpp>
@@ -29,6 +38,9 @@
 #include <batdeck/host/dynamic_pipeline.hpp>
 #include <batdeck/host/recording.hpp>
 #include <batdeck/host/replay_port.hpp>
+
+#include "common/cli.hpp"
+#include "replay/picture.hpp"
 
 namespace {
 
@@ -51,16 +63,57 @@ struct Options {
     std::uint64_t seed = 1;
     std::string detector = "fixed";
     batdeck::AdaptiveSettings adaptive{};
+    std::string dump;          // filtered magnitudes and thresholds per frame (CSV)
+    std::string summary_json;  // the summary as JSON
+    std::string plot;          // range-time image and distance against time (PNG)
+    std::string csv_hint;      // what a CSV's first row suggests when it fails to parse
 };
 
-// Counts the values of the first data row; tells a log by its first line.
-std::optional<RecordingFormat> sniff(const std::string& path, std::size_t samples,
-                                     std::string& why) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        why = fmt::format("{}: cannot open the file", path);
-        return std::nullopt;
+// The input: a file, or standard input ("-"), read whole so that it can be sniffed and read.
+struct Input {
+    std::string name;  // for messages
+    std::unique_ptr<std::istringstream> text;
+    [[nodiscard]] bool from_stdin() const { return text != nullptr; }
+};
+
+// What a CSV's first data line suggests when it cannot be read with the chosen format: a log
+// without its header, or another separator than ','. Empty when nothing stands out.
+std::string format_hint(std::istream& in, std::size_t samples) {
+    std::string line;
+    bool first = true;
+    while (std::getline(in, line)) {
+        if (first && line.rfind("# batdeck-log", 0) == 0) {
+            return "the file starts with '# batdeck-log': read it with --format log";
+        }
+        first = false;
+        const auto pos = line.find_first_not_of(" \t\r");
+        if (pos == std::string::npos || line[pos] == '#') { continue; }
+        const auto commas = static_cast<std::size_t>(std::count(line.begin(), line.end(), ','));
+        for (const auto& [sep, name] :
+             {std::pair<char, std::string_view>{';', "';'"}, {'\t', "tabs"}, {'|', "'|'"}}) {
+            if (static_cast<std::size_t>(std::count(line.begin(), line.end(), sep)) > commas) {
+                return fmt::format("its rows are separated by {}; batdeck reads comma-separated "
+                                   "values (e.g. tr '{}' ',' < FILE)",
+                                   name, sep == '\t' ? std::string("\\t") : std::string(1, sep));
+            }
+        }
+        if (commas == 0 && line.find(' ', pos) != std::string::npos) {
+            return "its rows are separated by spaces; batdeck reads comma-separated values";
+        }
+        const std::size_t values = commas + 1;
+        if (values == samples + 1 || values == 2 * samples + 1) {
+            return fmt::format("its rows hold {} values: a timestamp first? A batdeck log "
+                               "(--format log) needs its '# batdeck-log 1' header",
+                               values);
+        }
+        return {};
     }
+    return {};
+}
+
+// Counts the values of the first data row; tells a log by its first line.
+std::optional<RecordingFormat> sniff(std::istream& in, const std::string& path, std::size_t samples,
+                                     std::string& why) {
     std::string line;
     bool first = true;
     while (std::getline(in, line)) {
@@ -77,6 +130,11 @@ std::optional<RecordingFormat> sniff(const std::string& path, std::size_t sample
         why = fmt::format("{}: cannot tell the format: the first row holds {} values, neither "
                           "{} (amp) nor {} (iq); use --format and --samples",
                           path, values, samples, 2 * samples);
+        in.clear();
+        in.seekg(0);
+        if (const std::string hint = format_hint(in, samples); !hint.empty()) {
+            why += "; " + hint;
+        }
         return std::nullopt;
     }
     return RecordingFormat::amplitude_csv;  // no data rows: any CSV reader reads zero frames
@@ -94,6 +152,55 @@ struct Summary {
 };
 
 std::string fixed(double v, int digits) { return fmt::format("{:.{}f}", v, digits); }
+
+// A figure for the JSON summary: 0.1 mm or 0.1 mm/s, as the CSV prints them.
+double rounded(double v) { return std::round(v * 1e4) / 1e4; }
+double rounded(float v) { return rounded(static_cast<double>(v)); }
+
+// The status column: ok (a trusted measurement, with or without a target), why the frame was
+// rejected, stale (a repeated timestamp) or the port's failure (timeout, bus_error, ...).
+std::string_view status_id(const batdeck::hal::LoopStep& step) {
+    using batdeck::hal::PortStatus;
+    switch (step.port) {
+        case PortStatus::ok: break;
+        case PortStatus::timeout: return "timeout";
+        case PortStatus::bus_error: return "bus_error";
+        case PortStatus::wrong_length: return "wrong_length";
+        case PortStatus::not_configured: return "not_configured";
+        case PortStatus::end_of_data: return "end_of_data";
+        case PortStatus::bad_config: return "bad_config";
+        case PortStatus::bad_settings: return "bad_settings";
+    }
+    if (step.stale) { return "stale"; }
+    using batdeck::FrameStatus;
+    switch (step.detection.status) {
+        case FrameStatus::ok: return "ok";
+        case FrameStatus::wrong_length: return "wrong_length";
+        case FrameStatus::all_zero: return "all_zero";
+        case FrameStatus::saturated: return "saturated";
+        case FrameStatus::non_finite: return "non_finite";
+        case FrameStatus::missing: return "missing";
+    }
+    return "unknown";
+}
+
+// The mode column: the controller's mode after the step, one word.
+std::string mode_id(batdeck::control::OaMode m) {
+    std::string s = batdeck::control::to_string(m);
+    std::replace(s.begin(), s.end(), ' ', '_');
+    return s;
+}
+
+// The detection threshold of sample i in LSB after the latest frame: the adaptive detector's
+// own, the fixed one (as the 16-bit filters compare it) otherwise.
+template <class Pipeline>
+float threshold_at(const Pipeline& p, std::size_t i) {
+    if constexpr (requires { p.threshold(i); }) {
+        return p.threshold(i);
+    } else {
+        return batdeck::from_mag16(batdeck::threshold_as<batdeck::Mag16>(p.settings().threshold));
+    }
+}
 
 template <class Pipeline, class Sample>
 int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
@@ -115,9 +222,27 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
         return 1;
     }
 
+    std::FILE* dump = nullptr;
+    if (!opt.dump.empty()) {
+        dump = std::fopen(opt.dump.c_str(), "wb");
+        if (dump == nullptr) {
+            fmt::print(stderr, "batdeck-replay: {}: cannot open for writing\n", opt.dump);
+            return 1;
+        }
+        std::string head = "frame,t_s,row";
+        for (std::size_t k = 0; k < config.samples; ++k) { head += fmt::format(",{}", k); }
+        head += '\n';
+        std::fputs(head.c_str(), dump);
+    }
+    const std::unique_ptr<std::FILE, int (*)(std::FILE*)> dump_file(
+        dump, [](std::FILE* f) { return f != nullptr ? std::fclose(f) : 0; });
+    replay_picture::Recording picture;
+    picture.samples = config.samples;
+    picture.geometry = pipeline.settings().geometry;
+
     Summary sum;
     std::string row;
-    std::fputs("frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps\n", stdout);
+    std::fputs("frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode\n", stdout);
     for (;;) {
         const batdeck::hal::LoopStep step = loop.step();
         if (step.port == batdeck::hal::PortStatus::end_of_data) { break; }
@@ -142,17 +267,64 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                 ++sum.rejected[batdeck::to_string(d.status)];
             }
         }
-        row += fmt::format("{},{}\n", fixed(step.setpoint.forward_mps, 3),
-                           fixed(step.setpoint.yaw_rate_dps, 2));
+        row +=
+            fmt::format("{},{},{},{}\n", fixed(step.setpoint.forward_mps, 3),
+                        fixed(step.setpoint.yaw_rate_dps, 2), status_id(step), mode_id(step.mode));
         std::fputs(row.c_str(), stdout);
         ++sum.frames;
         sum.forward_sum += static_cast<double>(step.setpoint.forward_mps);
         sum.last_t_s = t_s;
+
+        // only a processed frame has fresh filter state (a rejected one touched none)
+        const bool processed = step.fresh();
+        if (dump != nullptr && processed) {
+            for (const bool thresholds : {false, true}) {
+                row = fmt::format("{},{},{}", port.frame().index, fixed(t_s, 3),
+                                  thresholds ? "threshold" : "filtered");
+                for (std::size_t k = 0; k < config.samples; ++k) {
+                    row += fmt::format(",{}", thresholds ? threshold_at(pipeline, k)
+                                                         : pipeline.filtered(k));
+                }
+                row += '\n';
+                std::fputs(row.c_str(), dump);
+            }
+        }
+        if (!opt.plot.empty()) {
+            replay_picture::Step ps;
+            ps.t_s = t_s;
+            ps.processed = processed;
+            ps.target = processed && d.has_target();
+            ps.distance_m = static_cast<double>(d.distance_m);
+            ps.forward_mps = static_cast<double>(step.setpoint.forward_mps);
+            if (processed) {
+                ps.threshold_lsb = static_cast<double>(threshold_at(pipeline, config.samples - 1));
+                for (std::size_t k = 0; k < config.samples; ++k) {
+                    picture.filtered.push_back(pipeline.filtered(k));
+                }
+            } else {
+                picture.filtered.insert(picture.filtered.end(), config.samples, -1.0F);
+            }
+            picture.steps.push_back(ps);
+        }
     }
     std::fflush(stdout);
 
     if (const auto& err = reader.error()) {
-        fmt::print(stderr, "batdeck-replay: {}\n", err->message());
+        using batdeck::host::ParseErrorKind;
+        const bool parse = err->kind == ParseErrorKind::not_a_number ||
+                           err->kind == ParseErrorKind::wrong_count ||
+                           err->kind == ParseErrorKind::out_of_range;
+        fmt::print(stderr, "batdeck-replay: {}{}\n", err->message(),
+                   parse && !opt.csv_hint.empty() ? "; " + opt.csv_hint : std::string());
+        return 1;
+    }
+    if (sum.frames == 0) {
+        fmt::print(stderr, "batdeck-replay: {}: no measurement in the input (empty recording)\n",
+                   reader.name());
+        return 1;
+    }
+    if (dump != nullptr && std::ferror(dump) != 0) {
+        fmt::print(stderr, "batdeck-replay: {}: write failed\n", opt.dump);
         return 1;
     }
     fmt::print(stderr, "batdeck-replay: {} ({}, {} samples, {})\n", reader.name(),
@@ -160,11 +332,26 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
     fmt::print(stderr, "  frames {} over {:.2f} s: target {}, free {}, rejected {}\n", sum.frames,
                sum.last_t_s, sum.targets, sum.free, sum.frames - sum.targets - sum.free);
     for (const auto& [reason, n] : sum.rejected) { fmt::print(stderr, "    {}: {}\n", reason, n); }
+    nlohmann::ordered_json json;
+    json["input"] = reader.name();
+    json["format"] = batdeck::host::to_string(reader.format());
+    json["samples"] = config.samples;
+    json["pipeline"] = pipeline_name;
+    json["detector"] = opt.detector;
+    json["frames"] = sum.frames;
+    json["duration_s"] = sum.last_t_s;
+    json["targets"] = sum.targets;
+    json["free"] = sum.free;
+    json["rejected"] = sum.frames - sum.targets - sum.free;
+    json["rejected_by_reason"] = sum.rejected;
     if (!sum.distances.empty()) {
         std::sort(sum.distances.begin(), sum.distances.end());
         fmt::print(stderr, "  distance min {:.3f} m, median {:.3f} m, max {:.3f} m\n",
                    sum.distances.front(), sum.distances[sum.distances.size() / 2],
                    sum.distances.back());
+        json["distance_m"] = {{"min", rounded(sum.distances.front())},
+                              {"median", rounded(sum.distances[sum.distances.size() / 2])},
+                              {"max", rounded(sum.distances.back())}};
     }
     // False-alarm estimate without ground truth: an obstacle persists from one measurement to
     // the next (at 1.15 m/s the drone moves 3.5 cm, 2.5 samples, per period), noise does not.
@@ -187,6 +374,8 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                    100.0 * static_cast<double>(isolated) / static_cast<double>(sum.frames), near);
         fmt::print(stderr, "  mean forward velocity {:.3f} m/s\n",
                    sum.forward_sum / static_cast<double>(sum.frames));
+        json["isolated_detections"] = isolated;
+        json["mean_forward_mps"] = rounded(sum.forward_sum / static_cast<double>(sum.frames));
     }
     if constexpr (requires { pipeline.ringdown_end(); }) {
         // what the self-calibrating detector learned from this recording
@@ -214,6 +403,27 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                        pipeline.adaptive_settings().calibration_frames);
         }
     }
+    if constexpr (requires { pipeline.ringdown_calibrated(); }) {
+        json["adaptive"] = {{"ringdown_calibrated", pipeline.ringdown_calibrated()},
+                            {"ringdown_end", pipeline.ringdown_end()},
+                            {"mask", pipeline.mask()}};
+    }
+    if (!opt.summary_json.empty()) {
+        std::ofstream out(opt.summary_json, std::ios::binary);
+        out << json.dump(2) << '\n';
+        if (!out) {
+            fmt::print(stderr, "batdeck-replay: {}: cannot write\n", opt.summary_json);
+            return 1;
+        }
+    }
+    if (!opt.plot.empty()) {
+        const std::string title =
+            fmt::format("{}: {} measurements, {}", reader.name(), sum.frames, pipeline_name);
+        if (!replay_picture::draw(picture, title, opt.plot)) {
+            fmt::print(stderr, "batdeck-replay: {}: cannot write the picture\n", opt.plot);
+            return 1;
+        }
+    }
     return 0;
 }
 
@@ -224,7 +434,9 @@ int main(int argc, char** argv) {
     CLI::App app{"Replays an ICU-30201 recording through batdeck's sensing loop (pipeline + "
                  "obstacle-avoidance controller); one CSV row per measurement on stdout, a "
                  "summary on stderr."};
-    app.add_option("FILE", opt.file, "recording: amplitude CSV, IQ CSV or batdeck log")->required();
+    app.add_option("FILE", opt.file,
+                   "recording: amplitude CSV, IQ CSV or batdeck log; - reads standard input")
+        ->required();
     app.add_option("--format", opt.format,
                    "recording format (auto: a log by its header, a CSV "
                    "by its value count)")
@@ -282,20 +494,42 @@ int main(int argc, char** argv) {
                    "adaptive: start-up frames that learn the ringdown")
         ->check(CLI::Range(1, 65535))
         ->capture_default_str();
-    app.add_option("--floor-frames", opt.adaptive.floor_frames,
-                   "adaptive: target-free frames before a band's noise is trusted")
-        ->check(CLI::Range(1, 255))
-        ->capture_default_str();
+    tools_cli::add_number(app, "--floor-frames", opt.adaptive.floor_frames,
+                          "adaptive: target-free frames before a band's noise is trusted")
+        ->check(CLI::Range(1, 255));
+    app.add_option("--dump", opt.dump,
+                   "write the filtered magnitude and the detection threshold of every sample of "
+                   "every processed frame (CSV: frame,t_s,row,0..N-1; row is filtered or "
+                   "threshold)");
+    app.add_option("--summary-json", opt.summary_json, "write the summary as JSON");
+    app.add_option("--plot", opt.plot,
+                   "draw a range-time image of the filtered magnitude with the detections, and "
+                   "distance and velocity against time (PNG)");
     app.add_option("--min-mask", opt.adaptive.min_mask,
                    "adaptive: samples never detected once calibrated (transmit + damping)")
         ->check(CLI::Range(0, 339))
         ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
 
+    // "-": standard input, read whole (it is sniffed, then read)
+    std::istringstream stdin_text;
+    const bool from_stdin = opt.file == "-";
+    if (from_stdin) { stdin_text.str(std::string(std::istreambuf_iterator<char>(std::cin), {})); }
+    const std::string input_name = from_stdin ? std::string("<stdin>") : opt.file;
+    std::ifstream file_text;
+    if (!from_stdin) {
+        file_text.open(opt.file, std::ios::binary);
+        if (!file_text) {
+            fmt::print(stderr, "batdeck-replay: {}: cannot open the file\n", opt.file);
+            return 1;
+        }
+    }
+    std::istream& text = from_stdin ? static_cast<std::istream&>(stdin_text) : file_text;
+
     std::string why;
     RecordingFormat format = RecordingFormat::amplitude_csv;
     if (opt.format == "auto") {
-        const auto sniffed = sniff(opt.file, opt.samples, why);
+        const auto sniffed = sniff(text, input_name, opt.samples, why);
         if (!sniffed) {
             fmt::print(stderr, "batdeck-replay: {}\n", why);
             return 1;
@@ -304,8 +538,15 @@ int main(int argc, char** argv) {
     } else {
         (void)batdeck::host::recording_format_from(opt.format, format);
     }
+    if (format != RecordingFormat::batdeck_log) {
+        text.clear();
+        text.seekg(0);
+        opt.csv_hint = format_hint(text, opt.samples);
+    }
+    text.clear();
+    text.seekg(0);
 
-    auto reader = batdeck::host::RecordingReader::open(opt.file, format, opt.samples);
+    batdeck::host::RecordingReader reader(text, input_name, format, opt.samples);
     if (const auto& err = reader.error()) {
         fmt::print(stderr, "batdeck-replay: {}\n", err->message());
         return 1;

@@ -4,7 +4,6 @@
 #include "figures.hpp"
 
 #include <fmt/format.h>
-#include <fontconfig/fontconfig.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +11,7 @@
 #include <map>
 #include <set>
 
-#include "plot.hpp"
+#include "common/plot.hpp"
 
 namespace batdeck_sim {
 
@@ -199,39 +198,25 @@ bool draw_rti(const std::vector<batdeck::sim::SweepFrame>& frames, const Scene& 
     const double x1 = frames.back().x;
     ax.range(x0, x1, 0.0, max_range_m);
     // the intensity image, one column per pixel (max over the frames it covers)
-    const int cols = static_cast<int>(ax.width());
-    const int rows = static_cast<int>(ax.height());
-    cairo_surface_t* img = cairo_image_surface_create(CAIRO_FORMAT_RGB24, cols, rows);
-    unsigned char* data = cairo_image_surface_get_data(img);
-    const int stride = cairo_image_surface_get_stride(img);
+    const auto cols = static_cast<std::size_t>(ax.width());
+    const double rows = static_cast<double>(static_cast<int>(ax.height()));
     const std::size_t samples = frames.front().filtered.size();
-    for (int cx = 0; cx < cols; ++cx) {
-        const std::size_t f0 =
-            static_cast<std::size_t>(cx) * frames.size() / static_cast<std::size_t>(cols);
-        const std::size_t f1 = std::max(f0 + 1, static_cast<std::size_t>(cx + 1) * frames.size() /
-                                                    static_cast<std::size_t>(cols));
-        for (int ry = 0; ry < rows; ++ry) {
-            const double d = max_range_m * (1.0 - (ry + 0.5) / rows);
-            const double k = d / mps + delay;
-            const auto ki = static_cast<std::size_t>(std::max(0.0, std::round(k)));
-            double v = 0.0;
-            if (ki < samples) {
-                for (std::size_t f = f0; f < f1 && f < frames.size(); ++f) {
-                    v = std::max(v, static_cast<double>(frames[f].filtered[ki]));
-                }
+    ax.raster([&](int cx, int ry) {
+        const std::size_t f0 = static_cast<std::size_t>(cx) * frames.size() / cols;
+        const std::size_t f1 =
+            std::max(f0 + 1, static_cast<std::size_t>(cx + 1) * frames.size() / cols);
+        const double d = max_range_m * (1.0 - (ry + 0.5) / rows);
+        const double k = d / mps + delay;
+        const auto ki = static_cast<std::size_t>(std::max(0.0, std::round(k)));
+        double v = 0.0;
+        if (ki < samples) {
+            for (std::size_t f = f0; f < f1 && f < frames.size(); ++f) {
+                v = std::max(v, static_cast<double>(frames[f].filtered[ki]));
             }
-            const double db = 20.0 * std::log10(std::max(v, 1.0));
-            const plot::Color col = plot::colormap((db - 60.0) / 30.0);  // 1000 .. 31600 LSB
-            unsigned char* px = data + ry * stride + cx * 4;
-            px[0] = static_cast<unsigned char>(col.b * 255);
-            px[1] = static_cast<unsigned char>(col.g * 255);
-            px[2] = static_cast<unsigned char>(col.r * 255);
         }
-    }
-    cairo_surface_mark_dirty(img);
-    cairo_set_source_surface(c.cr(), img, ax.left(), ax.top());
-    cairo_paint(c.cr());
-    cairo_surface_destroy(img);
+        const double db = 20.0 * std::log10(std::max(v, 1.0));
+        return plot::colormap((db - 60.0) / 30.0);  // 1000 .. 31600 LSB
+    });
     std::vector<double> xs;
     std::vector<double> us;
     std::vector<double> tof;
@@ -262,18 +247,7 @@ bool draw_rti(const std::vector<batdeck::sim::SweepFrame>& frames, const Scene& 
         if (cx < x0 || cx > x1) { continue; }
         c.text(ax.px(cx), ax.top() + ax.height() + 52, name, 11, 0.5, true);
     }
-    // colour bar
-    const double bx = ax.left() + ax.width() + 20;
-    for (int i = 0; i < 200; ++i) {
-        c.set(plot::colormap(1.0 - i / 200.0));
-        cairo_rectangle(c.cr(), bx, ax.top() + i * ax.height() / 200, 16, ax.height() / 200 + 1);
-        cairo_fill(c.cr());
-    }
-    for (const double db : {60.0, 70.0, 80.0, 90.0}) {
-        const double y = ax.top() + (90.0 - db) / 30.0 * ax.height();
-        c.text(bx + 20, y + 4, fmt::format("{:.0f}", std::pow(10.0, db / 20.0)), 10);
-    }
-    c.text(bx, ax.top() - 8, "LSB", 11);
+    ax.colorbar(60.0, 90.0, {60.0, 70.0, 80.0, 90.0}, "LSB");
     return c.save(png);
 }
 
@@ -314,10 +288,7 @@ bool draw_characterization(const batdeck::sim::CharacterizationSeries& s, double
     return c.save(png);
 }
 
-void release_picture_caches() {
-    cairo_debug_reset_static_data();
-    FcFini();
-}
+void release_picture_caches() { plot::release_caches(); }
 
 bool draw_noise(const std::vector<batdeck::sim::NoiseStats>& stats, const std::string& png) {
     const int w = 900;

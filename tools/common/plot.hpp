@@ -1,13 +1,16 @@
 // SPDX-License-Identifier: Apache-2.0
-// batdeck-sim: a small plotting layer over cairo (PNG output): axes with ticks and labels,
-// lines, shaded bands, markers, bars, images and legends.
+// The host tools' plotting layer over cairo (PNG output), shared by batdeck-sim and
+// batdeck-replay: axes with ticks and labels, lines, shaded bands, markers, bars, raster images,
+// colour bars and legends.
 #pragma once
 
 #include <cairo.h>
+#include <fontconfig/fontconfig.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
@@ -258,6 +261,50 @@ public:
     }
 
     /// Legend entries (colour, label) in the top-right corner.
+    /// A raster image over the whole plot area: `colour_at(column, row)` gives the colour of
+    /// each pixel (row 0 at the top).
+    template <class ColourAt>
+    void raster(ColourAt&& colour_at) const {
+        const int cols = static_cast<int>(w_);
+        const int rows = static_cast<int>(h_);
+        if (cols <= 0 || rows <= 0) { return; }
+        cairo_surface_t* img = cairo_image_surface_create(CAIRO_FORMAT_RGB24, cols, rows);
+        unsigned char* data = cairo_image_surface_get_data(img);
+        const int stride = cairo_image_surface_get_stride(img);
+        for (int cx = 0; cx < cols; ++cx) {
+            for (int ry = 0; ry < rows; ++ry) {
+                const Color col = colour_at(cx, ry);
+                unsigned char* px = data + ry * stride + cx * 4;
+                px[0] = static_cast<unsigned char>(col.b * 255);
+                px[1] = static_cast<unsigned char>(col.g * 255);
+                px[2] = static_cast<unsigned char>(col.r * 255);
+            }
+        }
+        cairo_surface_mark_dirty(img);
+        cairo_set_source_surface(c_.cr(), img, x0_, y0_);
+        cairo_paint(c_.cr());
+        cairo_surface_destroy(img);
+    }
+
+    /// A vertical colour bar right of the plot area for `colormap` over lo_db .. hi_db
+    /// (20 log10 of the value), labelled with the values of `labels_db`.
+    void colorbar(double lo_db, double hi_db, const std::vector<double>& labels_db,
+                  const std::string& unit) const {
+        const double bx = x0_ + w_ + 20;
+        for (int i = 0; i < 200; ++i) {
+            c_.set(colormap(1.0 - i / 200.0));
+            cairo_rectangle(c_.cr(), bx, y0_ + i * h_ / 200, 16, h_ / 200 + 1);
+            cairo_fill(c_.cr());
+        }
+        for (const double db : labels_db) {
+            const double y = y0_ + (hi_db - db) / (hi_db - lo_db) * h_;
+            char buf[32];
+            std::snprintf(buf, sizeof buf, "%.0f", std::pow(10.0, db / 20.0));
+            c_.text(bx + 20, y + 4, buf, 10);
+        }
+        c_.text(bx, y0_ - 8, unit, 11);
+    }
+
     void legend(const std::vector<std::pair<Color, std::string>>& entries,
                 bool right = true) const {
         double y = y0_ + 16;
@@ -286,5 +333,12 @@ private:
     double ymin_ = 0.0;
     double ymax_ = 1.0;
 };
+
+/// Frees cairo's and fontconfig's process-wide caches (call once, at exit, after every picture:
+/// keeps leak checkers quiet).
+inline void release_caches() {
+    cairo_debug_reset_static_data();
+    FcFini();
+}
 
 }  // namespace plot
