@@ -413,7 +413,7 @@ extern "C" int batdeck_image_main() {
 
     State st;  // constructed here: firmware runs no global constructors
     unsigned mismatches = 0;
-    if (!batdeck::kernel_cortex_m4::aligned(st.frame.data(), st.kernel.filtered_values().data())) {
+    if (!batdeck::kernel_cortex_m4::aligned(st.frame.data(), st.kernel.tracked_values().data())) {
         // the kernel would take its one-sample fallback: same bits, twice the instructions
         Line().str("MISMATCH: reference_pipeline state is not word-aligned").print();
         ++mismatches;

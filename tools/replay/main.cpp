@@ -169,7 +169,6 @@ std::string_view status_id(const batdeck::hal::LoopStep& step) {
         case PortStatus::not_configured: return "not_configured";
         case PortStatus::end_of_data: return "end_of_data";
         case PortStatus::bad_config: return "bad_config";
-        case PortStatus::bad_settings: return "bad_settings";
     }
     if (step.stale) { return "stale"; }
     using batdeck::FrameStatus;

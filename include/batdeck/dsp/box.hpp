@@ -19,12 +19,11 @@ namespace batdeck {
 template <class T, std::size_t Kf>
 class FastTimeBox;
 
-/// One Mag16 box step over a caller-held ring of the last K_f inputs (K_f = ring.size()):
-/// returns the new running sum. The compile-time box and the host's runtime-shaped pipeline
-/// both run it; the caller divides by K_f.
-template <std::size_t Extent, class Pos>
-constexpr std::uint32_t box_push(std::span<Mag16, Extent> ring, Pos& pos, std::uint32_t& sum,
-                                 Mag16 x) noexcept {
+/// One box step over a caller-held ring of the last K_f inputs (K_f = ring.size()): returns
+/// the new running sum. The compile-time box and the host's runtime-shaped pipeline both run
+/// it; the caller divides by K_f.
+template <class T, class Sum, std::size_t Extent, class Pos>
+constexpr Sum box_push(std::span<T, Extent> ring, Pos& pos, Sum& sum, T x) noexcept {
     sum += x;
     sum -= ring[pos];
     ring[pos] = x;
@@ -32,107 +31,84 @@ constexpr std::uint32_t box_push(std::span<Mag16, Extent> ring, Pos& pos, std::u
     return sum;
 }
 
-/// Mag16 version: exact integer mean, halves rounded up, with no division.
-template <std::size_t Kf>
-class FastTimeBox<Mag16, Kf> {
+namespace detail {
+
+/// What both number types share for K_f > 1: the ring of the last K_f inputs and its sum.
+template <class T, class Sum, std::size_t Kf>
+class BoxRing {
     static_assert(Kf >= 1, "FastTimeBox: K_f must be at least 1 (K_f = 1 is the identity)");
     static_assert(Kf <= 64, "FastTimeBox: K_f above 64 is not supported");
 
 public:
-    using value_type = Mag16;
+    using value_type = T;
     static constexpr std::size_t length = Kf;
 
     constexpr void reset() noexcept {
-        if constexpr (Kf > 1) {
-            ring_ = {};
-            pos_ = 0;
-            sum_ = 0;
-        }
+        ring_ = {};
+        pos_ = 0;
+        sum_ = Sum{};
     }
 
-    [[nodiscard]] constexpr Mag16 operator()(Mag16 x) noexcept {
-        if constexpr (Kf == 1) {
-            return x;
-        } else {
-            return static_cast<Mag16>(round_div_unsigned<static_cast<std::uint32_t>(Kf)>(
-                box_push(std::span<Mag16, Kf>(ring_), pos_, sum_, x)));
-        }
-    }
+protected:
+    constexpr Sum push(T x) noexcept { return box_push(std::span<T, Kf>(ring_), pos_, sum_, x); }
 
-private:
-    struct Empty {};
-    using Ring = std::conditional_t<(Kf > 1), std::array<Mag16, Kf>, Empty>;
-    [[no_unique_address]] Ring ring_{};
+    std::array<T, Kf> ring_{};
     std::uint8_t pos_ = 0;
-    std::uint32_t sum_ = 0;
+    Sum sum_{};
+};
+
+/// K_f = 1 (the paper's reference): the identity, with no state at all.
+template <class T>
+class IdentityBox {
+public:
+    using value_type = T;
+    static constexpr std::size_t length = 1;
+    constexpr void reset() noexcept {}
+    [[nodiscard]] constexpr T operator()(T x) const noexcept { return x; }
+};
+
+}  // namespace detail
+
+/// Mag16 version: exact integer mean, halves rounded up, with no division.
+template <std::size_t Kf>
+class FastTimeBox<Mag16, Kf> : public detail::BoxRing<Mag16, std::uint32_t, Kf> {
+public:
+    [[nodiscard]] constexpr Mag16 operator()(Mag16 x) noexcept {
+        return static_cast<Mag16>(
+            round_div_unsigned<static_cast<std::uint32_t>(Kf)>(this->push(x)));
+    }
 };
 
 /// Float version: running sum times 1/K_f. The sum is exact while the inputs are integers
 /// (< 2^24 in total). For fractional inputs the rounding errors of adding and removing would
-/// add up like a random walk over a frame (~40 ulp of full scale over 1360 samples), so the
-/// sum is recomputed from the ring each time the ring wraps (O(1) per sample on average):
-/// the drift then stays within a few ulp of the largest input (tested).
+/// add up like a random walk over a frame, so the sum is recomputed from the ring each time
+/// the ring wraps (O(1) per sample on average): the drift then stays within a few ulp of the
+/// largest input (tested).
 template <std::size_t Kf>
-class FastTimeBox<float, Kf> {
-    static_assert(Kf >= 1, "FastTimeBox: K_f must be at least 1 (K_f = 1 is the identity)");
-    static_assert(Kf <= 64, "FastTimeBox: K_f above 64 is not supported");
+class FastTimeBox<float, Kf> : public detail::BoxRing<float, float, Kf> {
+    using detail::BoxRing<float, float, Kf>::ring_;
+    using detail::BoxRing<float, float, Kf>::pos_;
+    using detail::BoxRing<float, float, Kf>::sum_;
 
 public:
-    using value_type = float;
-    static constexpr std::size_t length = Kf;
-
-    constexpr void reset() noexcept {
-        if constexpr (Kf > 1) {
-            ring_ = {};
-            pos_ = 0;
-            sum_ = 0.0F;
-        }
-    }
-
     [[nodiscard]] constexpr float operator()(float x) noexcept {
-        if constexpr (Kf == 1) {
-            return x;
-        } else {
-            sum_ += x;
-            sum_ -= ring_[pos_];
-            ring_[pos_] = x;
-            pos_ = pos_ + 1 == Kf ? 0 : pos_ + 1;
-            if (pos_ == 0) {  // resynchronise: no drift carried from one ring turn to the next
-                float exact = 0.0F;
-                for (const float v : ring_) { exact += v; }
-                sum_ = exact;
-            }
-            const float mean = sum_ * inverse;
-            return mean > 0.0F ? mean : 0.0F;  // drift must not make a magnitude negative
+        (void)this->push(x);
+        if (pos_ == 0) {  // resynchronise: no drift carried from one ring turn to the next
+            float exact = 0.0F;
+            for (const float v : ring_) { exact += v; }
+            sum_ = exact;
         }
+        const float mean = sum_ * inverse;
+        return mean > 0.0F ? mean : 0.0F;  // drift must not make a magnitude negative
     }
 
 private:
     static constexpr float inverse = 1.0F / static_cast<float>(Kf);
-    struct Empty {};
-    using Ring = std::conditional_t<(Kf > 1), std::array<float, Kf>, Empty>;
-    [[no_unique_address]] Ring ring_{};
-    std::uint8_t pos_ = 0;
-    float sum_ = 0.0F;
-};
-
-/// K_f = 1 (the paper's reference): the identity, with no state at all.
-template <>
-class FastTimeBox<Mag16, 1> {
-public:
-    using value_type = Mag16;
-    static constexpr std::size_t length = 1;
-    constexpr void reset() noexcept {}
-    [[nodiscard]] constexpr Mag16 operator()(Mag16 x) const noexcept { return x; }
 };
 
 template <>
-class FastTimeBox<float, 1> {
-public:
-    using value_type = float;
-    static constexpr std::size_t length = 1;
-    constexpr void reset() noexcept {}
-    [[nodiscard]] constexpr float operator()(float x) const noexcept { return x; }
-};
+class FastTimeBox<Mag16, 1> : public detail::IdentityBox<Mag16> {};
+template <>
+class FastTimeBox<float, 1> : public detail::IdentityBox<float> {};
 
 }  // namespace batdeck
