@@ -264,33 +264,17 @@ if(BATDECK_TEST_CONSUMER AND BATDECK_INSTALL AND EXISTS "${BATDECK_INCLUDE_DIR}/
 endif()
 
 # ---------------------------------------------------------------------------------------------
-# README usage example: the ```cpp block after the <!-- readme-example --> marker in README.md
-# is extracted at configure time, compiled with the project's warnings and run.
+# Runnable documentation: every block after a <!-- docs-example: NAME TARGET --> marker in
+# README.md and docs/*.md is a ctest docs.<file>.<NAME> (cmake/BatdeckDocsExamples.cmake). The
+# call is deferred to the end of the top-level directory, when the tools and the Python module
+# exist.
 # ---------------------------------------------------------------------------------------------
-set(BATDECK_README "${PROJECT_SOURCE_DIR}/README.md")
-if(EXISTS "${BATDECK_README}")
-    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${BATDECK_README}")
-    file(READ "${BATDECK_README}" _readme_text)
-    string(FIND "${_readme_text}" "<!-- readme-example -->" _readme_at)
-    if(_readme_at LESS 0)
-        message(FATAL_ERROR "README.md: the usage example needs a <!-- readme-example --> marker")
-    endif()
-    string(SUBSTRING "${_readme_text}" ${_readme_at} -1 _readme_rest)
-    string(FIND "${_readme_rest}" "```cpp\n" _readme_open)
-    if(_readme_open LESS 0)
-        message(FATAL_ERROR "README.md: no ```cpp block after the readme-example marker")
-    endif()
-    math(EXPR _readme_open "${_readme_open} + 7")
-    string(SUBSTRING "${_readme_rest}" ${_readme_open} -1 _readme_rest)
-    string(FIND "${_readme_rest}" "```" _readme_close)
-    string(SUBSTRING "${_readme_rest}" 0 ${_readme_close} _readme_code)
-    file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp"
-         CONTENT "${_readme_code}" @ONLY)
-    add_executable(batdeck_readme_example "${CMAKE_CURRENT_BINARY_DIR}/readme_example.cpp")
-    target_link_libraries(batdeck_readme_example PRIVATE batdeck)
-    batdeck_set_warnings(batdeck_readme_example)
-    add_test(NAME readme.example COMMAND batdeck_readme_example)
-endif()
+include(BatdeckDocsExamples)
+file(GLOB BATDECK_DOCS_PAGES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/docs/*.md")
+list(SORT BATDECK_DOCS_PAGES)
+set(BATDECK_DOCS_PAGES "${PROJECT_SOURCE_DIR}/README.md" ${BATDECK_DOCS_PAGES})
+cmake_language(EVAL CODE "cmake_language(DEFER DIRECTORY [[${PROJECT_SOURCE_DIR}]]
+    CALL batdeck_docs_examples [[${BATDECK_DOCS_PAGES}]])")
 
 # ---------------------------------------------------------------------------------------------
 # batdeck-sim explore with both detectors (issue 7): the same flights with the fixed and the

@@ -91,7 +91,12 @@ namespace batdeck::host::detail {
 [[nodiscard]] inline std::string quoted(std::string_view tok,
                                         const char* empty = "an empty field") {
     if (tok.empty()) { return empty; }
-    return "'" + display(tok) + "'";
+    // appended, not `"'" + display(tok) + "'"`: GCC 12 at -O3 reports a false -Wrestrict on
+    // the prepend (GCC bug 105329) in user code that inlines it
+    std::string out(1, '\'');
+    out += display(tok);
+    out += '\'';
+    return out;
 }
 
 /// Shortest text that std::from_chars reads back as exactly `v` (std::to_chars).

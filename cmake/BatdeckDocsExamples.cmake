@@ -1,0 +1,146 @@
+# Runnable documentation: every fenced block after a marker
+#
+#   <!-- docs-example: NAME TARGET [compile] -->
+#
+# in a Markdown file becomes the ctest `docs.<file>.<NAME>` (<file>: the file's name without
+# `.md`, in lower case). TARGET says what the block is and what it needs:
+#
+#   batdeck | batdeck_host | batdeck_sim   a ```cpp block: compiled with the project's warnings
+#                                          (-Werror) against that target and run from the
+#                                          repository root (exit 0 = pass);
+#                                          `compile` after the target: compiled only
+#   tools                                  a ```sh block: run with `bash -eu -o pipefail` in a
+#                                          scratch folder of the build tree that holds a link
+#                                          `examples` to the source tree's examples/, with the
+#                                          tools (batdeck-replay, batdeck-sim, ...) on PATH
+#   python                                 a ```python block: run by Python3_EXECUTABLE with the
+#                                          build tree's batdeck module importable
+#
+# A block whose target is not built here (no Eigen, no tools, no Python module) is skipped at
+# configure time with a message, never registered as a passing test.
+include_guard(GLOBAL)
+
+# batdeck_docs_examples(<markdown files...>)
+function(batdeck_docs_examples)
+    foreach(md IN LISTS ARGN)
+        set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${md}")
+        file(READ "${md}" text)
+        get_filename_component(stem "${md}" NAME_WE)
+        string(TOLOWER "${stem}" stem)
+        set(rest "${text}")
+        set(seen "")
+        while(TRUE)
+            string(FIND "${rest}" "<!-- docs-example:" at)
+            if(at LESS 0)
+                break()
+            endif()
+            string(SUBSTRING "${rest}" ${at} -1 rest)
+            string(FIND "${rest}" "-->" close)
+            if(close LESS 0)
+                message(FATAL_ERROR "${md}: unterminated <!-- docs-example: ... --> marker")
+            endif()
+            math(EXPR head_len "${close} - 18")
+            string(SUBSTRING "${rest}" 18 ${head_len} head)
+            string(STRIP "${head}" head)
+            string(REGEX REPLACE "[ \t]+" ";" words "${head}")
+            list(LENGTH words nwords)
+            if(nwords LESS 2)
+                message(FATAL_ERROR "${md}: marker `${head}` needs a NAME and a TARGET")
+            endif()
+            list(GET words 0 name)
+            list(GET words 1 target)
+            set(mode run)
+            if(nwords GREATER 2)
+                list(GET words 2 mode)
+            endif()
+            if(NOT name MATCHES "^[A-Za-z0-9_]+$")
+                message(FATAL_ERROR "${md}: example name `${name}` must be [A-Za-z0-9_]+")
+            endif()
+            if(name IN_LIST seen)
+                message(FATAL_ERROR "${md}: two examples named `${name}`")
+            endif()
+            list(APPEND seen "${name}")
+            if(target MATCHES "^batdeck(_host|_sim)?$")
+                set(fence "```cpp\n")
+                set(ext cpp)
+            elseif(target STREQUAL "tools")
+                set(fence "```sh\n")
+                set(ext sh)
+            elseif(target STREQUAL "python")
+                set(fence "```python\n")
+                set(ext py)
+            else()
+                message(FATAL_ERROR "${md}: example `${name}`: unknown target `${target}`")
+            endif()
+            string(FIND "${rest}" "${fence}" open)
+            string(SUBSTRING "${rest}" 1 -1 after_marker)
+            string(FIND "${after_marker}" "<!-- docs-example:" next_marker)
+            if(next_marker GREATER -1)
+                math(EXPR next_marker "${next_marker} + 1")
+            endif()
+            if(open LESS 0 OR (next_marker GREATER -1 AND open GREATER next_marker))
+                message(FATAL_ERROR "${md}: example `${name}`: no ${fence} block after its marker")
+            endif()
+            string(LENGTH "${fence}" fence_len)
+            math(EXPR open "${open} + ${fence_len}")
+            string(SUBSTRING "${rest}" ${open} -1 rest)
+            string(FIND "${rest}" "```" close)
+            if(close LESS 0)
+                message(FATAL_ERROR "${md}: example `${name}`: unterminated block")
+            endif()
+            string(SUBSTRING "${rest}" 0 ${close} code)
+            string(SUBSTRING "${rest}" ${close} -1 rest)
+            _batdeck_docs_example("${md}" "${stem}" "${name}" "${target}" "${mode}" "${ext}"
+                                  "${code}")
+        endwhile()
+    endforeach()
+endfunction()
+
+function(_batdeck_docs_example md stem name target mode ext code)
+    set(test "docs.${stem}.${name}")
+    set(dir "${CMAKE_CURRENT_BINARY_DIR}/docs_examples")
+    set(source "${dir}/${stem}_${name}.${ext}")
+    file(CONFIGURE OUTPUT "${source}" CONTENT "${code}" @ONLY)
+    if(ext STREQUAL "cpp")
+        if(NOT TARGET ${target})
+            message(STATUS "batdeck: ${test} skipped (target ${target} is not built here)")
+            return()
+        endif()
+        set(exe "batdeck_docs_${stem}_${name}")
+        add_executable(${exe} "${source}")
+        target_link_libraries(${exe} PRIVATE ${target})
+        batdeck_set_warnings(${exe})
+        batdeck_set_sanitizers(${exe})
+        if(mode STREQUAL "compile")
+            # the build of the test's executable is the test
+            add_test(NAME ${test}
+                COMMAND "${CMAKE_COMMAND}" --build "${CMAKE_BINARY_DIR}" --config $<CONFIG>
+                        --target ${exe})
+        else()
+            # run from the repository root, as the guides say (examples/data/...)
+            add_test(NAME ${test} COMMAND ${exe} WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+        endif()
+        set_tests_properties(${test} PROPERTIES LABELS docs TIMEOUT 120)
+    elseif(ext STREQUAL "sh")
+        if(NOT TARGET batdeck-replay)
+            message(STATUS "batdeck: ${test} skipped (the tools are not built here)")
+            return()
+        endif()
+        set(path_dirs "$<TARGET_FILE_DIR:batdeck-replay>")
+        set(work "${dir}/${stem}_${name}.work")
+        add_test(NAME ${test}
+            COMMAND "${CMAKE_COMMAND}" "-DSCRIPT=${source}" "-DWORK=${work}"
+                    "-DEXAMPLES=${PROJECT_SOURCE_DIR}/examples" "-DPATH_DIRS=${path_dirs}"
+                    -P "${PROJECT_SOURCE_DIR}/cmake/run_docs_shell.cmake")
+        set_tests_properties(${test} PROPERTIES LABELS docs TIMEOUT 600)
+    elseif(ext STREQUAL "py")
+        if(NOT TARGET batdeck_python OR NOT Python3_EXECUTABLE)
+            message(STATUS "batdeck: ${test} skipped (the Python module is not built here)")
+            return()
+        endif()
+        add_test(NAME ${test} COMMAND "${Python3_EXECUTABLE}" "${source}"
+                 WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+        set_tests_properties(${test} PROPERTIES LABELS docs TIMEOUT 300
+            ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:batdeck_python>;MPLBACKEND=Agg")
+    endif()
+endfunction()
