@@ -1,9 +1,30 @@
 cmake_minimum_required(VERSION 3.25)
 
+# The version's single source is include/batdeck/version.hpp (firmware builds without CMake see
+# it too); docs/compatibility.md says what each number means.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/batdeck/version.hpp" _batdeck_version_lines
+     REGEX "^#define BATDECK_VERSION_(MAJOR|MINOR|PATCH|STRING) ")
+foreach(_part IN ITEMS MAJOR MINOR PATCH)
+    string(REGEX MATCH "BATDECK_VERSION_${_part} ([0-9]+)" _m "${_batdeck_version_lines}")
+    if(NOT _m)
+        message(FATAL_ERROR "include/batdeck/version.hpp: no BATDECK_VERSION_${_part}")
+    endif()
+    set(_batdeck_version_${_part} "${CMAKE_MATCH_1}")
+endforeach()
+set(_batdeck_version "${_batdeck_version_MAJOR}.${_batdeck_version_MINOR}.${_batdeck_version_PATCH}")
+if(NOT _batdeck_version_lines MATCHES "BATDECK_VERSION_STRING \"${_batdeck_version}\"")
+    message(FATAL_ERROR "include/batdeck/version.hpp: BATDECK_VERSION_STRING is not ${_batdeck_version}")
+endif()
+
 project(batdeck
-    VERSION 0.1.0
+    VERSION ${_batdeck_version}
     DESCRIPTION "Header-only ultrasonic echo processing for the Crazyflie (TDK ICU-30201)"
     LANGUAGES CXX)
+
+# As a subdirectory, the including project sees batdeck_VERSION as with find_package.
+if(NOT PROJECT_IS_TOP_LEVEL)
+    set(batdeck_VERSION "${PROJECT_VERSION}" PARENT_SCOPE)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(BatdeckWarnings)
@@ -29,6 +50,7 @@ option(BATDECK_BUILD_TOOLS "Build the host tools (batdeck-replay, batdeck-sim, .
 option(BATDECK_INSTALL "Generate install and package-export rules" ${PROJECT_IS_TOP_LEVEL})
 option(BATDECK_SANITIZE "Build tests and examples with AddressSanitizer + UBSan" OFF)
 option(BATDECK_WARNINGS_AS_ERRORS "Add -Werror to the project's own targets" ON)
+option(BATDECK_BUILD_DOCS "Add the batdeck_docs target (API reference, Doxygen)" ${PROJECT_IS_TOP_LEVEL})
 option(BATDECK_BUILD_FUZZERS "Build the libFuzzer targets for the host readers (Clang only)" OFF)
 
 # ---------------------------------------------------------------------------------------------
@@ -118,6 +140,10 @@ if(BATDECK_HOST_BUILD)
     if(BATDECK_BUILD_EXAMPLES)
         add_subdirectory(examples)
     endif()
+    # the API reference (Doxygen): target batdeck_docs, ctest docs.api_reference
+    if(BATDECK_BUILD_TESTS OR BATDECK_BUILD_DOCS)
+        add_subdirectory(docs)
+    endif()
     # libFuzzer targets of the recording readers (scripts/fuzz.sh); independent of the tests
     if(BATDECK_BUILD_FUZZERS)
         add_subdirectory(tests/fuzz)
@@ -163,10 +189,17 @@ if(BATDECK_INSTALL)
         "${PROJECT_SOURCE_DIR}/cmake/batdeck-config.cmake.in"
         "${PROJECT_BINARY_DIR}/batdeck-config.cmake"
         INSTALL_DESTINATION "${BATDECK_CMAKE_INSTALL_DIR}")
+    # docs/compatibility.md: before 1.0 a minor release may break the API, so 0.x packages
+    # satisfy only requests for the same minor version; from 1.0 on, the same major version.
+    if(PROJECT_VERSION_MAJOR EQUAL 0)
+        set(_batdeck_compatibility SameMinorVersion)
+    else()
+        set(_batdeck_compatibility SameMajorVersion)
+    endif()
     write_basic_package_version_file(
         "${PROJECT_BINARY_DIR}/batdeck-config-version.cmake"
         VERSION "${PROJECT_VERSION}"
-        COMPATIBILITY SameMajorVersion
+        COMPATIBILITY ${_batdeck_compatibility}
         ARCH_INDEPENDENT)
     install(FILES
         "${PROJECT_BINARY_DIR}/batdeck-config.cmake"

@@ -30,6 +30,8 @@ PACKAGES=(
     libnewlib-arm-none-eabi
     libstdc++-arm-none-eabi-newlib
     qemu-system-arm
+    # the API reference (docs/Doxyfile.in: target batdeck_docs, ctest docs.api_reference)
+    doxygen
 )
 
 is_installed() {

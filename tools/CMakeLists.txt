@@ -190,6 +190,18 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
     endif()
 endif()
 
+# every tool reports the release (include/batdeck/version.hpp, docs/compatibility.md)
+if(BATDECK_BUILD_TOOLS AND BATDECK_BUILD_TESTS)
+    foreach(_tool IN ITEMS batdeck-replay batdeck-make-recording batdeck-sim)
+        if(TARGET ${_tool})
+            add_test(NAME tools.version.${_tool}
+                COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:${_tool}> -DARGS=--version
+                        -DEXPECT_EXIT=0 "-DEXPECT_STDOUT=^${_tool} ${PROJECT_VERSION}\n$"
+                        -P "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
+        endif()
+    endforeach()
+endif()
+
 if(BATDECK_INSTALL)
     set(_batdeck_tools batdeck-replay batdeck-make-recording)
     if(TARGET batdeck-sim)

@@ -29,3 +29,4 @@
 #include "batdeck/hal/port.hpp"
 #include "batdeck/hal/sensing_loop.hpp"
 #include "batdeck/profile/arch.hpp"
+#include "batdeck/version.hpp"

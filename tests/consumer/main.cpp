@@ -3,8 +3,11 @@
 
 static_assert(__cplusplus >= 202002L, "batdeck::batdeck must request C++20");
 
+#include <cstring>
+
 int main() {
     batdeck::reference_pipeline p;
     static_cast<void>(p);
-    return 0;
+    // batdeck_VERSION of the package (find_package or add_subdirectory) is the headers' version
+    return std::strcmp(batdeck::version_string, BATDECK_PACKAGE_VERSION) == 0 ? 0 : 1;
 }

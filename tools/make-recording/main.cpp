@@ -21,6 +21,7 @@
 
 #include <batdeck/host/batdeck_log.hpp>
 #include <batdeck/host/synthetic_echo.hpp>
+#include <batdeck/version.hpp>
 
 namespace {
 
@@ -42,6 +43,7 @@ int main(int argc, char** argv) {
     std::string kind = "iq";
     int frames = 200;
     CLI::App app{"Writes batdeck's bundled synthetic recording (a batdeck log)."};
+    app.set_version_flag("--version", "batdeck-make-recording " BATDECK_VERSION_STRING);
     app.add_option("OUT", out_path, "output file (batdeck log)")->required();
     app.add_option("--seed", seed, "noise seed")->capture_default_str();
     app.add_option("--kind", kind, "sample kind")

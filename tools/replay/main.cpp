@@ -38,6 +38,7 @@
 #include <batdeck/host/dynamic_pipeline.hpp>
 #include <batdeck/host/recording.hpp>
 #include <batdeck/host/replay_port.hpp>
+#include <batdeck/version.hpp>
 
 #include "common/cli.hpp"
 #include "replay/picture.hpp"
@@ -434,6 +435,7 @@ int main(int argc, char** argv) {
     CLI::App app{"Replays an ICU-30201 recording through batdeck's sensing loop (pipeline + "
                  "obstacle-avoidance controller); one CSV row per measurement on stdout, a "
                  "summary on stderr."};
+    app.set_version_flag("--version", "batdeck-replay " BATDECK_VERSION_STRING);
     app.add_option("FILE", opt.file,
                    "recording: amplitude CSV, IQ CSV or batdeck log; - reads standard input")
         ->required();

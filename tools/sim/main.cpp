@@ -39,6 +39,7 @@
 #include <batdeck/sim/office.hpp>
 #include <batdeck/sim/scene_json.hpp>
 #include <batdeck/sim/simulator.hpp>
+#include <batdeck/version.hpp>
 
 #include "figures.hpp"
 
@@ -767,6 +768,7 @@ int cmd_scene(const Common& c, const std::string& write, const std::string& png)
 int main(int argc, char** argv) {
     CLI::App app{"batdeck-sim: ultrasonic echo and flight simulator of the BatDeck paper "
                  "(ICU-30201 vs VL53L1 on a Crazyflie 2.1)"};
+    app.set_version_flag("--version", "batdeck-sim " BATDECK_VERSION_STRING);
     app.require_subcommand(1);
     Common c;
     const auto common = [&c](CLI::App* s, bool scene) {
