@@ -769,7 +769,8 @@ int main(int argc, char** argv) {
     CLI::App app{"batdeck-sim: ultrasonic echo and flight simulator of the BatDeck paper "
                  "(ICU-30201 vs VL53L1 on a Crazyflie 2.1)"};
     app.set_version_flag("--version", "batdeck-sim " BATDECK_VERSION_STRING);
-    app.require_subcommand(1);
+    // at most one subcommand; none is refused after parsing, so that --version needs none
+    app.require_subcommand(0, 1);
     Common c;
     const auto common = [&c](CLI::App* s, bool scene) {
         s->add_option("--out", c.out, "output folder")->capture_default_str();
@@ -862,6 +863,7 @@ int main(int argc, char** argv) {
     report->add_option("--out", c.out, "output folder")->capture_default_str();
 
     CLI11_PARSE(app, argc, argv);
+    if (app.get_subcommands().empty()) { return app.exit(CLI::RequiredError("A subcommand")); }
     // cairo and fontconfig keep caches for the process; free them when done
     struct Caches {
         Caches() = default;
