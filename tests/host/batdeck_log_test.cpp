@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -149,12 +150,14 @@ TEST(BatdeckLog, EmptyOrForeignFiles) {
                  "expected a version number after 'batdeck-log'");
     expect_error(read("# batdeck-log 1.0\n"), 1, 15, ParseErrorKind::bad_header,
                  "expected a version number after 'batdeck-log', found '1.0'");
-    expect_error(read("# batdeck-log 2\n"), 1, 15, ParseErrorKind::bad_header,
-                 "unsupported batdeck-log version 2 (this reader reads version 1)");
+    expect_error(read("# batdeck-log 3\n"), 1, 15, ParseErrorKind::bad_header,
+                 "unsupported batdeck-log version 3 (this reader reads versions 1 and 2)");
+    expect_error(read("# batdeck-log 0\n"), 1, 15, ParseErrorKind::bad_header,
+                 "unsupported batdeck-log version 0 (this reader reads versions 1 and 2)");
     expect_error(read("# batdeck-log 99999999999999999999999\n"), 1, 15, ParseErrorKind::bad_header,
                  "unsupported batdeck-log version 99999999999999999999999 (this reader reads "
-                 "version 1)");
-    std::istringstream in("# batdeck-log 2\n0,1,2,3\n");
+                 "versions 1 and 2)");
+    std::istringstream in("# batdeck-log 3\n0,1,2,3\n");
     BatdeckLogReader reader(in, "flight.log");
     EXPECT_FALSE(reader.header_ok());
     Frame f;
@@ -456,6 +459,99 @@ TEST(BatdeckLog, StreamsTenThousandRows) {
     }
     ASSERT_FALSE(reader.error()) << reader.error()->message();
     EXPECT_EQ(count, rows);
+}
+
+// Version 2 (issue 14): ground truth per row, read back exactly; version 1 logs still read,
+// and a "# truth:" line in a version-1 log is an unknown header key or a comment, as before.
+TEST(BatdeckLog, TruthRoundTripsInVersion2) {
+    LogHeader h;
+    h.samples = 3;
+    h.truth = true;
+    h.extra = {{"source", "batdeck-sim"}};
+    std::ostringstream out;
+    BatdeckLogWriter w(out, h);
+    batdeck::host::LogTruth a;
+    a.echo_present = true;
+    a.distance_m = 2.0;
+    a.peak_index = 149;
+    a.first_index = 143;
+    a.last_index = 156;
+    a.obstacle = "wall, 50% glass";
+    a.material = "glass";
+    batdeck::host::LogTruth b;  // nothing in view: every field unknown
+    const std::uint16_t v[3] = {1, 2, 3};
+    EXPECT_EQ(w.write(0.0, std::span<const std::uint16_t>(v), a), WriteStatus::ok);
+    EXPECT_EQ(w.write(0.25, std::span<const std::uint16_t>(v), b), WriteStatus::ok);
+    EXPECT_EQ(w.write(0.5, std::span<const std::uint16_t>(v)), WriteStatus::ok);  // no truth
+    ASSERT_TRUE(w.flush());
+    const std::string text = out.str();
+    EXPECT_EQ(text.rfind("# batdeck-log 2\n", 0), 0U);
+    EXPECT_NE(text.find("# truth: 1,2,149,143,156,wall%2C 50%25 glass,glass\n"), std::string::npos);
+    EXPECT_NE(text.find("# truth: 0,,,,,,\n"), std::string::npos);
+
+    std::istringstream in(text);
+    BatdeckLogReader r(in, "truth.log");
+    ASSERT_TRUE(r.header_ok());
+    EXPECT_EQ(r.version(), 2);
+    EXPECT_TRUE(r.header().truth);
+    EXPECT_EQ(r.header().extra, h.extra);
+    Frame f;
+    ASSERT_TRUE(r.next(f));
+    ASSERT_TRUE(r.truth().has_value());
+    EXPECT_EQ(*r.truth(), a);
+    ASSERT_TRUE(r.next(f));
+    ASSERT_TRUE(r.truth().has_value());
+    EXPECT_EQ(*r.truth(), b);
+    ASSERT_TRUE(r.next(f));
+    EXPECT_FALSE(r.truth().has_value());
+    EXPECT_EQ(f.amplitudes, (std::vector<std::uint16_t>{1, 2, 3}));
+    EXPECT_FALSE(r.next(f));
+    EXPECT_FALSE(r.error().has_value());
+}
+
+TEST(BatdeckLog, Version1StillReadsAndWritesWithoutTruth) {
+    LogHeader h;
+    h.samples = 3;
+    std::ostringstream out;
+    BatdeckLogWriter w(out, h);
+    const std::uint16_t v[3] = {4, 5, 6};
+    EXPECT_EQ(w.write(0.0, std::span<const std::uint16_t>(v), batdeck::host::LogTruth{}),
+              WriteStatus::no_truth);
+    EXPECT_EQ(w.rows_written(), 0U);
+    EXPECT_EQ(w.write(0.0, std::span<const std::uint16_t>(v)), WriteStatus::ok);
+    EXPECT_EQ(out.str().rfind("# batdeck-log 1\n", 0), 0U);
+    // a truth line in a version-1 log is what it always was: a header key, or a comment
+    std::istringstream in(std::string(header3) +
+                          "# truth: 1,2,,,,,\n0,1,2,3\n# truth: x\n0.1,4,5,6\n");
+    BatdeckLogReader r(in, "old.log");
+    ASSERT_TRUE(r.header_ok());
+    EXPECT_EQ(r.version(), 1);
+    ASSERT_EQ(r.header().extra.size(), 1U);
+    EXPECT_EQ(r.header().extra[0].first, "truth");
+    Frame f;
+    ASSERT_TRUE(r.next(f));
+    EXPECT_FALSE(r.truth().has_value());
+    ASSERT_TRUE(r.next(f));
+    EXPECT_FALSE(r.truth().has_value());
+    EXPECT_FALSE(r.error().has_value());
+}
+
+TEST(BatdeckLog, MalformedTruthIsLocated) {
+    std::string v2 = header3;
+    v2.replace(0, std::string("# batdeck-log 1").size(), "# batdeck-log 2");
+    for (const char* bad : {"# truth: 2,1,,,,,", "# truth: 1,x,,,,,", "# truth: 1,1,,,,",
+                            "# truth: 1,1,-3,,,,", "# truth: 1,1,,,,a%2,b"}) {
+        SCOPED_TRACE(bad);
+        std::istringstream in(v2 + "0,1,2,3\n" + bad + "\n0.1,4,5,6\n");
+        BatdeckLogReader r(in, "bad.log");
+        ASSERT_TRUE(r.header_ok());
+        Frame f;
+        ASSERT_TRUE(r.next(f));
+        EXPECT_FALSE(r.next(f));
+        ASSERT_TRUE(r.error().has_value());
+        EXPECT_EQ(r.error()->line, 8U);
+        EXPECT_NE(r.error()->message().find("truth line"), std::string::npos);
+    }
 }
 
 }  // namespace

@@ -24,6 +24,16 @@
 /// non-decreasing; a repeated timestamp is allowed and marks a stale frame for the sensing
 /// loop), then the values with the CSV rules of amplitude_csv.hpp / iq_csv.hpp. `#` lines
 /// between rows are comments. BatdeckLogWriter writes exactly what BatdeckLogReader reads.
+///
+/// Version 2 (issue 14) adds ground truth, for recordings of simulated sensors: a line
+///
+///     # truth: 1,2,149,143,156,concrete wall,concrete
+///
+/// before a row gives that row's truth: echo present (0/1), the true distance of the first
+/// echo in metres, its peak, first and last sample at half height, the obstacle and its
+/// material (empty fields: unknown; `%`, `,` and control bytes of the names are written as
+/// %XX). A version-2 log without truth lines is a version-1 log; this reader reads both, and
+/// the writer writes version 1 unless LogHeader::truth is set.
 
 #include <cmath>
 #include <cstddef>
@@ -46,8 +56,23 @@
 
 namespace batdeck::host {
 
-/// The format version this library reads and writes.
-inline constexpr int batdeck_log_version = 1;
+/// The newest format version this library reads and writes (1 is read as well, and written
+/// when a log carries no ground truth).
+inline constexpr int batdeck_log_version = 2;
+inline constexpr int batdeck_log_min_version = 1;
+
+/// The ground truth of one frame (version 2; see the file comment).
+struct LogTruth {
+    bool echo_present = false;
+    std::optional<double> distance_m;  ///< of the first echo (also when it faded out)
+    std::optional<std::size_t> peak_index;
+    std::optional<std::size_t> first_index;
+    std::optional<std::size_t> last_index;
+    std::string obstacle;
+    std::string material;
+
+    friend bool operator==(const LogTruth&, const LogTruth&) = default;
+};
 /// Limits on the unknown header keys a reader keeps (memory stays bounded).
 inline constexpr std::size_t max_log_extra_entries = 256;
 inline constexpr std::size_t max_log_extra_bytes = 64 * 1024;  ///< keys + values
@@ -59,6 +84,9 @@ struct LogHeader {
     std::size_t samples = 340;          ///< samples (amplitudes or I/Q pairs) per measurement
     double period_s = 0.030;            ///< measurement period
     SampleKind kind = SampleKind::amplitude;
+    /// Version 2: rows may carry ground truth (`# truth:` lines). Set by the reader from the
+    /// version line; the writer writes version 2 when it is set.
+    bool truth = false;
     /// Keys other than the five above, in file order (e.g. {"sensor", "front"}).
     std::vector<std::pair<std::string, std::string>> extra;
 
@@ -94,6 +122,115 @@ inline constexpr std::string_view log_required_keys[] = {"f_op_hz", "odr_div", "
 }
 
 [[nodiscard]] inline bool period_ok(double p) noexcept { return std::isfinite(p) && p > 0.0; }
+
+// names in truth lines: '%', ',' and control bytes as %XX
+inline void append_truth_name(std::string& out, std::string_view name) {
+    constexpr char hex[] = "0123456789ABCDEF";
+    for (const char c : name) {
+        const auto u = static_cast<unsigned char>(c);
+        if (c == '%' || c == ',' || u < 0x20 || u == 0x7F) {
+            out += '%';
+            out += hex[u >> 4U];
+            out += hex[u & 15U];
+        } else {
+            out += c;
+        }
+    }
+}
+
+[[nodiscard]] inline bool decode_truth_name(std::string_view in, std::string& out) {
+    out.clear();
+    const auto nibble = [](char c) -> int {
+        if (c >= '0' && c <= '9') { return c - '0'; }
+        if (c >= 'A' && c <= 'F') { return c - 'A' + 10; }
+        if (c >= 'a' && c <= 'f') { return c - 'a' + 10; }
+        return -1;
+    };
+    for (std::size_t k = 0; k < in.size(); ++k) {
+        if (in[k] != '%') {
+            out += in[k];
+            continue;
+        }
+        if (k + 2 >= in.size()) { return false; }
+        const int hi = nibble(in[k + 1]);
+        const int lo = nibble(in[k + 2]);
+        if (hi < 0 || lo < 0) { return false; }
+        out += static_cast<char>(hi * 16 + lo);
+        k += 2;
+    }
+    return true;
+}
+
+/// "1,2,149,143,156,concrete wall,concrete"
+inline std::string format_truth(const LogTruth& t) {
+    std::string s = t.echo_present ? "1," : "0,";
+    if (t.distance_m) { append_double(s, *t.distance_m); }
+    for (const auto& v : {t.peak_index, t.first_index, t.last_index}) {
+        s += ',';
+        if (v) { append_integer(s, *v); }
+    }
+    s += ',';
+    append_truth_name(s, t.obstacle);
+    s += ',';
+    append_truth_name(s, t.material);
+    return s;
+}
+
+/// Parses the value of a truth line; an empty string on success, else the reason.
+[[nodiscard]] inline std::string parse_truth(std::string_view v, LogTruth& t) {
+    t = LogTruth{};
+    std::string_view f[7];
+    std::size_t n = 0;
+    std::size_t b = 0;
+    for (std::size_t k = 0; k <= v.size(); ++k) {
+        if (k == v.size() || v[k] == ',') {
+            if (n == 7) { return "a truth line holds 7 fields, found more"; }
+            f[n++] = trim(v.substr(b, k - b));
+            b = k + 1;
+        }
+    }
+    if (n != 7) { return "a truth line holds 7 fields, found " + std::to_string(n); }
+    if (f[0] == "1") {
+        t.echo_present = true;
+    } else if (f[0] != "0") {
+        return "echo present must be 0 or 1, found " + quoted(f[0], "nothing");
+    }
+    if (!f[1].empty()) {
+        double d = 0.0;
+        if (parse_real(f[1], d) != NumberParse::ok || !std::isfinite(d) || d < 0.0) {
+            return "bad true distance " + quoted(f[1]);
+        }
+        t.distance_m = d;
+    }
+    std::optional<std::size_t>* idx[3] = {&t.peak_index, &t.first_index, &t.last_index};
+    for (std::size_t k = 0; k < 3; ++k) {
+        if (f[2 + k].empty()) { continue; }
+        long long x = 0;
+        if (parse_integer(f[2 + k], 0, static_cast<long long>(max_recording_samples), x) !=
+            NumberParse::ok) {
+            return "bad sample index " + quoted(f[2 + k]);
+        }
+        *idx[k] = static_cast<std::size_t>(x);
+    }
+    if (!decode_truth_name(f[5], t.obstacle) || !decode_truth_name(f[6], t.material)) {
+        return "bad %XX escape in a name";
+    }
+    return {};
+}
+
+/// The value of a `# truth:` line, or nullopt for any other line.
+[[nodiscard]] inline std::optional<std::string_view> truth_value(std::string_view line) {
+    std::size_t p = first_non_space(line);
+    if (p >= line.size() || line[p] != '#') { return std::nullopt; }
+    ++p;
+    while (p < line.size() && is_space(line[p])) { ++p; }
+    constexpr std::string_view key = "truth";
+    if (line.substr(p, key.size()) != key) { return std::nullopt; }
+    p += key.size();
+    while (p < line.size() && is_space(line[p])) { ++p; }
+    if (p >= line.size() || line[p] != ':') { return std::nullopt; }
+    return trim(line.substr(p + 1));
+}
 
 }  // namespace detail
 
@@ -163,11 +300,14 @@ public:
         if (core_.error || !header_ok_) { return false; }
         std::string_view line;
         bool terminated = true;
+        truth_.reset();
         if (pending_) {
             line = core_.lines.current();
             terminated = pending_terminated_;
             pending_ = false;
-        } else if (!core_.next_row(line, terminated)) {
+            truth_ = std::move(pending_truth_);
+            pending_truth_.reset();
+        } else if (!next_row_with_truth(line, terminated)) {
             return false;
         }
         const std::size_t line_no = core_.lines.line_number();
@@ -206,6 +346,12 @@ public:
         return true;
     }
 
+    /// The ground truth of the frame the last next() returned (version 2 logs), if its row
+    /// had a `# truth:` line.
+    [[nodiscard]] const std::optional<LogTruth>& truth() const noexcept { return truth_; }
+    /// The version of the file (1 or 2); meaningful only when header_ok().
+    [[nodiscard]] int version() const noexcept { return header_.truth ? 2 : 1; }
+
     [[nodiscard]] const std::optional<ParseError>& error() const noexcept { return core_.error; }
     [[nodiscard]] SampleKind kind() const noexcept { return header_.kind; }
     [[nodiscard]] std::size_t samples() const noexcept { return header_.samples; }
@@ -215,6 +361,36 @@ public:
 private:
     explicit BatdeckLogReader(detail::ReaderCore core) : core_(std::move(core)) {
         if (!core_.error) { read_header(); }
+    }
+
+    // A truth line (version 2) into pending_truth_; false (and the error set) when malformed.
+    bool take_truth(std::string_view value) {
+        LogTruth t;
+        if (std::string why = detail::parse_truth(value, t); !why.empty()) {
+            return core_.fail(core_.lines.line_number(), 1, ParseErrorKind::not_a_number,
+                              "truth line: " + why);
+        }
+        pending_truth_ = std::move(t);
+        return true;
+    }
+
+    // The next data row; in version 2, the truth line before it is kept for truth().
+    bool next_row_with_truth(std::string_view& line, bool& terminated) {
+        for (;;) {
+            if (!core_.next_line(line, terminated)) { return false; }
+            if (detail::is_blank(line)) { continue; }
+            if (detail::is_comment(line)) {
+                if (header_.truth) {
+                    if (const auto v = detail::truth_value(line); v && !take_truth(*v)) {
+                        return false;
+                    }
+                }
+                continue;
+            }
+            truth_ = std::move(pending_truth_);
+            pending_truth_.reset();
+            return true;
+        }
     }
 
     bool header_fail(std::size_t line, std::size_t col, std::string reason) {
@@ -244,6 +420,12 @@ private:
                 pending_ = true;
                 pending_terminated_ = terminated;
                 break;
+            }
+            if (header_.truth) {  // version 2: the first row's truth, not a header key
+                if (const auto v = detail::truth_value(line)) {
+                    if (!take_truth(*v)) { return; }
+                    continue;
+                }
             }
             if (!read_entry(line, seen, extra_bytes)) { return; }
         }
@@ -286,11 +468,13 @@ private:
                                "expected a version number after 'batdeck-log', found " +
                                    detail::quoted(version, "nothing"));
         }
-        if (r != detail::NumberParse::ok || v != batdeck_log_version) {
+        if (r != detail::NumberParse::ok || v < batdeck_log_min_version ||
+            v > batdeck_log_version) {
             return header_fail(1, vcol,
                                "unsupported batdeck-log version " + detail::display(version) +
-                                   " (this reader reads version 1)");
+                                   " (this reader reads versions 1 and 2)");
         }
+        header_.truth = v == 2;
         return true;
     }
 
@@ -417,6 +601,8 @@ private:
     bool pending_ = false;
     bool pending_terminated_ = true;
     std::optional<double> last_t_;
+    std::optional<LogTruth> truth_;
+    std::optional<LogTruth> pending_truth_;
 };
 
 /// Why a write was refused.
@@ -427,6 +613,7 @@ enum class WriteStatus : std::uint8_t {
     wrong_count,    ///< the frame does not hold header().samples samples
     bad_timestamp,  ///< not finite, earlier than the previous row, or missing (Frame)
     stream_error,   ///< the output stream failed (sticky)
+    no_truth,       ///< ground truth given to a log whose header does not declare it
 };
 
 [[nodiscard]] constexpr const char* to_string(WriteStatus s) noexcept {
@@ -437,6 +624,7 @@ enum class WriteStatus : std::uint8_t {
         case WriteStatus::wrong_count: return "sample count differs from the header's";
         case WriteStatus::bad_timestamp: return "timestamp missing, not finite or decreasing";
         case WriteStatus::stream_error: return "output stream failed";
+        case WriteStatus::no_truth: return "ground truth needs LogHeader::truth (version 2)";
     }
     return "unknown";
 }
@@ -452,7 +640,7 @@ public:
             status_ = WriteStatus::bad_header;
             return;
         }
-        std::string h = "# batdeck-log " + std::to_string(batdeck_log_version) + "\n# f_op_hz: ";
+        std::string h = "# batdeck-log " + std::to_string(header_.truth ? 2 : 1) + "\n# f_op_hz: ";
         detail::append_double(h, header_.f_op_hz);
         h += "\n# odr_div: " + std::to_string(divisor(header_.odr));
         h += "\n# samples: " + std::to_string(header_.samples);
@@ -462,7 +650,32 @@ public:
         h += to_string(header_.kind);
         h += '\n';
         for (const auto& [key, value] : header_.extra) { h += "# " + key + ": " + value + "\n"; }
+        if (header_.truth) {
+            h += "# truth records: present,distance_m,peak_index,first_index,last_index,"
+                 "obstacle,material\n";
+        }
         emit(h);
+    }
+
+    /// An amplitude row with its ground truth (the header must declare truth).
+    WriteStatus write(double t_s, std::span<const std::uint16_t> amplitudes,
+                      const LogTruth& truth) {
+        if (const WriteStatus s = check_truth(t_s, SampleKind::amplitude, amplitudes.size());
+            s != WriteStatus::ok) {
+            return s;
+        }
+        if (!write_truth_line(truth)) { return status_; }
+        return write(t_s, amplitudes);
+    }
+
+    /// An I/Q row with its ground truth (the header must declare truth).
+    WriteStatus write(double t_s, std::span<const IqSample> iq, const LogTruth& truth) {
+        if (const WriteStatus s = check_truth(t_s, SampleKind::iq, iq.size());
+            s != WriteStatus::ok) {
+            return s;
+        }
+        if (!write_truth_line(truth)) { return status_; }
+        return write(t_s, iq);
     }
 
     /// One amplitude row (the header's kind must be amp).
@@ -514,6 +727,18 @@ public:
     [[nodiscard]] std::size_t rows_written() const noexcept { return rows_; }
 
 private:
+    WriteStatus check_truth(double t_s, SampleKind kind, std::size_t count) {
+        if (status_ != WriteStatus::ok) { return status_; }
+        if (!header_.truth) { return WriteStatus::no_truth; }
+        const WriteStatus s = check(t_s, kind, count);
+        row_.clear();
+        return s;
+    }
+
+    bool write_truth_line(const LogTruth& truth) {
+        return emit("# truth: " + detail::format_truth(truth) + "\n");
+    }
+
     WriteStatus check(double t_s, SampleKind kind, std::size_t count) {
         if (status_ != WriteStatus::ok) { return status_; }
         if (kind != header_.kind) { return WriteStatus::wrong_kind; }
