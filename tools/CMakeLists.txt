@@ -164,6 +164,53 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
                     "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode\n0,0.000,"
                     "-DEXPECT_STDERR=frames [0-9]+ over [0-9.]+ s: target"
                     -P ${_expect})
+        # record --profile real (issue 11): a real-sensor recording with truth (issue 14),
+        # as a version-2 batdeck log and as an amplitude CSV, both read by batdeck-replay
+        set(_real_log "${CMAKE_CURRENT_BINARY_DIR}/real-stand.log")
+        set(_real_csv "${CMAKE_CURRENT_BINARY_DIR}/real-stand.csv")
+        add_test(NAME sim.record_real_log
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=record;--profile;real;--preset;horizontal-2m;--frames;30;--rate;33;--seed;4;--log;${_real_log}"
+                    -DEXPECT_EXIT=0
+                    "-DEXPECT_STDERR=real-sensor profile horizontal-2m .*30 frames at 33.0 Hz.*replay it with"
+                    -P ${_expect})
+        add_test(NAME sim.replay_real_log
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                    -DARGS=${_real_log} -DEXPECT_EXIT=0
+                    "-DEXPECT_STDOUT=^frame,t_s,"
+                    "-DEXPECT_STDERR=frames 30 over 0.88 s"
+                    -P ${_expect})
+        add_test(NAME sim.record_real_amp
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=record;--profile;real;--preset;generic;--floor;3000;--echo-to-floor;2.5;--wall;1.5;--angle;30;--material;glass;--frames;25;--format;amp;--csv;${_real_csv}"
+                    -DEXPECT_EXIT=0
+                    "-DEXPECT_STDERR=glass wall at 1.50 m, 30 deg, 25 frames.*truth: .*real-stand.truth.csv"
+                    -P ${_expect})
+        add_test(NAME sim.replay_real_amp
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
+                    "-DARGS=--format;amp;${_real_csv}" -DEXPECT_EXIT=0
+                    "-DEXPECT_STDERR=frames 25 over"
+                    -P ${_expect})
+        add_test(NAME sim.record_real_flight
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=record;--profile;real;--flight;--frames;20;--rate;10;--seed;3;--log;${CMAKE_CURRENT_BINARY_DIR}/real-flight.log"
+                    -DEXPECT_EXIT=0
+                    "-DEXPECT_STDERR=a flight in office, 20 frames at 10.0 Hz"
+                    -P ${_expect})
+        add_test(NAME sim.record_real_refuses_floor_with_preset
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=record;--profile;real;--preset;circular-2m;--floor;3000;--log;${CMAKE_CURRENT_BINARY_DIR}/never.log"
+                    -DEXPECT_EXIT=nonzero
+                    "-DEXPECT_STDERR=--floor and --echo-to-floor need --preset generic"
+                    -P ${_expect})
+        set_tests_properties(sim.record_real_log PROPERTIES FIXTURES_SETUP sim_real_log)
+        set_tests_properties(sim.replay_real_log PROPERTIES FIXTURES_REQUIRED sim_real_log)
+        set_tests_properties(sim.record_real_amp PROPERTIES FIXTURES_SETUP sim_real_amp)
+        set_tests_properties(sim.replay_real_amp PROPERTIES FIXTURES_REQUIRED sim_real_amp)
+        set_tests_properties(sim.record_real_log sim.replay_real_log sim.record_real_amp
+                             sim.replay_real_amp sim.record_real_flight
+                             sim.record_real_refuses_floor_with_preset
+            PROPERTIES LABELS sim TIMEOUT 300)
         set_tests_properties(sim.record_then_replay PROPERTIES FIXTURES_SETUP sim_recording)
         set_tests_properties(sim.replay_of_recording PROPERTIES FIXTURES_REQUIRED sim_recording)
         # the bundled office scene file is the built-in office

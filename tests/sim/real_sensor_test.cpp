@@ -3,7 +3,9 @@
 // each preset's statistics, measured as /work/shared/tools/recording_stats.py measures them,
 // over several seeds, and the paper's fixed chain failing on these streams as on real sensors.
 #include <batdeck/batdeck.hpp>
+#include <batdeck/sim/office.hpp>
 #include <batdeck/sim/real_sensor.hpp>
+#include <batdeck/sim/real_sensor_flight.hpp>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -254,6 +256,50 @@ TEST(RealSensor, TruthGeometryAndTimestamps) {
     EXPECT_TRUE(t0.echo_present);
     EXPECT_EQ(t0.material, "concrete");
     EXPECT_EQ(t0.obstacle, "concrete wall");
+}
+
+TEST(RealSensor, EchoPresentUnlessItFades) {
+    for (const Row& row : rows) {
+        const RealSensorProfile p = row.make();
+        std::vector<RealFrameTruth> truth;
+        (void)generate(p, StandScene{static_cast<float>(p.reference_distance_m)}, 2, 200, &truth);
+        const auto present = static_cast<std::size_t>(std::count_if(
+            truth.begin(), truth.end(), [](const RealFrameTruth& t) { return t.echo_present; }));
+        SCOPED_TRACE(row.name);
+        if (row.fades) {  // one fade in every 8 frames
+            EXPECT_EQ(present, 200U - 25U);
+        } else {  // a few frames of the widest-varying echo (horizontal 2 m) drop below
+            EXPECT_GE(present, 194U);
+        }
+    }
+}
+
+TEST(RealSensor, FlightFramesFollowTheScene) {
+    const batdeck::sim::Scene office = batdeck::sim::office_scene();
+    batdeck::sim::FlightOptions o;
+    o.seed = 5;
+    const auto poses = batdeck::sim::flight_poses(office, o, 10.0, 60);
+    ASSERT_GE(poses.size(), 30U);
+    RealSensorProfile p = RealSensorProfile::circular_horn_2m();
+    p.frame_rate_hz = 10.0F;
+    batdeck::sim::RealFlightRecorder rec(p, office, 5);
+    std::vector<std::uint16_t> f(p.samples);
+    std::vector<float> distances;
+    for (const auto& pose : poses) {
+        const RealFrameTruth t = rec.next(f, pose);
+        EXPECT_EQ(t.timestamp_us, static_cast<std::uint64_t>(t.frame) * 100000U);
+        if (std::isfinite(t.distance_m)) {
+            distances.push_back(t.distance_m);
+            EXPECT_FALSE(t.obstacle.empty());
+            // the truth's peak is where the geometry puts it
+            EXPECT_NEAR(static_cast<double>(t.peak_index),
+                        static_cast<double>(p.geometry().index_at(t.distance_m)), 0.51);
+        }
+    }
+    ASSERT_GE(distances.size(), 10U);
+    // the drone moves: the first echo's distance changes during the flight
+    const auto [lo, hi] = std::minmax_element(distances.begin(), distances.end());
+    EXPECT_GT(*hi - *lo, 0.2F);
 }
 
 TEST(RealSensor, DeterministicForASeed) {

@@ -9,6 +9,10 @@
 //   batdeck-sim noise --out DIR               receive-only motor noise vs K_s, K_f
 //   batdeck-sim compare --out DIR             the paper's row-of-objects comparison (RTI)
 //   batdeck-sim record --seconds 20 --out DIR a batdeck log of one simulated flight
+//   batdeck-sim record --profile real [--preset circular-2m|...|generic] [--wall 2] [--angle 0]
+//                      [--material concrete|glass] [--rate 4.8] [--frames 100] [--flight]
+//                      [--format log|amp] [--log FILE | --csv FILE]
+//                                             a real-sensor amplitude recording with truth
 //   batdeck-sim scene --write FILE [--png FILE] [--scene FILE]
 //   batdeck-sim report --out DIR              (re)writes DIR/report.md
 //
@@ -34,9 +38,11 @@
 #include <thread>
 #include <vector>
 
+#include <batdeck/host/amplitude_csv.hpp>
 #include <batdeck/host/batdeck_log.hpp>
 #include <batdeck/sim/experiments.hpp>
 #include <batdeck/sim/office.hpp>
+#include <batdeck/sim/real_sensor_flight.hpp>
 #include <batdeck/sim/scene_json.hpp>
 #include <batdeck/sim/simulator.hpp>
 
@@ -743,6 +749,173 @@ int cmd_record(const Common& c, double seconds, const std::string& log_path,
     return 0;
 }
 
+// record --profile real: amplitude frames of the real-sensor profile (issue 11) with their
+// ground truth (issue 14): a version-2 batdeck log, or an amplitude CSV plus FILE.truth.csv.
+struct RealRecordOptions {
+    std::string preset = "circular-2m";
+    double floor_lsb = -1.0;      // generic only
+    double echo_to_floor = -1.0;  // generic only
+    double wall_m = -1.0;         // -1: the preset's reference distance
+    double angle_deg = 0.0;
+    std::string material = "concrete";
+    double rate_hz = 4.8;
+    std::size_t frames = 100;
+    double slow_correlation = -1.0;  // -1: the preset's
+    bool flight = false;
+    std::string format = "log";
+    std::string csv_path;
+};
+
+batdeck::sim::RealSensorProfile real_profile(const RealRecordOptions& r) {
+    using batdeck::sim::RealSensorProfile;
+    RealSensorProfile p;
+    if (r.preset == "generic") {
+        p = RealSensorProfile::generic(
+            static_cast<float>(r.floor_lsb < 0.0 ? 4500.0 : r.floor_lsb),
+            static_cast<float>(r.echo_to_floor < 0.0 ? 2.5 : r.echo_to_floor));
+    } else {
+        if (r.floor_lsb >= 0.0 || r.echo_to_floor >= 0.0) {
+            throw std::runtime_error("--floor and --echo-to-floor need --preset generic (the "
+                                     "preset '" +
+                                     r.preset + "' is a row of the table)");
+        }
+        if (r.preset == "circular-2m") { p = RealSensorProfile::circular_horn_2m(); }
+        if (r.preset == "circular-2.5m") { p = RealSensorProfile::circular_horn_2_5m(); }
+        if (r.preset == "horizontal-2m") { p = RealSensorProfile::horizontal_horn_2m(); }
+        if (r.preset == "horizontal-2.5m") { p = RealSensorProfile::horizontal_horn_2_5m(); }
+    }
+    p.frame_rate_hz = static_cast<float>(r.rate_hz);
+    if (r.slow_correlation >= 0.0) { p.slow_correlation = r.slow_correlation; }
+    return p;
+}
+
+std::string truth_csv_row(std::size_t n, double t_s, const batdeck::sim::RealFrameTruth& t) {
+    std::string row = fmt::format("{},{},{},", n, t_s, t.echo_present ? 1 : 0);
+    if (std::isfinite(t.distance_m)) {
+        row +=
+            fmt::format("{:.4f},{},{},{}", t.distance_m, t.peak_index, t.first_index, t.last_index);
+    } else {
+        row += ",,,";
+    }
+    row += fmt::format(",{:.0f},{},{},{}\n", t.peak_lsb, t.saturated ? 1 : 0, csv_field(t.obstacle),
+                       csv_field(t.material));
+    return row;
+}
+
+batdeck::host::LogTruth log_truth(const batdeck::sim::RealFrameTruth& t) {
+    batdeck::host::LogTruth l;
+    l.echo_present = t.echo_present;
+    if (std::isfinite(t.distance_m)) {
+        l.distance_m = std::round(static_cast<double>(t.distance_m) * 1e4) / 1e4;
+        l.peak_index = t.peak_index;
+        l.first_index = t.first_index;
+        l.last_index = t.last_index;
+    }
+    l.obstacle = t.obstacle;
+    l.material = t.material;
+    return l;
+}
+
+int cmd_record_real(const Common& c, const RealRecordOptions& r, const std::string& log_path) {
+    using batdeck::sim::RealFrameTruth;
+    const batdeck::sim::RealSensorProfile profile = real_profile(r);
+    if (const std::string why = profile.problem(); !why.empty()) {
+        throw std::runtime_error("real-sensor profile: " + why);
+    }
+    const bool amp = r.format == "amp";
+    const std::string default_name = r.flight ? "real-flight" : "real-stand";
+    std::string path = amp ? r.csv_path : log_path;
+    if (path.empty()) {
+        ensure_dir(c.out);
+        path = (fs::path(c.out) / (default_name + (amp ? ".csv" : ".log"))).string();
+    }
+    std::ofstream out(path, std::ios::binary);
+    if (!out) { throw std::runtime_error(path + ": cannot open for writing"); }
+    std::ofstream truth_out;
+    const std::string truth_path =
+        amp ? fs::path(path).replace_extension(".truth.csv").string() : std::string();
+    if (amp) {
+        truth_out.open(truth_path, std::ios::binary);
+        if (!truth_out) { throw std::runtime_error(truth_path + ": cannot open for writing"); }
+        truth_out << "frame,t_s,echo_present,distance_m,peak_index,first_index,last_index,"
+                     "peak_lsb,saturated,obstacle,material\n";
+    }
+    batdeck::host::LogHeader h;
+    h.f_op_hz = profile.f_op_hz;
+    h.odr = profile.odr;
+    h.samples = profile.samples;
+    h.period_s = 1.0 / r.rate_hz;
+    h.kind = batdeck::host::SampleKind::amplitude;
+    h.truth = true;
+    h.extra = {{"source", "batdeck-sim"},
+               {"profile", "real"},
+               {"preset", profile.name},
+               {"floor_lsb", fmt::format("{:.0f}", profile.floor_lsb)},
+               {"seed", std::to_string(c.seed)}};
+    std::optional<batdeck::host::BatdeckLogWriter> writer;
+    if (!amp) { writer.emplace(out, h); }
+
+    std::vector<std::uint16_t> frame(profile.samples);
+    std::size_t written = 0;
+    std::size_t present = 0;
+    const auto emit = [&](const RealFrameTruth& t) {
+        const double t_s = static_cast<double>(t.timestamp_us) * 1e-6;
+        if (amp) {
+            if (!batdeck::host::write_amplitude_csv_row(out, frame)) {
+                throw std::runtime_error(path + ": write failed");
+            }
+            truth_out << truth_csv_row(t.frame, t_s, t);
+        } else {
+            const auto s = writer->write(t_s, std::span<const std::uint16_t>(frame), log_truth(t));
+            if (s != batdeck::host::WriteStatus::ok) {
+                throw std::runtime_error(path + ": " + batdeck::host::to_string(s));
+            }
+        }
+        ++written;
+        if (t.echo_present) { ++present; }
+    };
+    std::string what;
+    if (r.flight) {
+        const Scene scene = load(c);
+        FlightOptions o;
+        o.sensor = SensorKind::ultrasound;
+        o.seed = batdeck::sim::mix_seed(c.seed, 0);
+        o.ultrasound.f_op_hz = profile.f_op_hz;
+        const auto poses = batdeck::sim::flight_poses(scene, o, r.rate_hz, r.frames);
+        batdeck::sim::RealFlightRecorder rec(profile, scene, batdeck::sim::mix_seed(c.seed, 7));
+        for (const auto& pose : poses) { emit(rec.next(frame, pose)); }
+        what = fmt::format("a flight in {}", scene.name);
+    } else {
+        batdeck::sim::StandScene stand;
+        stand.wall_distance_m =
+            static_cast<float>(r.wall_m < 0.0 ? profile.reference_distance_m : r.wall_m);
+        stand.angle_deg = static_cast<float>(r.angle_deg);
+        stand.wall = r.material == "glass" ? batdeck::sim::WallMaterial::glass
+                                           : batdeck::sim::WallMaterial::concrete;
+        if (const std::string why = stand.problem(); !why.empty()) {
+            throw std::runtime_error("stand scene: " + why);
+        }
+        batdeck::sim::RealSensorStream stream(profile, stand, c.seed);
+        for (std::size_t n = 0; n < r.frames; ++n) { emit(stream.next(frame)); }
+        what = fmt::format("{} wall at {:.2f} m, {:.0f} deg", r.material, stand.wall_distance_m,
+                           stand.angle_deg);
+    }
+    out.flush();
+    if (!out || (writer && !writer->flush())) { throw std::runtime_error(path + ": write failed"); }
+    if (amp) {
+        truth_out.flush();
+        if (!truth_out) { throw std::runtime_error(truth_path + ": write failed"); }
+    }
+    fmt::print(stderr,
+               "record: real-sensor profile {} (floor {:.0f} LSB), {}, {} frames at {:.1f} Hz, "
+               "echo present in {} -> {}{}\n"
+               "replay it with: batdeck-replay {}{}\n",
+               profile.name, profile.floor_lsb, what, written, r.rate_hz, present, path,
+               amp ? " (truth: " + truth_path + ")" : std::string(),
+               amp ? "--format amp --samples " + std::to_string(profile.samples) + " " : "", path);
+    return 0;
+}
+
 int cmd_scene(const Common& c, const std::string& write, const std::string& png) {
     const Scene scene = load(c);
     if (!write.empty()) {
@@ -849,6 +1022,59 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"fixed", "adaptive"}))
         ->capture_default_str();
 
+    std::string record_profile = "sim";
+    record
+        ->add_option("--profile", record_profile,
+                     "sim: a simulated flight's I/Q (the model of the paper); real: amplitude "
+                     "frames of the real-sensor profile (SPEC 'Real sensors'), with ground truth")
+        ->check(CLI::IsMember({"sim", "real"}))
+        ->capture_default_str();
+    RealRecordOptions real;
+    record
+        ->add_option("--preset", real.preset,
+                     "real: a row of the table (circular-2m, circular-2.5m, horizontal-2m, "
+                     "horizontal-2.5m) or generic (--floor, --echo-to-floor)")
+        ->check(CLI::IsMember(
+            {"circular-2m", "circular-2.5m", "horizontal-2m", "horizontal-2.5m", "generic"}))
+        ->capture_default_str();
+    record->add_option("--floor", real.floor_lsb, "real, generic: noise floor median, LSB (4500)")
+        ->check(CLI::Range(500.0, 30000.0));
+    record
+        ->add_option("--echo-to-floor", real.echo_to_floor,
+                     "real, generic: median raw echo peak / floor at 2 m (2.5)")
+        ->check(CLI::Range(0.0, 14.0));
+    record
+        ->add_option("--wall", real.wall_m,
+                     "real: wall distance along the axis, m (default: the preset's, 2 or 2.5)")
+        ->check(CLI::Range(0.3, 4.5));
+    record->add_option("--angle", real.angle_deg, "real: wall angle, deg (0: facing)")
+        ->check(CLI::Range(0.0, 60.0))
+        ->capture_default_str();
+    record->add_option("--material", real.material, "real: wall material")
+        ->check(CLI::IsMember({"concrete", "glass"}))
+        ->capture_default_str();
+    record->add_option("--rate", real.rate_hz, "real: frame rate, Hz")
+        ->check(CLI::Range(1.0, 33.0))
+        ->capture_default_str();
+    record->add_option("--frames", real.frames, "real: frames (a flight may end sooner)")
+        ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))
+        ->capture_default_str();
+    record
+        ->add_option("--slow-corr", real.slow_correlation,
+                     "real: slow-time lag-1 correlation of the noise (default: the preset's, "
+                     "0.05; the table also has 0.3-0.5)")
+        ->check(CLI::Range(0.0, 0.95));
+    record->add_flag("--flight", real.flight,
+                     "real: a flight through the scene (--scene, default the office) instead of "
+                     "the sensor on a stand");
+    record
+        ->add_option("--format", real.format,
+                     "real: log (a batdeck log with truth) or amp (an amplitude CSV and "
+                     "FILE.truth.csv)")
+        ->check(CLI::IsMember({"log", "amp"}))
+        ->capture_default_str();
+    record->add_option("--csv", real.csv_path, "real, --format amp: the CSV file");
+
     std::string write_json;
     std::string png;
     CLI::App* scene = app.add_subcommand("scene", "show, write (JSON) or draw a scene");
@@ -875,7 +1101,10 @@ int main(int argc, char** argv) {
         if (*characterize) { return cmd_characterize(c, char_n); }
         if (*noise) { return cmd_noise(c, noise_n); }
         if (*compare) { return cmd_compare(c); }
-        if (*record) { return cmd_record(c, seconds, log_path, record_detector); }
+        if (*record) {
+            if (record_profile == "real") { return cmd_record_real(c, real, log_path); }
+            return cmd_record(c, seconds, log_path, record_detector);
+        }
         if (*scene) { return cmd_scene(c, write_json, png); }
         if (*report) {
             ensure_dir(c.out);

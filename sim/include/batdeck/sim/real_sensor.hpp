@@ -143,9 +143,11 @@ struct RealSensorProfile {
     double fade_noise_gain_max = 0.12;
     double fade_echo_gain_min = 0.2;
     double fade_echo_gain_max = 0.5;
-    /// Ground truth: an echo counts as present in a frame when its coherent peak (after the
-    /// frame's variation and fade) is at least this x floor_lsb.
-    double present_min_echo_to_floor = 1.0;
+    /// Ground truth: an echo counts as present in a frame when it lies in the frame, did not
+    /// fade, and its coherent peak (after the frame's variation) is at least this x floor_lsb
+    /// (the table's weakest echo, horizontal horn at 2.5 m, has a coherent peak of ~0.8 x
+    /// the floor and reads as 1.9 x).
+    double present_min_echo_to_floor = 0.3;
     /// Echoes weaker than this x floor_lsb (nominal) are no candidate for the "first echo" of
     /// the ground truth (e.g. the floor far below the beam).
     double candidate_min_echo_to_floor = 0.3;
@@ -298,8 +300,8 @@ struct RealEcho {
 struct RealFrameTruth {
     std::size_t frame = 0;
     std::uint64_t timestamp_us = 0;
-    /// The first echo (nearest candidate) lies inside the frame and is at least
-    /// present_min_echo_to_floor x the floor in this frame (not faded).
+    /// The first echo (nearest candidate) lies inside the frame, did not fade and is at
+    /// least present_min_echo_to_floor x the floor in this frame.
     bool echo_present = false;
     bool in_range = false;  ///< the first echo lies inside the frame (present or faded)
     float distance_m = std::numeric_limits<float>::quiet_NaN();  ///< of the first echo
@@ -498,7 +500,9 @@ public:
             fade_at_ = frame_ +
                        static_cast<std::size_t>(rng_.uniform() * static_cast<double>(fade_block()));
         }
+        bool faded = false;
         if (profile_.fade_probability > 0.0 && frame_ == fade_at_) {
+            faded = true;
             fade_noise = rng_.uniform(profile_.fade_noise_gain_min, profile_.fade_noise_gain_max);
             fade = rng_.uniform(profile_.fade_echo_gain_min, profile_.fade_echo_gain_max);
         }
@@ -562,9 +566,9 @@ public:
             truth.first_index = clampi(std::ceil(centre - half));
             truth.last_index = clampi(std::floor(centre + half));
             truth.peak_lsb = static_cast<float>(first->peak_lsb * echo_factor * fade);
-            truth.echo_present =
-                truth.in_range && static_cast<double>(truth.peak_lsb) >=
-                                      profile_.present_min_echo_to_floor * profile_.floor_lsb;
+            truth.echo_present = truth.in_range && !faded &&
+                                 first->peak_lsb * echo_factor >=
+                                     profile_.present_min_echo_to_floor * profile_.floor_lsb;
             truth.obstacle = first->obstacle;
             truth.material = first->material;
         }
