@@ -58,9 +58,13 @@ public:
 
     /// The error that stopped the reader, if any (an empty file is not an error).
     [[nodiscard]] const std::optional<ParseError>& error() const noexcept { return impl_.error(); }
+    /// Always amplitudes.
     [[nodiscard]] static constexpr SampleKind kind() noexcept { return SampleKind::amplitude; }
+    /// Samples per measurement N, as given to the constructor.
     [[nodiscard]] std::size_t samples() const noexcept { return impl_.samples(); }
+    /// Measurements returned by next() so far.
     [[nodiscard]] std::size_t frames_read() const noexcept { return impl_.frames_read(); }
+    /// The display name used in messages (usually the path).
     [[nodiscard]] const std::string& name() const noexcept { return impl_.name(); }
 
 private:

@@ -59,16 +59,23 @@ namespace batdeck::host {
 /// The newest format version this library reads and writes (1 is read as well, and written
 /// when a log carries no ground truth).
 inline constexpr int batdeck_log_version = 2;
+/// The oldest format version this library reads.
 inline constexpr int batdeck_log_min_version = 1;
 
 /// The ground truth of one frame (version 2; see the file comment).
 struct LogTruth {
+    /// The sensor really returned an echo in this frame (in range, not faded).
     bool echo_present = false;
     std::optional<double> distance_m;  ///< of the first echo (also when it faded out)
+    /// Sample of the echo's peak.
     std::optional<std::size_t> peak_index;
+    /// First sample of the echo at half its peak height.
     std::optional<std::size_t> first_index;
+    /// Last sample of the echo at half its peak height.
     std::optional<std::size_t> last_index;
+    /// Name of the obstacle that returned the first echo (empty: unknown).
     std::string obstacle;
+    /// Its material (empty: unknown).
     std::string material;
 
     friend bool operator==(const LogTruth&, const LogTruth&) = default;
@@ -83,6 +90,7 @@ struct LogHeader {
     OdrDivider odr = OdrDivider::div4;  ///< ODR = f_op / N
     std::size_t samples = 340;          ///< samples (amplitudes or I/Q pairs) per measurement
     double period_s = 0.030;            ///< measurement period
+    /// Amplitudes (`kind: amp`) or I/Q (`kind: iq`).
     SampleKind kind = SampleKind::amplitude;
     /// Version 2: rows may carry ground truth (`# truth:` lines). Set by the reader from the
     /// version line; the writer writes version 2 when it is set.
@@ -352,10 +360,15 @@ public:
     /// The version of the file (1 or 2); meaningful only when header_ok().
     [[nodiscard]] int version() const noexcept { return header_.truth ? 2 : 1; }
 
+    /// Why reading stopped early (a header or row error), or empty.
     [[nodiscard]] const std::optional<ParseError>& error() const noexcept { return core_.error; }
+    /// Amplitudes or I/Q, from the header's `kind`.
     [[nodiscard]] SampleKind kind() const noexcept { return header_.kind; }
+    /// Samples per measurement, from the header.
     [[nodiscard]] std::size_t samples() const noexcept { return header_.samples; }
+    /// Measurements returned by next() so far.
     [[nodiscard]] std::size_t frames_read() const noexcept { return core_.frames; }
+    /// The display name used in messages (usually the path).
     [[nodiscard]] const std::string& name() const noexcept { return core_.name; }
 
 private:
@@ -616,6 +629,7 @@ enum class WriteStatus : std::uint8_t {
     no_truth,       ///< ground truth given to a log whose header does not declare it
 };
 
+/// Text of a writer status, for messages.
 [[nodiscard]] constexpr const char* to_string(WriteStatus s) noexcept {
     switch (s) {
         case WriteStatus::ok: return "ok";
@@ -635,6 +649,7 @@ enum class WriteStatus : std::uint8_t {
 /// stream_error are sticky.
 class BatdeckLogWriter {
 public:
+    /// Writes to `out` (which must outlive the writer); the header goes out with the first row.
     BatdeckLogWriter(std::ostream& out, LogHeader header) : out_(&out), header_(std::move(header)) {
         if (!log_header_problem(header_).empty()) {
             status_ = WriteStatus::bad_header;
@@ -723,7 +738,9 @@ public:
 
     /// ok, or the sticky failure (bad_header, stream_error).
     [[nodiscard]] WriteStatus status() const noexcept { return status_; }
+    /// The header this writer writes.
     [[nodiscard]] const LogHeader& header() const noexcept { return header_; }
+    /// Rows written so far.
     [[nodiscard]] std::size_t rows_written() const noexcept { return rows_; }
 
 private:

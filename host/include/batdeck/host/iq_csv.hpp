@@ -42,10 +42,15 @@ public:
     /// Reads the next measurement into `frame`; false at the end or on the first error.
     [[nodiscard]] bool next(Frame& frame) { return impl_.next(frame); }
 
+    /// Why reading stopped early, or empty.
     [[nodiscard]] const std::optional<ParseError>& error() const noexcept { return impl_.error(); }
+    /// Always I/Q.
     [[nodiscard]] static constexpr SampleKind kind() noexcept { return SampleKind::iq; }
+    /// Samples per measurement N (2N integers per line).
     [[nodiscard]] std::size_t samples() const noexcept { return impl_.samples(); }
+    /// Measurements returned by next() so far.
     [[nodiscard]] std::size_t frames_read() const noexcept { return impl_.frames_read(); }
+    /// The display name used in messages (usually the path).
     [[nodiscard]] const std::string& name() const noexcept { return impl_.name(); }
 
 private:

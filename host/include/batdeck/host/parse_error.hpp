@@ -29,6 +29,7 @@ enum class ParseErrorKind : std::uint8_t {
     bad_header,      ///< a batdeck-log header is missing, malformed or lacks a required key
 };
 
+/// Text of an error kind, for messages.
 [[nodiscard]] constexpr const char* to_string(ParseErrorKind k) noexcept {
     switch (k) {
         case ParseErrorKind::cannot_open: return "cannot open";
@@ -50,6 +51,7 @@ struct ParseError {
     std::string file;        ///< display name given to the reader (usually the path)
     std::size_t line = 0;    ///< 1-based line; 0 when the error is not about a line
     std::size_t column = 0;  ///< 1-based byte column; 0 when the error is not about a line
+    /// What went wrong.
     ParseErrorKind kind = ParseErrorKind::read_error;
     std::string reason;  ///< e.g. "expected an integer, found 'x'"
 

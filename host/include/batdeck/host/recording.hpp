@@ -73,16 +73,20 @@ public:
         return RecordingReader(AmplitudeCsvReader::open(path, csv_samples, options));
     }
 
+    /// Reads the next measurement into `frame`; false at the end or on an error (see error()).
     [[nodiscard]] bool next(Frame& frame) {
         return std::visit([&frame](auto& r) { return r.next(frame); }, reader_);
     }
+    /// Why reading stopped early, or empty.
     [[nodiscard]] const std::optional<ParseError>& error() const noexcept {
         return std::visit(
             [](const auto& r) -> const std::optional<ParseError>& { return r.error(); }, reader_);
     }
+    /// The format chosen at construction.
     [[nodiscard]] RecordingFormat format() const noexcept {
         return static_cast<RecordingFormat>(reader_.index());
     }
+    /// Amplitudes or I/Q.
     [[nodiscard]] SampleKind kind() const noexcept {
         return std::visit([](const auto& r) { return r.kind(); }, reader_);
     }
@@ -90,9 +94,11 @@ public:
     [[nodiscard]] std::size_t samples() const noexcept {
         return std::visit([](const auto& r) { return r.samples(); }, reader_);
     }
+    /// Measurements returned by next() so far.
     [[nodiscard]] std::size_t frames_read() const noexcept {
         return std::visit([](const auto& r) { return r.frames_read(); }, reader_);
     }
+    /// The display name used in messages (usually the path).
     [[nodiscard]] const std::string& name() const noexcept {
         return std::visit([](const auto& r) -> const std::string& { return r.name(); }, reader_);
     }

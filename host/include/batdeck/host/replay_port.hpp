@@ -26,11 +26,15 @@
 
 namespace batdeck::host {
 
+/// A sensor port (hal::IqPort and hal::AmplitudePort) that plays a recording, frame by frame, in
+/// the recording's own time.
 class ReplayPort {
 public:
     /// The reader must outlive the port.
     explicit ReplayPort(RecordingReader& reader) : reader_(&reader) {}
 
+    /// Accepts a configuration whose sample count and format match the recording (else bad_config),
+    /// and reads the first frame.
     hal::PortStatus configure(const hal::MeasurementConfig& c) {
         const SampleKind wanted =
             c.format == hal::SampleFormat::iq ? SampleKind::iq : SampleKind::amplitude;
@@ -46,6 +50,7 @@ public:
         return hal::PortStatus::ok;
     }
 
+    /// Makes the next frame of the recording current; end_of_data when there is none.
     hal::PortStatus trigger() {
         if (!configured_) { return hal::PortStatus::not_configured; }
         current_ = false;
@@ -57,11 +62,16 @@ public:
         return hal::PortStatus::ok;
     }
 
+    /// ok when trigger() made a frame current, else timeout (a recording never waits).
     hal::PortStatus wait_ready(std::uint32_t /*timeout_ms*/) const {
         return current_ ? hal::PortStatus::ok : hal::PortStatus::timeout;
     }
 
+    /// Copies the current I/Q frame; wrong_length when the buffer's size differs, timeout without a
+    /// frame.
     hal::ReadResult read(std::span<IqSample> out) const { return copy(frame_.iq, out); }
+    /// Copies the current amplitude frame; wrong_length when the buffer's size differs, timeout
+    /// without a frame.
     hal::ReadResult read(std::span<std::uint16_t> out) const {
         return copy(frame_.amplitudes, out);
     }
@@ -79,6 +89,7 @@ public:
     [[nodiscard]] double frame_time_s() const { return static_cast<double>(frame_us_) * 1e-6; }
     /// True when the recording ended cleanly, false when a read error stopped it.
     [[nodiscard]] bool finished_cleanly() const { return !pending_ && !reader_->error(); }
+    /// True when the recording has no frame left (cleanly or after a read error).
     [[nodiscard]] bool exhausted() const { return !pending_; }
 
 private:

@@ -21,7 +21,9 @@
 
 namespace batdeck::host {
 
+/// What SyntheticEcho draws: the paper's noise floor, a ringdown and one echo.
 struct SyntheticEchoSettings {
+    /// Index <-> distance of the frames (f_op, ODR divider, CIC delay).
     SampleGeometry geometry{};
     float noise_floor_mean_lsb = 1700.0F;  ///< mean magnitude of the noise (Rayleigh)
     float ringdown_peak_lsb = 30000.0F;    ///< magnitude at sample 0
@@ -33,8 +35,11 @@ struct SyntheticEchoSettings {
 /// Writes one frame. `distance_m <= 0` means no reflector.
 class SyntheticEcho {
 public:
+    /// A generator with its own random stream: the same seed gives the same frames.
     explicit SyntheticEcho(std::uint32_t seed, SyntheticEchoSettings s = {}) : rng_(seed), s_(s) {}
 
+    /// Fills `frame` with noise, the ringdown and an echo from a reflector `distance_m` away (none
+    /// when <= 0).
     void operator()(std::span<IqSample> frame, float distance_m) {
         // Rayleigh mean = sigma * sqrt(pi / 2)
         const float sigma = s_.noise_floor_mean_lsb / 1.2533141F;
