@@ -97,8 +97,11 @@ struct BeamPattern {
     }
 };
 
+/// The two Fresnel integrals at one point (see fresnel()).
 struct FresnelCS {
+    /// C(x).
     double c = 0.0;
+    /// S(x).
     double s = 0.0;
 };
 

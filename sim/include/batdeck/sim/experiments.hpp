@@ -39,8 +39,11 @@ namespace batdeck::sim {
 /// Hover jitter of a Flow-deck Crazyflie holding position (the paper: "slight inaccuracies in
 /// position/attitude control over time"): 2 cm and 1.5°, correlated over ~1 s.
 struct HoverJitter {
+    /// Standard deviation of the horizontal position, metres.
     double position_sigma_m = 0.02;
+    /// Standard deviation of the yaw, degrees.
     double yaw_sigma_deg = 1.5;
+    /// Correlation time of both (Ornstein-Uhlenbeck processes), seconds.
     double tau_s = 1.0;
 };
 
@@ -82,35 +85,55 @@ struct HoverJitter {
     return distance_m * std::cos((90.0 - angle_deg) * std::numbers::pi / 180.0);
 }
 
+/// One distance of the sensor characterisation (the paper's "Sensor Characterization"): the
+/// filtered magnitude per sample over the measurements, and how often the wall was found.
 struct CharacterizationPoint {
     double distance_m = 0.0;  ///< along the axis
     double closest_m = 0.0;   ///< perpendicular distance
+    /// Mean per sample over the measurements, LSB (raw magnitude inside the ringdown mask, filtered
+    /// after it).
     std::vector<double> mean;
+    /// Minimum per sample, LSB.
     std::vector<double> min;
+    /// Maximum per sample, LSB.
     std::vector<double> max;
+    /// Measurements taken (after the warm-up).
     std::size_t measurements = 0;
     std::size_t detected = 0;      ///< first peak within +-10 cm of the closest point
     std::size_t any_target = 0;    ///< any first peak
     double mean_detected_m = 0.0;  ///< mean distance of the first peaks
 };
 
+/// The characterisation of one wall angle and material at every distance.
 struct CharacterizationSeries {
+    /// Angle between the wall and the sensor's axis, degrees (90: facing it).
     double angle_deg = 90.0;
+    /// The wall's material (a name of the scene's materials, e.g. "concrete", "glass").
     std::string material;
+    /// One point per distance, in the order of CharacterizeOptions::distances.
     std::vector<CharacterizationPoint> points;
 };
 
+/// What characterize() measures.
 struct CharacterizeOptions {
+    /// Wall distances along the sensor's axis, metres.
     std::vector<double> distances{0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0};
+    /// Measurements per distance.
     std::size_t measurements = 100;
     std::size_t warmup = 3;  ///< measurements before the 100, so the EMA sees a steady drone
+    /// The simulated ICU-30201.
     UltrasoundSensor sensor{};
+    /// The hovering drone's position and yaw noise.
     HoverJitter jitter{};
+    /// Height of the sensor above the floor, metres.
     double height_m = 0.7;
+    /// Seed of the random streams (a seed repeats a run exactly).
     std::uint64_t seed = 1;
 };
 
 [[nodiscard]] inline CharacterizationSeries
+/// The paper's sensor characterisation: a wall at each distance, hovering in front of it, through
+/// the reference pipeline.
 characterize(double angle_deg, const std::string& material, const CharacterizeOptions& opt) {
     CharacterizationSeries series;
     series.angle_deg = angle_deg;
@@ -178,21 +201,35 @@ characterize(double angle_deg, const std::string& material, const CharacterizeOp
     return series;
 }
 
+/// Statistics of the filtered receive-only noise for one filter shape (the paper's Fig. motor_var),
+/// LSB.
 struct NoiseStats {
+    /// Slow-time EMA length.
     std::uint32_t ks = 1;
+    /// Fast-time box length.
     std::uint32_t kf = 1;
+    /// Mean.
     double mean = 0.0;
+    /// Median.
     double median = 0.0;
+    /// Standard deviation.
     double std = 0.0;
+    /// 99th percentile.
     double p99 = 0.0;
+    /// Maximum.
     double max = 0.0;
     std::vector<double> values;  ///< a subsample, for plots
 };
 
+/// What noise_study() measures.
 struct NoiseOptions {
+    /// Receive-only measurements per filter shape.
     std::size_t measurements = 500;
+    /// Measurements before the statistics start, so that the EMA has settled.
     std::size_t warmup = 10;
+    /// The simulated ICU-30201 (its motor-noise model).
     UltrasoundSensor sensor{};
+    /// Seed of the random streams (a seed repeats a run exactly).
     std::uint64_t seed = 1;
 };
 
@@ -267,25 +304,40 @@ struct NoiseOptions {
     return s;
 }
 
+/// One measurement of the comparison sweep: both sensors at one position along the row.
 struct SweepFrame {
+    /// Time since the start of the sweep, seconds.
     double t_s = 0.0;
+    /// The drone's position along the row, metres.
     double x = 0.0;
     std::vector<float> filtered;  ///< the ultrasound pipeline's filtered magnitudes
     double us_m = -1.0;           ///< < 0: nothing detected
+    /// The ToF's distance, metres; < 0: nothing detected.
     double tof_m = -1.0;
 };
 
+/// What sweep() flies: a straight line past a row of objects at constant speed.
 struct SweepOptions {
+    /// Start of the line (x), metres.
     double x0 = -0.5;
+    /// End of the line (x), metres.
     double x1 = 9.8;
+    /// Speed along the line, m/s.
     double speed_mps = 0.1;
+    /// Measurement period, seconds.
     double period_s = 0.030;
+    /// The simulated ICU-30201.
     UltrasoundSensor sensor{};
+    /// The simulated VL53L1 ToF.
     TofSettings tof{};
+    /// The drone's position and yaw noise across the line.
     HoverJitter jitter{};
+    /// Seed of the random streams (a seed repeats a run exactly).
     std::uint64_t seed = 1;
 };
 
+/// The paper's comparison flight: ultrasound (reference pipeline) and ToF side by side along a row
+/// of objects.
 [[nodiscard]] inline std::vector<SweepFrame> sweep(const Scene& scene, const SweepOptions& opt) {
     EchoModel model(opt.sensor, scene.air);
     MotorNoise noise(opt.sensor.noise);

@@ -43,51 +43,78 @@
 
 namespace batdeck::sim {
 
+/// The simulated Crazyflie 2.1 with a Flow deck: size, velocity and yaw response, the disturbances
+/// of a real hover, and the battery (paper: "Experimental Evaluation").
 struct DroneParams {
+    /// Collision radius: the propeller envelope, metres.
     double radius_m = 0.065;
+    /// Half the drone's height, for collisions with table tops, metres.
     double half_height_m = 0.02;
+    /// Time constant of the velocity loop's response to a setpoint, seconds.
     double velocity_tau_s = 0.20;
+    /// Time constant of the yaw-rate response, seconds.
     double yaw_tau_s = 0.10;
+    /// Standard deviation of the horizontal velocity drift (Flow-deck estimate), m/s.
     double drift_sigma_mps = 0.03;
+    /// Correlation time of the drift, seconds.
     double drift_tau_s = 1.5;
+    /// Standard deviation of the yaw-rate noise, degrees per second.
     double yaw_noise_dps = 2.0;
+    /// Correlation time of the yaw-rate noise, seconds.
     double yaw_noise_tau_s = 1.0;
+    /// Standard deviation of the height around the hover height, metres.
     double height_sigma_m = 0.012;
+    /// Correlation time of the height error, seconds.
     double height_tau_s = 2.0;
     double drag_per_s = 0.7;  ///< tilt needed against drag: atan(drag * v / g), ~4° at 1 m/s
+    /// Time constant of the attitude (pitch) response, seconds.
     double attitude_tau_s = 0.05;
     double base_mass_g = 34.0;      ///< Crazyflie 2.1 + Flow deck v2 + motors, props, battery
     double deck_mass_g = 3.0;       ///< BatDeck with one sensor (Multi-ranger with one: 2 g)
     double sensor_power_w = 0.001;  ///< ICU-30201 < 1 mW (VL53L1: ~50 mW)
+    /// Hover power of the reference mass, watts.
     double reference_power_w = 11.0;
+    /// The mass the reference power was measured at, grams.
     double reference_mass_g = 37.0;
+    /// Battery capacity, mAh.
     double battery_mah = 350.0;
+    /// Battery voltage, volts.
     double battery_v = 3.7;
+    /// Fraction of the battery a flight may use, lower bound (drawn per flight).
     double usable_min = 0.68;
+    /// Fraction of the battery a flight may use, upper bound.
     double usable_max = 1.0;
 
+    /// Hover power of this drone: the reference power scaled with mass^1.5, plus the sensor's,
+    /// watts.
     [[nodiscard]] double power_w() const {
         const double m = (base_mass_g + deck_mass_g) / reference_mass_g;
         return reference_power_w * std::pow(m, 1.5) + sensor_power_w;
     }
+    /// Battery energy, joules.
     [[nodiscard]] double battery_j() const { return battery_mah * 3.6 * battery_v; }
 };
 
 /// Where the drone is and how it moves.
 struct DroneState {
+    /// Position in the scene, metres (z: height above the floor).
     Eigen::Vector3d position{0.0, 0.0, 0.7};
     double yaw = 0.0;                    ///< radians, counter-clockwise from east
     Eigen::Vector2d velocity{0.0, 0.0};  ///< world frame, actual
     Eigen::Vector2d tracked{0.0, 0.0};   ///< world frame, what the velocity loop achieved
     double yaw_rate = 0.0;               ///< rad/s
     double pitch = 0.0;                  ///< rad, positive nose up
+    /// Flight time so far, seconds.
     double time_s = 0.0;
+    /// Distance flown so far, metres.
     double distance_m = 0.0;
+    /// Energy used so far, joules.
     double energy_j = 0.0;
 };
 
 /// What the drone hit.
 struct Collision {
+    /// Index of the obstacle in Scene::obstacles (Scene::floor_index: none).
     std::size_t obstacle = 0;
     bool from_below = false;   ///< the drone was under it (a table top)
     bool out_of_area = false;  ///< left the scene's area (a scene without walls)
@@ -160,6 +187,7 @@ find_collision(const Scene& scene, const Eigen::Vector3d& c, const DroneParams& 
 /// The dynamics: advance() integrates one small step under a setpoint.
 class FlightModel {
 public:
+    /// A drone at the origin with its own random stream; place() puts it in the scene.
     FlightModel(DroneParams p, double hover_height_m, Rng rng)
         : p_(p), hover_(hover_height_m), rng_(rng), drift_x_(p.drift_sigma_mps, p.drift_tau_s),
           drift_y_(p.drift_sigma_mps, p.drift_tau_s),
@@ -171,15 +199,20 @@ public:
         height_.start(rng_);
     }
 
+    /// The parameters it flies with.
     [[nodiscard]] const DroneParams& params() const { return p_; }
+    /// Its state (position, velocity, time, energy), for the simulator to read and reset.
     [[nodiscard]] DroneState& state() { return s_; }
+    /// Its state.
     [[nodiscard]] const DroneState& state() const { return s_; }
 
+    /// Puts the drone at `xy` with heading `yaw` (radians), hovering.
     void place(const Eigen::Vector2d& xy, double yaw) {
         s_.position = Eigen::Vector3d(xy.x(), xy.y(), hover_ + height_.value());
         s_.yaw = yaw;
     }
 
+    /// Integrates one step of `dt` seconds under the body-frame setpoint `sp`.
     void advance(const control::Setpoint& sp, double dt) {
         const double c = std::cos(s_.yaw);
         const double s = std::sin(s_.yaw);

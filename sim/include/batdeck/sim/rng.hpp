@@ -21,8 +21,11 @@ namespace batdeck::sim {
     return z ^ (z >> 31U);
 }
 
+/// The simulator's random stream: PCG32 seeded through a splitmix mixer, with uniform, normal and
+/// sign draws. The same seed gives the same stream on every platform.
 class Rng {
 public:
+    /// A stream for `seed` (mixed, so that neighbouring seeds give unrelated streams).
     explicit Rng(std::uint64_t seed = 1) : pcg_(mix_seed(seed, 0), mix_seed(seed, 1)) {}
 
     /// Uniform in [0, 1), 53 random bits.
@@ -31,6 +34,7 @@ public:
         const std::uint64_t lo = pcg_();
         return static_cast<double>(((hi << 32U) | lo) >> 11U) * 0x1.0p-53;
     }
+    /// Uniform in [lo, hi).
     double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
 
     /// Standard normal (Marsaglia's polar method; the second value is cached).
@@ -52,6 +56,7 @@ public:
         have_spare_ = true;
         return u * f;
     }
+    /// Normal with the given mean and standard deviation.
     double normal(double mean, double sigma) { return mean + sigma * normal(); }
 
     /// +1 or -1.
@@ -67,15 +72,20 @@ private:
 /// time `tau_s`, advanced exactly for any step (used for hover jitter, height hold, drift).
 class OrnsteinUhlenbeck {
 public:
+    /// A process with standard deviation `sigma` and correlation time `tau_s` (seconds); 0 until
+    /// start().
     OrnsteinUhlenbeck(double sigma, double tau_s) : sigma_(sigma), tau_s_(tau_s) {}
 
+    /// Draws the initial value from the stationary distribution.
     void start(Rng& rng) { x_ = sigma_ * rng.normal(); }
+    /// Advances by `dt_s` seconds and returns the new value.
     double step(double dt_s, Rng& rng) {
         if (!(tau_s_ > 0.0) || !(sigma_ > 0.0)) { return x_ = 0.0; }
         const double a = std::exp(-dt_s / tau_s_);
         x_ = a * x_ + sigma_ * std::sqrt(1.0 - a * a) * rng.normal();
         return x_;
     }
+    /// The current value.
     [[nodiscard]] double value() const { return x_; }
 
 private:

@@ -45,7 +45,9 @@
 
 namespace batdeck::sim {
 
+/// How a surface returns ultrasound and 940 nm light (the echo and the ToF models read it).
 struct Material {
+    /// The name scene files use ("concrete", "glass", ...).
     std::string name;
     double acoustic_reflection = 0.98;  ///< |pressure reflection coefficient| at ~50 kHz
     double optical_reflectance = 0.5;   ///< diffuse reflectance at 940 nm
@@ -73,8 +75,11 @@ struct Material {
     };
 }
 
+/// The shape of an obstacle: an upright box, an upright cylinder, or a tube between two points
+/// (bicycle frames, chair legs).
 enum class Shape : unsigned char { box, cylinder, tube };
 
+/// The scene-file spelling: "box", "cylinder", "tube".
 [[nodiscard]] constexpr const char* to_string(Shape s) noexcept {
     switch (s) {
         case Shape::box: return "box";
@@ -84,19 +89,26 @@ enum class Shape : unsigned char { box, cylinder, tube };
     return "box";
 }
 
+/// One obstacle of a scene: its shape, place, height range and material.
 struct Obstacle {
     std::string name;  ///< what a crash report names ("glass door", "soft chair", ...)
+    /// Which of the fields below describe it.
     Shape shape = Shape::box;
     std::size_t material = 0;  ///< index into Scene::materials
     // box and cylinder
+    /// Box and cylinder: centre of the footprint, metres.
     Eigen::Vector2d center{0.0, 0.0};
     Eigen::Vector2d half{0.5, 0.5};  ///< box: half the size along its own x and y
     double yaw = 0.0;                ///< box: rotation of its own x axis from east, radians
     double radius = 0.05;            ///< cylinder and tube
+    /// Box and cylinder: bottom height, metres.
     double z0 = 0.0;
+    /// Box and cylinder: top height, metres.
     double z1 = 1.0;
     // tube
+    /// Tube: one end of its axis, metres.
     Eigen::Vector3d p0{0.0, 0.0, 0.0};
+    /// Tube: the other end.
     Eigen::Vector3d p1{0.0, 0.0, 1.0};
     /// Box: the vertical faces are convex with this horizontal radius of curvature (0: flat),
     /// e.g. an upholstered backrest.
@@ -106,11 +118,16 @@ struct Obstacle {
     double edge_radius_m = 0.0;
 
     // Derived (call Scene::finalize after editing): box axes, bounding circle.
+    /// Derived: the box's own x axis (unit vector).
     Eigen::Vector2d ax{1.0, 0.0};
+    /// Derived: the box's own y axis.
     Eigen::Vector2d ay{0.0, 1.0};
+    /// Derived: centre of a circle around the footprint (quick rejection in ray tests).
     Eigen::Vector2d bound_center{0.0, 0.0};
+    /// Derived: its radius, metres.
     double bound_radius = 0.0;
 
+    /// Computes the derived fields after the shape fields changed.
     void finalize() {
         ax = Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
         ay = Eigen::Vector2d(-ax.y(), ax.x());
@@ -150,8 +167,10 @@ struct Obstacle {
 
 /// Air at the flight: speed of sound and absorption depend on it.
 struct Air {
+    /// Air temperature, degrees Celsius.
     double temperature_c = 22.0;
     double relative_humidity = 0.45;  ///< 0..1
+    /// Air pressure, kPa.
     double pressure_kpa = 101.325;
 
     /// Speed of sound in air: 331.3 m/s * sqrt(1 + T / 273.15 K) (dry air; humidity adds
@@ -167,14 +186,19 @@ struct Air {
 struct Corner {
     Eigen::Vector2d at{0.0, 0.0};  ///< the vertical edge
     Eigen::Vector2d n1{1.0, 0.0};  ///< outward normals of the two faces
+    /// Outward normal of the second face.
     Eigen::Vector2d n2{0.0, 1.0};
     Eigen::Vector2d s1{0.0, 1.0};  ///< directions along the faces, away from the edge
+    /// Direction along the second face, away from the edge.
     Eigen::Vector2d s2{1.0, 0.0};
     double l1 = 0.0;  ///< lengths of the faces from the edge
+    /// Length of the second face from the edge, metres.
     double l2 = 0.0;
     double z0 = 0.0;  ///< height range both faces cover
+    /// Top of the height range, metres.
     double z1 = 0.0;
     std::size_t a = 0;  ///< the two obstacles
+    /// The second obstacle.
     std::size_t b = 0;
 };
 
@@ -182,35 +206,48 @@ struct Corner {
 struct RayHit {
     double t = std::numeric_limits<double>::infinity();  ///< distance along the ray
     std::size_t obstacle = 0;  ///< index, or Scene::floor_index for the floor
+    /// Cosine of the angle between the ray and the surface normal.
     double cos_incidence = 1.0;
 };
 
+/// A room: materials, obstacles, the floor, the air and where flights may start. Load one from JSON
+/// with scene_json.hpp, or build one with add_box() and friends, then finalize().
 struct Scene {
+    /// Its name, for reports.
     std::string name = "scene";
+    /// The materials obstacles refer to by index (the built-in ones, plus a scene file's).
     std::vector<Material> materials = builtin_materials();
+    /// The obstacles.
     std::vector<Obstacle> obstacles;
     std::vector<Corner> corners;      ///< derived by finalize()
     std::size_t floor_material = 10;  ///< carpet
     /// Where a flight may start (the room's interior), min and max corners.
     Eigen::Vector2d area_min{0.0, 0.0};
+    /// The max corner of that area.
     Eigen::Vector2d area_max{10.0, 10.0};
     double flight_height_m = 0.70;  ///< the paper's flights and characterisation: 0.7 m
+    /// The air at the flight (speed of sound, absorption).
     Air air{};
 
+    /// The obstacle index that stands for the floor in RayHit, Collision and the sensor readings.
     static constexpr std::size_t floor_index = static_cast<std::size_t>(-1);
 
+    /// Index of the material named `n`, or empty.
     [[nodiscard]] std::optional<std::size_t> find_material(std::string_view n) const {
         for (std::size_t i = 0; i < materials.size(); ++i) {
             if (materials[i].name == n) { return i; }
         }
         return std::nullopt;
     }
+    /// The material of an obstacle (or of the floor, for floor_index).
     [[nodiscard]] const Material& material_of(std::size_t obstacle) const {
         return obstacle == floor_index ? materials[floor_material]
                                        : materials[obstacles[obstacle].material];
     }
+    /// The floor's material.
     [[nodiscard]] const Material& floor() const { return materials[floor_material]; }
 
+    /// Computes every obstacle's derived fields and the corners; call after editing.
     void finalize() {
         for (auto& o : obstacles) { o.finalize(); }
         find_corners();
@@ -224,6 +261,8 @@ struct Scene {
         obstacles.push_back(std::move(o));
         return obstacles.size() - 1;
     }
+    /// Adds an upright box (footprint `size` centred at `center`, from z0 to z1, rotated by
+    /// `yaw_rad`); returns its index.
     std::size_t add_box(std::string obstacle_name, std::string_view material,
                         Eigen::Vector2d center, Eigen::Vector2d size, double z0, double z1,
                         double yaw_rad = 0.0, double curvature_m = 0.0,
@@ -240,6 +279,7 @@ struct Scene {
         o.edge_radius_m = edge_radius_m;
         return add(std::move(o), material);
     }
+    /// Adds an upright cylinder; returns its index.
     std::size_t add_cylinder(std::string obstacle_name, std::string_view material,
                              Eigen::Vector2d center, double radius, double z0, double z1) {
         Obstacle o;
@@ -251,6 +291,7 @@ struct Scene {
         o.z1 = z1;
         return add(std::move(o), material);
     }
+    /// Adds a tube of radius `radius` from p0 to p1; returns its index.
     std::size_t add_tube(std::string obstacle_name, std::string_view material, Eigen::Vector3d p0,
                          Eigen::Vector3d p1, double radius) {
         Obstacle o;

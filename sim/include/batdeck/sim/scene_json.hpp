@@ -53,10 +53,14 @@ namespace batdeck::sim {
 /// A scene file that cannot be used; what() is "FILE: FIELD: reason".
 class SceneError : public std::runtime_error {
 public:
+    /// The error of `file` at `field` (a JSON path such as "obstacles[3].material"; empty for the
+    /// whole file).
     SceneError(std::string file, std::string field, const std::string& reason)
         : std::runtime_error(file + ": " + (field.empty() ? "" : field + ": ") + reason),
           file_(std::move(file)), field_(std::move(field)) {}
+    /// The scene file.
     [[nodiscard]] const std::string& file() const noexcept { return file_; }
+    /// The JSON path of the field that is wrong (empty: the file as a whole).
     [[nodiscard]] const std::string& field() const noexcept { return field_; }
 
 private:

@@ -28,17 +28,25 @@ namespace batdeck::sim {
 
 /// What the port looks at: moved by the simulation between measurements.
 struct SimWorld {
+    /// The room (must outlive the port).
     const Scene* scene = nullptr;
+    /// Where the sensor is and where it looks.
     SensorPose pose{};
+    /// Simulation time, seconds: the port's clock.
     double time_s = 0.0;
 };
 
+/// The simulator's sensor port (hal::IqPort): each trigger() renders an I/Q frame of the world at
+/// its current pose through the echo model, so the firmware's SensingLoop flies the simulated
+/// drone.
 class SimPort {
 public:
     /// The world, the model and the noise must outlive the port.
     SimPort(SimWorld& world, EchoModel& model, MotorNoise& noise, std::uint64_t seed)
         : world_(&world), model_(&model), noise_(&noise), rng_(seed) {}
 
+    /// Accepts I/Q measurements of 1..340 samples once the world has a scene (else bad_config) and
+    /// sets the echo model's measurement.
     hal::PortStatus configure(const hal::MeasurementConfig& c) {
         configured_ = false;
         if (c.format != hal::SampleFormat::iq || c.samples == 0 ||
@@ -63,10 +71,12 @@ public:
         return hal::PortStatus::ok;
     }
 
+    /// ok after a trigger(), else timeout.
     [[nodiscard]] hal::PortStatus wait_ready(std::uint32_t /*timeout_ms*/) const {
         return triggered_ ? hal::PortStatus::ok : hal::PortStatus::timeout;
     }
 
+    /// Copies the frame of the latest trigger(); wrong_length when the buffer's size differs.
     hal::ReadResult read(std::span<IqSample> out) {
         if (!triggered_) { return {hal::PortStatus::timeout, 0, 0}; }
         triggered_ = false;
@@ -82,6 +92,7 @@ public:
     [[nodiscard]] float operating_frequency_hz() const {
         return static_cast<float>(model_->sensor().f_op_hz);
     }
+    /// The world's time in microseconds.
     [[nodiscard]] std::uint64_t now_us() const {
         const double us = std::round(world_->time_s * 1e6);
         return us > 0.0 ? static_cast<std::uint64_t>(us) : 0U;
@@ -91,7 +102,9 @@ public:
     [[nodiscard]] std::span<const IqSample> frame() const { return frame_; }
     /// The echoes of the latest measurement (the truth behind frame(), for scoring).
     [[nodiscard]] const std::vector<Echo>& echoes() const { return echoes_; }
+    /// Measurements taken so far.
     [[nodiscard]] std::uint64_t measurements() const { return measurements_; }
+    /// The echo model it renders with.
     [[nodiscard]] const EchoModel& model() const { return *model_; }
 
 private:

@@ -35,33 +35,48 @@
 
 namespace batdeck::sim {
 
+/// The VL53L1 laser time-of-flight sensor of the comparison (paper: "Experimental Evaluation");
+/// glass passes most of its light.
 struct TofSettings {
+    /// Full field of view, degrees.
     double fov_deg = 27.0;
     double max_range_m = 4.0;  ///< datasheet, long-distance mode, 88 % white target
+    /// Reflectance of the datasheet's white target.
     double white_reflectance = 0.88;
+    /// Closest distance it reports, metres.
     double min_range_m = 0.04;
     double bin_m = 0.15;           ///< histogram resolution (pulse width)
     int rays_across = 9;           ///< grid of rays across the FoV (~64 rays in the cone)
     double range_sigma_m = 0.004;  ///< ranging noise of a strong target
     double signal_noise = 0.08;    ///< relative signal fluctuation (shot noise, ambient)
     double rate_hz = 33.0;         ///< the paper ran it at the ultrasound's rate
+    /// Power drawn while ranging, watts (for the flight time).
     double power_w = 0.05;
     /// Illumination at the edge of the field relative to the axis: the VCSEL's beam is about
     /// Gaussian, strongest on the axis (0.5: half at 13.5°, a beam of ~27° FWHM).
     double edge_illumination = 0.5;
 };
 
+/// One ToF measurement.
 struct TofReading {
+    /// A return was strong enough to report.
     bool target = false;
+    /// The reported distance, metres.
     double distance_m = 0.0;
     double signal = 0.0;  ///< relative to the detection limit (>= 1 when detected)
+    /// The obstacle that returned it (Scene::floor_index: the floor, or none).
     std::size_t obstacle = Scene::floor_index;
 };
 
+/// The ToF model: a grid of rays across the field of view, each returning from the first surface it
+/// hits with that surface's reflectance; the strongest histogram bin above the detection limit is
+/// the reading.
 class TofModel {
 public:
+    /// A model with the given settings.
     explicit TofModel(TofSettings s = {}) : s_(s) {}
 
+    /// Its settings.
     [[nodiscard]] const TofSettings& settings() const { return s_; }
 
     /// One measurement from `pose` (its position and axis).
