@@ -10,8 +10,11 @@
 
 namespace batdeck::control {
 
+/// The turn direction of the random exploration (paper: "OA Algorithm Implementation"): +1 or -1,
+/// redrawn at every tick of `period_s` unless an obstacle blocks the drone at that tick.
 class ExplorationSign {
 public:
+    /// A sign drawn from `seed`, ticking every `period_s` seconds (the paper: 10 s).
     constexpr explicit ExplorationSign(std::uint64_t seed = 1, float period_s = 10.0F) noexcept
         : rng_(seed), period_s_(period_s) {
         sign_ = rng_.sign();
@@ -29,8 +32,11 @@ public:
         return true;
     }
 
+    /// The current direction: +1 (counter-clockwise) or -1.
     [[nodiscard]] constexpr int sign() const noexcept { return sign_; }
+    /// Seconds between ticks.
     [[nodiscard]] constexpr float period_s() const noexcept { return period_s_; }
+    /// Changes the tick period (seconds); the time since the last tick is kept.
     constexpr void set_period(float period_s) noexcept { period_s_ = period_s; }
 
 private:

@@ -9,10 +9,14 @@
 
 namespace batdeck::control {
 
+/// PCG32 (O'Neill's pcg32, XSH RR): a small, seedable random generator with the same stream on
+/// every platform, usable in constant expressions; a UniformRandomBitGenerator.
 class Pcg32 {
 public:
+    /// 32 random bits per draw.
     using result_type = std::uint32_t;
 
+    /// A generator on `stream` (any value; streams are independent) started from `seed`.
     constexpr explicit Pcg32(std::uint64_t seed = 0x853C49E6748FEA9BULL,
                              std::uint64_t stream = 0xDA3E39CB94B95BDBULL) noexcept
         : inc_((stream << 1U) | 1U) {
@@ -21,8 +25,11 @@ public:
         (void)next();
     }
 
+    /// The next 32 random bits.
     constexpr result_type operator()() noexcept { return next(); }
+    /// Smallest value operator() returns.
     static constexpr result_type min() noexcept { return 0; }
+    /// Largest value operator() returns.
     static constexpr result_type max() noexcept { return 0xFFFFFFFFU; }
 
     /// +1 or -1 with equal probability.

@@ -12,7 +12,9 @@ namespace batdeck {
 /// endian (SonicLib's `ch_iq_sample_t`). Keeping the driver's layout lets a frame read by
 /// `ch_get_iq_data` be processed in place, and lets the M4 profile load a pair as one word.
 struct IqSample {
+    /// Quadrature component, sensor LSB.
     std::int16_t q;
+    /// In-phase component, sensor LSB.
     std::int16_t i;
 
     friend constexpr bool operator==(IqSample, IqSample) = default;

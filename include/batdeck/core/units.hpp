@@ -19,6 +19,7 @@ namespace batdeck {
 /// Output-data-rate divider N of the ICU-30201 (ODR = f_op / N).
 enum class OdrDivider : std::uint8_t { div2 = 2, div4 = 4, div8 = 8 };
 
+/// The divider's value N (2, 4 or 8).
 [[nodiscard]] constexpr unsigned divisor(OdrDivider n) noexcept { return static_cast<unsigned>(n); }
 
 /// SonicLib's code for the divider: CH_ODR_FREQ_DIV_2/4/8 are 6/5/4.
@@ -62,14 +63,19 @@ inline constexpr float default_speed_of_sound_mps = 343.0F;
 
 /// How sample indices map to time and distance for one sensor configuration.
 struct SampleGeometry {
+    /// The sensor's operating frequency f_op, Hz (the calibrated value, ch_get_frequency).
     float f_op_hz = 50000.0F;
+    /// ODR divider N: one sample every N periods of f_op.
     OdrDivider odr = OdrDivider::div4;
+    /// Speed of sound, m/s (343 m/s at 20 °C; see speed_of_sound_mps()).
     float speed_of_sound_mps = default_speed_of_sound_mps;
     bool cic_correction = true;  ///< subtract the CIC delay before converting to range
 
+    /// Samples per second: f_op / N.
     [[nodiscard]] constexpr float sample_rate_hz() const noexcept {
         return f_op_hz / static_cast<float>(divisor(odr));
     }
+    /// Seconds per sample: N / f_op.
     [[nodiscard]] constexpr float sample_period_s() const noexcept {
         return static_cast<float>(divisor(odr)) / f_op_hz;
     }
@@ -99,6 +105,7 @@ struct SampleGeometry {
         return static_cast<float>(samples) * sample_period_s();
     }
 
+    /// ok, or which field is out of range (f_op 20..250 kHz, N 2/4/8, speed of sound 250..450 m/s).
     [[nodiscard]] constexpr ConfigStatus validate() const noexcept {
         // Comparisons written so that NaN fails them.
         if (!(f_op_hz >= 20000.0F && f_op_hz <= 250000.0F)) {

@@ -54,7 +54,9 @@ namespace batdeck {
 /// Driver-exact magnitude: floor(sqrt(i² + q²)) as uint16, bit for bit what TDK's driver
 /// computes with its integer square root. Largest value 46340 (both components -32768).
 struct ExactMagnitude {
+    /// 16-bit unsigned magnitudes, LSB.
     using value_type = std::uint16_t;
+    /// floor(sqrt(i² + q²)).
     [[nodiscard]] constexpr value_type operator()(IqSample s) const noexcept {
         return static_cast<value_type>(isqrt(squared_magnitude(s)));
     }
@@ -65,7 +67,9 @@ struct ExactMagnitude {
 /// differ from the exact integer root by one LSB after truncation, when i² + q² lies just
 /// below a perfect square and rounds up on conversion to float.
 struct SqrtfMagnitude {
+    /// Float magnitudes, LSB.
     using value_type = float;
+    /// sqrtf(i² + q²), correctly rounded.
     [[nodiscard]] float operator()(IqSample s) const noexcept {
         return arch::sqrt_f32(static_cast<float>(arch::dual_square_sum(s.q, s.i)));
     }
@@ -74,12 +78,16 @@ struct SqrtfMagnitude {
 /// Alpha-max-plus-beta-min with the minimax coefficients (alpha = 0.96043387,
 /// beta = 0.39782473): relative error within +-3.96 % of sqrt(i² + q²), no square root.
 struct AlphaMaxBetaMin {
+    /// Float magnitudes, LSB.
     using value_type = float;
+    /// Weight of the larger component.
     static constexpr float alpha = 0.96043387F;
+    /// Weight of the smaller component.
     static constexpr float beta = 0.39782473F;
     /// Documented (and tested) bound on |estimate / exact - 1|.
     static constexpr float max_relative_error = 0.0396F;
 
+    /// alpha x max(|i|, |q|) + beta x min(|i|, |q|).
     [[nodiscard]] float operator()(IqSample s) const noexcept {
         const std::int32_t aq = s.q < 0 ? -std::int32_t{s.q} : std::int32_t{s.q};
         const std::int32_t ai = s.i < 0 ? -std::int32_t{s.i} : std::int32_t{s.i};

@@ -36,10 +36,14 @@ namespace batdeck {
 /// `floor_frames` times, then max(`min`, peak x `margin_q8` / 256), saturated at 65535 (Mag16).
 struct PeakThresholdRule {
     std::uint32_t margin_q8 = 256;  ///< Q8: 256 is 1.0; at most 64 x 256
+    /// Lowest threshold after calibration, Mag16 (half-LSB steps).
     Mag16 min = 0;
+    /// Threshold of a band that is not calibrated yet (the reference rule), Mag16.
     Mag16 fixed = 0xFFFF;
+    /// Updates before a band counts as calibrated.
     std::uint8_t floor_frames = 1;
 
+    /// The threshold of a band whose tracked peak is `peak` after `frames` updates.
     [[nodiscard]] constexpr Mag16 operator()(Mag16 peak, std::uint8_t frames) const noexcept {
         if (frames < floor_frames) { return fixed; }
         const std::uint32_t by_peak = (std::uint32_t{peak} * margin_q8) >> 8U;
@@ -49,16 +53,23 @@ struct PeakThresholdRule {
 };
 
 template <std::size_t N, std::size_t B = 8>
+/// Typical noise peak per range band of B samples (paper: future work, self-calibration): an
+/// asymmetric EMA of each band's maximum over target-free measurements (rises fast, falls slowly),
+/// and each band's threshold from a PeakThresholdRule. Allocation-free; N and B are template
+/// parameters.
 class BandPeakTracker {
     static_assert(N >= 1, "BandPeakTracker: N must be at least 1");
     static_assert(B >= 1 && B <= N, "BandPeakTracker: band width must be 1 .. N");
 
 public:
+    /// Samples per band.
     static constexpr std::size_t band_width = B;
+    /// Bands covering the N samples (the last may be shorter).
     static constexpr std::size_t bands = (N + B - 1) / B;
 
     constexpr BandPeakTracker() noexcept { refresh(0, bands); }
 
+    /// Forgets every band: peaks and frame counts back to zero, thresholds back to the fixed one.
     constexpr void reset() noexcept {
         words_ = {};
         phase_ = 0;
@@ -66,6 +77,7 @@ public:
         unseeded_to_ = bands;
         refresh(0, bands);
     }
+    /// Forgets the bands that begin before `sample` (peak and frame count zero: not calibrated).
     constexpr void reset_bands_before(std::size_t sample) noexcept {
         std::size_t b = 0;
         for (; b < bands && b * B < sample; ++b) {
@@ -107,6 +119,7 @@ public:
                                        std::uint32_t{rule.floor_frames} * 0x00010001U};
         refresh(0, bands);
     }
+    /// The rule the thresholds come from.
     [[nodiscard]] constexpr const PeakThresholdRule& rule() const noexcept { return rule_; }
 
     /// Updates every band that ends at or before `clear_until` (exclusive sample index) with
@@ -218,11 +231,14 @@ public:
     /// Which half `update_alternate` updates next (0: the first).
     [[nodiscard]] constexpr std::uint8_t phase() const noexcept { return phase_; }
 
+    /// The band that holds sample `i`.
     [[nodiscard]] static constexpr std::size_t band_of(std::size_t i) noexcept { return i / B; }
 
+    /// The tracked noise peak of a band, Mag16.
     [[nodiscard]] constexpr Mag16 peak(std::size_t band) const noexcept {
         return words_[peak_at + band];
     }
+    /// Updates the band has seen (saturates at 255).
     [[nodiscard]] constexpr std::uint8_t frames(std::size_t band) const noexcept {
         return static_cast<std::uint8_t>(words_[frames_at + band]);
     }
