@@ -91,7 +91,9 @@ namespace batdeck::sim {
 ///    (a prop passing a cable, a motor's speed step). Its random draws come from the same
 ///    generator, only when the probability is above zero.
 struct MotorNoiseSettings {
+    /// false: no motor noise at all (an ideal receiver).
     bool enabled = true;
+    /// Mean magnitude of the noise, LSB (the paper's floor: 1.7k).
     double mean_lsb = 1700.0;
     double slow_correlation = 0.45;  ///< complex correlation between consecutive measurements
     double fast_correlation = -1.0;  ///< between neighbouring samples; < 0: exp(-pi B T_s)
@@ -99,17 +101,24 @@ struct MotorNoiseSettings {
     double range_variation_samples = 45.0;  ///< its scale: sin(k / this)
     double burst_probability = 0.0;         ///< per measurement (0: no bursts)
     double burst_gain_min = 1.3;            ///< level factor during a burst
+    /// Upper end of that factor.
     double burst_gain_max = 1.7;
     double burst_min_samples = 30.0;  ///< burst length
+    /// Longest burst, samples.
     double burst_max_samples = 90.0;
     double burst_start_max = 250.0;  ///< bursts start at sample 0 .. this
 };
 
+/// The propellers' acoustic noise as the ICU-30201 receives it: complex Gaussian, correlated across
+/// measurements and along the frame, with optional bursts (paper: "Motor Noise").
 class MotorNoise {
 public:
+    /// A noise source with the given settings; its state starts with the first measurement.
     explicit MotorNoise(MotorNoiseSettings s = {}) : s_(s) {}
 
+    /// Its settings.
     [[nodiscard]] const MotorNoiseSettings& settings() const { return s_; }
+    /// Forgets the slow-time state: the next measurement starts uncorrelated.
     void reset() { started_ = false; }
 
     /// Adds one measurement of noise; `fast` is the fast-time correlation to use when the
@@ -163,33 +172,44 @@ private:
 /// it is calibrated at start-up and reported by the port, never hard-coded).
 struct UltrasoundSensor {
     double f_op_hz = 50000.0;  ///< this sensor's operating frequency
+    /// ODR divider N of the measurement.
     OdrDivider odr = OdrDivider::div4;
+    /// Samples per measurement.
     std::size_t samples = 340;
     unsigned tx_cycles = 512;                  ///< MUTCLK cycles (16 per f_op period)
     unsigned damping_cycles = 45;              ///< active ringdown damping
     double reference_amplitude_lsb = 36000.0;  ///< ideal plane at 1 m on axis (see the file)
     double bandwidth_hz = 6000.0;              ///< PMUT bandwidth (Q ~ 8): rise time, noise
+    /// The horn's directivity.
     BeamPattern beam{};
     double ringdown_lsb = 30000.0;        ///< while transmitting (the receive chain saturates)
     double ringdown_decay_samples = 2.1;  ///< after the burst and damping: floor at ~sample 19
+    /// Carrier phase of the ringdown, radians.
     double ringdown_phase_rad = 0.6;
     /// Measurement-to-measurement jitter of the ringdown (temperature, supply): relative
     /// amplitude and phase (rad) standard deviations. 0 (the default): a stable ringdown, and no
     /// random numbers drawn for it.
     double ringdown_gain_jitter = 0.0;
+    /// Standard deviation of the ringdown's phase from measurement to measurement, radians.
     double ringdown_phase_jitter_rad = 0.0;
     double full_scale = 32767.0;  ///< int16 I and Q
     bool transmit = true;         ///< false: receive only (the paper's noise measurement)
+    /// The propellers' noise it receives.
     MotorNoiseSettings noise{};
 };
 
 /// Where the sensor is and how it moves (its axis: yaw and pitch of the drone).
 struct SensorPose {
+    /// Position of the sensor, metres.
     Eigen::Vector3d position{0.0, 0.0, 0.7};
+    /// Heading of its axis, radians, counter-clockwise from east.
     double yaw = 0.0;
+    /// Pitch of its axis, radians, positive up.
     double pitch = 0.0;
+    /// Its velocity, m/s (Doppler).
     Eigen::Vector3d velocity{0.0, 0.0, 0.0};
 
+    /// Unit vector along the sensor's axis.
     [[nodiscard]] Eigen::Vector3d axis() const {
         return {std::cos(yaw) * std::cos(pitch), std::sin(yaw) * std::cos(pitch), std::sin(pitch)};
     }
@@ -205,8 +225,12 @@ struct Echo {
     bool multipath = false;               ///< the floor-corner echo
 };
 
+/// The echo model: the echoes a scene returns to a sensor at a pose (spreading, air absorption, the
+/// horn's beam, the closest point of angled surfaces, floor multipath), rendered into an int16 I/Q
+/// frame with the pulse shape, the ringdown and motor noise.
 class EchoModel {
 public:
+    /// A model of `sensor` in `air`.
     explicit EchoModel(UltrasoundSensor sensor = {}, Air air = {}) : s_(sensor), air_(air) {
         update();
     }
@@ -218,18 +242,28 @@ public:
         s_.tx_cycles = tx_cycles;
         update();
     }
+    /// Changes the air (speed of sound, absorption).
     void set_air(const Air& air) {
         air_ = air;
         update();
     }
 
+    /// The sensor it models.
     [[nodiscard]] const UltrasoundSensor& sensor() const { return s_; }
+    /// The sensor, to change its settings in place (call set_measurement() or set_air() after
+    /// changes that affect the geometry).
     [[nodiscard]] UltrasoundSensor& sensor_mut() { return s_; }
+    /// The air it models.
     [[nodiscard]] const Air& air() const { return air_; }
+    /// Speed of sound in that air, m/s.
     [[nodiscard]] double speed_of_sound_mps() const { return c_; }
+    /// Wavelength at f_op, metres.
     [[nodiscard]] double wavelength_m() const { return lambda_; }
+    /// Air absorption at f_op, dB per metre.
     [[nodiscard]] double absorption_db_per_m() const { return alpha_db_; }
+    /// Seconds per sample.
     [[nodiscard]] double sample_period_s() const { return ts_; }
+    /// Length of the transmit burst, seconds.
     [[nodiscard]] double burst_s() const { return burst_s_; }
     /// The true geometry: the sensor's f_op and ODR with the actual speed of sound.
     [[nodiscard]] SampleGeometry geometry() const {

@@ -52,8 +52,10 @@
 
 namespace batdeck::sim {
 
+/// Which sensor flies: the ultrasound (ICU-30201) or the laser ToF (VL53L1).
 enum class SensorKind : unsigned char { ultrasound, tof };
 
+/// "us" or "tof", as in results.csv.
 [[nodiscard]] constexpr const char* to_string(SensorKind k) noexcept {
     return k == SensorKind::tof ? "tof" : "us";
 }
@@ -62,6 +64,7 @@ enum class SensorKind : unsigned char { ultrasound, tof };
 /// the self-calibrating one (`batdeck::adaptive_pipeline`).
 enum class Detector : unsigned char { fixed, adaptive };
 
+/// "fixed" or "adaptive", as on the command line.
 [[nodiscard]] constexpr const char* to_string(Detector d) noexcept {
     return d == Detector::adaptive ? "adaptive" : "fixed";
 }
@@ -73,7 +76,10 @@ enum class HoverView : unsigned char {
     scene,       ///< the real scene at the start pose (calibrating in a cluttered room)
 };
 
+/// How one flight is flown: the sensor and detector, the start-up hover, the scoring of detections,
+/// the models and the start.
 struct FlightOptions {
+    /// The sensor that flies.
     SensorKind sensor = SensorKind::ultrasound;
     Detector detector = Detector::fixed;  ///< ultrasound only
     AdaptiveSettings adaptive{};          ///< with Detector::adaptive; sets the hover length
@@ -90,43 +96,60 @@ struct FlightOptions {
                    ? static_cast<std::size_t>(hover_measurements)
                    : std::size_t{adaptive.calibration_frames} + adaptive.floor_frames;
     }
+    /// What the ultrasound sees during the hover.
     HoverView hover_view = HoverView::free_space;
     /// The truth the detections are scored against: the nearest echo the scene returned with
     /// at least this amplitude (LSB; < 0: twice the motor noise's mean, 6 dB above the floor).
     double truth_level_lsb = -1.0;
     double truth_tolerance_m = 0.15;  ///< a detection within this of the truth is right
     double near_m = 0.80;             ///< obstacles closer than this make the controller turn
+    /// Seed of the flight (start, noise, exploration): a seed repeats a flight exactly.
     std::uint64_t seed = 1;
     double max_time_s = 1200.0;  ///< safety stop (the battery ends flights at ~5..7 min)
     bool stop_on_crash = true;   ///< false: count contacts and fly on (benchmarks)
+    /// Integration step of the flight dynamics and the collision checks, seconds.
     double substep_s = 0.005;
+    /// Time between recorded path points, seconds.
     double path_interval_s = 0.1;
+    /// The simulated ICU-30201.
     UltrasoundSensor ultrasound{};
+    /// The simulated VL53L1.
     TofSettings tof{};
+    /// The simulated drone.
     DroneParams drone{};
     hal::MeasurementConfig measurement{};  ///< the paper's: 340 samples, N = 4, 30 ms
     std::optional<Eigen::Vector3d> start;  ///< x, y, yaw; random when empty
+    /// A random start keeps at least this distance from every obstacle, metres.
     double min_start_clearance_m = 0.5;
     bool model_pitch = true;  ///< the sensors tilt with the drone
 };
 
 /// One point of the flown path.
 struct PathPoint {
+    /// Flight time, seconds.
     double t_s = 0.0;
+    /// Position x, metres.
     double x = 0.0;
+    /// Position y, metres.
     double y = 0.0;
+    /// Heading, radians.
     double yaw = 0.0;
     double detected_m = std::numeric_limits<double>::quiet_NaN();  ///< NaN: nothing detected
 };
 
 /// A measurement as the flight saw it (for recordings and plots).
 struct MeasurementRecord {
+    /// Flight time, seconds.
     double t_s = 0.0;
     bool hover = false;              ///< a start-up hover measurement (no controller)
     std::span<const IqSample> iq{};  ///< ultrasound only; valid during the callback
+    /// The pipeline reported an obstacle.
     bool target = false;
+    /// Its distance, metres.
     double distance_m = 0.0;
+    /// The commanded forward velocity, m/s.
     float forward_mps = 0.0F;
+    /// The commanded yaw rate, degrees per second.
     float yaw_rate_dps = 0.0F;
 };
 
@@ -143,6 +166,7 @@ struct DetectionTruth {
     std::size_t matched = 0;       ///< detections within the tolerance of the truth
     double abs_error_sum = 0.0;    ///< of the matched detections, metres
 
+    /// Adds another flight's counts (for totals over flights).
     DetectionTruth& operator+=(const DetectionTruth& o) {
         measurements += o.measurements;
         phantoms += o.phantoms;
@@ -157,15 +181,23 @@ struct DetectionTruth {
     }
 };
 
+/// The outcome of one flight.
 struct FlightResult {
+    /// The sensor that flew.
     SensorKind sensor = SensorKind::ultrasound;
+    /// The ultrasound's detector.
     Detector detector = Detector::fixed;
+    /// The flight's seed.
     std::uint64_t seed = 0;
+    /// Time flown until the crash or the end, seconds.
     double time_s = 0.0;
+    /// Distance flown, metres.
     double distance_m = 0.0;
+    /// The flight ended in a collision.
     bool crashed = false;
     std::string cause;     ///< what was hit ("glass door", "under desk"), or "battery"
     std::string category;  ///< glass, soft, under table, thin, hard, area
+    /// The material of what was hit.
     std::string material;
     double endurance_s = 0.0;            ///< what the battery would have allowed
     std::size_t hover_measurements = 0;  ///< start-up hover
@@ -173,7 +205,9 @@ struct FlightResult {
     std::size_t detections = 0;          ///< after the hover
     std::size_t contacts = 0;            ///< with stop_on_crash = false
     DetectionTruth truth;                ///< ultrasound only
+    /// The flown path, one point per FlightOptions::path_interval_s.
     std::vector<PathPoint> path;
+    /// The start: x, y (metres) and heading (radians).
     Eigen::Vector3d start{0.0, 0.0, 0.0};
 };
 
@@ -191,6 +225,7 @@ struct FlightResult {
     return "hard";
 }
 
+/// What a crash report names: the obstacle, "under" it, the floor, or "left the area".
 [[nodiscard]] inline std::string crash_cause(const Scene& scene, const Collision& c) {
     if (c.out_of_area) { return "left the area"; }
     if (c.obstacle == Scene::floor_index) { return "floor"; }
@@ -213,6 +248,7 @@ struct FlightResult {
             0.5 * (scene.area_min.y() + scene.area_max.y()), 0.0};
 }
 
+/// Called with every measurement of a flight (fly_one's optional sink).
 using MeasurementSink = std::function<void(const MeasurementRecord&)>;
 
 namespace detail {
