@@ -54,52 +54,68 @@ bench_build() {
     cmake --build --preset dev --target "$@" -j "$JOBS" >/dev/null
 }
 
-# bench_table JSON: a Markdown table of the benchmarks (smallest CPU time over the repetitions,
-# which interference can only increase) with the ratio to the first row
+# bench_table JSON BASELINE: a Markdown table of the benchmarks (smallest CPU time over the
+# repetitions, which interference can only increase) with the ratio to the BASELINE row of the
+# same run; benchmarks that report ratio counters show those instead of a time
 bench_table() {
-    "$PY" - "$1" <<'EOF'
+    "$PY" - "$1" "$2" <<'EOF'
 import json, sys
 data = json.load(open(sys.argv[1]))
-best = {}
-order = []
+baseline = sys.argv[2]
+to_ns = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
+
+
+def ns(b):
+    return b["cpu_time"] * to_ns[b.get("time_unit", "ns")]
+
+
+best, order = {}, []
 for b in data["benchmarks"]:
     if b.get("run_type") == "aggregate":
         continue
-    name = b["run_name"] if "run_name" in b else b["name"]
-    t = b["cpu_time"]
-    unit = b.get("time_unit", "ns")
+    name = b.get("run_name", b["name"])
     if name not in best:
         order.append(name)
-        best[name] = (t, unit, b)
-    elif t < best[name][0]:
-        best[name] = (t, unit, b)
-first = best[order[0]][0]
-print("| benchmark | CPU time | / first row |")
-print("|---|---:|---:|")
+        best[name] = b
+    elif ns(b) < ns(best[name]):
+        best[name] = b
+ratio_keys = ("plain_over_ref", "best_plain_over_ref")
+
+base = next((best[n] for n in order if n == baseline or n.startswith(baseline + "/")), None)
+print(f"| benchmark | CPU time | / `{baseline}` |" if base else "| benchmark | CPU time |")
+print("|---|---:|---:|" if base else "|---|---:|")
+notes = []
 for n in order:
-    t, unit, _ = best[n]
-    print(f"| `{n}` | {t:,.1f} {unit} | {t / first:.2f} |")
-extra = [(n, k, v) for n in order for k, v in best[n][2].items()
-         if k in ("plain_over_ref", "best_plain_over_ref")]
-if extra:
+    b = best[n]
+    counters = [(k, b[k]) for k in ratio_keys if k in b]
+    if counters:
+        notes.append(f"`{n}`: " + ", ".join(f"{k} = {v:.2f}" for k, v in counters))
+        continue
+    t, unit = b["cpu_time"], b.get("time_unit", "ns")
+    cell = f"| `{n}` | {t:,.1f} {unit} |"
+    if base:
+        r = ns(b) / ns(base)
+        cell += f" {r:.2f} |" if r >= 0.01 else f" {r:.1e} |"
+    print(cell)
+if notes:
     print()
-    print("Counters: " + "; ".join(f"`{n}` {k} = {v:.2f}" for n, k, v in extra) + ".")
+    print("Ratios measured inside one benchmark (interleaved batches): " + "; ".join(notes) + ".")
 EOF
 }
 
-run_bench() {  # run_bench NAME EXECUTABLE FILTER DESCRIPTION
-    local name=$1 exe=$2 filter=$3 what=$4
+run_bench() {  # run_bench NAME EXECUTABLE FILTER BASELINE DESCRIPTION
+    local name=$1 exe=$2 filter=$3 baseline=$4 what=$5
     local json="$OUT/$name.json" body="$OUT/$name.md"
     "$exe" --benchmark_filter="$filter" --benchmark_repetitions=3 \
         --benchmark_format=json --benchmark_out="$json" --benchmark_out_format=json >/dev/null
     {
         echo "$what"
         echo
-        echo "Command: \`scripts/results.sh $name\` (\`$exe --benchmark_filter='$filter'"
-        echo "--benchmark_repetitions=3\`; the smallest CPU time of the three). Machine: $(machine);"
-        echo "$(date -u +%Y-%m-%d)."
+        echo "Command: \`scripts/results.sh $name\`, i.e. \`$exe\` with"
+        echo "\`--benchmark_filter='$filter' --benchmark_repetitions=3\`"
+        echo "(the smallest CPU time of the three). Machine: $(machine); $(date -u +%Y-%m-%d)."
         echo
-        bench_table "$json"
+        bench_table "$json" "$baseline"
     } >"$body"
     write_section "$name" "$body"
 }
@@ -122,11 +138,12 @@ for section in "${sections[@]}"; do
             bench_build batdeck_bench
             run_bench host build/dev/bench/batdeck_bench \
                 'BM_ReferencePipeline/N:340$|BM_KernelAvx2/N:340$|BM_KernelSse2/N:340$|BM_ReferencePipelinePortable/N:340$|BM_PlainLoop/N:340$|BM_ReferencePipelineFrame|BM_AdaptivePipelineFrame|BM_OaControllerStep|BM_ReferenceVsPlain_340' \
-                "One 340-sample frame per iteration (the synthetic set of \`bench/pipeline_bench.cpp\`, bench/README.md), reference pipeline first."
+                'BM_ReferencePipeline/N:340' \
+                "One 340-sample frame per iteration (the synthetic frames of \`bench/pipeline_bench.cpp\` and \`bench/controller_bench.cpp\`, [bench/README.md](../bench/README.md)); ratios against the reference pipeline of the same run."
             ;;
         sim)
             bench_build batdeck_bench
-            run_bench sim build/dev/bench/batdeck_bench 'SimFlightMinute|SimEchoFrame' \
+            run_bench sim build/dev/bench/batdeck_bench 'SimFlightMinute|SimEchoFrame' 'SimFlightMinute/0' \
                 "One simulated flight minute at 33 Hz with the full echo model in the built-in office (\`SimFlightMinute/0\`: ultrasound, \`/1\`: laser ToF) and one ultrasound measurement (\`SimEchoFrame\`), on one core; the target is a flight minute in at most 1 s."
             ;;
         explore)
