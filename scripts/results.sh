@@ -161,7 +161,20 @@ for section in "${sections[@]}"; do
                     echo
                     echo "#### Seed $seed"
                     echo
-                    sed -n '/^|/p' "$dir.txt"
+                    # from the run's report.md: each sensor's time / distance until crash, and
+                    # the comparison of the detectors on the same flights
+                    "$PY" - "$dir/report.md" <<'EOF'
+import re, sys
+text = open(sys.argv[1], encoding="utf-8").read()
+for m in re.finditer(r"^### Random exploration, (.*?)\n.*?^\*\*(Time / distance until crash.*?)\*\*$",
+                     text, re.S | re.M):
+    print(f"- {m.group(1)}: {m.group(2)}")
+m = re.search(r"^### Fixed vs adaptive detector on the same flights\n.*?\n(\|.*?)\n\n", text,
+              re.S | re.M)
+if m:
+    print()
+    print(m.group(1).replace("|reported - true|", "\\|reported - true\\|"))
+EOF
                 done
             } >"$body"
             write_section explore "$body"
