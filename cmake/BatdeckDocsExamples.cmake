@@ -141,6 +141,6 @@ function(_batdeck_docs_example md stem name target mode ext code)
         add_test(NAME ${test} COMMAND "${Python3_EXECUTABLE}" "${source}"
                  WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
         set_tests_properties(${test} PROPERTIES LABELS docs TIMEOUT 300
-            ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:batdeck_python>;MPLBACKEND=Agg")
+            ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:batdeck_python>/..;MPLBACKEND=Agg")
     endif()
 endfunction()

@@ -43,10 +43,37 @@ endforeach()
 set(BATDECK_DOCS_COMPONENTS "${CMAKE_CURRENT_BINARY_DIR}/components.dox")
 file(CONFIGURE OUTPUT "${BATDECK_DOCS_COMPONENTS}" CONTENT "${_dox}" @ONLY)
 
-configure_file(Doxyfile.in "${CMAKE_CURRENT_BINARY_DIR}/Doxyfile" @ONLY)
-add_custom_target(batdeck_docs
-    COMMAND "${CMAKE_COMMAND}" -E make_directory "${BATDECK_DOCS_OUTPUT_DIR}"
-    COMMAND Doxygen::doxygen "${CMAKE_CURRENT_BINARY_DIR}/Doxyfile"
-    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}"
-    COMMENT "API reference: ${BATDECK_DOCS_OUTPUT_DIR}/html/index.html"
-    VERBATIM)
+# The rest waits for the end of the top-level directory, when the Python module's target (if
+# any) exists: its page is generated from the docstrings and joins the reference.
+function(batdeck_docs_finish BATDECK_DOCS_SOURCE_DIR BATDECK_DOCS_BINARY_DIR
+                             BATDECK_DOCS_OUTPUT_DIR BATDECK_DOCS_WARN_AS_ERROR
+                             BATDECK_DOCS_COMPONENTS)
+    set(extra "")
+    set(python_args "")
+    set(python_deps "")
+    if(TARGET batdeck_python AND Python3_EXECUTABLE)
+        set(page "${BATDECK_DOCS_BINARY_DIR}/python_api.md")
+        set(extra "${page}")
+        set(python_args "-DPYTHON=${Python3_EXECUTABLE}"
+            "-DPYTHON_API=${BATDECK_DOCS_SOURCE_DIR}/python_api.py"
+            "-DPYTHON_PATH=$<TARGET_FILE_DIR:batdeck_python>/.." "-DPYTHON_PAGE=${page}")
+        set(python_deps batdeck_python)
+    endif()
+    set(BATDECK_DOCS_EXTRA_INPUT "${extra}")
+    configure_file("${BATDECK_DOCS_SOURCE_DIR}/Doxyfile.in" "${BATDECK_DOCS_BINARY_DIR}/Doxyfile"
+                   @ONLY)
+    set(run "${CMAKE_COMMAND}" "-DDOXYGEN=$<TARGET_FILE:Doxygen::doxygen>"
+            "-DDOXYFILE=${BATDECK_DOCS_BINARY_DIR}/Doxyfile" "-DOUT=${BATDECK_DOCS_OUTPUT_DIR}"
+            ${python_args})
+    set(script -P "${PROJECT_SOURCE_DIR}/cmake/run_api_reference.cmake")
+    add_custom_target(batdeck_docs COMMAND ${run} -DALLOW_WARNINGS=ON ${script}
+        WORKING_DIRECTORY "${BATDECK_DOCS_BINARY_DIR}"
+        COMMENT "API reference: ${BATDECK_DOCS_OUTPUT_DIR}/html/index.html" VERBATIM)
+    if(python_deps)
+        add_dependencies(batdeck_docs ${python_deps})
+    endif()
+endfunction()
+cmake_language(EVAL CODE "cmake_language(DEFER DIRECTORY [[${PROJECT_SOURCE_DIR}]]
+    CALL batdeck_docs_finish [[${CMAKE_CURRENT_SOURCE_DIR}]] [[${CMAKE_CURRENT_BINARY_DIR}]]
+         [[${BATDECK_DOCS_OUTPUT_DIR}]] [[${BATDECK_DOCS_WARN_AS_ERROR}]]
+         [[${BATDECK_DOCS_COMPONENTS}]])")
