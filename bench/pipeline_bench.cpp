@@ -255,7 +255,37 @@ struct Amb {  // alpha-max-beta-min magnitude
     using type = Pipeline<N, batdeck::AlphaMaxBetaMin, batdeck::Mag16, 3, 1>;
 };
 
+// The reference pipeline on on-sensor amplitudes (floor |iq| of the same 340-sample frames, what
+// CH_OUTPUT_AMP delivers): its kernel and its portable loop.
+template <bool Portable>
+void amplitude_pipeline(benchmark::State& state) {
+    constexpr std::size_t n = 340;
+    static const std::vector<std::uint16_t> set = [] {
+        const auto iq = iq_frames(n);
+        std::vector<std::uint16_t> a(iq.size());
+        const batdeck::ExactMagnitude magnitude{};
+        for (std::size_t k = 0; k < iq.size(); ++k) { a[k] = magnitude(iq[k]); }
+        return a;
+    }();
+    const std::size_t wrap = set.size() / n - 1;
+    batdeck::reference_pipeline p;
+    benchmark::DoNotOptimize(&p);
+    std::size_t f = 0;
+    for (auto _ : state) {
+        const std::span<const std::uint16_t> frame(set.data() + f * n, n);
+        batdeck::Detection d = Portable ? p.process_portable(frame) : p.process(frame);
+        benchmark::DoNotOptimize(d);
+        benchmark::ClobberMemory();
+        f = (f + 1) & wrap;
+    }
+    count_samples(state, n);
+}
+
 void BM_ReferencePipeline(benchmark::State& state) { pipeline<Reference, false>(state); }
+void BM_ReferencePipelineAmplitudes(benchmark::State& state) { amplitude_pipeline<false>(state); }
+void BM_ReferencePipelineAmplitudesPortable(benchmark::State& state) {
+    amplitude_pipeline<true>(state);
+}
 void BM_ReferencePipelinePortable(benchmark::State& state) { pipeline<Reference, true>(state); }
 void BM_FloatPipeline(benchmark::State& state) { pipeline<ReferenceFloat, false>(state); }
 void BM_PipelineBox3(benchmark::State& state) { pipeline<Box3, false>(state); }
@@ -388,6 +418,8 @@ std::span<const batdeck::IqSample> iq_frames(std::size_t samples) {
 using namespace batdeck_bench;  // NOLINT(google-build-using-namespace): registration only
 BENCHMARK(BM_ReferencePipeline)->Apply(frame_sizes);
 BENCHMARK(BM_ReferencePipelinePortable)->Apply(frame_sizes);
+BENCHMARK(BM_ReferencePipelineAmplitudes);
+BENCHMARK(BM_ReferencePipelineAmplitudesPortable);
 #if defined(BATDECK_ARCH_SSE2)
 BENCHMARK(BM_KernelSse2)->Apply(frame_sizes);
 BENCHMARK(BM_KernelAvx2)->Apply(frame_sizes);

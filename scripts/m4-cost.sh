@@ -6,14 +6,28 @@
 # controller, the worst stack depths, and a check that no division instruction sits in a
 # per-sample loop.
 #
-#   scripts/m4-cost.sh            (builds preset m4, the QEMU plugin, runs, prints the table)
+#   scripts/m4-cost.sh            (builds preset m4, the QEMU plugin, runs, prints the table and
+#                                  writes it into bench/m4/README.md)
+#   scripts/m4-cost.sh --check    (the same, but bench/m4/README.md must already hold these
+#                                  figures: what scripts/test.sh runs)
 #   BATDECK_M4_BUILD=build/mine scripts/m4-cost.sh   (preset m4 in another build directory)
+#
+# Exit status 1 when a budget of bench/m4/budgets.json is exceeded (or, with --check, when the
+# README's figures are stale).
 #
 # The counts come from a QEMU TCG plugin (bench/m4/insn_count_plugin.c, built here with the host
 # C compiler) that counts every executed guest instruction between marker stores of the image
 # bench/m4/cost_main.cpp. They are instructions, not cycles (VSQRT/VDIV take 14 cycles on the M4
-# and flash has wait states). Exit status 0 when every target is met.
+# and flash has wait states).
 set -euo pipefail
+
+CHECK=()
+if [ "${1:-}" = "--check" ]; then
+    CHECK=(--check-readme)
+elif [ -n "${1:-}" ]; then
+    echo "usage: scripts/m4-cost.sh [--check]" >&2
+    exit 2
+fi
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 JOBS="${BATDECK_JOBS:-2}"
@@ -53,4 +67,5 @@ python3 bench/m4/cost_report.py \
     --footprint "$BUILD/bench/m4/batdeck_m4_footprint.elf" \
     --footprint-base "$BUILD/bench/m4/batdeck_m4_footprint_base.elf" \
     --footprint-adaptive "$BUILD/bench/m4/batdeck_m4_footprint_adaptive.elf" \
-    --objdump arm-none-eabi-objdump --size arm-none-eabi-size
+    --objdump arm-none-eabi-objdump --size arm-none-eabi-size \
+    --budgets bench/m4/budgets.json --readme bench/m4/README.md "${CHECK[@]}"

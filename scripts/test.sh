@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Full check: dependencies, Release build + ctest (preset dev), Cortex-M4 cross build + ctest under
-# QEMU (preset m4), ASan/UBSan build + ctest (preset asan), clang-format check. Exits non-zero on
-# the first failure.
+# QEMU (preset m4), the M4 cost budgets (scripts/m4-cost.sh --check: bench/m4/budgets.json, and the
+# figures of bench/m4/README.md current), ASan/UBSan build + ctest (preset asan), clang-format
+# check. Exits non-zero on the first failure.
 #   BATDECK_CLANG_TIDY=1   also run clang-tidy over every header (slow; off by default)
 set -euo pipefail
 
@@ -35,6 +36,8 @@ banner "m4 (Cortex-M4F bare-metal images, -Os): build"
 cmake --build --preset m4 -j "$JOBS" || fail "build m4"
 banner "m4 (Cortex-M4F images under qemu-system-arm -M netduinoplus2): ctest"
 ctest --preset m4 || fail "ctest m4"
+banner "m4 cost report: emulated instruction counts and flash against bench/m4/budgets.json"
+bash scripts/m4-cost.sh --check || fail "m4 cost budgets or stale figures (scripts/m4-cost.sh)"
 
 banner "crazyflie app: firmware-independent C++ for the M4 with the Crazyflie's flags"
 bash examples/crazyflie/ci/check.sh || fail "crazyflie app check"

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // batdeck_m4_cost: the instruction-count image. Runs each component of the reference chain, the
-// reference pipeline (M4 kernel and portable loop), the controller, pipeline + controller and a
+// reference pipeline (M4 kernel and portable loop, on I/Q and on the same scenes as on-sensor
+// amplitudes), the controller, pipeline + controller and a
 // plain hand-written float loop of the same chain over the golden frames, then the adaptive
 // pipeline + controller over the adaptive golden sequence (first frame, start-up, steady state),
 // each region between two marker stores that the QEMU plugin (insn_count_plugin.c) uses to count
@@ -76,6 +77,9 @@ enum Region : std::uint32_t {
     harsh_steady,
     adaptive_template_alternate,
     adaptive_bands_alternate,
+    amplitude_pipeline_kernel,
+    amplitude_pipeline_and_controller,
+    amplitude_pipeline_portable,
     region_end
 };
 
@@ -113,6 +117,9 @@ constexpr const char* region_names[region_end] = {
     "steady state)",
     "adaptive: band peaks + thresholds, half of the bands (BandPeakTracker::update_alternate, "
     "steady state)",
+    "pipeline: reference_pipeline::process (on-sensor amplitudes, uint16)",
+    "pipeline + controller (reference, on-sensor amplitudes)",
+    "pipeline: reference_pipeline::process_portable (on-sensor amplitudes, uint16)",
 };
 
 template <class F>
@@ -204,6 +211,12 @@ struct State {
     alignas(4) std::array<Mag16, T> mags{};
     PlainFloatChain plain;
     alignas(4) std::array<IqSample, N> frame{};
+    // the same scenes as on-sensor amplitudes (floor |iq|, what CH_OUTPUT_AMP delivers)
+    batdeck::reference_pipeline amplitude;
+    batdeck::reference_pipeline amplitude_portable;
+    batdeck::reference_pipeline amplitude_headline;
+    batdeck::control::OaController amplitude_controller{1};
+    alignas(4) std::array<std::uint16_t, N> amplitudes{};
 };
 
 // The adaptive pipeline + controller over the adaptive golden sequence, in order (its state
@@ -430,6 +443,9 @@ extern "C" int batdeck_image_main() {
         }
         std::memcpy(st.frame.data(), batdeck::golden::frames[k], sizeof st.frame);
         const std::span<const IqSample> frame(st.frame);
+        const batdeck::ExactMagnitude exact{};
+        for (std::size_t j = 0; j < N; ++j) { st.amplitudes[j] = exact(st.frame[j]); }
+        const std::span<const std::uint16_t> amplitudes(st.amplitudes);
         ++frames;
 
         if (first_frame) {
@@ -441,6 +457,9 @@ extern "C" int batdeck_image_main() {
             (void)st.kernel.process(frame);
             (void)st.portable.process_portable(frame);
             (void)st.controller(st.kernel.process(frame), 0.030F);
+            (void)st.amplitude.process(amplitudes);
+            (void)st.amplitude_portable.process_portable(amplitudes);
+            (void)st.amplitude_controller(st.amplitude_headline.process(amplitudes), 0.030F);
             first_frame = false;
             continue;
         }
@@ -476,6 +495,16 @@ extern "C" int batdeck_image_main() {
             reinterpret_cast<const char*>(batdeck::image::stack_low_water()));
         worst_stack = used > worst_stack ? used : worst_stack;
 
+        batdeck::Detection da{};
+        batdeck::Detection dap{};
+        measure(amplitude_pipeline_kernel, [&] { da = st.amplitude.process(amplitudes); });
+        measure(amplitude_pipeline_portable,
+                [&] { dap = st.amplitude_portable.process_portable(amplitudes); });
+        measure(amplitude_pipeline_and_controller, [&] {
+            const batdeck::Detection d = st.amplitude_headline.process(amplitudes);
+            (void)st.amplitude_controller(d, 0.030F);
+        });
+
         measure(plain_float_loop, [&] { (void)st.plain.run(st.frame.data()); });
         measure(plain_float_loop_and_controller, [&] {
             (void)st.plain_controller(plain_measurement(st.plain.run(st.frame.data())), 0.030F);
@@ -483,9 +512,13 @@ extern "C" int batdeck_image_main() {
 
         const auto a = st.kernel.filtered_values();
         const auto b = st.portable.filtered_values();
+        const auto c = st.amplitude.filtered_values();
+        const auto e = st.amplitude_portable.filtered_values();
         bool same = dk.status == dp.status && dk.target == dp.target && dk.index == dp.index &&
-                    std::memcmp(&dk.distance_m, &dp.distance_m, sizeof(float)) == 0;
-        for (std::size_t j = 0; j < T; ++j) { same = same && a[j] == b[j]; }
+                    std::memcmp(&dk.distance_m, &dp.distance_m, sizeof(float)) == 0 &&
+                    da.status == dap.status && da.target == dap.target && da.index == dap.index &&
+                    std::memcmp(&da.distance_m, &dap.distance_m, sizeof(float)) == 0;
+        for (std::size_t j = 0; j < T; ++j) { same = same && a[j] == b[j] && c[j] == e[j]; }
         if (!same) {
             Line().str("MISMATCH: kernel and portable loop differ on frame ").u32(k).print();
             ++mismatches;

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // batdeck_m4_golden: the golden vectors on an (emulated) STM32F405. Runs the reference pipeline
 // (the Cortex-M4 kernel and the portable loop), the OaController (fixed seed) and the SensingLoop
-// over a replay port through every committed frame, and the adaptive pipeline (its M4 kernels and
-// its portable loops) with a controller through the adaptive sequence, and compares every output
+// over a replay port through every committed frame, the adaptive pipeline (its M4 kernels and
+// its portable loops) with a controller through the adaptive sequence, and the reference pipeline
+// (its amplitude kernel and its portable loop) with a controller through the amplitude sequence,
+// and compares every output
 // bit for bit with what the host computed (tests/golden/golden_vectors.hpp). Exit code 0 only if
 // all match.
 //
@@ -15,6 +17,7 @@
 #include "batdeck/batdeck.hpp"
 #include "batdeck/profile/profile.hpp"
 #include "golden/adaptive_stress.hpp"
+#include "golden/amplitude_stress.hpp"
 #include "golden/golden_run.hpp"
 #include "golden/golden_vectors.hpp"
 #include "semihosting.hpp"
@@ -189,6 +192,84 @@ extern "C" int batdeck_image_main() {
             failures += r.mismatches;
         }
     }
+    unsigned amplitude_ok = 0;
+    {
+        golden::AmplitudeGoldenRunner runner;  // ~2 kB: on the stack as well
+        for (std::uint32_t k = 0; k < golden::amplitude_frame_count; ++k) {
+            const golden::AmplitudeFrameResult r =
+                runner.step(golden::amplitude_frames[k], golden::amplitude_inputs[k]);
+            const golden::AmplitudeExpected& e = golden::amplitude_expected[k];
+            unsigned bad = compare(k, r.outputs.reference, e.reference, "amplitude reference");
+            bad += compare(k, r.outputs.setpoint, e.setpoint, "amplitude controller");
+            if (r.outputs.reference_state != e.reference_state) {
+                report("amplitude reference state hash", k, r.outputs.reference_state,
+                       e.reference_state);
+                ++bad;
+            }
+            if (!r.portable_agrees) {
+                Line()
+                    .str("MISMATCH amplitude frame ")
+                    .u32(k)
+                    .str(": process_portable() differs")
+                    .print();
+                ++bad;
+            }
+            if (!r.unaligned_agrees) {
+                Line()
+                    .str("MISMATCH amplitude frame ")
+                    .u32(k)
+                    .str(": 2-byte aligned frame differs")
+                    .print();
+                ++bad;
+            }
+            failures += bad;
+            amplitude_ok += bad == 0 ? 1U : 0U;
+        }
+    }
+    // The reference pipeline's amplitude kernel (assembly for odd K_s, packed C++ otherwise)
+    // against its portable loop on generated frames, for several K_s
+    // (tests/golden/amplitude_stress.hpp; the host test suite runs the same frames).
+    std::uint32_t amplitude_stress_frames = 0;
+    const auto amplitude_stress = [&](auto stress, std::uint32_t ks) {
+        const golden::AmplitudeStressResult r = stress->run(600);
+        amplitude_stress_frames += r.frames;
+        if (r.mismatches != 0) {
+            Line()
+                .str("MISMATCH amplitude stress K_s ")
+                .u32(ks)
+                .str(": ")
+                .u32(r.mismatches)
+                .str(" frames differ, the first at frame ")
+                .u32(r.first_mismatch)
+                .print();
+            failures += r.mismatches;
+        }
+    };
+    // one at a time: each holds two pipelines and two frames (~2.8 kB of stack)
+    {
+        golden::AmplitudeStress<3> s(3);
+        amplitude_stress(&s, 3);
+    }
+    {
+        golden::AmplitudeStress<5> s(5);
+        amplitude_stress(&s, 5);
+    }
+    {
+        golden::AmplitudeStress<7> s(7);
+        amplitude_stress(&s, 7);
+    }
+    {
+        golden::AmplitudeStress<1> s(1);
+        amplitude_stress(&s, 1);
+    }
+    {
+        golden::AmplitudeStress<2> s(2);
+        amplitude_stress(&s, 2);
+    }
+    {
+        golden::AmplitudeStress<8> s(8);
+        amplitude_stress(&s, 8);
+    }
     const std::uint32_t* const low = batdeck::image::stack_low_water();
     Line()
         .str("stack used by the golden run: ")
@@ -224,6 +305,15 @@ extern "C" int batdeck_image_main() {
         .str(" adaptive frames bit-identical to the host; ")
         .u32(stress_frames)
         .str(" generated frames compared with the portable loops")
+        .print();
+    Line()
+        .str("batdeck_m4_golden: ")
+        .u32(amplitude_ok)
+        .str("/")
+        .u32(golden::amplitude_frame_count)
+        .str(" amplitude frames bit-identical to the host; ")
+        .u32(amplitude_stress_frames)
+        .str(" generated amplitude frames compared with the portable loop (K_s 1, 2, 3, 5, 7, 8)")
         .print();
     Line().str(failures == 0 ? "PASS" : "FAIL").print();
     return failures == 0 ? 0 : 1;

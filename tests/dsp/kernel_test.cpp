@@ -14,7 +14,7 @@
 
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/core/iq_sample.hpp"
-#include "batdeck/dsp/kernel_sse2.hpp"
+#include "batdeck/dsp/kernels/reference_sse2.hpp"
 
 namespace {
 

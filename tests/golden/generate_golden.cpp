@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // Writes tests/golden/golden_vectors.hpp: the golden sequence (fixed seeds) and everything the
-// reference pipeline, the controller and the sensing loop produce on it, as bit patterns.
+// reference pipeline, the controller and the sensing loop produce on it, the adaptive sequence and
+// the amplitude sequence likewise, as bit patterns.
 //
 //   batdeck_generate_golden <output file>      (target batdeck_golden_regenerate writes the
 //                                                committed file in the source tree)
@@ -31,7 +32,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "generate_golden: write error on %s\n", argv[1]);
         return 1;
     }
-    std::printf("generate_golden: %zu + %zu adaptive frames -> %s\n", seq.frames.size(),
-                seq.adaptive_frames.size(), argv[1]);
+    std::printf("generate_golden: %zu + %zu adaptive + %zu amplitude frames -> %s\n",
+                seq.frames.size(), seq.adaptive_frames.size(), seq.amplitude_frames.size(),
+                argv[1]);
     return 0;
 }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "adaptive_world.hpp"
+#include "amplitude_world.hpp"
 #include "batdeck/host/synthetic_echo.hpp"
 #include "golden_run.hpp"
 
@@ -29,6 +30,10 @@ struct GoldenSequence {
     std::vector<std::array<std::int16_t, 2 * frame_samples>> adaptive_frames;
     std::vector<AdaptiveInput> adaptive_inputs;
     std::vector<AdaptiveExpected> adaptive_expected;
+    // The amplitude sequence (amplitude_world.hpp): on-sensor amplitudes for every pipeline.
+    std::vector<std::array<std::uint16_t, frame_samples>> amplitude_frames;
+    std::vector<AmplitudeInput> amplitude_inputs;
+    std::vector<AmplitudeExpected> amplitude_expected;
     bool kernels_agree = true;  ///< portable loop and unaligned fallback matched on every frame
 };
 
@@ -253,6 +258,118 @@ inline void make_adaptive_sequence(GoldenSequence& seq) {
     }
 }
 
+/// The amplitude sequence (appended to `seq`): on-sensor amplitude frames with a wall in view from
+/// the first one, in the four real-sensor conditions of issue 11 (floor 4.5k / echo 3.3 x at
+/// 2.0 m, 4.5k / 2.5 x at 2.5 m, 5.7k / 2.0 x at 2.0 m, 5.1k / 1.9 x at 2.5 m; the ringdown tail
+/// and the noise cross the fixed threshold ahead of the echo, as on the real sensors), low floors
+/// of 2.1-3k without the tail (a plexiglass pane at 1 m, no reflector, a wall at 1.5 m), an
+/// approach from 2.5 m to 0.3 m on a 3k floor, every rejection (all zero, wrong length), saturated frames (the
+/// clipped I/Q magnitude 46340 everywhere, a clipped stretch, 65535 everywhere), resets, and
+/// samples exactly at the threshold and one LSB above it.
+inline void make_amplitude_sequence(GoldenSequence& seq) {
+    using gen::fbits;
+    AmplitudeWorld world(0xA3B1DEC4ULL);
+    using AmpFrame = std::array<std::uint16_t, frame_samples>;
+    const auto base = [] {
+        AmplitudeInput in{};
+        in.length = frame_samples;
+        in.dt_bits = fbits(0.030F);
+        in.echo_index = -1;
+        return in;
+    };
+    const auto index_at_mm = [](int mm) { return mm * 25 / 343 + 4; };  // 13.72 mm per sample
+    const auto add = [&](const AmplitudeScene& sc, AmplitudeInput in) {
+        AmpFrame f{};
+        world(f, sc);
+        in.floor_lsb = static_cast<std::uint16_t>(sc.floor_lsb);
+        in.echo_index = static_cast<std::int16_t>(sc.echo_index);
+        if (in.kind != static_cast<std::uint8_t>(FrameKind::special)) {
+            in.kind =
+                static_cast<std::uint8_t>(sc.echo_index >= 0 ? FrameKind::wall : FrameKind::free);
+        }
+        seq.amplitude_frames.push_back(f);
+        seq.amplitude_inputs.push_back(in);
+    };
+    const auto wall = [&](int floor, int ratio_x10, int mm, bool tail = true) {
+        AmplitudeScene sc;
+        sc.floor_lsb = floor;
+        sc.echo_ratio_x10 = ratio_x10;
+        sc.echo_index = mm > 0 ? index_at_mm(mm) : -1;
+        sc.ringdown_tail = tail;
+        return sc;
+    };
+    const auto special = [&] {
+        AmplitudeInput in = base();
+        in.kind = static_cast<std::uint8_t>(FrameKind::special);
+        return in;
+    };
+
+    // The four recordings' conditions, the wall in view from the first frame.
+    for (int n = 0; n < 12; ++n) { add(wall(4456, 33, 2000), base()); }
+    for (int n = 0; n < 10; ++n) { add(wall(4508, 25, 2500), base()); }
+    for (int n = 0; n < 10; ++n) { add(wall(5670, 20, 2000), base()); }
+    for (int n = 0; n < 8; ++n) { add(wall(5081, 19, 2500), base()); }
+    // Low floors without the ringdown tail (the fixed threshold then sees the echo): plexiglass at
+    // 1 m, nothing in view, a wall at 1.5 m; then the tail comes back.
+    for (int n = 0; n < 6; ++n) { add(wall(2100, 30, 1000, false), base()); }
+    for (int n = 0; n < 4; ++n) { add(wall(3000, 10, 0, false), base()); }
+    for (int n = 0; n < 4; ++n) { add(wall(2600, 28, 1500, false), base()); }
+    for (int n = 0; n < 2; ++n) { add(wall(2600, 28, 1500), base()); }
+    // Rejections and saturation.
+    add(wall(4000, 20, 0), special());  // all zero
+    seq.amplitude_frames.back().fill(0);
+    {
+        AmplitudeInput in = base();
+        in.length = frame_samples - 1;  // wrong length
+        add(wall(4000, 25, 1800), in);
+    }
+    add(wall(4000, 25, 1800), special());  // the clipped I/Q magnitude everywhere
+    seq.amplitude_frames.back().fill(46340);
+    add(wall(4000, 25, 1800), special());  // a clipped stretch on the wall's echo
+    for (std::size_t k = 120; k < 160; ++k) { seq.amplitude_frames.back()[k] = 46340; }
+    add(wall(4000, 25, 1800), special());  // full scale everywhere (to_mag16 saturates)
+    seq.amplitude_frames.back().fill(65535);
+    add(wall(4000, 25, 1800), base());  // the filter comes back down
+    add(wall(4000, 25, 1800), base());
+    // A reset, then an approach from 2.5 m to 0.3 m on a 3k floor (echo 3.3 x), without the tail,
+    // three frames per distance (the slow-time EMA needs the echo to stay).
+    {
+        AmplitudeInput in = base();
+        in.reset = 1;
+        add(wall(3000, 33, 2500, false), in);
+    }
+    for (const int mm : {2500, 2200, 1900, 1600, 1300, 1000, 800, 600, 450, 300}) {
+        add(wall(3000, 33, mm, false), base());
+        add(wall(3000, 33, mm - 5, false), base());
+        add(wall(3000, 33, mm - 10, false), base());
+    }
+    // Exact threshold: 6000 LSB is not above the threshold, 6001 is; after a reset the frame seeds
+    // the filter (y = x), the next one runs the kernel with y = x exactly. At the first tracked
+    // sample, inside and at the end of an eight-sample block, and at the last sample.
+    for (const std::size_t at : {20U, 27U, 100U, 339U}) {
+        for (int twice = 0; twice < 2; ++twice) {
+            AmplitudeInput in = special();
+            in.reset = twice == 0 ? 1 : 0;
+            add(wall(2000, 10, 0), in);
+            AmpFrame& f = seq.amplitude_frames.back();
+            for (std::size_t k = 0; k < frame_samples; ++k) {
+                f[k] = static_cast<std::uint16_t>(k < 14 ? 500 : 2000 + (k % 7) * 100);
+            }
+            f[60] = 6000;
+            f[at] = 6001;
+        }
+    }
+    for (int n = 0; n < 3; ++n) { add(wall(5000, 22, 2300), base()); }
+
+    AmplitudeGoldenRunner runner;
+    for (std::size_t k = 0; k < seq.amplitude_frames.size(); ++k) {
+        const AmplitudeFrameResult r =
+            runner.step(seq.amplitude_frames[k].data(), seq.amplitude_inputs[k]);
+        seq.amplitude_expected.push_back(r.outputs);
+        seq.kernels_agree = seq.kernels_agree && r.portable_agrees && r.unaligned_agrees;
+    }
+}
+
 /// The sequence: an approach to a wall down to the stop distance, exploration ticks (one while
 /// blocked), free range, every rejection (all-zero, saturated, wrong length), -32768 corners and
 /// full-scale saturation of the 16-bit state, port faults and a stale frame for the loop,
@@ -382,6 +499,7 @@ inline GoldenSequence make_sequence() {
         seq.kernels_agree = seq.kernels_agree && r.portable_agrees && r.unaligned_agrees;
     }
     make_adaptive_sequence(seq);
+    make_amplitude_sequence(seq);
     return seq;
 }
 
@@ -508,6 +626,46 @@ inline std::string render_header(const GoldenSequence& seq) {
         char buf[96];
         std::snprintf(buf, sizeof buf, ",\n     0x%08X, %u, %u, %u},\n", unsigned{e.state_hash},
                       unsigned{e.calibrated}, unsigned{e.mask}, unsigned{e.ringdown_end});
+        s += buf;
+    }
+    s += "};\n\n";
+
+    append(s, "inline constexpr std::uint32_t amplitude_frame_count = %llu;\n\n",
+           seq.amplitude_frames.size());
+    s += "/// On-sensor amplitude frames (tests/golden/amplitude_world.hpp), 340 samples each.\n";
+    s += "alignas(4) inline constexpr std::uint16_t amplitude_frames[amplitude_frame_count][340] "
+         "= {\n";
+    for (std::size_t k = 0; k < seq.amplitude_frames.size(); ++k) {
+        append(s, "    // amplitude frame %llu\n    {", k);
+        for (std::size_t j = 0; j < seq.amplitude_frames[k].size(); ++j) {
+            if (j % 20 == 0 && j != 0) { s += "\n     "; }
+            s += std::to_string(seq.amplitude_frames[k][j]);
+            s += j + 1 < seq.amplitude_frames[k].size() ? "," : "";
+        }
+        s += "},\n";
+    }
+    s += "};\n\n";
+    s += "/// {length, reset, kind, floor_lsb, echo_index, dt_bits}\n";
+    s += "inline constexpr AmplitudeInput amplitude_inputs[amplitude_frame_count] = {\n";
+    for (const AmplitudeInput& in : seq.amplitude_inputs) {
+        char buf[128];
+        std::snprintf(buf, sizeof buf, "    {%u, %u, %u, %u, %d, 0x%08X},\n", unsigned{in.length},
+                      unsigned{in.reset}, unsigned{in.kind}, unsigned{in.floor_lsb},
+                      int{in.echo_index}, unsigned{in.dt_bits});
+        s += buf;
+    }
+    s += "};\n\n";
+    s += "/// {reference detection, setpoint, reference filter state hash} per frame.\n";
+    s += "inline constexpr AmplitudeExpected amplitude_expected[amplitude_frame_count] = {\n";
+    for (std::size_t k = 0; k < seq.amplitude_expected.size(); ++k) {
+        const AmplitudeExpected& e = seq.amplitude_expected[k];
+        append(s, "    // amplitude frame %llu\n", k);
+        s += "    {";
+        s += render(e.reference);
+        s += ",\n     ";
+        s += render(e.setpoint);
+        char buf[32];
+        std::snprintf(buf, sizeof buf, ", 0x%08X},\n", unsigned{e.reference_state});
         s += buf;
     }
     s += "};\n\n}  // namespace batdeck::golden\n// clang-format on\n";

@@ -286,4 +286,70 @@ private:
     alignas(4) std::array<std::uint16_t, frame_samples> amplitudes_{};
 };
 
+/// FNV-1a of a Mag16 filter state.
+[[nodiscard]] inline std::uint32_t filter_hash(std::span<const Mag16> values) noexcept {
+    std::uint32_t h = 2166136261U;
+    for (const Mag16 v : values) {
+        h = (h ^ (v & 0xFFU)) * 16777619U;
+        h = (h ^ (v >> 8U)) * 16777619U;
+    }
+    return h;
+}
+
+struct AmplitudeFrameResult {
+    AmplitudeExpected outputs;
+    bool portable_agrees;   ///< process_portable() gave the same detection and state
+    bool unaligned_agrees;  ///< a 2-byte aligned copy of the frame gave the same too
+};
+
+/// The amplitude sequence through the reference pipeline (its kernel, its portable loop and a
+/// 2-byte aligned copy side by side) and a controller. Other pipelines that take amplitudes run
+/// here too, on the same frames, each with its fields in `AmplitudeExpected`.
+class AmplitudeGoldenRunner {
+public:
+    AmplitudeGoldenRunner() noexcept : controller_(controller_seed) {}
+    AmplitudeGoldenRunner(const AmplitudeGoldenRunner&) = delete;
+    AmplitudeGoldenRunner& operator=(const AmplitudeGoldenRunner&) = delete;
+
+    AmplitudeFrameResult step(const std::uint16_t* amplitudes, const AmplitudeInput& in) noexcept {
+        AmplitudeFrameResult r{};
+        std::memcpy(aligned_.data(), amplitudes, sizeof aligned_);
+        std::memcpy(unaligned_.samples, amplitudes, sizeof unaligned_.samples);
+        if (in.reset != 0U) {
+            reference_.reset();
+            portable_.reset();
+            unaligned_reference_.reset();
+        }
+        const std::span<const std::uint16_t> frame(aligned_.data(), in.length);
+        const Detection d = reference_.process(frame);
+        const Detection p = portable_.process_portable(frame);
+        const Detection u = unaligned_reference_.process(
+            std::span<const std::uint16_t>(unaligned_.samples, in.length));
+        const control::Setpoint sp = controller_(d, std::bit_cast<float>(in.dt_bits));
+
+        const std::uint32_t hash = filter_hash(reference_.filtered_values());
+        r.outputs.reference = bits(d);
+        r.outputs.setpoint = bits(sp, controller_.mode());
+        r.outputs.reference_state = hash;
+        r.portable_agrees =
+            bits(p) == r.outputs.reference && filter_hash(portable_.filtered_values()) == hash;
+        r.unaligned_agrees = bits(u) == r.outputs.reference &&
+                             filter_hash(unaligned_reference_.filtered_values()) == hash;
+        return r;
+    }
+
+private:
+    reference_pipeline reference_;
+    reference_pipeline portable_;
+    reference_pipeline unaligned_reference_;
+    control::OaController controller_;
+    alignas(4) std::array<std::uint16_t, frame_samples> aligned_{};
+    struct alignas(4) Misaligned {
+        std::uint16_t pad;
+        std::uint16_t samples[frame_samples];
+    };
+    static_assert(offsetof(Misaligned, samples) % 4 == 2);
+    Misaligned unaligned_{};
+};
+
 }  // namespace batdeck::golden

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
-// The golden vectors on the host: recomputing every frame (reference and adaptive sequences)
+// The golden vectors on the host: recomputing every frame (reference, adaptive and amplitude
+// sequences)
 // gives the committed outputs bit for bit (the bare-metal image batdeck_m4_golden checks the same on an emulated STM32F405), and the
 // committed file is exactly what the generator produces from the current code.
 
@@ -119,6 +120,58 @@ TEST(Golden, AdaptiveHostRecomputesEveryOutputBitForBit) {
         EXPECT_TRUE(r.portable_agrees) << "adaptive frame " << k << ": process_portable() differs";
         EXPECT_TRUE(r.unaligned_agrees)
             << "adaptive frame " << k << ": a 2-byte aligned frame differs";
+    }
+}
+
+TEST(Golden, AmplitudeSequenceCoversTheRealSensorCases) {
+    bool rejected[6] = {};
+    unsigned targets = 0;
+    unsigned resets = 0;
+    unsigned walls = 0;
+    unsigned on_the_wall = 0;  // first detection within 12 samples of the generated echo
+    unsigned floors[7] = {};   // frames per floor in thousands of LSB
+    unsigned saturated = 0;
+    for (std::uint32_t k = 0; k < amplitude_frame_count; ++k) {
+        const AmplitudeExpected& e = amplitude_expected[k];
+        const AmplitudeInput& in = amplitude_inputs[k];
+        rejected[e.reference.status] = true;
+        targets += e.reference.target;
+        resets += in.reset;
+        if (in.echo_index >= 0 && in.kind == 0) {
+            ++walls;
+            const int d = int{e.reference.index} - in.echo_index;
+            on_the_wall += e.reference.target != 0 && d >= -2 && d <= 12 ? 1U : 0U;
+        }
+        ++floors[in.floor_lsb / 1000 < 7 ? in.floor_lsb / 1000 : 6];
+        bool full = true;
+        for (const std::uint16_t a : amplitude_frames[k]) { full = full && a >= 46340; }
+        saturated += full ? 1U : 0U;
+    }
+    EXPECT_TRUE(rejected[0] && rejected[1] && rejected[2]);
+    EXPECT_GE(targets, 40U);
+    EXPECT_GE(resets, 2U);
+    EXPECT_GE(walls, 60U) << "obstacles in view";
+    EXPECT_GE(on_the_wall, 10U) << "some first detections on the wall itself";
+    EXPECT_LT(on_the_wall, walls) << "and some ahead of it (ringdown tail, noise): the real case";
+    for (const unsigned f : {2U, 3U, 4U, 5U}) { EXPECT_GE(floors[f], 4U) << "floor " << f << "k"; }
+    EXPECT_GE(saturated, 2U);
+}
+
+TEST(Golden, AmplitudeHostRecomputesEveryOutputBitForBit) {
+    AmplitudeGoldenRunner runner;
+    for (std::uint32_t k = 0; k < amplitude_frame_count; ++k) {
+        const AmplitudeFrameResult r = runner.step(amplitude_frames[k], amplitude_inputs[k]);
+        const AmplitudeExpected& e = amplitude_expected[k];
+        EXPECT_EQ(r.outputs.reference, e.reference)
+            << "amplitude frame " << k << ": got " << describe(r.outputs.reference)
+            << ", committed " << describe(e.reference);
+        EXPECT_EQ(r.outputs.setpoint, e.setpoint)
+            << "amplitude frame " << k << ": got " << describe(r.outputs.setpoint) << ", committed "
+            << describe(e.setpoint);
+        EXPECT_EQ(r.outputs.reference_state, e.reference_state) << "amplitude frame " << k;
+        EXPECT_TRUE(r.portable_agrees) << "amplitude frame " << k << ": process_portable() differs";
+        EXPECT_TRUE(r.unaligned_agrees)
+            << "amplitude frame " << k << ": a 2-byte aligned frame differs";
     }
 }
 

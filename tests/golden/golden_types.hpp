@@ -100,4 +100,25 @@ struct AdaptiveExpected {
     friend constexpr bool operator==(const AdaptiveExpected&, const AdaptiveExpected&) = default;
 };
 
+/// What happens to one frame of the amplitude sequence (on-sensor amplitudes, CH_OUTPUT_AMP).
+struct AmplitudeInput {
+    std::uint16_t length;     ///< samples handed over (340; fewer: a wrong-length frame)
+    std::uint8_t reset;       ///< reset every pipeline before this frame
+    std::uint8_t kind;        ///< see FrameKind
+    std::uint16_t floor_lsb;  ///< noise floor of the generated frame; informational
+    std::int16_t echo_index;  ///< first sample of the wall's echo (-1: none); informational
+    std::uint32_t dt_bits;    ///< controller time step (float bits)
+    friend constexpr bool operator==(const AmplitudeInput&, const AmplitudeInput&) = default;
+};
+
+/// Everything expected of one frame of the amplitude sequence. One record per frame for every
+/// pipeline that takes amplitudes: a pipeline adds its fields here and its run to
+/// `AmplitudeGoldenRunner` (golden_run.hpp).
+struct AmplitudeExpected {
+    DetectionBits reference;        ///< reference_pipeline::process(amplitudes)
+    SetpointBits setpoint;          ///< OaController fed the reference detections
+    std::uint32_t reference_state;  ///< FNV-1a of the reference pipeline's filter state
+    friend constexpr bool operator==(const AmplitudeExpected&, const AmplitudeExpected&) = default;
+};
+
 }  // namespace batdeck::golden

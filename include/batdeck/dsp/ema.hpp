@@ -57,8 +57,12 @@ public:
     [[nodiscard]] constexpr Mag16 operator()(std::size_t i, Mag16 x) noexcept {
         return seeded_ ? update(i, x) : seed(i, x);
     }
-    constexpr Mag16 seed(std::size_t i, Mag16 x) noexcept { return state_[i] = x; }
-    constexpr Mag16 update(std::size_t i, Mag16 x) noexcept {
+    // Always inlined: a few instructions, called per sample (out of line at -Os when several
+    // loops use them).
+    [[gnu::always_inline]] constexpr Mag16 seed(std::size_t i, Mag16 x) noexcept {
+        return state_[i] = x;
+    }
+    [[gnu::always_inline]] constexpr Mag16 update(std::size_t i, Mag16 x) noexcept {
         const std::int32_t y = state_[i];
         const std::int32_t d = std::int32_t{x} - y;
         return state_[i] = static_cast<Mag16>(y + round_div<static_cast<std::uint32_t>(Ks)>(d));

@@ -34,9 +34,10 @@ check_frame(std::span<const IqSample> frame, std::size_t expected, std::size_t r
     return FrameStatus::saturated;
 }
 
-/// On-sensor amplitude frame: length, all zero.
-[[nodiscard]] constexpr FrameStatus check_frame(std::span<const std::uint16_t> frame,
-                                                std::size_t expected, std::size_t = 0) noexcept {
+/// On-sensor amplitude frame: length, all zero. Always inlined: it usually stops at the first
+/// sample, fewer instructions than a call.
+[[nodiscard, gnu::always_inline]] constexpr FrameStatus
+check_frame(std::span<const std::uint16_t> frame, std::size_t expected, std::size_t = 0) noexcept {
     if (frame.size() != expected) { return FrameStatus::wrong_length; }
     for (const std::uint16_t a : frame) {
         if (a != 0) { return FrameStatus::ok; }

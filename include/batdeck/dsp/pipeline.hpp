@@ -25,8 +25,7 @@
 #include "batdeck/dsp/ema.hpp"
 #include "batdeck/dsp/first_peak.hpp"
 #include "batdeck/dsp/frame_checks.hpp"
-#include "batdeck/dsp/kernel_cortex_m4.hpp"
-#include "batdeck/dsp/kernel_sse2.hpp"
+#include "batdeck/dsp/kernels/reference.hpp"
 #include "batdeck/dsp/magnitude.hpp"
 #include "batdeck/dsp/pipeline_settings.hpp"
 #include "batdeck/dsp/ringdown.hpp"
@@ -118,6 +117,15 @@ public:
             return Detection::rejected(s);
         }
         return run([&](std::size_t i) noexcept { return to_value(amplitudes[i]); },
+                   [&]() noexcept { return try_kernel(amplitudes.data()); });
+    }
+
+    /// The same as `process(amplitudes)` on the portable per-sample loop, never a kernel.
+    Detection process_portable(std::span<const std::uint16_t> amplitudes) noexcept {
+        if (const FrameStatus s = check_frame(amplitudes, N); s != FrameStatus::ok) {
+            return Detection::rejected(s);
+        }
+        return run([&](std::size_t i) noexcept { return to_value(amplitudes[i]); },
                    []() noexcept { return no_kernel; });
     }
 
@@ -141,7 +149,7 @@ public:
 
 private:
     // Sentinel returned by the kernel hook when no kernel ran.
-    static constexpr std::size_t no_kernel = no_crossing - 1;
+    static constexpr std::size_t no_kernel = kernels::not_run;
 
     template <class In>
     static Value to_value(In x) noexcept {
@@ -161,25 +169,25 @@ private:
         ranger_.threshold = threshold_as<Value>(s.threshold);
     }
 
+    // The kernels of the reference shape (dsp/kernels/reference.hpp decides which one runs).
     std::size_t try_kernel(const IqSample* frame) noexcept {
-#if defined(BATDECK_ARCH_SSE2)
         if constexpr (std::is_same_v<Value, Mag16> && std::is_same_v<Magnitude, SqrtfMagnitude> &&
-                      Kf == 1 && kernel_sse2::supports_ks<Ks>) {
-            return kernel_sse2::sqrtf_ema_best<Ks, tracked>(frame + R, ema_.data(), ema_.seeded(),
-                                                            ranger_.threshold);
+                      Kf == 1) {
+            return kernels::reference_iq<Ks, tracked>(frame + R, ema_.data(), ema_.seeded(),
+                                                      ranger_.threshold);
+        } else {
+            (void)frame;
+            return no_kernel;
         }
-#elif defined(BATDECK_ARCH_ARM_DSP)
-        // Cortex-M4 kernel (dsp/kernel_cortex_m4.hpp), for every frame: its result is never
-        // no_kernel, so the compiler drops the portable loop from process() (flash).
-        if constexpr (std::is_same_v<Value, Mag16> && std::is_same_v<Magnitude, SqrtfMagnitude> &&
-                      Kf == 1 && kernel_cortex_m4::supports_ks<Ks>) {
-            const std::size_t first = kernel_cortex_m4::sqrtf_ema<Ks, tracked>(
-                frame + R, ema_.data(), ema_.seeded(), ranger_.threshold);
-            return first < tracked ? first : no_crossing;
+    }
+    std::size_t try_kernel(const std::uint16_t* amplitudes) noexcept {
+        if constexpr (std::is_same_v<Value, Mag16> && Kf == 1) {
+            return kernels::reference_amplitudes<Ks, tracked>(amplitudes + R, ema_.data(),
+                                                              ema_.seeded(), ranger_.threshold);
+        } else {
+            (void)amplitudes;
+            return no_kernel;
         }
-#endif
-        (void)frame;
-        return no_kernel;
     }
 
     template <bool Seeded, class Source>
@@ -196,7 +204,7 @@ private:
     }
 
     template <class Source, class Kernel>
-    Detection run(Source&& source, Kernel&& kernel) noexcept {
+    [[gnu::always_inline]] Detection run(Source&& source, Kernel&& kernel) noexcept {
         std::size_t first = kernel();
         if (first == no_kernel) {
             first = ema_.seeded() ? filter<true>(source) : filter<false>(source);
@@ -205,15 +213,17 @@ private:
         return detection(first);
     }
 
-    Detection detection(std::size_t first) const noexcept {
+    // Inlined into each process(): shared out of line it costs a call per frame.
+    [[gnu::always_inline]] Detection detection(std::size_t first) const noexcept {
         return crossing_detection<Value>(ema_.values(), first, R, ranger_.threshold, settings_);
     }
 
     PipelineSettings settings_{};
     FirstPeakRanger<Value> ranger_{};
     [[no_unique_address]] FastTimeBox<Value, Kf> box_{};
-    // 4-byte aligned (the state array is its first member): the Cortex-M4 kernel reads and writes
-    // it as 32-bit words (LDRD/STRD) and falls back to its one-sample loop on halfword alignment.
+    // 4-byte aligned (the state array is its first member): the Cortex-M4 kernels read and write
+    // it as 32-bit words (LDRD/STRD, LDM/STM) and fall back to their one-sample loops on halfword
+    // alignment.
     alignas(4) SlowTimeEma<Value, tracked, Ks> ema_{};
 };
 

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// \file
-/// x86-64 kernel of the reference chain (sqrtf magnitude -> Mag16 -> slow-time EMA -> first
-/// crossing), four samples per step with SSE2 (the x86-64 baseline, so no special flags).
+/// x86-64 kernels of the reference chain (sqrtf magnitude or on-sensor amplitude -> Mag16 ->
+/// slow-time EMA -> first crossing), four samples per step with SSE2 (the x86-64 baseline, so no
+/// special flags).
 ///
 /// It computes exactly what the portable loop computes; the tests compare the two on every
 /// difference d = x - y and on random frames:
@@ -168,6 +169,50 @@ sqrtf_ema_avx2(const IqSample* frame, Mag16* state, bool seeded, Mag16 threshold
 
 [[nodiscard]] inline bool cpu_has_avx2() noexcept { return __builtin_cpu_supports("avx2") != 0; }
 #endif
+
+/// The chain on on-sensor amplitudes over `Count` samples, four per step: PADDUSW a + a
+/// (saturated at 65535) is `to_mag16` of an integer amplitude, the EMA and the test as in
+/// `sqrtf_ema`. Updates (or seeds) `state`, returns the offset of the first value above
+/// `threshold`, or `no_crossing` (size_t(-1)).
+template <std::size_t Ks, std::size_t Count>
+inline std::size_t amplitude_ema(const std::uint16_t* amplitudes, Mag16* state, bool seeded,
+                                 Mag16 threshold) noexcept {
+    constexpr std::size_t none = static_cast<std::size_t>(-1);
+    std::size_t first = none;
+    const __m128i thr = _mm_set1_epi32(threshold);
+    const __m128i zero = _mm_setzero_si128();
+    constexpr std::size_t body = Count - Count % 4;
+    for (std::size_t block = 0; block < body / 4; ++block) {
+        const std::size_t j = 4 * block;
+        const __m128i a = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(amplitudes + j));
+        const __m128i x = _mm_unpacklo_epi16(_mm_adds_epu16(a, a), zero);
+        __m128i y = x;
+        if (seeded) {
+            const __m128i s = _mm_unpacklo_epi16(
+                _mm_loadl_epi64(reinterpret_cast<const __m128i*>(state + j)), zero);
+            y = _mm_add_epi32(s, round_div4<Ks>(_mm_sub_epi32(x, s)));
+        }
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(state + j), pack_u16(y));
+        if (first == none) {
+            const int mask = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(y, thr)));
+            if (mask != 0) {
+                first = j + static_cast<std::size_t>(__builtin_ctz(static_cast<unsigned>(mask)));
+            }
+        }
+    }
+    for (std::size_t j = body; j < Count; ++j) {  // tail: the portable formulas
+        const Mag16 x = to_mag16(std::uint32_t{amplitudes[j]});
+        Mag16 y = x;
+        if (seeded) {
+            const std::int32_t s = state[j];
+            y = static_cast<Mag16>(s +
+                                   round_div<static_cast<std::uint32_t>(Ks)>(std::int32_t{x} - s));
+        }
+        state[j] = y;
+        if (first == none && y > threshold) { first = j; }
+    }
+    return first;
+}
 
 /// The fastest kernel this CPU runs; all give identical results.
 template <std::size_t Ks, std::size_t Count>

@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// The packed-halfword arithmetic the Cortex-M4 kernels share (dsp/kernels/reference_cortex_m4.hpp,
+/// dsp/kernel_cortex_m4.hpp): the division-free rounding of the slow-time EMA on a state word of
+/// two Mag16 samples, word loads and stores, and the alignment the word loops need. Built from the
+/// helpers of profile/cortex_m4.hpp, so it computes the same bits on every machine.
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "batdeck/core/fixed.hpp"
+#include "batdeck/core/iq_sample.hpp"
+#include "batdeck/profile/cortex_m4.hpp"
+
+namespace batdeck::kernel_cortex_m4 {
+
+template <std::size_t Ks>
+inline constexpr bool supports_ks = Ks >= 1 && Ks <= 1024 &&
+                                    ((Ks % 2) == 1 ||
+                                     detail::is_power_of_two(static_cast<std::uint32_t>(Ks)));
+
+/// True when the kernel may run on these buffers (both 4-byte aligned).
+[[nodiscard]] inline bool aligned(const IqSample* frame, const Mag16* state) noexcept {
+    return ((reinterpret_cast<std::uintptr_t>(frame) | reinterpret_cast<std::uintptr_t>(state)) &
+            3U) == 0U;
+}
+
+/// True when both addresses are 4-byte aligned (any buffers).
+[[nodiscard]] inline bool aligned4(const void* a, const void* b) noexcept {
+    return ((reinterpret_cast<std::uintptr_t>(a) | reinterpret_cast<std::uintptr_t>(b)) & 3U) == 0U;
+}
+
+namespace kdetail {
+
+template <class T>
+[[nodiscard]] inline T* assume_aligned4(T* p) noexcept {
+#if defined(__GNUC__) || defined(__clang__)
+    return static_cast<T*>(__builtin_assume_aligned(p, 4));
+#else
+    return p;
+#endif
+}
+
+inline constexpr std::size_t none = static_cast<std::size_t>(-1);
+
+/// round(2^32 / K), as `RoundDivider` computes it; fits int32 for odd K >= 3.
+template <std::size_t Ks>
+inline constexpr std::int32_t multiplier = static_cast<std::int32_t>(
+    ((std::int64_t{1} << 32) + static_cast<std::int64_t>(Ks / 2)) / static_cast<std::int64_t>(Ks));
+
+/// round_div<Ks>(d) for |d| <= 65535 (the EMA's x - y).
+template <std::size_t Ks>
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::int32_t round_div(std::int32_t d) noexcept {
+    if constexpr (Ks == 1) {
+        return d;
+    } else if constexpr ((Ks % 2) == 1) {
+        return m4::smmulr(d, multiplier<Ks>);
+    } else {
+        constexpr unsigned s = batdeck::detail::log2_exact(static_cast<std::uint32_t>(Ks));
+        return (d + static_cast<std::int32_t>(Ks / 2)) >> s;
+    }
+}
+
+/// y + round_div<Ks>(x - y) for both halves of the packed state word `yy` (sample j low, j + 1
+/// high) with the inputs x0, x1 (0 .. 65535).
+template <std::size_t Ks>
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t
+ema_pair(std::uint32_t yy, std::uint32_t x0, std::uint32_t x1) noexcept {
+    if constexpr (Ks == 1) {
+        return x0 | (x1 << 16U);
+    } else {
+        const auto y0 = static_cast<std::int32_t>(yy & 0xFFFFU);
+        const auto y1 = static_cast<std::int32_t>(yy >> 16U);
+        const std::int32_t d0 = static_cast<std::int32_t>(x0) - y0;
+        const std::int32_t d1 = static_cast<std::int32_t>(x1) - y1;
+        std::uint32_t low;  // yy with its low half updated
+        if constexpr ((Ks % 2) == 1) {
+            low = static_cast<std::uint32_t>(
+                m4::smmlar(d0, multiplier<Ks>, static_cast<std::int32_t>(yy)));
+        } else {
+            low = yy + static_cast<std::uint32_t>(round_div<Ks>(d0));
+        }
+        return low + (static_cast<std::uint32_t>(round_div<Ks>(d1)) << 16U);
+    }
+}
+
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t load_u32(const void* p) noexcept {
+    std::uint32_t w;
+    std::memcpy(&w, p, sizeof w);
+    return w;
+}
+
+BATDECK_M4_ALWAYS_INLINE inline void store_u32(void* p, std::uint32_t w) noexcept {
+    std::memcpy(p, &w, sizeof w);
+}
+
+}  // namespace kdetail
+
+}  // namespace batdeck::kernel_cortex_m4
