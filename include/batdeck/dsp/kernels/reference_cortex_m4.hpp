@@ -50,14 +50,37 @@ namespace batdeck::kernel_cortex_m4 {
 
 namespace kdetail {
 
-/// One sample the portable way (odd tails).
+/// One sample the portable way (odd tails, the one-sample loops): y + round_div<Ks>(x - y), or x
+/// when the filter is not seeded.
 template <std::size_t Ks>
-[[nodiscard]] inline Mag16 single(IqSample s, Mag16& y, bool seeded) noexcept {
-    const std::uint32_t x = m4::mag16_from_sum(squared_magnitude(s));
+[[nodiscard]] inline Mag16 ema_one(std::uint32_t x, Mag16& y, bool seeded) noexcept {
     const std::int32_t prev = y;
     y = seeded ? static_cast<Mag16>(prev + round_div<Ks>(static_cast<std::int32_t>(x) - prev))
                : static_cast<Mag16>(x);
     return y;
+}
+
+/// The magnitude of one I/Q sample as the kernels compute it.
+[[nodiscard]] inline std::uint32_t mag16_of(IqSample s) noexcept {
+    return m4::mag16_from_sum(squared_magnitude(s));
+}
+
+/// The Mag16 value of one on-sensor amplitude.
+[[nodiscard]] inline std::uint32_t mag16_of(std::uint16_t a) noexcept {
+    return to_mag16(std::uint32_t{a});
+}
+
+/// Any alignment, seeded or not: one sample per step (I/Q read as two halfwords: no unaligned
+/// word access), the same formulas.
+template <std::size_t Ks, std::size_t Count, class Sample>
+inline std::size_t generic(const Sample* frame, Mag16* state, bool seeded,
+                           Mag16 threshold) noexcept {
+    std::size_t first = none;
+    for (std::size_t j = 0; j < Count; ++j) {
+        const Mag16 v = ema_one<Ks>(mag16_of(frame[j]), state[j], seeded);
+        if (v > threshold && first == none) { first = j; }
+    }
+    return first;
 }
 
 #if defined(BATDECK_M4_VFP_ASM)
@@ -184,19 +207,6 @@ seeded_loop4(const IqSample* p, Mag16* s, std::size_t steps, Mag16 threshold) no
     return k;
 }
 
-/// Any alignment, seeded or not: one sample per step, I/Q read as two halfwords (no unaligned
-/// word access), the same formulas.
-template <std::size_t Ks, std::size_t Count>
-inline std::size_t generic(const IqSample* frame, Mag16* state, bool seeded,
-                           Mag16 threshold) noexcept {
-    std::size_t first = none;
-    for (std::size_t j = 0; j < Count; ++j) {
-        const Mag16 v = single<Ks>(frame[j], state[j], seeded);
-        if (v > threshold && first == none) { first = j; }
-    }
-    return first;
-}
-
 }  // namespace kdetail
 
 /// Runs the chain over `Count` samples starting at the first sample after the mask. Updates
@@ -237,7 +247,7 @@ inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
         }
     }
     if constexpr (body < Count) {
-        const Mag16 v = kdetail::single<Ks>(f[body], y[body], true);
+        const Mag16 v = kdetail::ema_one<Ks>(kdetail::mag16_of(f[body]), y[body], true);
         if (first == kdetail::none && v > threshold) { first = body; }
     }
     return first;
@@ -259,21 +269,6 @@ BATDECK_M4_ALWAYS_INLINE inline std::uint32_t amplitude_pair(const std::uint16_t
     const std::uint32_t yy = ema_pair<Ks>(load_u32(s), x & 0xFFFFU, x >> 16U);
     store_u32(s, yy);
     return yy;
-}
-
-/// Any alignment, seeded or not: one sample per step, the portable formulas.
-template <std::size_t Ks, std::size_t Count>
-inline std::size_t amplitude_generic(const std::uint16_t* amplitudes, Mag16* state, bool seeded,
-                                     Mag16 threshold) noexcept {
-    std::size_t first = none;
-    for (std::size_t j = 0; j < Count; ++j) {
-        const std::int32_t x = to_mag16(std::uint32_t{amplitudes[j]});
-        const std::int32_t prev = state[j];
-        const auto v = static_cast<Mag16>(seeded ? prev + round_div<Ks>(x - prev) : x);
-        state[j] = v;
-        if (v > threshold && first == none) { first = j; }
-    }
-    return first;
 }
 
 /// Offset of the first value above the threshold (both halves of `thr2`) in the state words at
@@ -403,7 +398,7 @@ inline std::size_t amplitude_ema(const std::uint16_t* amplitudes, Mag16* state, 
                   "kernel_cortex_m4: packed amplitude words assume a little-endian machine");
     static_assert(Count >= 1, "kernel_cortex_m4: empty frame");
     if (!seeded || !aligned4(amplitudes, state)) {
-        return kdetail::amplitude_generic<Ks, Count>(amplitudes, state, seeded, threshold);
+        return kdetail::generic<Ks, Count>(amplitudes, state, seeded, threshold);
     }
     const std::uint16_t* const a = kdetail::assume_aligned4(amplitudes);
     Mag16* const y = kdetail::assume_aligned4(state);
@@ -429,11 +424,9 @@ inline std::size_t amplitude_ema(const std::uint16_t* amplitudes, Mag16* state, 
         }
     }
     if constexpr (Count % 2 == 1) {
-        const std::size_t last = Count - 1;
-        const std::int32_t x = to_mag16(std::uint32_t{a[last]});
-        const std::int32_t prev = y[last];
-        y[last] = static_cast<Mag16>(prev + kdetail::round_div<Ks>(x - prev));
-        if (first == kdetail::none && y[last] > threshold) { first = last; }
+        constexpr std::size_t last = Count - 1;
+        const Mag16 v = kdetail::ema_one<Ks>(kdetail::mag16_of(a[last]), y[last], true);
+        if (first == kdetail::none && v > threshold) { first = last; }
     }
     return first;
 }

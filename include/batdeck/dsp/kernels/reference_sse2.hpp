@@ -66,11 +66,11 @@ template <std::size_t Ks>
     return _mm_xor_si128(_mm_packs_epi32(biased, biased), _mm_set1_epi16(-32768));
 }
 
-/// Runs the chain over `count` samples starting at the first sample after the mask.
-/// Updates (or seeds) `state`, returns the offset of the first value above `threshold`,
-/// or `no_crossing` (size_t(-1)).
-template <std::size_t Ks, std::size_t Count>
-inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
+/// The EMA and the first-crossing test over `Count` samples, four per step, of the Mag16 values
+/// `mag4(j)` (samples j .. j + 3 in int32 lanes) and, for the tail, `mag1(j)`. Updates (or seeds)
+/// `state`, returns the offset of the first value above `threshold`, or `no_crossing`.
+template <std::size_t Ks, std::size_t Count, class Mag4, class Mag1>
+inline std::size_t ema_first(Mag4&& mag4, Mag1&& mag1, Mag16* state, bool seeded,
                              Mag16 threshold) noexcept {
     constexpr std::size_t none = static_cast<std::size_t>(-1);
     std::size_t first = none;
@@ -80,7 +80,7 @@ inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
     // (-Waggressive-loop-optimizations) when the frame's array bound is known.
     for (std::size_t block = 0; block < body / 4; ++block) {
         const std::size_t j = 4 * block;
-        const __m128i x = mag16_4(frame + j);
+        const __m128i x = mag4(j);
         __m128i y = x;
         if (seeded) {
             const __m128i s = _mm_unpacklo_epi16(
@@ -96,7 +96,7 @@ inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
         }
     }
     for (std::size_t j = body; j < Count; ++j) {  // tail: the portable formulas
-        const Mag16 x = to_mag16(arch::sqrt_f32(static_cast<float>(squared_magnitude(frame[j]))));
+        const Mag16 x = mag1(j);
         Mag16 y = x;
         if (seeded) {
             const std::int32_t s = state[j];
@@ -107,6 +107,34 @@ inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
         if (first == none && y > threshold) { first = j; }
     }
     return first;
+}
+
+/// Runs the chain over `Count` I/Q samples starting at the first sample after the mask.
+/// Updates (or seeds) `state`, returns the offset of the first value above `threshold`,
+/// or `no_crossing` (size_t(-1)).
+template <std::size_t Ks, std::size_t Count>
+inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
+                             Mag16 threshold) noexcept {
+    return ema_first<Ks, Count>(
+        [frame](std::size_t j) noexcept { return mag16_4(frame + j); },
+        [frame](std::size_t j) noexcept {
+            return to_mag16(arch::sqrt_f32(static_cast<float>(squared_magnitude(frame[j]))));
+        },
+        state, seeded, threshold);
+}
+
+/// The chain on `Count` on-sensor amplitudes: PADDUSW a + a (saturated at 65535) is `to_mag16`
+/// of an integer amplitude, then the EMA and the test as for I/Q.
+template <std::size_t Ks, std::size_t Count>
+inline std::size_t amplitude_ema(const std::uint16_t* amplitudes, Mag16* state, bool seeded,
+                                 Mag16 threshold) noexcept {
+    return ema_first<Ks, Count>(
+        [amplitudes](std::size_t j) noexcept {
+            const __m128i a = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(amplitudes + j));
+            return _mm_unpacklo_epi16(_mm_adds_epu16(a, a), _mm_setzero_si128());
+        },
+        [amplitudes](std::size_t j) noexcept { return to_mag16(std::uint32_t{amplitudes[j]}); },
+        state, seeded, threshold);
 }
 
 #if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__) && !defined(BATDECK_NO_AVX2)
@@ -169,50 +197,6 @@ sqrtf_ema_avx2(const IqSample* frame, Mag16* state, bool seeded, Mag16 threshold
 
 [[nodiscard]] inline bool cpu_has_avx2() noexcept { return __builtin_cpu_supports("avx2") != 0; }
 #endif
-
-/// The chain on on-sensor amplitudes over `Count` samples, four per step: PADDUSW a + a
-/// (saturated at 65535) is `to_mag16` of an integer amplitude, the EMA and the test as in
-/// `sqrtf_ema`. Updates (or seeds) `state`, returns the offset of the first value above
-/// `threshold`, or `no_crossing` (size_t(-1)).
-template <std::size_t Ks, std::size_t Count>
-inline std::size_t amplitude_ema(const std::uint16_t* amplitudes, Mag16* state, bool seeded,
-                                 Mag16 threshold) noexcept {
-    constexpr std::size_t none = static_cast<std::size_t>(-1);
-    std::size_t first = none;
-    const __m128i thr = _mm_set1_epi32(threshold);
-    const __m128i zero = _mm_setzero_si128();
-    constexpr std::size_t body = Count - Count % 4;
-    for (std::size_t block = 0; block < body / 4; ++block) {
-        const std::size_t j = 4 * block;
-        const __m128i a = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(amplitudes + j));
-        const __m128i x = _mm_unpacklo_epi16(_mm_adds_epu16(a, a), zero);
-        __m128i y = x;
-        if (seeded) {
-            const __m128i s = _mm_unpacklo_epi16(
-                _mm_loadl_epi64(reinterpret_cast<const __m128i*>(state + j)), zero);
-            y = _mm_add_epi32(s, round_div4<Ks>(_mm_sub_epi32(x, s)));
-        }
-        _mm_storel_epi64(reinterpret_cast<__m128i*>(state + j), pack_u16(y));
-        if (first == none) {
-            const int mask = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(y, thr)));
-            if (mask != 0) {
-                first = j + static_cast<std::size_t>(__builtin_ctz(static_cast<unsigned>(mask)));
-            }
-        }
-    }
-    for (std::size_t j = body; j < Count; ++j) {  // tail: the portable formulas
-        const Mag16 x = to_mag16(std::uint32_t{amplitudes[j]});
-        Mag16 y = x;
-        if (seeded) {
-            const std::int32_t s = state[j];
-            y = static_cast<Mag16>(s +
-                                   round_div<static_cast<std::uint32_t>(Ks)>(std::int32_t{x} - s));
-        }
-        state[j] = y;
-        if (first == none && y > threshold) { first = j; }
-    }
-    return first;
-}
 
 /// The fastest kernel this CPU runs; all give identical results.
 template <std::size_t Ks, std::size_t Count>
