@@ -129,6 +129,9 @@ TEST(SensingLoop, RefusesAMismatchedOrInvalidConfiguration) {
     const batdeck::hal::StartResult refused = rig.loop.start(MeasurementConfig{});
     EXPECT_EQ(refused, StartStatus::port_refused);
     EXPECT_EQ(refused.port, PortStatus::bus_error);
+    EXPECT_TRUE(refused == PortStatus::bus_error);  // callers written against a port status
+    EXPECT_FALSE(refused == PortStatus::ok);
+    EXPECT_FALSE(r == PortStatus::ok);
     EXPECT_FALSE(rig.loop.configured());
 }
 

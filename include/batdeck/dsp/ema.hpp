@@ -28,7 +28,8 @@ class SlowTimeEma;
 /// compile-time K_s or a RoundDivider for one chosen at run time (host tools), so both
 /// pipelines run this one formula.
 template <class Divide>
-[[nodiscard]] constexpr Mag16 ema_step(Mag16 y, Mag16 x, const Divide& divide) noexcept {
+[[nodiscard, gnu::always_inline]] constexpr Mag16 ema_step(Mag16 y, Mag16 x,
+                                                           const Divide& divide) noexcept {
     const std::int32_t old = y;
     return static_cast<Mag16>(old + divide(std::int32_t{x} - old));
 }
@@ -51,7 +52,8 @@ public:
     [[nodiscard]] constexpr bool seeded() const noexcept { return seeded_; }
     /// Call after the last sample of a frame has been fed.
     constexpr void end_frame() noexcept { seeded_ = true; }
-    constexpr T seed(std::size_t i, T x) noexcept { return state_[i] = x; }
+    // Always inlined: called per sample (out of line at -Os when several loops use it).
+    [[gnu::always_inline]] constexpr T seed(std::size_t i, T x) noexcept { return state_[i] = x; }
 
     /// The filtered frame (the state after the latest frame).
     [[nodiscard]] constexpr std::span<const T, N> values() const noexcept { return state_; }
@@ -88,7 +90,9 @@ public:
     [[nodiscard]] constexpr Mag16 operator()(std::size_t i, Mag16 x) noexcept {
         return this->seeded_ ? update(i, x) : this->seed(i, x);
     }
-    constexpr Mag16 update(std::size_t i, Mag16 x) noexcept {
+    // Always inlined: a few instructions, called per sample (out of line at -Os when several
+    // loops use them).
+    [[gnu::always_inline]] constexpr Mag16 update(std::size_t i, Mag16 x) noexcept {
         return state_[i] = ema_step(
                    state_[i], x, [](std::int32_t d) constexpr noexcept {
                        return round_div<static_cast<std::uint32_t>(Ks)>(d);

@@ -71,6 +71,11 @@ struct [[nodiscard]] StartResult {
     friend constexpr bool operator==(const StartResult& r, StartStatus s) noexcept {
         return r.status == s;
     }
+    /// For callers written against a port status: `== PortStatus::ok` is ok(); another port
+    /// status matches a port that refused with it.
+    friend constexpr bool operator==(const StartResult& r, PortStatus p) noexcept {
+        return p == PortStatus::ok ? r.ok() : r.status == StartStatus::port_refused && r.port == p;
+    }
 };
 
 [[nodiscard]] constexpr const char* to_string(StartResult r) noexcept {

@@ -1,0 +1,187 @@
+#!/usr/bin/env bash
+# Measures batdeck's figures and writes them into docs/results.md, each between its markers
+#   <!-- results: NAME begin ... -->  ...  <!-- results: NAME end -->
+# with the command that produced it and the machine it ran on, so that the page cannot go stale
+# and no other file needs to repeat a figure.
+#
+#   scripts/results.sh            host benchmarks and simulator speed (a few minutes)
+#   scripts/results.sh m4         the Cortex-M4 cost report (scripts/m4-cost.sh, deterministic)
+#   scripts/results.sh host sim   any of: m4, host, sim (simulator speed), explore (the paper's
+#                                 Table I: 100 flights x 2 sensors x 2 detectors x 3 seeds; long)
+#
+# Timed figures (host, sim) are benchmark runs (Google Benchmark, Release, no -march flags); on a
+# shared machine read the ratios, which are measured in the same run.
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+JOBS="${BATDECK_JOBS:-2}"
+PY=/usr/bin/python3
+[ -x "$PY" ] || PY=python3
+PAGE=docs/results.md
+OUT=build/dev/results
+mkdir -p "$OUT"
+
+sections=("$@")
+[ "${#sections[@]}" -eq 0 ] && sections=(host sim)
+
+machine() {
+    local cpu
+    cpu=$(lscpu 2>/dev/null | sed -n 's/^Model name:[[:space:]]*//p' | head -n 1)
+    printf '%s, %s cores, %s, load average %s' "${cpu:-unknown CPU}" "$(nproc)" \
+        "$(${CXX:-g++} --version | head -n 1)" "$(cut -d' ' -f1-3 /proc/loadavg)"
+}
+
+# write_section NAME FILE: replaces the text between NAME's markers in the page with FILE
+write_section() {
+    "$PY" - "$PAGE" "$1" "$2" <<'EOF'
+import sys
+page, name, body_file = sys.argv[1:]
+begin = f"<!-- results: {name} begin (written by scripts/results.sh, do not edit) -->"
+end = f"<!-- results: {name} end -->"
+text = open(page, encoding="utf-8").read()
+if begin not in text or end not in text:
+    sys.exit(f"results.sh: {page} has no '{name}' markers")
+head, rest = text.split(begin, 1)
+_, tail = rest.split(end, 1)
+body = open(body_file, encoding="utf-8").read().strip("\n")
+open(page, "w", encoding="utf-8").write(f"{head}{begin}\n{body}\n{end}{tail}")
+EOF
+    echo "results.sh: wrote section '$1' of $PAGE"
+}
+
+bench_build() {
+    cmake --preset dev >/dev/null
+    cmake --build --preset dev --target "$@" -j "$JOBS" >/dev/null
+}
+
+# bench_table JSON BASELINE: a Markdown table of the benchmarks (smallest CPU time over the
+# repetitions, which interference can only increase) with the ratio to the BASELINE row of the
+# same run; benchmarks that report ratio counters show those instead of a time
+bench_table() {
+    "$PY" - "$1" "$2" <<'EOF'
+import json, sys
+data = json.load(open(sys.argv[1]))
+baseline = sys.argv[2]
+to_ns = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}
+
+
+def ns(b):
+    return b["cpu_time"] * to_ns[b.get("time_unit", "ns")]
+
+
+best, order = {}, []
+for b in data["benchmarks"]:
+    if b.get("run_type") == "aggregate":
+        continue
+    name = b.get("run_name", b["name"])
+    if name not in best:
+        order.append(name)
+        best[name] = b
+    elif ns(b) < ns(best[name]):
+        best[name] = b
+ratio_keys = ("plain_over_ref", "best_plain_over_ref")
+
+base = next((best[n] for n in order if n == baseline or n.startswith(baseline + "/")), None)
+print(f"| benchmark | CPU time | / `{baseline}` |" if base else "| benchmark | CPU time |")
+print("|---|---:|---:|" if base else "|---|---:|")
+notes = []
+for n in order:
+    b = best[n]
+    counters = [(k, b[k]) for k in ratio_keys if k in b]
+    if counters:
+        notes.append(f"`{n}`: " + ", ".join(f"{k} = {v:.2f}" for k, v in counters))
+        continue
+    t, unit = b["cpu_time"], b.get("time_unit", "ns")
+    cell = f"| `{n}` | {t:,.1f} {unit} |"
+    if base:
+        r = ns(b) / ns(base)
+        cell += f" {r:.2f} |" if r >= 0.01 else f" {r:.1e} |"
+    print(cell)
+if notes:
+    print()
+    print("Ratios measured inside one benchmark (interleaved batches): " + "; ".join(notes) + ".")
+EOF
+}
+
+run_bench() {  # run_bench NAME EXECUTABLE FILTER BASELINE DESCRIPTION
+    local name=$1 exe=$2 filter=$3 baseline=$4 what=$5
+    local json="$OUT/$name.json" body="$OUT/$name.md"
+    "$exe" --benchmark_filter="$filter" --benchmark_repetitions=3 \
+        --benchmark_format=json --benchmark_out="$json" --benchmark_out_format=json >/dev/null
+    {
+        echo "$what"
+        echo
+        echo "Command: \`scripts/results.sh $name\`, i.e. \`$exe\` with"
+        echo "\`--benchmark_filter='$filter' --benchmark_repetitions=3\`"
+        echo "(the smallest CPU time of the three). Machine: $(machine); $(date -u +%Y-%m-%d)."
+        echo
+        bench_table "$json" "$baseline"
+    } >"$body"
+    write_section "$name" "$body"
+}
+
+for section in "${sections[@]}"; do
+    case "$section" in
+        m4)
+            body="$OUT/m4.md"
+            {
+                echo "Command: \`scripts/m4-cost.sh\` (GCC $(arm-none-eabi-gcc -dumpversion) \`-Os\` with the"
+                echo "Crazyflie's flags, \`qemu-system-arm -M netduinoplus2\` $(qemu-system-arm --version | head -n 1 | sed 's/.*version //'),"
+                echo "a TCG plugin that counts executed instructions: deterministic, the same on every machine;"
+                echo "instructions, not cycles). $(date -u +%Y-%m-%d)."
+                echo
+                bash scripts/m4-cost.sh
+            } >"$body"
+            write_section m4 "$body"
+            ;;
+        host)
+            bench_build batdeck_bench
+            run_bench host build/dev/bench/batdeck_bench \
+                'BM_ReferencePipeline/N:340$|BM_KernelAvx2/N:340$|BM_KernelSse2/N:340$|BM_ReferencePipelinePortable/N:340$|BM_PlainLoop/N:340$|BM_ReferencePipelineFrame|BM_AdaptivePipelineFrame|BM_OaControllerStep|BM_ReferenceVsPlain_340' \
+                'BM_ReferencePipeline/N:340' \
+                "One 340-sample frame per iteration (the synthetic frames of \`bench/pipeline_bench.cpp\` and \`bench/controller_bench.cpp\`, [bench/README.md](../bench/README.md)); ratios against the reference pipeline of the same run."
+            ;;
+        sim)
+            bench_build batdeck_bench
+            run_bench sim build/dev/bench/batdeck_bench 'SimFlightMinute|SimEchoFrame' 'SimFlightMinute/0' \
+                "One simulated flight minute at 33 Hz with the full echo model in the built-in office (\`SimFlightMinute/0\`: ultrasound, \`/1\`: laser ToF) and one ultrasound measurement (\`SimEchoFrame\`), on one core; the target is a flight minute in at most 1 s."
+            ;;
+        explore)
+            bench_build batdeck-sim
+            body="$OUT/explore.md"
+            {
+                echo "Command: \`scripts/results.sh explore\`, i.e. for S = 1, 2, 3:"
+                echo "\`batdeck-sim explore --flights 100 --sensor both --detector both --seed S --no-pictures\`."
+                echo "Machine: $(machine); $(date -u +%Y-%m-%d). The figures do not depend on the machine (a seed"
+                echo "repeats a run exactly)."
+                for seed in 1 2 3; do
+                    dir="$OUT/explore-$seed"
+                    build/dev/tools/batdeck-sim explore --flights 100 --sensor both --detector both \
+                        --seed "$seed" --no-pictures --out "$dir" >"$dir.txt"
+                    echo
+                    echo "#### Seed $seed"
+                    echo
+                    # from the run's report.md: each sensor's time / distance until crash, and
+                    # the comparison of the detectors on the same flights
+                    "$PY" - "$dir/report.md" <<'EOF'
+import re, sys
+text = open(sys.argv[1], encoding="utf-8").read()
+for m in re.finditer(r"^### Random exploration, (.*?)\n.*?^\*\*(Time / distance until crash.*?)\*\*$",
+                     text, re.S | re.M):
+    print(f"- {m.group(1)}: {m.group(2)}")
+m = re.search(r"^### Fixed vs adaptive detector on the same flights\n.*?\n(\|.*?)\n\n", text,
+              re.S | re.M)
+if m:
+    print()
+    print(m.group(1).replace("|reported - true|", "\\|reported - true\\|"))
+EOF
+                done
+            } >"$body"
+            write_section explore "$body"
+            ;;
+        *)
+            echo "results.sh: unknown section '$section' (m4, host, sim, explore)" >&2
+            exit 2
+            ;;
+    esac
+done
