@@ -35,8 +35,7 @@ struct AmplitudeStressResult {
 template <std::size_t Ks>
 class AmplitudeStress {
 public:
-    using Pipeline =
-        EchoPipeline<frame_samples, SqrtfMagnitude, Mag16, Ks, 1, paper_ringdown_samples>;
+    using Pipeline = EchoPipeline<frame_samples, Ks>;
 
     explicit AmplitudeStress(std::uint64_t seed) noexcept : rng_(seed, 0xA3B1ULL) {}
     AmplitudeStress(const AmplitudeStress&) = delete;
