@@ -210,7 +210,7 @@ TEST(RealSensor, EveryPresetMatchesTheTableOverSeeds) {
             } else {
                 EXPECT_NEAR(s.echo_p10, row.p10, 0.18 * row.p10);
             }
-            EXPECT_GE(s.width, 7.0);
+            EXPECT_GE(s.width, 8.0);
             EXPECT_LE(s.width, 14.0);
         }
     }

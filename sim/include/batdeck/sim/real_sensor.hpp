@@ -110,6 +110,10 @@ struct RealSensorProfile {
     /// Fast-time smoothing of the noise (the CIC decimation): its autocorrelation is 0.81 at
     /// lag 1, 0.52 at lag 2, 0.21 at lag 3 (table: lag-1 0.8, lag-2 0.5).
     std::array<double, 5> fast_kernel{0.345, 1.095, 1.0, 1.095, 0.345};
+    /// The noise's phase is a complex Gaussian process smoothed by a box of this many samples
+    /// (an amplitude recording does not show it; assumed so that echoes keep the table's width
+    /// of 9-13 samples: a phase that turns within the echo splits it into humps).
+    std::size_t phase_smoothing_samples = 6;
 
     // --- echo ------------------------------------------------------------------------------
     /// Where the preset's echo was measured (the table's wall distance).
@@ -128,8 +132,9 @@ struct RealSensorProfile {
     /// Lag-1 correlation of that factor from frame to frame (not in the table: white).
     double echo_slow_correlation = 0.0;
     /// Width of the noiseless echo envelope at half height, samples (table: 9-13). The
-    /// envelope is flat-topped, exp(-x^4 / 2) (an 8-sample burst through the CIC filter).
-    double echo_width_samples = 16.0;
+    /// envelope is flat-topped, exp(-x^4 / 2) (an 8-sample burst through the CIC filter); 14
+    /// reads as 9-11 on the noisy frames with recording_stats.py.
+    double echo_width_samples = 14.0;
     /// Oblique walls return wider echoes: the width grows by this x (1 / cos(angle) - 1)
     /// (SPEC characterization: at 45 deg the peak comes from the closest point, weaker and
     /// wider; the factor is assumed).
@@ -164,7 +169,7 @@ struct RealSensorProfile {
         p.floor_lsb = 4456.0;
         p.reference_distance_m = 2.0;
         p.echo_lsb = 10900.0;  // table: 14,721 raw peak, p10/p50/p90 12.1k/14.8k/17.0k
-        p.echo_sigma = 0.06;
+        p.echo_sigma = 0.02;
         return p;
     }
     [[nodiscard]] static RealSensorProfile circular_horn_2_5m() {
@@ -173,7 +178,7 @@ struct RealSensorProfile {
         p.floor_lsb = 4508.0;
         p.reference_distance_m = 2.5;
         p.echo_lsb = 6700.0;  // table: 11,253 raw peak, 8.8k/11.3k/13.9k
-        p.echo_sigma = 0.17;
+        p.echo_sigma = 0.12;
         return p;
     }
     [[nodiscard]] static RealSensorProfile horizontal_horn_2m() {
@@ -183,8 +188,8 @@ struct RealSensorProfile {
         p.floor_lsb = 5670.0;
         p.reference_distance_m = 2.0;
         p.echo_lsb = 5500.0;  // table: 11,566 raw peak, 8.2k/11.6k/13.9k
-        p.echo_sigma = 0.30;
-        p.echo_sigma_up = 0.12;
+        p.echo_sigma = 0.25;
+        p.echo_sigma_up = 0.05;
         return p;
     }
     [[nodiscard]] static RealSensorProfile horizontal_horn_2_5m() {
@@ -193,7 +198,7 @@ struct RealSensorProfile {
         p.floor_lsb = 5330.0;  // table: 5,081 with the fades
         p.reference_distance_m = 2.5;
         p.echo_lsb = 4200.0;  // table: 9,614 raw peak, 2.6k/9.7k/11.5k (fades)
-        p.echo_sigma = 0.04;
+        p.echo_sigma = 0.0;
         p.fade_probability = 0.13;
         p.slow_correlation = 0.15;  // the fades pull the measured lag-1 down to ~0.05
         return p;
@@ -418,11 +423,13 @@ public:
         }
         const std::size_t n = profile_.samples;
         const std::size_t raw = n + profile_.fast_kernel.size() - 1;
+        const std::size_t raw_phase =
+            n + std::max<std::size_t>(1, profile_.phase_smoothing_samples) - 1;
         white_mag_.resize(raw);
-        white_re_.resize(raw);
-        white_im_.resize(raw);
-        for (std::size_t k = 0; k < raw; ++k) {
-            white_mag_[k] = rng_.normal();
+        white_re_.resize(raw_phase);
+        white_im_.resize(raw_phase);
+        for (std::size_t k = 0; k < raw; ++k) { white_mag_[k] = rng_.normal(); }
+        for (std::size_t k = 0; k < raw_phase; ++k) {
             white_re_[k] = rng_.normal();
             white_im_[k] = rng_.normal();
         }
@@ -484,8 +491,8 @@ public:
         if (frame_ > 0) {
             const double r = profile_.slow_correlation;
             const double q = std::sqrt(1.0 - r * r);
-            for (std::size_t k = 0; k < white_mag_.size(); ++k) {
-                white_mag_[k] = r * white_mag_[k] + q * rng_.normal();
+            for (double& w : white_mag_) { w = r * w + q * rng_.normal(); }
+            for (std::size_t k = 0; k < white_re_.size(); ++k) {
                 white_re_[k] = r * white_re_[k] + q * rng_.normal();
                 white_im_[k] = r * white_im_[k] + q * rng_.normal();
             }
@@ -516,14 +523,21 @@ public:
         // noise
         frame_buf_.assign(n, {});
         const auto& h = profile_.fast_kernel;
+        const std::size_t lp = std::max<std::size_t>(1, profile_.phase_smoothing_samples);
+        double zr = 0.0;  // running box sums of the phase process
+        double zi = 0.0;
+        for (std::size_t k = 0; k + 1 < lp; ++k) {
+            zr += white_re_[k];
+            zi += white_im_[k];
+        }
         for (std::size_t i = 0; i < n; ++i) {
             double g = 0.0;
-            double zr = 0.0;
-            double zi = 0.0;
-            for (std::size_t k = 0; k < h.size(); ++k) {
-                g += h[k] * white_mag_[i + k];
-                zr += h[k] * white_re_[i + k];
-                zi += h[k] * white_im_[i + k];
+            for (std::size_t k = 0; k < h.size(); ++k) { g += h[k] * white_mag_[i + k]; }
+            zr += white_re_[i + lp - 1];
+            zi += white_im_[i + lp - 1];
+            if (i > 0) {
+                zr -= white_re_[i - 1];
+                zi -= white_im_[i - 1];
             }
             g *= kernel_norm_;
             const double mag = std::max(0.0, profile_.floor_lsb + mean_[i]) *
