@@ -145,9 +145,9 @@ struct RealSensorProfile {
     /// The fade's gains, uniform in [min, max], on the noise and on the echo: one gain cannot
     /// give both the table's noise p10 (0.13 x the median) and echo p10 (0.27 x its median).
     double fade_noise_gain_min = 0.03;
-    double fade_noise_gain_max = 0.12;
-    double fade_echo_gain_min = 0.2;
-    double fade_echo_gain_max = 0.5;
+    double fade_noise_gain_max = 0.15;
+    double fade_echo_gain_min = 0.25;
+    double fade_echo_gain_max = 0.6;
     /// Ground truth: an echo counts as present in a frame when it lies in the frame, did not
     /// fade, and its coherent peak (after the frame's variation) is at least this x floor_lsb
     /// (the table's weakest echo, horizontal horn at 2.5 m, has a coherent peak of ~0.8 x
@@ -200,7 +200,7 @@ struct RealSensorProfile {
         p.echo_lsb = 4200.0;  // table: 9,614 raw peak, 2.6k/9.7k/11.5k (fades)
         p.echo_sigma = 0.0;
         p.fade_probability = 0.13;
-        p.slow_correlation = 0.15;  // the fades pull the measured lag-1 down to ~0.05
+        p.slow_correlation = 0.2;  // the fades pull the measured lag-1 down to ~0.05
         return p;
     }
     /// Any floor and echo / floor (as recording_stats.py measures it: median raw peak over
