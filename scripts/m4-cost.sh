@@ -7,13 +7,13 @@
 # per-sample loop.
 #
 #   scripts/m4-cost.sh            (builds preset m4, the QEMU plugin, runs, prints the table and
-#                                  writes it into bench/m4/README.md)
-#   scripts/m4-cost.sh --check    (the same, but bench/m4/README.md must already hold these
+#                                  writes it into docs/results.md, the one page of figures)
+#   scripts/m4-cost.sh --check    (the same, but docs/results.md must already hold these
 #                                  figures: what scripts/test.sh runs)
 #   BATDECK_M4_BUILD=build/mine scripts/m4-cost.sh   (preset m4 in another build directory)
 #
 # Exit status 1 when a budget of bench/m4/budgets.json is exceeded (or, with --check, when the
-# README's figures are stale).
+# results page's figures are stale).
 #
 # The counts come from a QEMU TCG plugin (bench/m4/insn_count_plugin.c, built here with the host
 # C compiler) that counts every executed guest instruction between marker stores of the image
@@ -68,4 +68,4 @@ python3 bench/m4/cost_report.py \
     --footprint-base "$BUILD/bench/m4/batdeck_m4_footprint_base.elf" \
     --footprint-adaptive "$BUILD/bench/m4/batdeck_m4_footprint_adaptive.elf" \
     --objdump arm-none-eabi-objdump --size arm-none-eabi-size \
-    --budgets bench/m4/budgets.json --readme bench/m4/README.md "${CHECK[@]}"
+    --budgets bench/m4/budgets.json --readme docs/results.md "${CHECK[@]}"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Measures batdeck's figures and writes them into docs/results.md, each between its markers
 #   <!-- results: NAME begin ... -->  ...  <!-- results: NAME end -->
+# (the Cortex-M4 section between the cost report's own markers, written by scripts/m4-cost.sh)
 # with the command that produced it and the machine it ran on, so that the page cannot go stale
 # and no other file needs to repeat a figure.
 #
@@ -123,16 +124,8 @@ run_bench() {  # run_bench NAME EXECUTABLE FILTER BASELINE DESCRIPTION
 for section in "${sections[@]}"; do
     case "$section" in
         m4)
-            body="$OUT/m4.md"
-            {
-                echo "Command: \`scripts/m4-cost.sh\` (GCC $(arm-none-eabi-gcc -dumpversion) \`-Os\` with the"
-                echo "Crazyflie's flags, \`qemu-system-arm -M netduinoplus2\` $(qemu-system-arm --version | head -n 1 | sed 's/.*version //'),"
-                echo "a TCG plugin that counts executed instructions: deterministic, the same on every machine;"
-                echo "instructions, not cycles). $(date -u +%Y-%m-%d)."
-                echo
-                bash scripts/m4-cost.sh
-            } >"$body"
-            write_section m4 "$body"
+            # the cost report writes its own section of the page (deterministic counts)
+            bash scripts/m4-cost.sh
             ;;
         host)
             bench_build batdeck_bench

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Full check: dependencies, Release build + ctest (preset dev), Cortex-M4 cross build + ctest under
 # QEMU (preset m4), the M4 cost budgets (scripts/m4-cost.sh --check: bench/m4/budgets.json, and the
-# figures of bench/m4/README.md current), ASan/UBSan build + ctest (preset asan), clang-format
+# figures of docs/results.md current), ASan/UBSan build + ctest (preset asan), clang-format
 # check. Exits non-zero on the first failure.
 #   BATDECK_CLANG_TIDY=1   also run clang-tidy over every header (slow; off by default)
 set -euo pipefail
