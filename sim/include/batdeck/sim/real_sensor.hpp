@@ -50,8 +50,11 @@
 
 namespace batdeck::sim {
 
+/// The horn in front of the sensor: the recordings' circular and horizontal horns, or a generic
+/// one.
 enum class HornKind : unsigned char { circular, horizontal, generic };
 
+/// "circular", "horizontal" or "generic".
 [[nodiscard]] constexpr const char* to_string(HornKind h) noexcept {
     switch (h) {
         case HornKind::circular: return "circular";
@@ -63,7 +66,9 @@ enum class HornKind : unsigned char { circular, horizontal, generic };
 
 /// The settings of the real-sensor model. "Table" = SPEC.md "Real sensors" (= issue 11).
 struct RealSensorProfile {
+    /// The profile's name (a preset's, e.g. "circular-2m").
     std::string name = "generic";
+    /// The horn it models.
     HornKind horn = HornKind::generic;
 
     // --- measurement ----------------------------------------------------------------------
@@ -75,22 +80,27 @@ struct RealSensorProfile {
     float frame_rate_hz = 4.8F;
 
     // --- blanking (table: samples 0-13 are blanked, at most 800-950 LSB) -------------------
+    /// Samples the sensor blanks at the start of a frame.
     std::size_t blank_samples = 14;
     /// Median of a blanked sample; with blank_log_sigma the maximum of the 14 lands at ~870.
     double blank_level_lsb = 640.0;
+    /// Spread of a blanked sample (sigma of its log-normal magnitude).
     double blank_log_sigma = 0.15;
 
     // --- ringdown tail (table: a peak of 6.4-7.9k at sample 20-29) -------------------------
     /// Coherent amplitude of the tail at its peak (the measured peak is |tail + noise|,
     /// higher: the presets are calibrated so that it lands at ~7k).
     double tail_peak_lsb = 6500.0;
+    /// Sample of the tail's peak.
     double tail_peak_index = 24.0;
     double tail_width_samples = 2.6;  ///< standard deviation of the Gaussian tail, samples
+    /// Carrier phase of the tail, radians.
     double tail_phase_rad = 0.6;
     /// The noise rises from noise_ramp_start x the floor after the blanking to the full floor
     /// at noise_ramp_end (assumed: the table's tail peak does not grow with the floor, so the
     /// noise under the tail must be lower than the floor measured from sample 30 on).
     double noise_ramp_start = 0.1;
+    /// Sample at which the noise reaches the full floor.
     std::size_t noise_ramp_end = 32;
 
     // --- noise -----------------------------------------------------------------------------
@@ -145,8 +155,11 @@ struct RealSensorProfile {
     /// The fade's gains, uniform in [min, max], on the noise and on the echo: one gain cannot
     /// give both the table's noise p10 (0.13 x the median) and echo p10 (0.27 x its median).
     double fade_noise_gain_min = 0.03;
+    /// Upper end of the fade's gain on the noise.
     double fade_noise_gain_max = 0.15;
+    /// Lower end of the fade's gain on the echo.
     double fade_echo_gain_min = 0.25;
+    /// Upper end of the fade's gain on the echo.
     double fade_echo_gain_max = 0.6;
     /// Ground truth: an echo counts as present in a frame when it lies in the frame, did not
     /// fade, and its coherent peak (after the frame's variation) is at least this x floor_lsb
@@ -172,6 +185,7 @@ struct RealSensorProfile {
         p.echo_sigma = 0.02;
         return p;
     }
+    /// The table's row: circular horn, wall at 2.5 m.
     [[nodiscard]] static RealSensorProfile circular_horn_2_5m() {
         RealSensorProfile p = circular_horn_2m();
         p.name = "circular-2.5m";
@@ -181,6 +195,7 @@ struct RealSensorProfile {
         p.echo_sigma = 0.12;
         return p;
     }
+    /// The table's row: horizontal horn, wall at 2.0 m.
     [[nodiscard]] static RealSensorProfile horizontal_horn_2m() {
         RealSensorProfile p;
         p.name = "horizontal-2m";
@@ -192,6 +207,7 @@ struct RealSensorProfile {
         p.echo_sigma_up = 0.05;
         return p;
     }
+    /// The table's row: horizontal horn, wall at 2.5 m.
     [[nodiscard]] static RealSensorProfile horizontal_horn_2_5m() {
         RealSensorProfile p = horizontal_horn_2m();
         p.name = "horizontal-2.5m";
@@ -265,8 +281,10 @@ struct RealSensorProfile {
     }
 };
 
+/// What the stand scene's wall is made of.
 enum class WallMaterial : unsigned char { concrete, glass };
 
+/// "concrete" or "glass".
 [[nodiscard]] constexpr const char* to_string(WallMaterial m) noexcept {
     return m == WallMaterial::glass ? "glass" : "concrete";
 }
@@ -277,9 +295,12 @@ struct StandScene {
     /// 0: the wall faces the sensor; 45: turned by 45 deg (issue 11: 0-45 deg). The echo then
     /// comes from the wall's closest point, at wall_distance_m x cos(angle).
     float angle_deg = 0.0F;
+    /// The wall's material.
     WallMaterial wall = WallMaterial::concrete;
+    /// Height of the sensor above the floor, metres.
     float height_m = 0.7F;
 
+    /// Empty when the scene is valid, else why not (for error messages).
     [[nodiscard]] std::string problem() const {
         if (!(wall_distance_m >= 0.1F && wall_distance_m <= 10.0F)) {
             return "wall distance must be 0.1-10 m";
@@ -294,16 +315,20 @@ struct StandScene {
 struct RealEcho {
     double distance_m = 0.0;  ///< one-way distance to the reflecting point
     double peak_lsb = 0.0;    ///< coherent peak amplitude
+    /// Carrier phase of the echo, radians.
     double phase_rad = 0.0;
     double width_samples = 10.0;  ///< at half height
     bool multipath = false;       ///< a floor-corner echo (never the truth's first echo)
     std::string obstacle;         ///< "" when unknown
+    /// Its material (empty when unknown).
     std::string material;
 };
 
 /// The ground truth of one frame.
 struct RealFrameTruth {
+    /// Index of the frame from the start of the stream.
     std::size_t frame = 0;
+    /// Its timestamp, microseconds from frame 0.
     std::uint64_t timestamp_us = 0;
     /// The first echo (nearest candidate) lies inside the frame, did not fade and is at
     /// least present_min_echo_to_floor x the floor in this frame.
@@ -316,7 +341,9 @@ struct RealFrameTruth {
     float peak_lsb = 0.0F;        ///< its coherent peak in this frame
     float fade_gain = 1.0F;       ///< < 1: the frame faded
     bool saturated = false;       ///< some sample clipped at 65535
+    /// The obstacle that returned the first echo (empty: none or unknown).
     std::string obstacle;
+    /// Its material.
     std::string material;
 };
 
@@ -325,6 +352,8 @@ struct RealFrameTruth {
 /// axis at the profile's reference distance returns profile.echo_lsb.
 class RealEchoSource {
 public:
+    /// A source for `profile` in `air`, calibrated on a concrete wall at the profile's reference
+    /// distance.
     explicit RealEchoSource(const RealSensorProfile& profile, Air air = {})
         : profile_(profile), model_(sensor_for(profile), air) {
         const Scene ref = wall_scene(profile.reference_distance_m, 90.0, "concrete", 0.7);
@@ -362,7 +391,9 @@ public:
         }
     }
 
+    /// The simulator's echo model it starts from.
     [[nodiscard]] const EchoModel& model() const noexcept { return model_; }
+    /// The calibration factor from the echo model's amplitudes to the profile's, LSB per LSB.
     [[nodiscard]] double scale() const noexcept { return scale_; }
 
 private:
@@ -615,7 +646,9 @@ public:
         return static_cast<std::uint64_t>(std::llround(
             static_cast<double>(frame_) * 1e6 / static_cast<double>(profile_.frame_rate_hz)));
     }
+    /// Frames generated so far.
     [[nodiscard]] std::size_t frames() const noexcept { return frame_; }
+    /// The profile it generates.
     [[nodiscard]] const RealSensorProfile& profile() const noexcept { return profile_; }
     /// The stand scene's echoes (empty for a stream fed per frame).
     [[nodiscard]] const std::vector<RealEcho>& echoes() const noexcept { return stand_; }

@@ -45,14 +45,17 @@ flight_poses(const Scene& scene, FlightOptions opt, double frame_rate_hz, std::s
 /// Generates the frames of a flight: one call per pose, truth included.
 class RealFlightRecorder {
 public:
+    /// A recorder of `profile` flying through `scene`, with its own random stream from `seed`.
     RealFlightRecorder(const RealSensorProfile& profile, const Scene& scene, std::uint64_t seed)
         : scene_(scene), source_(profile, scene.air), stream_(profile, seed) {}
 
+    /// The frame of the sensor at `pose` into `amplitudes`, and its truth.
     RealFrameTruth next(std::span<std::uint16_t> amplitudes, const SensorPose& pose) {
         source_.echoes(scene_, pose, echoes_);
         return stream_.next(amplitudes, echoes_);
     }
 
+    /// The stream that generates the frames (its profile and frame count).
     [[nodiscard]] const RealSensorStream& stream() const noexcept { return stream_; }
 
 private:
