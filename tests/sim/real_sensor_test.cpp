@@ -302,6 +302,26 @@ TEST(RealSensor, FlightFramesFollowTheScene) {
     EXPECT_GT(*hi - *lo, 0.2F);
 }
 
+// Issue 14: the I/Q flight's records carry the truth that `batdeck-sim record` logs.
+TEST(RealSensor, SimulatedFlightRecordsCarryTheTruth) {
+    const batdeck::sim::Scene wall = batdeck::sim::wall_scene(2.0, 90.0, "concrete");
+    batdeck::sim::FlightOptions o;
+    o.start = Eigen::Vector3d(0.0, 0.0, 0.0);
+    o.max_time_s = 2.5;  // after the start-up hover
+    o.seed = 3;
+    std::size_t seen = 0;
+    const auto r = batdeck::sim::fly(wall, o, [&](const batdeck::sim::MeasurementRecord& m) {
+        if (m.hover) { return; }
+        ++seen;
+        // the wall, 2 m ahead at the start; the drone flies towards it
+        EXPECT_LE(m.truth_distance_m, 2.05);
+        EXPECT_GT(m.truth_distance_m, 1.0);
+        EXPECT_EQ(m.truth_obstacle, 0U);
+    });
+    EXPECT_GT(seen, 5U);
+    EXPECT_GT(r.measurements, 5U);
+}
+
 TEST(RealSensor, DeterministicForASeed) {
     const RealSensorProfile p = RealSensorProfile::horizontal_horn_2_5m();
     EXPECT_EQ(generate(p, StandScene{2.5F}, 9, 20), generate(p, StandScene{2.5F}, 9, 20));

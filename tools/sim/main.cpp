@@ -724,6 +724,7 @@ int cmd_record(const Common& c, double seconds, const std::string& log_path,
     h.samples = o.measurement.samples;
     h.period_s = static_cast<double>(o.measurement.period_ms) * 1e-3;
     h.kind = batdeck::host::SampleKind::iq;
+    h.truth = true;  // version 2: every row with its ground truth (issue 14)
     h.extra = {{"source", "batdeck-sim"},
                {"scene", scene.name},
                {"seed", std::to_string(c.seed)},
@@ -736,7 +737,19 @@ int cmd_record(const Common& c, double seconds, const std::string& log_path,
     const FlightResult r =
         batdeck::sim::fly(scene, o, [&](const batdeck::sim::MeasurementRecord& m) {
             if (status != batdeck::host::WriteStatus::ok) { return; }
-            status = writer.write(m.t_s, m.iq);
+            batdeck::host::LogTruth truth;
+            if (std::isfinite(m.truth_distance_m)) {
+                truth.echo_present = true;
+                truth.distance_m = std::round(m.truth_distance_m * 1e4) / 1e4;
+                if (m.truth_obstacle == Scene::floor_index) {
+                    truth.obstacle = "floor";
+                    truth.material = scene.floor().name;
+                } else if (m.truth_obstacle < scene.obstacles.size()) {
+                    truth.obstacle = scene.obstacles[m.truth_obstacle].name;
+                    truth.material = scene.material_of(m.truth_obstacle).name;
+                }
+            }
+            status = writer.write(m.t_s, m.iq, truth);
             ++rows;
         });
     if (status != batdeck::host::WriteStatus::ok || !writer.flush()) {

@@ -147,6 +147,11 @@ struct MeasurementRecord {
     bool target = false;
     /// Its distance, metres.
     double distance_m = 0.0;
+    /// Ground truth (ultrasound): the nearest echo of at least the truth level
+    /// (FlightOptions::truth_level_lsb) the scene really returned, one-way metres; +inf when
+    /// none. Its obstacle: an index into the scene's obstacles, or Scene::floor_index.
+    double truth_distance_m = std::numeric_limits<double>::infinity();
+    std::size_t truth_obstacle = Scene::floor_index;
     /// The commanded forward velocity, m/s.
     float forward_mps = 0.0F;
     /// The commanded yaw rate, degrees per second.
@@ -359,6 +364,12 @@ template <class Pipeline>
             rec.iq = port.frame();
             rec.target = step.fresh() && step.detection.has_target();
             rec.distance_m = step.detection.distance_m;
+            for (const Echo& e : port.echoes()) {
+                if (std::abs(e.amplitude) >= truth_level && e.distance_m < rec.truth_distance_m) {
+                    rec.truth_distance_m = e.distance_m;
+                    rec.truth_obstacle = e.obstacle;
+                }
+            }
             if (!hover) {
                 // the truth: the nearest echo the scene really returned
                 DetectionTruth& t = res.truth;
