@@ -101,6 +101,26 @@ endif()
 # Host-only parts.
 # ---------------------------------------------------------------------------------------------
 if(BATDECK_HOST_BUILD)
+    # The Python module (python/): on by default when Debian's Python headers, numpy and
+    # pybind11 are found (off under the sanitizers: an instrumented module cannot be imported
+    # by an uninstrumented interpreter).
+    if(PROJECT_IS_TOP_LEVEL AND NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+        set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python of the batdeck module")
+    endif()
+    find_package(Python3 COMPONENTS Interpreter Development.Module NumPy QUIET)
+    if(Python3_FOUND)
+        find_package(pybind11 CONFIG QUIET)
+    endif()
+    set(_batdeck_python_default OFF)
+    if(PROJECT_IS_TOP_LEVEL AND Python3_FOUND AND pybind11_FOUND AND NOT BATDECK_SANITIZE)
+        set(_batdeck_python_default ON)
+    endif()
+    option(BATDECK_BUILD_PYTHON "Build the Python module batdeck (pybind11, numpy)"
+           ${_batdeck_python_default})
+    if(BATDECK_BUILD_PYTHON AND (NOT Python3_FOUND OR NOT pybind11_FOUND))
+        message(FATAL_ERROR "BATDECK_BUILD_PYTHON needs the Python headers, numpy and "
+                            "pybind11 (Debian: python3-dev python3-numpy pybind11-dev)")
+    endif()
     if(BATDECK_BUILD_TESTS)
         enable_testing()
         add_subdirectory(tests)
@@ -117,6 +137,9 @@ if(BATDECK_HOST_BUILD)
     endif()
     if(BATDECK_BUILD_EXAMPLES)
         add_subdirectory(examples)
+    endif()
+    if(BATDECK_BUILD_PYTHON)
+        add_subdirectory(python)
     endif()
     # libFuzzer targets of the recording readers (scripts/fuzz.sh); independent of the tests
     if(BATDECK_BUILD_FUZZERS)

@@ -1,7 +1,12 @@
 # Driver of the consumer.* ctest tests (cmake -P). Always starts from an empty directory.
 #
-#   MODE=install   BUILD_DIR PREFIX [CONFIG]
-#       cmake --install <BUILD_DIR> --prefix <PREFIX>
+#   MODE=install   BUILD_DIR PREFIX [CONFIG] [TOOLS] [PYTHON]
+#       cmake --install <BUILD_DIR> --prefix <PREFIX>; with TOOLS the tools must be in bin/ and
+#       the example data in share/batdeck, with PYTHON the module in the Python site directory
+#   MODE=replay    PREFIX
+#       the installed batdeck-replay on the installed example recording
+#   MODE=python    PREFIX PYTHON_EXECUTABLE
+#       the installed module, imported from the prefix, reads and runs the installed example
 #   MODE=consume   SOURCE_DIR BINARY_DIR GENERATOR CXX_COMPILER CONSUMER_MODE [MAKE_PROGRAM]
 #                  [CONFIG] [PREFIX (find_package)] [BATDECK_SOURCE_DIR (add_subdirectory)]
 #       configures and builds the consumer project in SOURCE_DIR, then runs its executable.
@@ -30,6 +35,61 @@ if(MODE STREQUAL "install")
             message(FATAL_ERROR "consumer: ${PREFIX}/${f} was not installed")
         endif()
     endforeach()
+    if(TOOLS)
+        foreach(f bin/batdeck-replay bin/batdeck-make-recording share/batdeck/synthetic-flight.log
+                  share/batdeck/scenes/office.json)
+            if(NOT EXISTS "${PREFIX}/${f}")
+                message(FATAL_ERROR "consumer: ${PREFIX}/${f} was not installed")
+            endif()
+        endforeach()
+    endif()
+    if(PYTHON)
+        file(GLOB module "${PREFIX}/lib/python3*/*-packages/batdeck/__init__.py")
+        file(GLOB extension "${PREFIX}/lib/python3*/*-packages/batdeck/_batdeck*")
+        if(NOT module OR NOT extension)
+            message(FATAL_ERROR "consumer: the Python module was not installed under ${PREFIX}/lib")
+        endif()
+        message(STATUS "consumer: Python module ${module}")
+    endif()
+    return()
+endif()
+
+if(MODE STREQUAL "replay")
+    set(exe "${PREFIX}/bin/batdeck-replay")
+    set(recording "${PREFIX}/share/batdeck/synthetic-flight.log")
+    message(STATUS "consumer: ${exe} ${recording}")
+    execute_process(COMMAND "${exe}" "${recording}" RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                    ERROR_VARIABLE err)
+    if(NOT rc EQUAL 0)
+        message(FATAL_ERROR "consumer: the installed batdeck-replay failed (${rc}):\n${err}")
+    endif()
+    if(NOT out MATCHES "^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode\n0,0.000,224,"
+       OR NOT err MATCHES "frames 200 over 5.97 s: target 161")
+        message(FATAL_ERROR "consumer: unexpected output of the installed batdeck-replay:\n${err}")
+    endif()
+    message(STATUS "consumer: ${err}")
+    return()
+endif()
+
+if(MODE STREQUAL "python")
+    file(GLOB site "${PREFIX}/lib/python3*/*-packages")
+    file(REAL_PATH "${PREFIX}" real_prefix)
+    set(script [=[
+import os, sys
+import batdeck
+prefix = os.path.realpath(sys.argv[1])
+assert os.path.realpath(batdeck.__file__).startswith(prefix + os.sep), batdeck.__file__
+rec = batdeck.read_recording(os.path.join(prefix, "share", "batdeck", "synthetic-flight.log"))
+out = batdeck.ReferencePipeline().process_recording(rec.frames)
+assert len(rec) == 200 and out.target.sum() == 162, (len(rec), out.target.sum())
+print("batdeck from", batdeck.__file__, ":", int(out.target.sum()), "detections in", len(rec))
+]=])
+    execute_process(COMMAND "${CMAKE_COMMAND}" -E env "PYTHONPATH=${site}" PYTHONDONTWRITEBYTECODE=1
+                            "${PYTHON_EXECUTABLE}" -c "${script}" "${real_prefix}"
+                    RESULT_VARIABLE rc)
+    if(NOT rc EQUAL 0)
+        message(FATAL_ERROR "consumer: the installed Python module failed (${rc})")
+    endif()
     return()
 endif()
 

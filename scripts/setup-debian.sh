@@ -25,6 +25,12 @@ PACKAGES=(
     libfontconfig-dev
     pkg-config
     fonts-dejavu-core
+    # the Python module (python/) and its tests, the plotting example (examples/python/)
+    python3-dev
+    python3-numpy
+    pybind11-dev
+    python3-pytest
+    python3-matplotlib
     # Cortex-M4 (STM32F405) cross build and emulation: preset m4, scripts/m4-cost.sh
     gcc-arm-none-eabi
     libnewlib-arm-none-eabi

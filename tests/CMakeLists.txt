@@ -247,7 +247,22 @@ if(BATDECK_TEST_CONSUMER AND BATDECK_INSTALL AND EXISTS "${BATDECK_INCLUDE_DIR}/
 
     add_test(NAME consumer.install
         COMMAND "${CMAKE_COMMAND}" -DMODE=install "-DBUILD_DIR=${CMAKE_BINARY_DIR}"
-                "-DPREFIX=${prefix}" "-DCONFIG=$<CONFIG>" -P "${driver}")
+                "-DPREFIX=${prefix}" "-DCONFIG=$<CONFIG>" "-DTOOLS=${BATDECK_BUILD_TOOLS}"
+                "-DPYTHON=${BATDECK_BUILD_PYTHON}" -P "${driver}")
+    set(_installed_checks consumer.find_package)
+    if(BATDECK_BUILD_TOOLS)
+        # the installed batdeck-replay on the installed example recording
+        add_test(NAME consumer.installed_replay
+            COMMAND "${CMAKE_COMMAND}" -DMODE=replay "-DPREFIX=${prefix}" -P "${driver}")
+        list(APPEND _installed_checks consumer.installed_replay)
+    endif()
+    if(BATDECK_BUILD_PYTHON)
+        # the installed Python module, imported from the prefix, on the installed example
+        add_test(NAME consumer.installed_python
+            COMMAND "${CMAKE_COMMAND}" -DMODE=python "-DPREFIX=${prefix}"
+                    "-DPYTHON_EXECUTABLE=${Python3_EXECUTABLE}" -P "${driver}")
+        list(APPEND _installed_checks consumer.installed_python)
+    endif()
     add_test(NAME consumer.find_package
         COMMAND "${CMAKE_COMMAND}" -DMODE=consume -DCONSUMER_MODE=find_package ${common}
                 "-DBINARY_DIR=${CMAKE_BINARY_DIR}/consumer-find_package" "-DPREFIX=${prefix}"
@@ -258,8 +273,8 @@ if(BATDECK_TEST_CONSUMER AND BATDECK_INSTALL AND EXISTS "${BATDECK_INCLUDE_DIR}/
                 "-DBATDECK_SOURCE_DIR=${PROJECT_SOURCE_DIR}" -P "${driver}")
 
     set_tests_properties(consumer.install PROPERTIES FIXTURES_SETUP batdeck_installed)
-    set_tests_properties(consumer.find_package PROPERTIES FIXTURES_REQUIRED batdeck_installed)
-    set_tests_properties(consumer.install consumer.find_package consumer.add_subdirectory
+    set_tests_properties(${_installed_checks} PROPERTIES FIXTURES_REQUIRED batdeck_installed)
+    set_tests_properties(consumer.install consumer.add_subdirectory ${_installed_checks}
         PROPERTIES LABELS consumer TIMEOUT 600)
 endif()
 

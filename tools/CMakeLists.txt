@@ -184,8 +184,39 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
                     -DEXPECT_EXIT=nonzero
                     "-DEXPECT_STDERR=bad-scene.json: obstacles\\[0\\].material: unknown material"
                     -P ${_expect})
+        # the flown paths as CSV beside the pictures
+        add_test(NAME sim.paths_csv
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND}
+                    "-DARGS=-E;cat;${_sim_out}/paths-us.csv;${_sim_out}/flights/tof-02.csv"
+                    -DEXPECT_EXIT=0
+                    "-DEXPECT_STDOUT=^flight,t_s,x_m,y_m,yaw_deg,detected_m\n1,0.000,[-0-9.]+,[-0-9.]+,[-0-9.]+,.*\n2,[0-9.]+,.*t_s,x_m,y_m,yaw_deg,detected_m\n0.000,"
+                    -P ${_expect})
+        set_tests_properties(sim.explore_small PROPERTIES FIXTURES_SETUP sim_explore_small)
+        set_tests_properties(sim.paths_csv PROPERTIES FIXTURES_REQUIRED sim_explore_small)
+        # output folders are created; the floor plan is drawn (metre axes, scale bar)
+        set(_sim_new "${CMAKE_CURRENT_BINARY_DIR}/sim-new-folder")
+        file(REMOVE_RECURSE "${_sim_new}")
+        add_test(NAME sim.scene_creates_folders
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=scene;--write;${_sim_new}/a/office.json;--png;${_sim_new}/b/office.png"
+                    -DEXPECT_EXIT=0 -DEXPECT_PNG=${_sim_new}/b/office.png
+                    "-DCOMPARE=${_sim_new}/a/office.json|${_data}/scenes/office.json"
+                    -P ${_expect})
+        # nothing detected reads "—", not "0/N (0.00 m)"
+        add_test(NAME sim.characterize_dash_when_nothing_detected
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=characterize;--measurements;3;--out;${CMAKE_CURRENT_BINARY_DIR}/sim-char-out"
+                    -DEXPECT_EXIT=0 "-DEXPECT_STDOUT=0/3 \\(—\\)"
+                    -P ${_expect})
+        # 8-bit options print as numbers in every tool's --help
+        add_test(NAME sim.help_shows_numbers
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim> "-DARGS=explore;--help"
+                    -DEXPECT_EXIT=0 "-DEXPECT_STDOUT=--flights INT:INT in \\[1 - 100000\\]=10"
+                    -P ${_expect})
         set_tests_properties(sim.explore_small sim.record_then_replay sim.replay_of_recording
                              sim.office_scene_file sim.scene_error_names_file_and_field
+                             sim.paths_csv sim.scene_creates_folders
+                             sim.characterize_dash_when_nothing_detected sim.help_shows_numbers
             PROPERTIES LABELS sim TIMEOUT 300)
     endif()
 endif()

@@ -96,6 +96,47 @@ void draw_scene(const plot::Canvas& c, const Scene& s, const Plan& p) {
     }
 }
 
+// Metre ticks along the plan's bottom and left edges and a 1 m scale bar in its lower right
+// corner, so distances can be read off the floor plan.
+void draw_metre_axes(const plot::Canvas& c, const Plan& p) {
+    cairo_t* cr = c.cr();
+    const double left = p.px(p.xmin);
+    const double right = p.px(p.xmax);
+    const double top = p.py(p.ymax);
+    const double bottom = p.py(p.ymin);
+    const double span = std::max(p.xmax - p.xmin, p.ymax - p.ymin);
+    const double step = span > 24.0 ? 5.0 : span > 12.0 ? 2.0 : 1.0;
+    c.set({0.35, 0.35, 0.35, 1.0});
+    cairo_set_line_width(cr, 1.0);
+    cairo_rectangle(cr, left, top, right - left, bottom - top);
+    cairo_stroke(cr);
+    for (double x = std::ceil(p.xmin / step) * step; x <= p.xmax + 1e-9; x += step) {
+        cairo_move_to(cr, p.px(x), bottom);
+        cairo_line_to(cr, p.px(x), bottom + 5);
+        cairo_stroke(cr);
+        c.text(p.px(x), bottom + 17, plot::fmt_tick(x == 0.0 ? 0.0 : x), 10, 0.5);  // no "-0"
+    }
+    for (double y = std::ceil(p.ymin / step) * step; y <= p.ymax + 1e-9; y += step) {
+        cairo_move_to(cr, left - 5, p.py(y));
+        cairo_line_to(cr, left, p.py(y));
+        cairo_stroke(cr);
+        c.text(left - 7, p.py(y) + 4, plot::fmt_tick(y == 0.0 ? 0.0 : y), 10, 1.0);
+    }
+    c.text(right, bottom + 31, "x [m]", 10, 1.0);
+    c.text(left - 7, top - 6, "y [m]", 10, 1.0);
+    // the scale bar: 1 m, black on a white box
+    const double x1 = p.px(p.xmax) - 14;
+    const double x0 = x1 - p.scale;
+    const double y = p.py(p.ymin) - 16;
+    c.set({1, 1, 1, 0.85});
+    cairo_rectangle(cr, x0 - 6, y - 20, x1 - x0 + 12, 28);
+    cairo_fill(cr);
+    c.set({0.05, 0.05, 0.05, 1.0});
+    cairo_rectangle(cr, x0, y - 3, x1 - x0, 5);
+    cairo_fill(cr);
+    c.text(0.5 * (x0 + x1), y - 7, "1 m", 10, 0.5, true);
+}
+
 Plan plan_for(const Scene& s, double width_px, double height_px, double margin) {
     Plan p{};
     p.xmin = s.area_min.x() - 0.4;
@@ -113,7 +154,7 @@ Plan plan_for(const Scene& s, double width_px, double height_px, double margin) 
 
 bool draw_paths(const Scene& scene, const std::vector<const batdeck::sim::FlightResult*>& flights,
                 const std::string& title, const std::string& png) {
-    const double margin = 40.0;
+    const double margin = 46.0;
     Plan p = plan_for(scene, 1100.0, 900.0, margin);
     const int w = static_cast<int>((p.xmax - p.xmin) * p.scale + 2 * margin);
     const int h = static_cast<int>((p.ymax - p.ymin) * p.scale + 2 * margin + 110);
@@ -121,6 +162,7 @@ bool draw_paths(const Scene& scene, const std::vector<const batdeck::sim::Flight
     p.oy = margin + 10;
     cairo_t* cr = c.cr();
     draw_scene(c, scene, p);
+    draw_metre_axes(c, p);
     for (std::size_t i = 0; i < flights.size(); ++i) {
         const auto& f = *flights[i];
         const plot::Color col = plot::palette(i);
@@ -179,8 +221,7 @@ bool draw_paths(const Scene& scene, const std::vector<const batdeck::sim::Flight
         std::string line;
         for (std::size_t i = 0; i < flights.size() && i < 12; ++i) {
             const auto& f = *flights[i];
-            line +=
-                fmt::format("{}{}: {}  ", i == 0 ? "" : "", i + 1, f.crashed ? f.cause : "battery");
+            line += fmt::format("{}{}: {}  ", i == 0 ? "" : "", i + 1, f.cause);
         }
         c.text(margin, ly + 42, line, 10);
     }

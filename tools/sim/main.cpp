@@ -28,6 +28,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -69,7 +70,13 @@ void ensure_dir(const std::string& d) {
     if (ec) { throw std::runtime_error(d + ": cannot create the directory: " + ec.message()); }
 }
 
+// The folder a file goes into, created when missing (`--write d/x.json` with no d yet).
+void ensure_parent(const fs::path& p) {
+    if (p.has_parent_path()) { ensure_dir(p.parent_path().string()); }
+}
+
 void write_text(const fs::path& p, const std::string& text) {
+    ensure_parent(p);
     std::ofstream out(p, std::ios::binary);
     out << text;
     if (!out) { throw std::runtime_error(p.string() + ": cannot write"); }
@@ -86,6 +93,21 @@ std::string read_text(const fs::path& p) {
 std::string minsec(double s) {
     const auto total = static_cast<long>(std::lround(s));
     return fmt::format("{}'{:02}\"", total / 60, total % 60);
+}
+
+// A flown path as CSV: one row per path point (every 0.1 s and the end), metres and degrees;
+// detected_m is empty where nothing was detected. `flight` > 0 adds a flight column.
+std::string path_csv(const FlightResult& r, std::size_t flight, bool header) {
+    std::string out = header ? (flight > 0 ? "flight,t_s,x_m,y_m,yaw_deg,detected_m\n"
+                                           : "t_s,x_m,y_m,yaw_deg,detected_m\n")
+                             : std::string();
+    for (const batdeck::sim::PathPoint& p : r.path) {
+        if (flight > 0) { out += fmt::format("{},", flight); }
+        out += fmt::format(
+            "{:.3f},{:.4f},{:.4f},{:.2f},{}\n", p.t_s, p.x, p.y, p.yaw * 180.0 / std::numbers::pi,
+            std::isfinite(p.detected_m) ? fmt::format("{:.3f}", p.detected_m) : std::string());
+    }
+    return out;
 }
 
 std::string csv_field(const std::string& s) {
@@ -279,7 +301,7 @@ std::string counts(const std::map<std::string, std::size_t>& m) {
 }
 
 std::string percent(std::size_t part, std::size_t whole) {
-    return whole == 0 ? std::string("-")
+    return whole == 0 ? std::string("\u2014")
                       : fmt::format("{:.2f} %",
                                     100.0 * static_cast<double>(part) / static_cast<double>(whole));
 }
@@ -366,7 +388,7 @@ std::string detector_comparison(const std::vector<FlightResult>& fx,
     add("obstacle < 0.8 m not reported (% of such measurements)",
         percent(f.truth.near_missed, f.truth.near), percent(a.truth.near_missed, a.truth.near));
     const auto err = [](const batdeck::sim::DetectionTruth& t) {
-        return t.matched == 0 ? std::string("-")
+        return t.matched == 0 ? std::string("\u2014")
                               : fmt::format("{:.1f} cm", 100.0 * t.abs_error_sum /
                                                              static_cast<double>(t.matched));
     };
@@ -436,6 +458,7 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
                                   "(the adaptive detector's calibration)");
     std::map<std::string, Summary> sums;
     std::map<std::string, std::vector<FlightResult>> flown;
+    std::string path_files;
     const auto t0 = std::chrono::steady_clock::now();
     for (const Series& series : all) {
         const std::vector<FlightResult> rs = run_flights(scene, series, c, e);
@@ -458,6 +481,11 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
         }
         fmt::print("{}\n", table(series, rs, s, scene.name, c.seed, false));
         md += table(series, rs, s, scene.name, c.seed, true) + "\n";
+        // the flown paths as numbers, beside the pictures
+        std::string paths;
+        for (std::size_t i = 0; i < rs.size(); ++i) { paths += path_csv(rs[i], i + 1, i == 0); }
+        write_text(fs::path(c.out) / fmt::format("paths-{}.csv", series.tag()), paths);
+        path_files += fmt::format(", paths-{}.csv", series.tag());
         if (e.pictures) {
             std::vector<const FlightResult*> ptrs;
             for (const auto& r : rs) { ptrs.push_back(&r); }
@@ -470,6 +498,9 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
             std::string links;
             for (std::size_t i = 0; i < rs.size(); ++i) {
                 const std::string one = fmt::format("flights/{}-{:02}.png", series.tag(), i + 1);
+                write_text(fs::path(c.out) /
+                               fmt::format("flights/{}-{:02}.csv", series.tag(), i + 1),
+                           path_csv(rs[i], 0, true));
                 batdeck_sim::draw_paths(
                     scene, {&rs[i]},
                     fmt::format("{}, flight {}: {:.0f} s, {:.1f} m, {}", series.title(), i + 1,
@@ -481,7 +512,9 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
                     (fs::path(c.out) / one).string());
                 links += fmt::format("{}[{}]({})", i == 0 ? "" : " \u00B7 ", i + 1, one);
             }
-            md += fmt::format("![{} paths]({})\n\nEach flight: {}\n\n", series.tag(), name, links);
+            md += fmt::format("![{} paths]({})\n\nEach flight: {} (the paths as numbers: "
+                              "paths-{}.csv, flights/{}-NN.csv)\n\n",
+                              series.tag(), name, links, series.tag(), series.tag());
         }
         flown[series.tag()] = rs;
     }
@@ -527,7 +560,7 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     fmt::print(stderr, "explore: {:.1f} s wall clock\n", wall);
     write_text(fs::path(c.out) / "results.csv", csv);
-    std::string written = "results.csv";
+    std::string written = "results.csv" + path_files;
     if (sums.count("us-adaptive")) {
         write_text(fs::path(c.out) / "results-adaptive.csv", csv_adaptive);
         written += ", results-adaptive.csv";
@@ -590,8 +623,11 @@ int cmd_characterize(const Common& c, std::size_t measurements) {
         std::string mdl = fmt::format("| {:.1f} m |", o.distances[di]);
         for (const auto& s : all) {
             const auto& p = s.points[di];
-            const std::string cell = fmt::format("{:>3}/{} ({:.2f} m)", p.detected, p.measurements,
-                                                 p.any_target > 0 ? p.mean_detected_m : 0.0);
+            // "—": no first peak at all, so no mean distance
+            const std::string cell =
+                p.any_target > 0 ? fmt::format("{:>3}/{} ({:.2f} m)", p.detected, p.measurements,
+                                               p.mean_detected_m)
+                                 : fmt::format("{:>3}/{} (\u2014)", p.detected, p.measurements);
             line += " | " + fmt::format("{:>18}", cell);
             mdl += fmt::format(" {}/{} at {:.2f} m |", p.detected, p.measurements, p.closest_m);
         }
@@ -750,7 +786,10 @@ int cmd_scene(const Common& c, const std::string& write, const std::string& png)
         fmt::print(stderr, "wrote {} ({} obstacles)\n", write, scene.obstacles.size());
     }
     if (!png.empty()) {
-        batdeck_sim::draw_paths(scene, {}, scene.name, png);
+        ensure_parent(png);
+        if (!batdeck_sim::draw_paths(scene, {}, scene.name, png)) {
+            throw std::runtime_error(png + ": cannot write the picture");
+        }
         fmt::print(stderr, "wrote {}\n", png);
     }
     if (write.empty() && png.empty()) {

@@ -1,0 +1,186 @@
+# SPDX-License-Identifier: Apache-2.0
+"""batdeck in Python: the firmware's echo pipelines and obstacle-avoidance controller, the
+recording formats and the simulator, on the same C++ code (so the same bits) as the firmware and
+batdeck-replay.
+
+    import batdeck
+    rec = batdeck.read_recording("examples/data/synthetic-flight.log")
+    out = batdeck.ReferencePipeline().process_recording(rec.frames, keep_filtered=True)
+    out.distance_m[out.target]        # the detections, metres
+
+I/Q frames are int16 (q, i) pairs in SonicLib's order, shape (N, 2) or (frames, N, 2);
+on-sensor amplitudes are uint16, shape (N,) or (frames, N). A refused recording raises
+batdeck.ParseError, whose message is ``file:line:column: reason``.
+"""
+
+from __future__ import annotations
+
+import os as _os
+
+from . import _batdeck
+from ._batdeck import (  # noqa: F401  (the public API)
+    AdaptivePipeline,
+    Controller,
+    Detection,
+    FrameStatus,
+    LogWriter,
+    OaMode,
+    ParseError,
+    ReferencePipeline,
+    RuntimePipeline,
+    Setpoint,
+    magnitude,
+    sim,
+    write_amplitude_csv,
+    write_iq_csv,
+)
+
+__all__ = [
+    "AdaptivePipeline",
+    "Controller",
+    "Detection",
+    "FrameStatus",
+    "LogWriter",
+    "OaMode",
+    "ParseError",
+    "Recording",
+    "RecordingReader",
+    "ReferencePipeline",
+    "Results",
+    "RuntimePipeline",
+    "Setpoint",
+    "magnitude",
+    "read_recording",
+    "sim",
+    "status_names",
+    "write_amplitude_csv",
+    "write_iq_csv",
+]
+
+#: FrameStatus codes (the ``status`` arrays) to names: status_names[out.status]
+status_names = tuple(s.name for s in sorted(FrameStatus.__members__.values(), key=int))
+
+
+class Results(dict):
+    """A dict of per-frame arrays whose keys are also attributes (out.distance_m)."""
+
+    def __getattr__(self, key):
+        try:
+            return self[key]
+        except KeyError:
+            raise AttributeError(key) from None
+
+
+def _results(method):
+    def wrapped(self, *args, **kwargs):
+        return Results(method(self, *args, **kwargs))
+
+    wrapped.__doc__ = method.__doc__
+    wrapped.__name__ = method.__name__
+    return wrapped
+
+
+for _cls in (ReferencePipeline, AdaptivePipeline, RuntimePipeline):
+    _cls.process_recording = _results(_cls.process_recording)
+Controller.run = _results(Controller.run)
+
+
+class Recording:
+    """A whole recording: ``frames`` ((frames, N, 2) int16 or (frames, N) uint16), ``t_s``
+    (float64 seconds, None for a CSV), ``line`` (each frame's line in the file), ``kind``
+    ("iq" or "amp"), ``format`` ("amp", "iq" or "log"), ``samples`` and ``header`` (a batdeck
+    log's settings as a dict, None for a CSV)."""
+
+    def __init__(self, d):
+        self.format = d["format"]
+        self.kind = d["kind"]
+        self.samples = d["samples"]
+        self.name = d["name"]
+        self.frames = d["frames"]
+        self.t_s = d["t_s"]
+        self.line = d["line"]
+        self.header = d["header"]
+
+    def __len__(self):
+        return len(self.frames)
+
+    def times(self, period_s=None):
+        """Seconds of each frame: the log's timestamps relative to the first, or frame index x
+        period (the header's, or `period_s`, default 0.03 s) for a CSV."""
+        import numpy as np
+
+        if self.t_s is not None:
+            return self.t_s - self.t_s[0] if len(self.t_s) else self.t_s
+        if period_s is None:
+            period_s = self.header["period_s"] if self.header else 0.03
+        return np.arange(len(self.frames)) * period_s
+
+    def __repr__(self):
+        return (f"Recording({self.name!r}: {len(self)} frames of {self.samples} "
+                f"{'I/Q pairs' if self.kind == 'iq' else 'amplitudes'}, {self.format})")
+
+
+def _sniff(path, samples, text=None):
+    """The format of a recording: a log by its first line, a CSV by its first row's value
+    count (as batdeck-replay --format auto)."""
+    if text is None:
+        with open(path, "rb") as f:
+            lines = f.read(1 << 20).decode("utf-8", "replace").splitlines()
+    else:
+        lines = text[: 1 << 20].splitlines()
+    for k, line in enumerate(lines):
+        if k == 0 and line.startswith("# batdeck-log"):
+            return "log"
+        s = line.strip(" \t\r")
+        if not s or s.startswith("#"):
+            continue
+        values = s.count(",") + 1 - (1 if s.endswith(",") else 0)
+        if values == samples:
+            return "amp"
+        if values == 2 * samples:
+            return "iq"
+        raise ParseError(f"{path}: cannot tell the format: the first row holds {values} "
+                         f"values, neither {samples} (amp) nor {2 * samples} (iq); pass format= "
+                         f"and samples=")
+    return "amp"  # no data rows: zero frames
+
+
+def read_recording(path, format="auto", samples=340, text=None):
+    """Reads a whole recording (amplitude CSV, IQ CSV or batdeck log) into numpy arrays.
+
+    `format` is "auto" (a log by its header, a CSV by its value count), "amp", "iq" or "log";
+    `samples` is N for a CSV (a log's header carries it). With `text`, the recording is that
+    string and `path` only names it in messages. Raises ParseError on a malformed file."""
+    path = _os.fspath(path)
+    if format == "auto":
+        format = _sniff(path, samples, text)
+    if text is not None:
+        return Recording(_batdeck._read_text(text, path, format, samples))
+    return Recording(_batdeck._read(path, format, samples))
+
+
+class RecordingReader:
+    """Frame by frame over a recording (constant memory): iterating yields dicts with index,
+    line, t_s (None for a CSV) and data ((N, 2) int16 or (N,) uint16)."""
+
+    def __init__(self, path, format="auto", samples=340):
+        path = _os.fspath(path)
+        if format == "auto":
+            format = _sniff(path, samples)
+        self._reader = _batdeck._Reader(path, format, samples)
+        self.format = format
+
+    def __iter__(self):
+        return self._reader
+
+    @property
+    def kind(self):
+        return self._reader.kind
+
+    @property
+    def samples(self):
+        return self._reader.samples
+
+    @property
+    def header(self):
+        return self._reader.header

@@ -1,0 +1,83 @@
+// SPDX-License-Identifier: Apache-2.0
+// Shared pieces of the batdeck Python module: array checks, the ParseError exception.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <batdeck/core/iq_sample.hpp>
+#include <batdeck/host/parse_error.hpp>
+
+namespace batdeck_python {
+
+namespace py = pybind11;
+
+void bind_pipelines(py::module_& m);
+void bind_controller(py::module_& m);
+void bind_recordings(py::module_& m);
+void bind_sim(py::module_& m);
+
+/// Raises batdeck.ParseError (a ValueError) with the `file:line:column: reason` text and the
+/// fields as attributes. Needs the GIL.
+[[noreturn]] void raise_parse_error(const batdeck::host::ParseError& e);
+
+/// Frames of one kind, C-contiguous (a view of the caller's array when it already is).
+template <class T>
+using carray = py::array_t<T, py::array::c_style | py::array::forcecast>;
+
+/// What a frame or a recording holds.
+enum class Samples : std::uint8_t { iq, amplitudes, magnitudes };
+
+/// The sample kind of `a` by dtype and shape: int16 (.., N, 2) pairs are I/Q, uint16 are
+/// amplitudes, float32 magnitudes. `frame_dims` is 1 for a frame, 2 for a recording (plus the
+/// pair axis for I/Q). Throws TypeError / ValueError with the reason otherwise.
+inline Samples kind_of(const py::array& a, py::ssize_t frame_dims, const char* what) {
+    const auto nd = a.ndim();
+    if (a.dtype().is(py::dtype::of<std::int16_t>())) {
+        if (nd != frame_dims + 1 || a.shape(nd - 1) != 2) {
+            throw py::value_error(std::string(what) + ": int16 I/Q samples need the shape " +
+                                  (frame_dims == 1 ? "(N, 2)" : "(frames, N, 2)") +
+                                  " of (q, i) pairs");
+        }
+        return Samples::iq;
+    }
+    const bool amp = a.dtype().is(py::dtype::of<std::uint16_t>());
+    const bool mag = a.dtype().is(py::dtype::of<float>());
+    if (!amp && !mag) {
+        throw py::type_error(std::string(what) +
+                             ": expected int16 (q, i) pairs, uint16 "
+                             "amplitudes or float32 magnitudes, got dtype " +
+                             py::str(a.dtype()).cast<std::string>() +
+                             " (convert with .astype() after checking the range)");
+    }
+    if (nd != frame_dims) {
+        throw py::value_error(std::string(what) + ": " +
+                              (amp ? "uint16 amplitudes" : "float32 magnitudes") +
+                              " need the shape " + (frame_dims == 1 ? "(N,)" : "(frames, N)"));
+    }
+    return amp ? Samples::amplitudes : Samples::magnitudes;
+}
+
+/// A numpy array that owns a vector's storage (no copy).
+template <class T>
+py::array_t<T> to_numpy(std::vector<T>&& v, std::vector<py::ssize_t> shape) {
+    auto* owner = new std::vector<T>(std::move(v));
+    py::capsule free(owner, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+    return py::array_t<T>(shape, owner->data(), free);
+}
+
+/// A numpy bool array over bytes of 0 and 1 (no copy).
+inline py::array to_numpy_bool(std::vector<std::uint8_t>&& v, std::vector<py::ssize_t> shape) {
+    auto* owner = new std::vector<std::uint8_t>(std::move(v));
+    py::capsule free(owner, [](void* p) { delete static_cast<std::vector<std::uint8_t>*>(p); });
+    return py::array(py::dtype("bool"), shape, owner->data(), free);
+}
+
+}  // namespace batdeck_python

@@ -1,0 +1,182 @@
+// SPDX-License-Identifier: Apache-2.0
+// The obstacle-avoidance controller in Python (control::OaController, the firmware's code), step
+// by step or over a whole recording's detections.
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <batdeck/control/oa_controller.hpp>
+
+#include "bindings.hpp"
+
+namespace batdeck_python {
+
+namespace {
+
+using batdeck::control::OaController;
+using batdeck::control::OaControllerSettings;
+using batdeck::control::RangeMeasurement;
+using batdeck::control::Setpoint;
+
+struct Step {
+    Setpoint setpoint;
+    batdeck::control::OaMode mode;
+};
+
+Step step(OaController& c, RangeMeasurement m, float dt_s) {
+    const Setpoint s = c(m, dt_s);
+    return {s, c.mode()};
+}
+
+void apply(OaController& c, const py::kwargs& kw) {
+    OaControllerSettings s = c.settings();
+    for (const auto& [key, value] : kw) {
+        const auto k = key.cast<std::string>();
+        const auto v = value.cast<float>();
+        if (k == "stop_distance_m") {
+            s.stop_distance_m = v;
+        } else if (k == "turn_distance_m") {
+            s.turn_distance_m = v;
+        } else if (k == "free_range_m") {
+            s.free_range_m = v;
+        } else if (k == "max_yaw_rate_dps") {
+            s.max_yaw_rate_dps = v;
+        } else if (k == "velocity_per_metre_hz") {
+            s.velocity_per_metre_hz = v;
+        } else if (k == "max_forward_mps") {
+            s.max_forward_mps = v;
+        } else if (k == "max_speedup_mps") {
+            s.max_speedup_mps = v;
+        } else if (k == "exploration_period_s") {
+            s.exploration_period_s = v;
+        } else if (k == "data_timeout_s") {
+            s.data_timeout_s = v;
+        } else {
+            throw py::type_error("Controller: unknown setting '" + k + "'");
+        }
+    }
+    if (const auto status = c.configure(s); status != batdeck::ConfigStatus::ok) {
+        throw py::value_error(batdeck::to_string(status));
+    }
+}
+
+}  // namespace
+
+void bind_controller(py::module_& m) {
+    using batdeck::control::OaMode;
+    py::enum_<OaMode>(m, "OaMode", "The controller's mode after a step.")
+        .value("cruising", OaMode::cruising)
+        .value("turning", OaMode::turning)
+        .value("blocked", OaMode::blocked)
+        .value("dropout", OaMode::dropout)
+        .value("failsafe", OaMode::failsafe)
+        .value("bad_time_step", OaMode::bad_time_step);
+
+    py::class_<Step>(m, "Setpoint", "One control step's output and the mode after it.")
+        .def_property_readonly("forward_mps", [](const Step& s) { return s.setpoint.forward_mps; })
+        .def_property_readonly("lateral_mps", [](const Step& s) { return s.setpoint.lateral_mps; })
+        .def_property_readonly("yaw_rate_dps",
+                               [](const Step& s) { return s.setpoint.yaw_rate_dps; })
+        .def_property_readonly("hold_height", [](const Step& s) { return s.setpoint.hold_height; })
+        .def_readonly("mode", &Step::mode)
+        .def("__repr__", [](const Step& s) {
+            return "Setpoint(forward " + std::to_string(s.setpoint.forward_mps) + " m/s, yaw " +
+                   std::to_string(s.setpoint.yaw_rate_dps) + " deg/s, " +
+                   batdeck::control::to_string(s.mode) + ")";
+        });
+
+    py::class_<OaController>(
+        m, "Controller",
+        "The paper's obstacle-avoidance controller (control::OaController): forward velocity "
+        "d / 4 up to 1.15 m/s, turning under 0.8 m, rotating under 0.4 m, never forward on "
+        "missing data. Settings as keyword arguments (stop_distance_m, turn_distance_m, "
+        "free_range_m, max_yaw_rate_dps, velocity_per_metre_hz, max_forward_mps, "
+        "max_speedup_mps, exploration_period_s, data_timeout_s).")
+        .def(py::init([](std::uint64_t seed, const py::kwargs& kw) {
+                 auto c = std::make_unique<OaController>(seed);
+                 apply(*c, kw);
+                 return c;
+             }),
+             py::arg("seed") = 1)
+        .def("configure", &apply, "Changes the given settings; refused ones raise ValueError.")
+        .def("reset", &OaController::reset, py::arg("seed"))
+        .def(
+            "step",
+            [](OaController& c, const batdeck::Detection& d, float dt_s) {
+                return step(c, RangeMeasurement::from(d), dt_s);
+            },
+            py::arg("detection"), py::arg("dt_s"),
+            "One step with a pipeline's Detection (a rejected one is no fresh data).")
+        .def(
+            "step_obstacle",
+            [](OaController& c, float distance_m, float dt_s) {
+                return step(c, RangeMeasurement::obstacle_at(distance_m), dt_s);
+            },
+            py::arg("distance_m"), py::arg("dt_s"))
+        .def(
+            "step_free",
+            [](OaController& c, float dt_s) {
+                return step(c, RangeMeasurement::free_range(), dt_s);
+            },
+            py::arg("dt_s"))
+        .def(
+            "step_missing",
+            [](OaController& c, float dt_s) { return step(c, RangeMeasurement::missing(), dt_s); },
+            py::arg("dt_s"))
+        .def(
+            "run",
+            [](OaController& c, const carray<std::uint8_t>& status, const carray<bool>& target,
+               const carray<float>& distance_m, const py::object& dt) {
+                const auto n = static_cast<std::size_t>(status.size());
+                if (status.ndim() != 1 || static_cast<std::size_t>(target.size()) != n ||
+                    static_cast<std::size_t>(distance_m.size()) != n) {
+                    throw py::value_error("run: status, target and distance_m must be 1-D arrays "
+                                          "of one length");
+                }
+                carray<float> dts = py::isinstance<py::array>(dt)
+                                        ? carray<float>::ensure(dt)
+                                        : carray<float>(std::vector<py::ssize_t>{1});
+                const bool scalar = !py::isinstance<py::array>(dt);
+                if (scalar) { *dts.mutable_data() = dt.cast<float>(); }
+                if (!scalar && static_cast<std::size_t>(dts.size()) != n) {
+                    throw py::value_error("run: dt_s must be a number or one value per frame");
+                }
+                std::vector<float> forward(n);
+                std::vector<float> yaw(n);
+                std::vector<std::uint8_t> mode(n);
+                {
+                    py::gil_scoped_release release;
+                    for (std::size_t k = 0; k < n; ++k) {
+                        batdeck::Detection d;
+                        d.status = static_cast<batdeck::FrameStatus>(status.data()[k]);
+                        d.target = target.data()[k];
+                        d.distance_m = distance_m.data()[k];
+                        const Setpoint s = c(RangeMeasurement::from(d), dts.data()[scalar ? 0 : k]);
+                        forward[k] = s.forward_mps;
+                        yaw[k] = s.yaw_rate_dps;
+                        mode[k] = static_cast<std::uint8_t>(c.mode());
+                    }
+                }
+                py::dict r;
+                const auto len = static_cast<py::ssize_t>(n);
+                r["forward_mps"] = to_numpy(std::move(forward), {len});
+                r["yaw_rate_dps"] = to_numpy(std::move(yaw), {len});
+                r["mode"] = to_numpy(std::move(mode), {len});
+                return r;
+            },
+            py::arg("status"), py::arg("target"), py::arg("distance_m"), py::arg("dt_s"),
+            "Steps over a whole recording's detections (the arrays process_recording returns): "
+            "dt_s is one number or one per frame. Returns forward_mps, yaw_rate_dps (float32) "
+            "and mode (uint8 OaMode) per frame.")
+        .def_property_readonly("mode", &OaController::mode)
+        .def_property_readonly("elapsed_s", &OaController::elapsed_s)
+        .def_property_readonly("data_age_s", &OaController::data_age_s)
+        .def_property_readonly("distance_m", &OaController::distance_m)
+        .def_property_readonly("yaw_sign", &OaController::yaw_sign);
+}
+
+}  // namespace batdeck_python

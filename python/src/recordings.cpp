@@ -1,0 +1,327 @@
+// SPDX-License-Identifier: Apache-2.0
+// The recording formats in Python: the readers of amplitude CSV, IQ CSV and batdeck logs (a
+// whole recording into numpy arrays, or frame by frame), the batdeck-log writer and the CSV row
+// writers. A refused recording raises batdeck.ParseError with `file:line:column: reason`.
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <span>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <batdeck/host/formats.hpp>
+
+#include "bindings.hpp"
+
+namespace batdeck_python {
+
+namespace {
+
+namespace host = batdeck::host;
+
+host::RecordingFormat format_from(const std::string& s) {
+    host::RecordingFormat f{};
+    if (!host::recording_format_from(s, f)) {
+        throw py::value_error("format must be amp, iq or log (got '" + s + "')");
+    }
+    return f;
+}
+
+py::object header_dict(const host::LogHeader* h) {
+    if (h == nullptr) { return py::none(); }
+    py::dict d;
+    d["f_op_hz"] = h->f_op_hz;
+    d["odr_div"] = batdeck::divisor(h->odr);
+    d["samples"] = h->samples;
+    d["period_s"] = h->period_s;
+    d["kind"] = std::string(host::to_string(h->kind));
+    py::dict extra;
+    for (const auto& [k, v] : h->extra) { extra[py::str(k)] = v; }
+    d["extra"] = extra;
+    return d;
+}
+
+// Reads every frame of `reader` (without the GIL) into one block per array.
+py::dict read_all(host::RecordingReader& reader) {
+    const bool iq = reader.kind() == host::SampleKind::iq;
+    const std::size_t n = reader.samples();
+    std::vector<std::int16_t> pairs;
+    std::vector<std::uint16_t> amplitudes;
+    std::vector<double> t_s;
+    std::vector<std::int64_t> lines;
+    bool timed = true;
+    {
+        py::gil_scoped_release release;
+        host::Frame f;
+        while (reader.next(f)) {
+            if (iq) {
+                const auto* q = reinterpret_cast<const std::int16_t*>(f.iq.data());
+                pairs.insert(pairs.end(), q, q + 2 * f.iq.size());
+            } else {
+                amplitudes.insert(amplitudes.end(), f.amplitudes.begin(), f.amplitudes.end());
+            }
+            timed = timed && f.t_s.has_value();
+            t_s.push_back(f.t_s.value_or(0.0));
+            lines.push_back(static_cast<std::int64_t>(f.line));
+        }
+    }
+    if (const auto& err = reader.error()) { raise_parse_error(*err); }
+    const auto frames = static_cast<py::ssize_t>(lines.size());
+    const auto samples = static_cast<py::ssize_t>(n);
+    py::dict r;
+    r["format"] = std::string(host::to_string(reader.format()));
+    r["kind"] = std::string(host::to_string(reader.kind()));
+    r["samples"] = n;
+    r["name"] = reader.name();
+    r["frames"] = iq ? py::object(to_numpy(std::move(pairs), {frames, samples, 2}))
+                     : py::object(to_numpy(std::move(amplitudes), {frames, samples}));
+    r["t_s"] = timed && frames > 0 ? py::object(to_numpy(std::move(t_s), {frames}))
+                                   : py::object(py::none());
+    r["line"] = to_numpy(std::move(lines), {frames});
+    r["header"] = header_dict(reader.log_header());
+    return r;
+}
+
+// A reader over a file or a text, frame by frame (Python iteration).
+class Reader {
+public:
+    Reader(const std::string& path, const std::string& format, std::size_t samples)
+        : reader_(std::make_unique<host::RecordingReader>(
+              host::RecordingReader::open(path, format_from(format), samples))) {
+        if (const auto& err = reader_->error()) { raise_parse_error(*err); }
+    }
+
+    py::dict next() {
+        bool ok = false;
+        {
+            py::gil_scoped_release release;
+            ok = reader_->next(frame_);
+        }
+        if (!ok) {
+            if (const auto& err = reader_->error()) { raise_parse_error(*err); }
+            throw py::stop_iteration();
+        }
+        py::dict d;
+        d["index"] = frame_.index;
+        d["line"] = frame_.line;
+        d["t_s"] = frame_.t_s ? py::object(py::float_(*frame_.t_s)) : py::object(py::none());
+        const auto n = static_cast<py::ssize_t>(frame_.samples());
+        if (frame_.kind == host::SampleKind::iq) {
+            std::vector<std::int16_t> v(2 * frame_.iq.size());
+            std::memcpy(v.data(), frame_.iq.data(), v.size() * sizeof(std::int16_t));
+            d["data"] = to_numpy(std::move(v), {n, 2});
+        } else {
+            d["data"] = to_numpy(std::vector<std::uint16_t>(frame_.amplitudes), {n});
+        }
+        return d;
+    }
+
+    [[nodiscard]] const host::RecordingReader& get() const { return *reader_; }
+
+private:
+    std::unique_ptr<host::RecordingReader> reader_;
+    host::Frame frame_;
+};
+
+// The batdeck-log writer over a file.
+class LogWriter {
+public:
+    LogWriter(const std::string& path, const std::string& kind, std::size_t samples, double f_op_hz,
+              unsigned odr_div, double period_s, const py::dict& extra)
+        : path_(path), out_(path, std::ios::binary) {
+        if (!out_) { throw py::value_error(path + ": cannot open for writing"); }
+        host::LogHeader h;
+        if (!host::sample_kind_from(kind, h.kind)) {
+            throw py::value_error("kind must be amp or iq (got '" + kind + "')");
+        }
+        h.samples = samples;
+        h.f_op_hz = f_op_hz;
+        if (!batdeck::odr_divider_from(odr_div, h.odr)) {
+            throw py::value_error("odr_div must be 2, 4 or 8");
+        }
+        h.period_s = period_s;
+        for (const auto& [k, v] : extra) {
+            h.extra.emplace_back(py::str(k).cast<std::string>(), py::str(v).cast<std::string>());
+        }
+        if (const std::string why = host::log_header_problem(h); !why.empty()) {
+            throw py::value_error(path + ": " + why);
+        }
+        writer_.emplace(out_, std::move(h));
+    }
+
+    void write(double t_s, const py::array& frame) {
+        const bool iq = writer_->header().kind == host::SampleKind::iq;
+        const Samples kind = kind_of(frame, 1, "write");
+        host::WriteStatus s = host::WriteStatus::wrong_kind;
+        if (iq && kind == Samples::iq) {
+            const auto a = carray<std::int16_t>::ensure(frame);
+            s = writer_->write(t_s, std::span<const batdeck::IqSample>(
+                                        reinterpret_cast<const batdeck::IqSample*>(a.data()),
+                                        static_cast<std::size_t>(a.shape(0))));
+        } else if (!iq && kind == Samples::amplitudes) {
+            const auto a = carray<std::uint16_t>::ensure(frame);
+            s = writer_->write(t_s, std::span<const std::uint16_t>(
+                                        a.data(), static_cast<std::size_t>(a.shape(0))));
+        }
+        check(s);
+    }
+
+    void write_recording(const carray<double>& t_s, const py::array& frames) {
+        const Samples kind = kind_of(frames, 2, "write_recording");
+        if (t_s.ndim() != 1 || t_s.shape(0) != frames.shape(0)) {
+            throw py::value_error("write_recording: one timestamp per frame");
+        }
+        const bool iq = writer_->header().kind == host::SampleKind::iq;
+        if (iq != (kind == Samples::iq) || kind == Samples::magnitudes) {
+            check(host::WriteStatus::wrong_kind);
+        }
+        const auto count = static_cast<std::size_t>(frames.shape(0));
+        const auto n = static_cast<std::size_t>(frames.shape(1));
+        host::WriteStatus s = host::WriteStatus::ok;
+        if (iq) {
+            const auto a = carray<std::int16_t>::ensure(frames);
+            const auto* p = reinterpret_cast<const batdeck::IqSample*>(a.data());
+            py::gil_scoped_release release;
+            for (std::size_t f = 0; f < count && s == host::WriteStatus::ok; ++f) {
+                s = writer_->write(t_s.data()[f], std::span(p + f * n, n));
+            }
+        } else {
+            const auto a = carray<std::uint16_t>::ensure(frames);
+            py::gil_scoped_release release;
+            for (std::size_t f = 0; f < count && s == host::WriteStatus::ok; ++f) {
+                s = writer_->write(t_s.data()[f], std::span(a.data() + f * n, n));
+            }
+        }
+        check(s);
+    }
+
+    void close() {
+        if (writer_ && !writer_->flush()) { check(writer_->status()); }
+        out_.close();
+        if (!out_) {
+            throw py::value_error(path_ + ": " + host::to_string(host::WriteStatus::stream_error));
+        }
+    }
+
+    [[nodiscard]] std::size_t rows() const { return writer_->rows_written(); }
+
+private:
+    void check(host::WriteStatus s) const {
+        if (s != host::WriteStatus::ok) {
+            throw py::value_error(path_ + ": " + host::to_string(s));
+        }
+    }
+
+    std::string path_;
+    std::ofstream out_;
+    std::optional<host::BatdeckLogWriter> writer_;
+};
+
+template <class T, class Row>
+void write_csv(const std::string& path, const py::array& frames, Samples want, Row&& row) {
+    const Samples kind = kind_of(frames, 2, "write");
+    if (kind != want) {
+        throw py::type_error(want == Samples::iq ? "write_iq_csv: expected (frames, N, 2) int16"
+                                                 : "write_amplitude_csv: expected (frames, N) "
+                                                   "uint16");
+    }
+    const auto a = carray<T>::ensure(frames);
+    std::ofstream out(path, std::ios::binary);
+    if (!out) { throw py::value_error(path + ": cannot open for writing"); }
+    const auto count = static_cast<std::size_t>(a.shape(0));
+    const auto n = static_cast<std::size_t>(a.shape(1));
+    bool ok = true;
+    {
+        py::gil_scoped_release release;
+        for (std::size_t f = 0; f < count && ok; ++f) { ok = row(out, a.data(), f, n); }
+        out.flush();
+        ok = ok && static_cast<bool>(out);
+    }
+    if (!ok) { throw py::value_error(path + ": write failed"); }
+}
+
+}  // namespace
+
+void bind_recordings(py::module_& m) {
+    m.def(
+        "_read",
+        [](const std::string& path, const std::string& format, std::size_t samples) {
+            auto reader = host::RecordingReader::open(path, format_from(format), samples);
+            if (const auto& err = reader.error()) { raise_parse_error(*err); }
+            return read_all(reader);
+        },
+        py::arg("path"), py::arg("format"), py::arg("samples"));
+    m.def(
+        "_read_text",
+        [](const std::string& text, const std::string& name, const std::string& format,
+           std::size_t samples) {
+            std::istringstream in(text);
+            host::RecordingReader reader(in, name, format_from(format), samples);
+            if (const auto& err = reader.error()) { raise_parse_error(*err); }
+            return read_all(reader);
+        },
+        py::arg("text"), py::arg("name"), py::arg("format"), py::arg("samples"));
+
+    py::class_<Reader>(m, "_Reader")
+        .def(py::init<const std::string&, const std::string&, std::size_t>(), py::arg("path"),
+             py::arg("format"), py::arg("samples"))
+        .def("__iter__", [](py::object self) { return self; })
+        .def("__next__", &Reader::next)
+        .def_property_readonly("kind",
+                               [](const Reader& r) { return host::to_string(r.get().kind()); })
+        .def_property_readonly("samples", [](const Reader& r) { return r.get().samples(); })
+        .def_property_readonly("frames_read", [](const Reader& r) { return r.get().frames_read(); })
+        .def_property_readonly("header",
+                               [](const Reader& r) { return header_dict(r.get().log_header()); });
+
+    py::class_<LogWriter>(
+        m, "LogWriter",
+        "Writes a batdeck log (what read_recording and batdeck-replay read back exactly): the "
+        "header on construction, then one row per write(). Use it as a context manager or call "
+        "close().")
+        .def(py::init<const std::string&, const std::string&, std::size_t, double, unsigned, double,
+                      const py::dict&>(),
+             py::arg("path"), py::arg("kind") = "iq", py::arg("samples") = 340,
+             py::arg("f_op_hz") = 50000.0, py::arg("odr_div") = 4, py::arg("period_s") = 0.03,
+             py::arg("extra") = py::dict())
+        .def("write", &LogWriter::write, py::arg("t_s"), py::arg("frame"),
+             "One row: a timestamp (s, not decreasing) and a (N, 2) int16 or (N,) uint16 frame.")
+        .def("write_recording", &LogWriter::write_recording, py::arg("t_s"), py::arg("frames"),
+             "Every frame of a (frames, N, 2) int16 or (frames, N) uint16 array.")
+        .def("close", &LogWriter::close)
+        .def_property_readonly("rows_written", &LogWriter::rows)
+        .def("__enter__", [](py::object self) { return self; })
+        .def("__exit__", [](LogWriter& w, const py::args&) { w.close(); });
+
+    m.def(
+        "write_amplitude_csv",
+        [](const std::string& path, const py::array& frames) {
+            write_csv<std::uint16_t>(
+                path, frames, Samples::amplitudes,
+                [](std::ostream& o, const std::uint16_t* d, std::size_t f, std::size_t n) {
+                    return host::write_amplitude_csv_row(o, std::span(d + f * n, n));
+                });
+        },
+        py::arg("path"), py::arg("frames"),
+        "Writes (frames, N) uint16 amplitudes as an amplitude CSV (one row per frame).");
+    m.def(
+        "write_iq_csv",
+        [](const std::string& path, const py::array& frames) {
+            write_csv<std::int16_t>(
+                path, frames, Samples::iq,
+                [](std::ostream& o, const std::int16_t* d, std::size_t f, std::size_t n) {
+                    return host::write_iq_csv_row(
+                        o, std::span(reinterpret_cast<const batdeck::IqSample*>(d) + f * n, n));
+                });
+        },
+        py::arg("path"), py::arg("frames"),
+        "Writes (frames, N, 2) int16 (q, i) pairs as an IQ CSV (q0,i0,q1,i1,... per row).");
+}
+
+}  // namespace batdeck_python

@@ -1,0 +1,81 @@
+# SPDX-License-Identifier: Apache-2.0
+# The recording formats from Python: reading, writing, round trips, located errors.
+import numpy as np
+import pytest
+
+import batdeck
+
+
+def test_bundled_log(bundled_log):
+    rec = batdeck.read_recording(bundled_log)
+    assert rec.format == "log" and rec.kind == "iq"
+    assert rec.frames.shape == (200, 340, 2) and rec.frames.dtype == np.int16
+    assert rec.header["f_op_hz"] == 50000.0 and rec.header["odr_div"] == 4
+    assert rec.t_s[0] == 0.0 and rec.t_s[90] == rec.t_s[89]  # the stale frame
+    frames = list(batdeck.RecordingReader(bundled_log))
+    assert len(frames) == 200
+    assert np.array_equal(frames[7]["data"], rec.frames[7])
+    assert frames[7]["line"] == rec.line[7]
+
+
+def test_log_round_trip(tmp_path, bundled_log):
+    rec = batdeck.read_recording(bundled_log)
+    out = tmp_path / "copy.log"
+    with batdeck.LogWriter(str(out), kind="iq", samples=340, f_op_hz=50000.0,
+                           extra={"source": "test"}) as w:
+        w.write_recording(rec.t_s[:10], rec.frames[:10])
+        w.write(rec.t_s[10], rec.frames[10])
+        assert w.rows_written == 11
+    back = batdeck.read_recording(out)
+    assert np.array_equal(back.frames, rec.frames[:11])
+    assert np.array_equal(back.t_s, rec.t_s[:11])
+    assert back.header["extra"] == {"source": "test"}
+
+
+def test_csv_round_trips(tmp_path):
+    rng = np.random.default_rng(3)
+    amp = rng.integers(0, 65535, size=(5, 340), dtype=np.uint16)
+    iq = rng.integers(-32768, 32767, size=(4, 340, 2), dtype=np.int16)
+    batdeck.write_amplitude_csv(str(tmp_path / "a.csv"), amp)
+    batdeck.write_iq_csv(str(tmp_path / "q.csv"), iq)
+    a = batdeck.read_recording(tmp_path / "a.csv")
+    q = batdeck.read_recording(tmp_path / "q.csv")
+    assert a.format == "amp" and np.array_equal(a.frames, amp) and a.t_s is None
+    assert q.format == "iq" and np.array_equal(q.frames, iq)
+
+
+def test_errors_carry_file_line_column(tmp_path):
+    with pytest.raises(batdeck.ParseError) as e:
+        batdeck.read_recording("bad.csv", text="1,2,3\n4,x,6\n", format="amp", samples=3)
+    assert str(e.value).startswith("bad.csv:2:3: ")
+    assert (e.value.file, e.value.line, e.value.column) == ("bad.csv", 2, 3)
+    assert e.value.kind == "not a number"
+    assert isinstance(e.value, ValueError)
+    log = tmp_path / "bad.log"
+    log.write_text("# batdeck-log 1\n# f_op_hz: 50000\n# odr_div: 5\n")
+    with pytest.raises(batdeck.ParseError, match=r"bad.log:3:\d+: bad ODR divider"):
+        batdeck.read_recording(log)
+    with pytest.raises(batdeck.ParseError, match="cannot open"):
+        batdeck.read_recording(tmp_path / "missing.log", format="log")
+    with pytest.raises(batdeck.ParseError, match="x.csv:2:"):
+        batdeck.read_recording("x.csv", text="1,2,3\n4,5\n", format="amp", samples=3)
+    short = tmp_path / "short.csv"
+    short.write_text("1,2,3\n4,5\n")
+    reader = iter(batdeck.RecordingReader(short, format="amp", samples=3))
+    assert list(next(reader)["data"]) == [1, 2, 3]
+    with pytest.raises(batdeck.ParseError, match=r"short.csv:2:\d+: "):
+        next(reader)
+
+
+def test_writer_refuses_bad_rows(tmp_path):
+    w = batdeck.LogWriter(str(tmp_path / "w.log"), kind="amp", samples=4)
+    w.write(0.0, np.arange(4, dtype=np.uint16))
+    with pytest.raises(ValueError, match="timestamp"):
+        w.write(-1.0, np.arange(4, dtype=np.uint16))
+    with pytest.raises(ValueError, match="sample count"):
+        w.write(1.0, np.arange(5, dtype=np.uint16))
+    with pytest.raises(ValueError, match="kind"):
+        w.write(1.0, np.zeros((4, 2), np.int16))
+    w.close()
+    with pytest.raises(ValueError, match="odr_div"):
+        batdeck.LogWriter(str(tmp_path / "x.log"), odr_div=3)

@@ -1,0 +1,52 @@
+# SPDX-License-Identifier: Apache-2.0
+# The simulator from Python: record and explore give what batdeck-sim gives.
+import csv
+import subprocess
+
+import numpy as np
+import pytest
+
+import batdeck
+from conftest import tool
+
+pytestmark = pytest.mark.skipif(not batdeck.sim.available, reason="built without the simulator")
+
+
+def test_record_is_what_the_sensing_loop_saw():
+    r = batdeck.sim.record(seconds=2.0, seed=2)
+    n = len(r["t_s"])
+    assert r["iq"].shape == (n, 340, 2) and r["iq"].dtype == np.int16
+    assert r["hover"][:48].all() and not r["hover"][48:].any()
+    # the reference pipeline on the recorded frames reports what the flight's loop reported
+    out = batdeck.ReferencePipeline().process_recording(r["iq"])
+    assert np.array_equal(out.target, r["target"])
+    assert np.array_equal(out.distance_m[out.target], r["distance_m"][r["target"]])
+    again = batdeck.sim.record(seconds=2.0, seed=2)
+    assert np.array_equal(again["iq"], r["iq"])
+    assert not np.array_equal(batdeck.sim.record(seconds=2.0, seed=3)["iq"], r["iq"])
+
+
+def test_record_matches_the_tool(tmp_path):
+    log = tmp_path / "flight.log"
+    subprocess.run([tool("BATDECK_SIM_EXE"), "record", "--seconds", "1.5", "--seed", "2",
+                    "--log", str(log)], check=True, capture_output=True)
+    rec = batdeck.read_recording(log)
+    r = batdeck.sim.record(seconds=1.5, seed=2)
+    assert np.array_equal(rec.frames, r["iq"])
+    assert np.allclose(rec.t_s, r["t_s"])
+
+
+def test_explore_matches_the_tool(tmp_path):
+    flights = batdeck.sim.explore(flights=2, seed=3, max_time_s=12.0, jobs=1)
+    assert len(flights) == 2
+    subprocess.run([tool("BATDECK_SIM_EXE"), "explore", "--flights", "2", "--seed", "3",
+                    "--max-time", "12", "--no-pictures", "--out", str(tmp_path)], check=True,
+                   capture_output=True)
+    with open(tmp_path / "results.csv") as f:
+        rows = list(csv.DictReader(f))
+    for fl, row in zip(flights, rows):
+        assert f"{fl['time_s']:.2f}" == row["time_s"]
+        assert f"{fl['distance_m']:.2f}" == row["distance_m"]
+        assert fl["path"]["x_m"].shape == fl["path"]["t_s"].shape
+    with pytest.raises(ValueError, match="sensor"):
+        batdeck.sim.explore(flights=1, sensor="radar")
