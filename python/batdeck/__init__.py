@@ -84,6 +84,13 @@ for _cls in (ReferencePipeline, AdaptivePipeline, RuntimePipeline):
     _cls.process_recording = _results(_cls.process_recording)
 Controller.run = _results(Controller.run)
 
+# the enums' own members, documented like the rest
+for _enum in (FrameStatus, OaMode):
+    _enum.name = property(_enum.name.fget, doc="The value's name, e.g. 'ok'.")
+    _enum.value = property(_enum.value.fget, doc="The value's number (the C++ enumerator).")
+ParseError.args = property(BaseException.args.__get__,
+                           doc="The exception's arguments: (message,).")
+
 
 class Recording:
     """A whole recording: ``frames`` ((frames, N, 2) int16 or (frames, N) uint16), ``t_s``
@@ -175,12 +182,15 @@ class RecordingReader:
 
     @property
     def kind(self):
+        """What a frame holds: "iq" or "amp"."""
         return self._reader.kind
 
     @property
     def samples(self):
+        """Samples per frame (N)."""
         return self._reader.samples
 
     @property
     def header(self):
+        """A batdeck log's settings as a dict, None for a CSV."""
         return self._reader.header

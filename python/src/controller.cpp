@@ -77,12 +77,19 @@ void bind_controller(py::module_& m) {
         .value("bad_time_step", OaMode::bad_time_step);
 
     py::class_<Step>(m, "Setpoint", "One control step's output and the mode after it.")
-        .def_property_readonly("forward_mps", [](const Step& s) { return s.setpoint.forward_mps; })
-        .def_property_readonly("lateral_mps", [](const Step& s) { return s.setpoint.lateral_mps; })
-        .def_property_readonly("yaw_rate_dps",
-                               [](const Step& s) { return s.setpoint.yaw_rate_dps; })
-        .def_property_readonly("hold_height", [](const Step& s) { return s.setpoint.hold_height; })
-        .def_readonly("mode", &Step::mode)
+        .def_property_readonly(
+            "forward_mps", [](const Step& s) { return s.setpoint.forward_mps; },
+            "Commanded forward velocity, m/s.")
+        .def_property_readonly(
+            "lateral_mps", [](const Step& s) { return s.setpoint.lateral_mps; },
+            "Always 0: the drone only flies forward and turns.")
+        .def_property_readonly(
+            "yaw_rate_dps", [](const Step& s) { return s.setpoint.yaw_rate_dps; },
+            "Commanded yaw rate, degrees per second.")
+        .def_property_readonly(
+            "hold_height", [](const Step& s) { return s.setpoint.hold_height; },
+            "Always true: the height is held.")
+        .def_readonly("mode", &Step::mode, "OaMode after the step.")
         .def("__repr__", [](const Step& s) {
             return "Setpoint(forward " + std::to_string(s.setpoint.forward_mps) + " m/s, yaw " +
                    std::to_string(s.setpoint.yaw_rate_dps) + " deg/s, " +
@@ -103,7 +110,8 @@ void bind_controller(py::module_& m) {
              }),
              py::arg("seed") = 1)
         .def("configure", &apply, "Changes the given settings; refused ones raise ValueError.")
-        .def("reset", &OaController::reset, py::arg("seed"))
+        .def("reset", &OaController::reset, py::arg("seed"),
+             "Back to the state after construction with a new exploration seed (settings kept).")
         .def(
             "step",
             [](OaController& c, const batdeck::Detection& d, float dt_s) {
@@ -116,17 +124,17 @@ void bind_controller(py::module_& m) {
             [](OaController& c, float distance_m, float dt_s) {
                 return step(c, RangeMeasurement::obstacle_at(distance_m), dt_s);
             },
-            py::arg("distance_m"), py::arg("dt_s"))
+            py::arg("distance_m"), py::arg("dt_s"), "One step with an obstacle at distance_m.")
         .def(
             "step_free",
             [](OaController& c, float dt_s) {
                 return step(c, RangeMeasurement::free_range(), dt_s);
             },
-            py::arg("dt_s"))
+            py::arg("dt_s"), "One step with nothing in range (free up to free_range_m).")
         .def(
             "step_missing",
             [](OaController& c, float dt_s) { return step(c, RangeMeasurement::missing(), dt_s); },
-            py::arg("dt_s"))
+            py::arg("dt_s"), "One step without fresh data (no forward motion).")
         .def(
             "run",
             [](OaController& c, const carray<std::uint8_t>& status, const carray<bool>& target,
@@ -172,11 +180,15 @@ void bind_controller(py::module_& m) {
             "Steps over a whole recording's detections (the arrays process_recording returns): "
             "dt_s is one number or one per frame. Returns forward_mps, yaw_rate_dps (float32) "
             "and mode (uint8 OaMode) per frame.")
-        .def_property_readonly("mode", &OaController::mode)
-        .def_property_readonly("elapsed_s", &OaController::elapsed_s)
-        .def_property_readonly("data_age_s", &OaController::data_age_s)
-        .def_property_readonly("distance_m", &OaController::distance_m)
-        .def_property_readonly("yaw_sign", &OaController::yaw_sign);
+        .def_property_readonly("mode", &OaController::mode, "OaMode after the latest step.")
+        .def_property_readonly("elapsed_s", &OaController::elapsed_s,
+                               "Time the controller has run, seconds.")
+        .def_property_readonly("data_age_s", &OaController::data_age_s,
+                               "Time since the latest fresh measurement, seconds.")
+        .def_property_readonly("distance_m", &OaController::distance_m,
+                               "Latest trusted distance (free range when nothing was detected).")
+        .def_property_readonly("yaw_sign", &OaController::yaw_sign,
+                               "Direction of the exploration's turns: +1 or -1.");
 }
 
 }  // namespace batdeck_python

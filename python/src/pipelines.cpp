@@ -310,20 +310,24 @@ void common_methods(Class& c) {
             },
             "One-way distance (m) of every sample index with the pipeline's geometry (f_op, ODR "
             "divider, speed of sound, CIC delay): the range axis of filtered().")
-        .def_property_readonly("samples", &Pipeline<P>::samples)
-        .def_property_readonly("ringdown",
-                               [](const Pipeline<P>& p) { return p.get().ringdown_samples(); })
-        .def_property_readonly("settings", [](const Pipeline<P>& p) {
-            const batdeck::PipelineSettings& s = p.get().settings();
-            py::dict d;
-            d["threshold"] = s.threshold;
-            d["refine"] = s.refine;
-            d["f_op_hz"] = s.geometry.f_op_hz;
-            d["odr_div"] = batdeck::divisor(s.geometry.odr);
-            d["cic_correction"] = s.geometry.cic_correction;
-            d["speed_of_sound_mps"] = s.geometry.speed_of_sound_mps;
-            return d;
-        });
+        .def_property_readonly("samples", &Pipeline<P>::samples, "Samples per frame (N).")
+        .def_property_readonly(
+            "ringdown", [](const Pipeline<P>& p) { return p.get().ringdown_samples(); },
+            "The fixed ringdown mask R in samples.")
+        .def_property_readonly(
+            "settings",
+            [](const Pipeline<P>& p) {
+                const batdeck::PipelineSettings& s = p.get().settings();
+                py::dict d;
+                d["threshold"] = s.threshold;
+                d["refine"] = s.refine;
+                d["f_op_hz"] = s.geometry.f_op_hz;
+                d["odr_div"] = batdeck::divisor(s.geometry.odr);
+                d["cic_correction"] = s.geometry.cic_correction;
+                d["speed_of_sound_mps"] = s.geometry.speed_of_sound_mps;
+                return d;
+            },
+            "The pipeline's settings (threshold, refine, geometry) as a dict.");
 }
 
 }  // namespace
@@ -339,14 +343,22 @@ void bind_pipelines(py::module_& m) {
 
     py::class_<Detection>(m, "Detection", "What one measurement says about the closest obstacle.")
         .def(py::init<>())
-        .def_readonly("status", &Detection::status)
-        .def_readonly("target", &Detection::target)
-        .def_readonly("index", &Detection::index)
-        .def_readonly("refined_index", &Detection::refined_index)
-        .def_readonly("distance_m", &Detection::distance_m)
-        .def_readonly("amplitude", &Detection::amplitude)
-        .def_property_readonly("valid", &Detection::valid)
-        .def_property_readonly("has_target", &Detection::has_target)
+        .def_readonly("status", &Detection::status,
+                      "FrameStatus: ok, or why the frame was rejected (no fresh data).")
+        .def_readonly("target", &Detection::target,
+                      "Something crossed the threshold after the ringdown mask (else free "
+                      "range up to the end of the frame).")
+        .def_readonly("index", &Detection::index,
+                      "First sample whose filtered magnitude exceeds the threshold.")
+        .def_readonly("refined_index", &Detection::refined_index,
+                      "Fractional index of the threshold crossing (linear interpolation).")
+        .def_readonly("distance_m", &Detection::distance_m,
+                      "One-way distance of the index (or of refined_index with refine=True), "
+                      "metres, CIC delay removed; 0 without a target.")
+        .def_readonly("amplitude", &Detection::amplitude,
+                      "Filtered magnitude at the index, sensor LSB.")
+        .def_property_readonly("valid", &Detection::valid, "The frame was processed (status ok).")
+        .def_property_readonly("has_target", &Detection::has_target, "valid and target.")
         .def("__repr__", [](const Detection& d) {
             if (!d.valid()) {
                 return std::string("Detection(rejected: ") + batdeck::to_string(d.status) + ")";
@@ -434,26 +446,35 @@ void bind_pipelines(py::module_& m) {
             BATDECK_COMMON_KWARGS, BATDECK_ADAPTIVE_KWARGS,
             "Changes the given settings (the pipeline's, then the detector's, as two configure "
             "calls in C++); refused ones raise ValueError.")
-        .def_property_readonly("ringdown_calibrated",
-                               [](const Pipeline<Ada>& p) { return p.get().ringdown_calibrated(); })
-        .def_property_readonly("ringdown_end",
-                               [](const Pipeline<Ada>& p) { return p.get().ringdown_end(); })
-        .def_property_readonly("mask", [](const Pipeline<Ada>& p) { return p.get().mask(); })
+        .def_property_readonly(
+            "ringdown_calibrated",
+            [](const Pipeline<Ada>& p) { return p.get().ringdown_calibrated(); },
+            "The ringdown template has learned from its calibration frames.")
+        .def_property_readonly(
+            "ringdown_end", [](const Pipeline<Ada>& p) { return p.get().ringdown_end(); },
+            "Sample where the learned ringdown sinks below the threshold (R until calibrated).")
+        .def_property_readonly(
+            "mask", [](const Pipeline<Ada>& p) { return p.get().mask(); },
+            "First sample that can be detected: min_mask once calibrated, R before.")
         .def(
             "band_calibrated",
             [](const Pipeline<Ada>& p, std::size_t i) { return p.get().band_calibrated(i); },
-            py::arg("sample"))
-        .def_property_readonly("adaptive_settings", [](const Pipeline<Ada>& p) {
-            const batdeck::AdaptiveSettings& a = p.get().adaptive_settings();
-            py::dict d;
-            d["peak_margin"] = a.peak_margin;
-            d["cfar_factor"] = a.cfar_factor;
-            d["min_threshold"] = a.min_threshold;
-            d["calibration_frames"] = a.calibration_frames;
-            d["floor_frames"] = a.floor_frames;
-            d["min_mask"] = a.min_mask;
-            return d;
-        });
+            py::arg("sample"),
+            "The noise band of this sample has learned from floor_frames target-free frames.")
+        .def_property_readonly(
+            "adaptive_settings",
+            [](const Pipeline<Ada>& p) {
+                const batdeck::AdaptiveSettings& a = p.get().adaptive_settings();
+                py::dict d;
+                d["peak_margin"] = a.peak_margin;
+                d["cfar_factor"] = a.cfar_factor;
+                d["min_threshold"] = a.min_threshold;
+                d["calibration_frames"] = a.calibration_frames;
+                d["floor_frames"] = a.floor_frames;
+                d["min_mask"] = a.min_mask;
+                return d;
+            },
+            "The adaptive detector's own settings as a dict.");
     common_methods<Ada>(ada);
 
     using Dyn = batdeck::host::DynamicEchoPipeline;

@@ -294,8 +294,8 @@ void bind_recordings(py::module_& m) {
              "One row: a timestamp (s, not decreasing) and a (N, 2) int16 or (N,) uint16 frame.")
         .def("write_recording", &LogWriter::write_recording, py::arg("t_s"), py::arg("frames"),
              "Every frame of a (frames, N, 2) int16 or (frames, N) uint16 array.")
-        .def("close", &LogWriter::close)
-        .def_property_readonly("rows_written", &LogWriter::rows)
+        .def("close", &LogWriter::close, "Flushes and closes the file; a failure raises.")
+        .def_property_readonly("rows_written", &LogWriter::rows, "Rows written so far.")
         .def("__enter__", [](py::object self) { return self; })
         .def("__exit__", [](LogWriter& w, const py::args&) { w.close(); });
 
