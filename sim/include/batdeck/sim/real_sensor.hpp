@@ -50,8 +50,11 @@
 
 namespace batdeck::sim {
 
+/// The horn in front of the sensor: the recordings' circular and horizontal horns, or a generic
+/// one.
 enum class HornKind : unsigned char { circular, horizontal, generic };
 
+/// "circular", "horizontal" or "generic".
 [[nodiscard]] constexpr const char* to_string(HornKind h) noexcept {
     switch (h) {
         case HornKind::circular: return "circular";
@@ -63,7 +66,9 @@ enum class HornKind : unsigned char { circular, horizontal, generic };
 
 /// The settings of the real-sensor model. "Table" = SPEC.md "Real sensors" (= issue 11).
 struct RealSensorProfile {
+    /// The profile's name (a preset's, e.g. "circular-2m").
     std::string name = "generic";
+    /// The horn it models.
     HornKind horn = HornKind::generic;
 
     // --- measurement ----------------------------------------------------------------------
@@ -75,22 +80,27 @@ struct RealSensorProfile {
     float frame_rate_hz = 4.8F;
 
     // --- blanking (table: samples 0-13 are blanked, at most 800-950 LSB) -------------------
+    /// Samples the sensor blanks at the start of a frame.
     std::size_t blank_samples = 14;
     /// Median of a blanked sample; with blank_log_sigma the maximum of the 14 lands at ~870.
     double blank_level_lsb = 640.0;
+    /// Spread of a blanked sample (sigma of its log-normal magnitude).
     double blank_log_sigma = 0.15;
 
     // --- ringdown tail (table: a peak of 6.4-7.9k at sample 20-29) -------------------------
     /// Coherent amplitude of the tail at its peak (the measured peak is |tail + noise|,
     /// higher: the presets are calibrated so that it lands at ~7k).
     double tail_peak_lsb = 6500.0;
+    /// Sample of the tail's peak.
     double tail_peak_index = 24.0;
     double tail_width_samples = 2.6;  ///< standard deviation of the Gaussian tail, samples
+    /// Carrier phase of the tail, radians.
     double tail_phase_rad = 0.6;
     /// The noise rises from noise_ramp_start x the floor after the blanking to the full floor
     /// at noise_ramp_end (assumed: the table's tail peak does not grow with the floor, so the
     /// noise under the tail must be lower than the floor measured from sample 30 on).
     double noise_ramp_start = 0.1;
+    /// Sample at which the noise reaches the full floor.
     std::size_t noise_ramp_end = 32;
 
     // --- noise -----------------------------------------------------------------------------
@@ -110,6 +120,10 @@ struct RealSensorProfile {
     /// Fast-time smoothing of the noise (the CIC decimation): its autocorrelation is 0.81 at
     /// lag 1, 0.52 at lag 2, 0.21 at lag 3 (table: lag-1 0.8, lag-2 0.5).
     std::array<double, 5> fast_kernel{0.345, 1.095, 1.0, 1.095, 0.345};
+    /// The noise's phase is a complex Gaussian process smoothed by a box of this many samples
+    /// (an amplitude recording does not show it; assumed so that echoes keep the table's width
+    /// of 9-13 samples: a phase that turns within the echo splits it into humps).
+    std::size_t phase_smoothing_samples = 6;
 
     // --- echo ------------------------------------------------------------------------------
     /// Where the preset's echo was measured (the table's wall distance).
@@ -128,8 +142,9 @@ struct RealSensorProfile {
     /// Lag-1 correlation of that factor from frame to frame (not in the table: white).
     double echo_slow_correlation = 0.0;
     /// Width of the noiseless echo envelope at half height, samples (table: 9-13). The
-    /// envelope is flat-topped, exp(-x^4 / 2) (an 8-sample burst through the CIC filter).
-    double echo_width_samples = 16.0;
+    /// envelope is flat-topped, exp(-x^4 / 2) (an 8-sample burst through the CIC filter); 14
+    /// reads as 9-11 on the noisy frames with recording_stats.py.
+    double echo_width_samples = 14.0;
     /// Oblique walls return wider echoes: the width grows by this x (1 / cos(angle) - 1)
     /// (SPEC characterization: at 45 deg the peak comes from the closest point, weaker and
     /// wider; the factor is assumed).
@@ -140,9 +155,12 @@ struct RealSensorProfile {
     /// The fade's gains, uniform in [min, max], on the noise and on the echo: one gain cannot
     /// give both the table's noise p10 (0.13 x the median) and echo p10 (0.27 x its median).
     double fade_noise_gain_min = 0.03;
-    double fade_noise_gain_max = 0.12;
-    double fade_echo_gain_min = 0.2;
-    double fade_echo_gain_max = 0.5;
+    /// Upper end of the fade's gain on the noise.
+    double fade_noise_gain_max = 0.15;
+    /// Lower end of the fade's gain on the echo.
+    double fade_echo_gain_min = 0.25;
+    /// Upper end of the fade's gain on the echo.
+    double fade_echo_gain_max = 0.6;
     /// Ground truth: an echo counts as present in a frame when it lies in the frame, did not
     /// fade, and its coherent peak (after the frame's variation) is at least this x floor_lsb
     /// (the table's weakest echo, horizontal horn at 2.5 m, has a coherent peak of ~0.8 x
@@ -164,18 +182,20 @@ struct RealSensorProfile {
         p.floor_lsb = 4456.0;
         p.reference_distance_m = 2.0;
         p.echo_lsb = 10900.0;  // table: 14,721 raw peak, p10/p50/p90 12.1k/14.8k/17.0k
-        p.echo_sigma = 0.06;
+        p.echo_sigma = 0.02;
         return p;
     }
+    /// The table's row: circular horn, wall at 2.5 m.
     [[nodiscard]] static RealSensorProfile circular_horn_2_5m() {
         RealSensorProfile p = circular_horn_2m();
         p.name = "circular-2.5m";
         p.floor_lsb = 4508.0;
         p.reference_distance_m = 2.5;
         p.echo_lsb = 6700.0;  // table: 11,253 raw peak, 8.8k/11.3k/13.9k
-        p.echo_sigma = 0.17;
+        p.echo_sigma = 0.12;
         return p;
     }
+    /// The table's row: horizontal horn, wall at 2.0 m.
     [[nodiscard]] static RealSensorProfile horizontal_horn_2m() {
         RealSensorProfile p;
         p.name = "horizontal-2m";
@@ -183,19 +203,20 @@ struct RealSensorProfile {
         p.floor_lsb = 5670.0;
         p.reference_distance_m = 2.0;
         p.echo_lsb = 5500.0;  // table: 11,566 raw peak, 8.2k/11.6k/13.9k
-        p.echo_sigma = 0.30;
-        p.echo_sigma_up = 0.12;
+        p.echo_sigma = 0.25;
+        p.echo_sigma_up = 0.05;
         return p;
     }
+    /// The table's row: horizontal horn, wall at 2.5 m.
     [[nodiscard]] static RealSensorProfile horizontal_horn_2_5m() {
         RealSensorProfile p = horizontal_horn_2m();
         p.name = "horizontal-2.5m";
         p.floor_lsb = 5330.0;  // table: 5,081 with the fades
         p.reference_distance_m = 2.5;
         p.echo_lsb = 4200.0;  // table: 9,614 raw peak, 2.6k/9.7k/11.5k (fades)
-        p.echo_sigma = 0.04;
+        p.echo_sigma = 0.0;
         p.fade_probability = 0.13;
-        p.slow_correlation = 0.15;  // the fades pull the measured lag-1 down to ~0.05
+        p.slow_correlation = 0.2;  // the fades pull the measured lag-1 down to ~0.05
         return p;
     }
     /// Any floor and echo / floor (as recording_stats.py measures it: median raw peak over
@@ -260,8 +281,10 @@ struct RealSensorProfile {
     }
 };
 
+/// What the stand scene's wall is made of.
 enum class WallMaterial : unsigned char { concrete, glass };
 
+/// "concrete" or "glass".
 [[nodiscard]] constexpr const char* to_string(WallMaterial m) noexcept {
     return m == WallMaterial::glass ? "glass" : "concrete";
 }
@@ -272,9 +295,12 @@ struct StandScene {
     /// 0: the wall faces the sensor; 45: turned by 45 deg (issue 11: 0-45 deg). The echo then
     /// comes from the wall's closest point, at wall_distance_m x cos(angle).
     float angle_deg = 0.0F;
+    /// The wall's material.
     WallMaterial wall = WallMaterial::concrete;
+    /// Height of the sensor above the floor, metres.
     float height_m = 0.7F;
 
+    /// Empty when the scene is valid, else why not (for error messages).
     [[nodiscard]] std::string problem() const {
         if (!(wall_distance_m >= 0.1F && wall_distance_m <= 10.0F)) {
             return "wall distance must be 0.1-10 m";
@@ -289,16 +315,20 @@ struct StandScene {
 struct RealEcho {
     double distance_m = 0.0;  ///< one-way distance to the reflecting point
     double peak_lsb = 0.0;    ///< coherent peak amplitude
+    /// Carrier phase of the echo, radians.
     double phase_rad = 0.0;
     double width_samples = 10.0;  ///< at half height
     bool multipath = false;       ///< a floor-corner echo (never the truth's first echo)
     std::string obstacle;         ///< "" when unknown
+    /// Its material (empty when unknown).
     std::string material;
 };
 
 /// The ground truth of one frame.
 struct RealFrameTruth {
+    /// Index of the frame from the start of the stream.
     std::size_t frame = 0;
+    /// Its timestamp, microseconds from frame 0.
     std::uint64_t timestamp_us = 0;
     /// The first echo (nearest candidate) lies inside the frame, did not fade and is at
     /// least present_min_echo_to_floor x the floor in this frame.
@@ -311,7 +341,9 @@ struct RealFrameTruth {
     float peak_lsb = 0.0F;        ///< its coherent peak in this frame
     float fade_gain = 1.0F;       ///< < 1: the frame faded
     bool saturated = false;       ///< some sample clipped at 65535
+    /// The obstacle that returned the first echo (empty: none or unknown).
     std::string obstacle;
+    /// Its material.
     std::string material;
 };
 
@@ -320,6 +352,8 @@ struct RealFrameTruth {
 /// axis at the profile's reference distance returns profile.echo_lsb.
 class RealEchoSource {
 public:
+    /// A source for `profile` in `air`, calibrated on a concrete wall at the profile's reference
+    /// distance.
     explicit RealEchoSource(const RealSensorProfile& profile, Air air = {})
         : profile_(profile), model_(sensor_for(profile), air) {
         const Scene ref = wall_scene(profile.reference_distance_m, 90.0, "concrete", 0.7);
@@ -357,7 +391,9 @@ public:
         }
     }
 
+    /// The simulator's echo model it starts from.
     [[nodiscard]] const EchoModel& model() const noexcept { return model_; }
+    /// The calibration factor from the echo model's amplitudes to the profile's, LSB per LSB.
     [[nodiscard]] double scale() const noexcept { return scale_; }
 
 private:
@@ -418,11 +454,13 @@ public:
         }
         const std::size_t n = profile_.samples;
         const std::size_t raw = n + profile_.fast_kernel.size() - 1;
+        const std::size_t raw_phase =
+            n + std::max<std::size_t>(1, profile_.phase_smoothing_samples) - 1;
         white_mag_.resize(raw);
-        white_re_.resize(raw);
-        white_im_.resize(raw);
-        for (std::size_t k = 0; k < raw; ++k) {
-            white_mag_[k] = rng_.normal();
+        white_re_.resize(raw_phase);
+        white_im_.resize(raw_phase);
+        for (std::size_t k = 0; k < raw; ++k) { white_mag_[k] = rng_.normal(); }
+        for (std::size_t k = 0; k < raw_phase; ++k) {
             white_re_[k] = rng_.normal();
             white_im_[k] = rng_.normal();
         }
@@ -484,8 +522,8 @@ public:
         if (frame_ > 0) {
             const double r = profile_.slow_correlation;
             const double q = std::sqrt(1.0 - r * r);
-            for (std::size_t k = 0; k < white_mag_.size(); ++k) {
-                white_mag_[k] = r * white_mag_[k] + q * rng_.normal();
+            for (double& w : white_mag_) { w = r * w + q * rng_.normal(); }
+            for (std::size_t k = 0; k < white_re_.size(); ++k) {
                 white_re_[k] = r * white_re_[k] + q * rng_.normal();
                 white_im_[k] = r * white_im_[k] + q * rng_.normal();
             }
@@ -516,14 +554,21 @@ public:
         // noise
         frame_buf_.assign(n, {});
         const auto& h = profile_.fast_kernel;
+        const std::size_t lp = std::max<std::size_t>(1, profile_.phase_smoothing_samples);
+        double zr = 0.0;  // running box sums of the phase process
+        double zi = 0.0;
+        for (std::size_t k = 0; k + 1 < lp; ++k) {
+            zr += white_re_[k];
+            zi += white_im_[k];
+        }
         for (std::size_t i = 0; i < n; ++i) {
             double g = 0.0;
-            double zr = 0.0;
-            double zi = 0.0;
-            for (std::size_t k = 0; k < h.size(); ++k) {
-                g += h[k] * white_mag_[i + k];
-                zr += h[k] * white_re_[i + k];
-                zi += h[k] * white_im_[i + k];
+            for (std::size_t k = 0; k < h.size(); ++k) { g += h[k] * white_mag_[i + k]; }
+            zr += white_re_[i + lp - 1];
+            zi += white_im_[i + lp - 1];
+            if (i > 0) {
+                zr -= white_re_[i - 1];
+                zi -= white_im_[i - 1];
             }
             g *= kernel_norm_;
             const double mag = std::max(0.0, profile_.floor_lsb + mean_[i]) *
@@ -601,7 +646,9 @@ public:
         return static_cast<std::uint64_t>(std::llround(
             static_cast<double>(frame_) * 1e6 / static_cast<double>(profile_.frame_rate_hz)));
     }
+    /// Frames generated so far.
     [[nodiscard]] std::size_t frames() const noexcept { return frame_; }
+    /// The profile it generates.
     [[nodiscard]] const RealSensorProfile& profile() const noexcept { return profile_; }
     /// The stand scene's echoes (empty for a stream fed per frame).
     [[nodiscard]] const std::vector<RealEcho>& echoes() const noexcept { return stand_; }
