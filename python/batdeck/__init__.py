@@ -95,8 +95,10 @@ ParseError.args = property(BaseException.args.__get__,
 class Recording:
     """A whole recording: ``frames`` ((frames, N, 2) int16 or (frames, N) uint16), ``t_s``
     (float64 seconds, None for a CSV), ``line`` (each frame's line in the file), ``kind``
-    ("iq" or "amp"), ``format`` ("amp", "iq" or "log"), ``samples`` and ``header`` (a batdeck
-    log's settings as a dict, None for a CSV)."""
+    ("iq" or "amp"), ``format`` ("amp", "iq" or "log"), ``samples``, ``header`` (a batdeck
+    log's settings as a dict, None for a CSV) and ``truth`` (a version-2 log's ground truth per
+    frame: known, echo_present, distance_m, peak_index, first_index, last_index, obstacle,
+    material; NaN, -1 or "" where a frame has none; None without truth lines)."""
 
     def __init__(self, d):
         self.format = d["format"]
@@ -107,6 +109,7 @@ class Recording:
         self.t_s = d["t_s"]
         self.line = d["line"]
         self.header = d["header"]
+        self.truth = d["truth"]
 
     def __len__(self):
         return len(self.frames)

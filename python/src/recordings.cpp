@@ -3,6 +3,7 @@
 // whole recording into numpy arrays, or frame by frame), the batdeck-log writer and the CSV row
 // writers. A refused recording raises batdeck.ParseError with `file:line:column: reason`.
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -47,15 +48,19 @@ py::object header_dict(const host::LogHeader* h) {
     return d;
 }
 
-// Reads every frame of `reader` (without the GIL) into one block per array.
-py::dict read_all(host::RecordingReader& reader) {
+// Reads every frame of `reader` (without the GIL) into one block per array; a batdeck log of
+// version 2 also gives its ground truth per frame.
+template <class Reader>
+py::dict read_all(Reader& reader) {
     const bool iq = reader.kind() == host::SampleKind::iq;
     const std::size_t n = reader.samples();
     std::vector<std::int16_t> pairs;
     std::vector<std::uint16_t> amplitudes;
     std::vector<double> t_s;
     std::vector<std::int64_t> lines;
+    std::vector<std::optional<host::LogTruth>> truth;
     bool timed = true;
+    bool any_truth = false;
     {
         py::gil_scoped_release release;
         host::Frame f;
@@ -69,13 +74,23 @@ py::dict read_all(host::RecordingReader& reader) {
             timed = timed && f.t_s.has_value();
             t_s.push_back(f.t_s.value_or(0.0));
             lines.push_back(static_cast<std::int64_t>(f.line));
+            if constexpr (requires { reader.truth(); }) {
+                truth.push_back(reader.truth());
+                any_truth = any_truth || reader.truth().has_value();
+            }
         }
     }
     if (const auto& err = reader.error()) { raise_parse_error(*err); }
     const auto frames = static_cast<py::ssize_t>(lines.size());
     const auto samples = static_cast<py::ssize_t>(n);
     py::dict r;
-    r["format"] = std::string(host::to_string(reader.format()));
+    if constexpr (requires { reader.format(); }) {
+        r["format"] = std::string(host::to_string(reader.format()));
+        r["header"] = header_dict(reader.log_header());
+    } else {
+        r["format"] = std::string("log");
+        r["header"] = header_dict(reader.header_ok() ? &reader.header() : nullptr);
+    }
     r["kind"] = std::string(host::to_string(reader.kind()));
     r["samples"] = n;
     r["name"] = reader.name();
@@ -84,8 +99,59 @@ py::dict read_all(host::RecordingReader& reader) {
     r["t_s"] = timed && frames > 0 ? py::object(to_numpy(std::move(t_s), {frames}))
                                    : py::object(py::none());
     r["line"] = to_numpy(std::move(lines), {frames});
-    r["header"] = header_dict(reader.log_header());
+    if (!any_truth) {
+        r["truth"] = py::none();
+        return r;
+    }
+    // the ground truth (version-2 logs): NaN / -1 / "" where a row has none or a field is empty
+    std::vector<std::uint8_t> known;
+    std::vector<std::uint8_t> present;
+    std::vector<double> distance;
+    std::vector<std::int64_t> peak;
+    std::vector<std::int64_t> first;
+    std::vector<std::int64_t> last;
+    py::list obstacle;
+    py::list material;
+    const auto index = [](const std::optional<std::size_t>& v) {
+        return v ? static_cast<std::int64_t>(*v) : std::int64_t{-1};
+    };
+    for (const auto& t : truth) {
+        known.push_back(t ? 1U : 0U);
+        present.push_back(t && t->echo_present ? 1U : 0U);
+        distance.push_back(t && t->distance_m ? *t->distance_m : std::nan(""));
+        peak.push_back(t ? index(t->peak_index) : -1);
+        first.push_back(t ? index(t->first_index) : -1);
+        last.push_back(t ? index(t->last_index) : -1);
+        obstacle.append(t ? t->obstacle : std::string());
+        material.append(t ? t->material : std::string());
+    }
+    py::dict d;
+    d["known"] = to_numpy_bool(std::move(known), {frames});
+    d["echo_present"] = to_numpy_bool(std::move(present), {frames});
+    d["distance_m"] = to_numpy(std::move(distance), {frames});
+    d["peak_index"] = to_numpy(std::move(peak), {frames});
+    d["first_index"] = to_numpy(std::move(first), {frames});
+    d["last_index"] = to_numpy(std::move(last), {frames});
+    d["obstacle"] = obstacle;
+    d["material"] = material;
+    r["truth"] = d;
     return r;
+}
+
+// A recording of any format; a log through its own reader, which also gives the ground truth.
+py::dict read_any(std::istream* in, const std::string& path, const std::string& format,
+                  std::size_t samples) {
+    const host::RecordingFormat f = format_from(format);
+    if (f == host::RecordingFormat::batdeck_log) {
+        auto reader =
+            in != nullptr ? host::BatdeckLogReader(*in, path) : host::BatdeckLogReader::open(path);
+        if (const auto& err = reader.error()) { raise_parse_error(*err); }
+        return read_all(reader);
+    }
+    auto reader = in != nullptr ? host::RecordingReader(*in, path, f, samples)
+                                : host::RecordingReader::open(path, f, samples);
+    if (const auto& err = reader.error()) { raise_parse_error(*err); }
+    return read_all(reader);
 }
 
 // A reader over a file or a text, frame by frame (Python iteration).
@@ -252,9 +318,7 @@ void bind_recordings(py::module_& m) {
     m.def(
         "_read",
         [](const std::string& path, const std::string& format, std::size_t samples) {
-            auto reader = host::RecordingReader::open(path, format_from(format), samples);
-            if (const auto& err = reader.error()) { raise_parse_error(*err); }
-            return read_all(reader);
+            return read_any(nullptr, path, format, samples);
         },
         py::arg("path"), py::arg("format"), py::arg("samples"));
     m.def(
@@ -262,9 +326,7 @@ void bind_recordings(py::module_& m) {
         [](const std::string& text, const std::string& name, const std::string& format,
            std::size_t samples) {
             std::istringstream in(text);
-            host::RecordingReader reader(in, name, format_from(format), samples);
-            if (const auto& err = reader.error()) { raise_parse_error(*err); }
-            return read_all(reader);
+            return read_any(&in, name, format, samples);
         },
         py::arg("text"), py::arg("name"), py::arg("format"), py::arg("samples"));
 

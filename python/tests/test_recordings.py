@@ -79,3 +79,29 @@ def test_writer_refuses_bad_rows(tmp_path):
     w.close()
     with pytest.raises(ValueError, match="odr_div"):
         batdeck.LogWriter(str(tmp_path / "x.log"), odr_div=3)
+
+
+def test_ground_truth_of_a_version_2_log(tmp_path):
+    """batdeck-sim record --profile real writes a version-2 log with the truth of every frame."""
+    import subprocess
+
+    from conftest import tool
+
+    log = tmp_path / "real.log"
+    subprocess.run([tool("BATDECK_SIM_EXE"), "record", "--profile", "real", "--seconds", "1",
+                    "--seed", "2", "--log", str(log)], check=True, capture_output=True)
+    rec = batdeck.read_recording(log)
+    assert rec.kind == "amp" and len(rec) > 0
+    t = rec.truth
+    assert t is not None and t["known"].all()
+    assert t["echo_present"].any()
+    present = t["echo_present"]
+    assert np.all(np.isfinite(t["distance_m"][present]))
+    assert np.all(t["first_index"][present] <= t["peak_index"][present])
+    assert np.all(t["peak_index"][present] <= t["last_index"][present])
+    assert "concrete" in set(t["material"])
+
+
+
+def test_no_truth_without_truth_lines(bundled_log):
+    assert batdeck.read_recording(bundled_log).truth is None
