@@ -394,7 +394,7 @@ void bind_pipelines(py::module_& m) {
             "filtered_values",
             [](py::object self) {
                 auto& p = self.cast<Pipeline<Ref>&>();
-                const auto v = p.get().filtered_values();
+                const auto v = p.get().tracked_values();
                 // a read-only view of the filter state (Mag16: half LSB), kept alive by self
                 py::array_t<std::uint16_t> a({static_cast<py::ssize_t>(v.size())}, v.data(), self);
                 py::detail::array_proxy(a.ptr())->flags &=
@@ -499,8 +499,9 @@ void bind_pipelines(py::module_& m) {
                 } else if (magnitude != "sqrtf") {
                     throw py::value_error("magnitude must be sqrtf, exact or fast");
                 }
-                if (const std::string why = shape.problem(); !why.empty()) {
-                    throw py::value_error(why);
+                if (const batdeck::ShapeStatus why = shape.validate();
+                    why != batdeck::ShapeStatus::ok) {
+                    throw py::value_error(batdeck::to_string(why));
                 }
                 auto p = std::make_unique<Pipeline<Dyn>>(shape);
                 p->configure(common_args(threshold, refine, f_op_hz, odr_div, cic, c));

@@ -41,7 +41,7 @@ py::object header_dict(const host::LogHeader* h) {
     d["odr_div"] = batdeck::divisor(h->odr);
     d["samples"] = h->samples;
     d["period_s"] = h->period_s;
-    d["kind"] = std::string(host::to_string(h->kind));
+    d["kind"] = std::string(batdeck::to_string(h->kind));
     py::dict extra;
     for (const auto& [k, v] : h->extra) { extra[py::str(k)] = v; }
     d["extra"] = extra;
@@ -91,7 +91,7 @@ py::dict read_all(Reader& reader) {
         r["format"] = std::string("log");
         r["header"] = header_dict(reader.header_ok() ? &reader.header() : nullptr);
     }
-    r["kind"] = std::string(host::to_string(reader.kind()));
+    r["kind"] = std::string(batdeck::to_string(reader.kind()));
     r["samples"] = n;
     r["name"] = reader.name();
     r["frames"] = iq ? py::object(to_numpy(std::move(pairs), {frames, samples, 2}))
@@ -336,7 +336,7 @@ void bind_recordings(py::module_& m) {
         .def("__iter__", [](py::object self) { return self; })
         .def("__next__", &Reader::next)
         .def_property_readonly("kind",
-                               [](const Reader& r) { return host::to_string(r.get().kind()); })
+                               [](const Reader& r) { return batdeck::to_string(r.get().kind()); })
         .def_property_readonly("samples", [](const Reader& r) { return r.get().samples(); })
         .def_property_readonly("frames_read", [](const Reader& r) { return r.get().frames_read(); })
         .def_property_readonly("header",
