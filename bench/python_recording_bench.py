@@ -26,7 +26,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 REPEATS = 50  # as recording_bench.cpp
 
 
-def best_ns_per_frame(call, frames, runs=15):
+def best_ns_per_frame(call, frames, runs=5):
     best = float("inf")
     for _ in range(runs):
         t0 = time.thread_time_ns()  # CPU time, as Google Benchmark's rates (a shared machine)
@@ -40,13 +40,13 @@ def main(argv):
         sys.exit(__doc__)
     bench = argv[1]
     raw = subprocess.run([bench, "--benchmark_filter=BM_Recording", "--benchmark_format=json",
-                          "--benchmark_repetitions=5", "--benchmark_report_aggregates_only=true"],
+                          "--benchmark_repetitions=5"],
                          check=True, capture_output=True, text=True).stdout
-    cpp = {}
+    cpp = {}  # the least CPU time per frame of the repetitions, ns
     for b in json.loads(raw)["benchmarks"]:
-        if b.get("aggregate_name") == "min" or (b.get("aggregate_name") == "mean" and
-                                                b["run_name"] not in cpp):
-            cpp[b["run_name"]] = b["per_frame"] * 1e9  # seconds per frame -> ns
+        if b.get("run_type") == "iteration":
+            ns = b["per_frame"] * 1e9
+            cpp[b["run_name"]] = min(cpp.get(b["run_name"], ns), ns)
     rec = batdeck.read_recording(ROOT / "examples" / "data" / "synthetic-flight.log")
     frames = np.ascontiguousarray(np.tile(rec.frames, (REPEATS, 1, 1)))
     n = len(frames)

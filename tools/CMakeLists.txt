@@ -249,6 +249,10 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
                     -DEXPECT_EXIT=0 -DEXPECT_PNG=${_sim_new}/b/office.png
                     "-DCOMPARE=${_sim_new}/a/office.json|${_data}/scenes/office.json"
                     -P ${_expect})
+        add_test(NAME sim.record_creates_folders
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                    "-DARGS=record;--seconds;0.3;--log;${_sim_new}/c/d/flight.log"
+                    -DEXPECT_EXIT=0 "-DEXPECT_STDERR=replay it with" -P ${_expect})
         # nothing detected reads "—", not "0/N (0.00 m)"
         add_test(NAME sim.characterize_dash_when_nothing_detected
             COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
@@ -262,7 +266,7 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
                     -P ${_expect})
         set_tests_properties(sim.explore_small sim.record_then_replay sim.replay_of_recording
                              sim.office_scene_file sim.scene_error_names_file_and_field
-                             sim.paths_csv sim.scene_creates_folders
+                             sim.paths_csv sim.scene_creates_folders sim.record_creates_folders
                              sim.characterize_dash_when_nothing_detected sim.help_shows_numbers
             PROPERTIES LABELS sim TIMEOUT 300)
     endif()

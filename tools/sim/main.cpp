@@ -764,6 +764,7 @@ int cmd_record(const Common& c, double seconds, const std::string& log_path,
                {"scene", scene.name},
                {"seed", std::to_string(c.seed)},
                {"detector", to_string(o.detector)}};
+    ensure_parent(path);  // --log d/x.log with no d yet
     std::ofstream out(path, std::ios::binary);
     if (!out) { throw std::runtime_error(path + ": cannot open for writing"); }
     batdeck::host::BatdeckLogWriter writer(out, h);
@@ -866,6 +867,7 @@ int cmd_record_real(const Common& c, const RealRecordOptions& r, const std::stri
         ensure_dir(c.out);
         path = (fs::path(c.out) / (default_name + (amp ? ".csv" : ".log"))).string();
     }
+    ensure_parent(path);  // --log d/x.log with no d yet
     std::ofstream out(path, std::ios::binary);
     if (!out) { throw std::runtime_error(path + ": cannot open for writing"); }
     std::ofstream truth_out;
