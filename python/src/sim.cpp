@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -128,6 +129,8 @@ void bind_sim(py::module_& m) {
             std::vector<float> distance;
             std::vector<float> forward;
             std::vector<float> yaw;
+            std::vector<double> truth_m;
+            std::vector<std::size_t> truth_obstacle;
             sim::FlightResult r;
             {
                 py::gil_scoped_release release;
@@ -141,6 +144,8 @@ void bind_sim(py::module_& m) {
                     distance.push_back(static_cast<float>(rec.distance_m));
                     forward.push_back(rec.forward_mps);
                     yaw.push_back(rec.yaw_rate_dps);
+                    truth_m.push_back(rec.truth_distance_m);
+                    truth_obstacle.push_back(rec.truth_obstacle);
                 });
             }
             const auto frames = static_cast<py::ssize_t>(t_s.size());
@@ -152,6 +157,30 @@ void bind_sim(py::module_& m) {
             d["distance_m"] = to_numpy(std::move(distance), {frames});
             d["forward_mps"] = to_numpy(std::move(forward), {frames});
             d["yaw_rate_dps"] = to_numpy(std::move(yaw), {frames});
+            // the ground truth: the nearest echo of at least the truth level (NaN: none), its
+            // obstacle and material (as batdeck-sim record writes them into the log)
+            py::list obstacle;
+            py::list material;
+            for (std::size_t k = 0; k < truth_m.size(); ++k) {
+                const std::size_t ob = truth_obstacle[k];
+                const bool seen = std::isfinite(truth_m[k]);
+                if (!seen) {
+                    truth_m[k] = std::nan("");
+                    obstacle.append(std::string());
+                    material.append(std::string());
+                } else if (ob == sim::Scene::floor_index) {
+                    obstacle.append(std::string("floor"));
+                    material.append(scene.floor().name);
+                } else {
+                    obstacle.append(ob < scene.obstacles.size() ? scene.obstacles[ob].name
+                                                                : std::string());
+                    material.append(ob < scene.obstacles.size() ? scene.material_of(ob).name
+                                                                : std::string());
+                }
+            }
+            d["truth_distance_m"] = to_numpy(std::move(truth_m), {frames});
+            d["truth_obstacle"] = obstacle;
+            d["truth_material"] = material;
             d["flight"] = flight_dict(r);
             d["scene"] = scene.name;
             d["f_op_hz"] = fop_hz;

@@ -34,6 +34,14 @@ def test_record_matches_the_tool(tmp_path):
     r = batdeck.sim.record(seconds=1.5, seed=2)
     assert np.array_equal(rec.frames, r["iq"])
     assert np.allclose(rec.t_s, r["t_s"])
+    # the log's ground truth is the record's
+    assert rec.truth is not None
+    seen = np.isfinite(r["truth_distance_m"])
+    assert seen.any()
+    assert np.array_equal(rec.truth["echo_present"], seen)
+    assert np.allclose(rec.truth["distance_m"][seen], r["truth_distance_m"][seen], atol=1e-4)
+    assert list(rec.truth["obstacle"]) == r["truth_obstacle"]
+    assert list(rec.truth["material"]) == r["truth_material"]
 
 
 def test_explore_matches_the_tool(tmp_path):
