@@ -36,11 +36,13 @@ def signatures(obj):
 
 
 def public_members(cls):
-    for name, member in inspect.getmembers(cls):
+    """The class's own public members (not those inherited from pybind11's base classes)."""
+    is_enum = hasattr(cls, "__members__")
+    for name, member in sorted(vars(cls).items()):
         if name.startswith("_"):
             continue
-        if inspect.isclass(member) and name in ("__class__",):
-            continue
+        if is_enum and name in ("name", "value"):
+            continue  # pybind11's enum properties
         yield name, member
 
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 import os as _os
 
 from . import _batdeck
+from ._batdeck import __version__  # noqa: F401  (include/batdeck/version.hpp's release)
 from ._batdeck import (  # noqa: F401  (the public API)
     AdaptivePipeline,
     Controller,

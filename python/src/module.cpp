@@ -3,6 +3,8 @@
 
 #include "bindings.hpp"
 
+#include <batdeck/version.hpp>
+
 namespace batdeck_python {
 
 namespace {
@@ -29,6 +31,8 @@ void raise_parse_error(const batdeck::host::ParseError& e) {
 PYBIND11_MODULE(_batdeck, m) {
     namespace py = pybind11;
     m.doc() = "batdeck's firmware code (pipelines, controller), recording formats and simulator";
+    // the release (include/batdeck/version.hpp), as the CMake package and the tools report it
+    m.attr("__version__") = BATDECK_VERSION_STRING;
     auto& type = batdeck_python::parse_error_type();
     type =
         py::handle(PyErr_NewExceptionWithDoc("batdeck.ParseError",
