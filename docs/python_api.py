@@ -55,7 +55,7 @@ def main():
           "the same C++ code, the same bits. Generated from the module's docstrings.", ""]
     doc = own_doc(mod)
     if doc:
-        md += [doc.replace("\n    ", "\n"), ""]
+        md += [doc, ""]
 
     def describe(qualname, obj, level):
         text = own_doc(obj)
