@@ -151,6 +151,7 @@ struct MeasurementRecord {
     /// (FlightOptions::truth_level_lsb) the scene really returned, one-way metres; +inf when
     /// none. Its obstacle: an index into the scene's obstacles, or Scene::floor_index.
     double truth_distance_m = std::numeric_limits<double>::infinity();
+    /// The obstacle of that echo (an index into the scene's obstacles, or Scene::floor_index).
     std::size_t truth_obstacle = Scene::floor_index;
     /// The commanded forward velocity, m/s.
     float forward_mps = 0.0F;
