@@ -2,79 +2,62 @@
 #pragma once
 /// \file
 /// Self-calibrating detection (paper: "Future work": self-calibration that compensates
-/// ringdown and motor noise): the reference chain plus a learned ringdown template and a
-/// threshold that follows the noise.
+/// ringdown and motor noise) that needs no free-space start: it calibrates on whatever the
+/// sensor sees from its first frame, an obstacle included, on I/Q frames or on on-sensor
+/// amplitudes (CH_OUTPUT_AMP), and is in use from frame `calibration_frames` (10) on.
 ///
 /// Per measurement:
-///  1. magnitude: sqrtf of |iq| (reference), or, once the ringdown is calibrated, of
-///     |iq - template| in the first W samples (complex subtraction: RingdownTemplate);
+///  1. magnitude: sqrtf of |iq|, or, once the ringdown template is learned, of |iq - template|
+///     in the first W samples (complex subtraction: RingdownTemplate); amplitudes as they come;
 ///  2. slow-time EMA (K_s) over every sample, 16-bit state as in the reference chain;
-///  3. first peak: the first sample above its own threshold,
-///        max(min_threshold, peak_margin x band peak, cfar_factor x mean of the 16 cells
-///            that end 4 cells before it),
-///     where the band peak is the tracked typical maximum of that 8-sample band in
-///     target-free measurements (BandPeakTracker). The band term sets the threshold a margin
-///     above how high the noise of that range normally peaks; the leading-window CFAR term
-///     lifts it at once during a motor-noise burst, before the slow band tracker can follow.
-///     First-peak ranging makes the leading cells noise by definition (they precede the
-///     first echo), so the CFAR never averages the target itself.
-///  4. learning: at start-up the drone hovers in free space for calibration_frames +
-///     floor_frames measurements (48, ~1.5 s at 33 Hz): the ringdown template learns from
-///     every valid frame of the first 32, the band peaks from every band of all 48. When the
-///     template is calibrated, the bands inside its window (whose inputs change from |iq| to
-///     |iq - template|) restart from a peak of zero and climb to the subtracted noise peaks
-///     (1/4 of the excess per measurement) during the last 16 frames of the hover, so when it
-///     ends every band is calibrated and close obstacles (< ~0.3 m) are seen from the first
-///     frames on. Afterwards the template learns only from frames with nothing detected inside
-///     its window, and a band only from frames whose first detection lies beyond it.
-///  5. amortised learning after the hover (steady state): the slow-time statistics change over
-///     seconds, so they need not learn from every sample of every frame. The template learns
-///     one half of its window per learning frame (samples 0-31, then 32-63, in turn) with
-///     K_t = 8 instead of 16: each sample learns every second learning frame, and
-///     1 - 1/8 per two frames is (1 - 1/16)^2 to within 1/256, the same time constant per
-///     second (~16 frames, ~0.5 s at 33 Hz); the template's own noise grows from 0.18 to 0.26
-///     of the frame noise (the residual's noise power from 1.032 to 1.067 times the frame's).
-///     The band tracker updates one half of the bands per frame (bands 0-21, then 22-42, in
-///     turn; a band still only when it lies before the first detection) with a rise of 1/2
-///     and a fall of 1/16 of the difference instead of 1/4 and 1/32: two frames of the old
-///     steps rise by 1 - (3/4)^2 = 0.44 and fall by 1 - (31/32)^2 = 0.06, so the time
-///     constants per second stay about the same (a step of the noise peaks is followed to
-///     90 % within one frame of the old rate, halfway down within two), and the ratio of rise
-///     to fall stays 8, so the peak settles at about the same upper tail of the band maximum.
-///     This takes about 600 instructions from every steady-state frame, the worst ones
-///     included. The start-up hover keeps learning everything from every frame at the old
-///     rates, so the calibration, and every output until the hover ends, is unchanged.
+///  3. every 8-sample band's maximum of the filtered frame;
+///  4. first peak: the first sample i that lies above its threshold
+///        T(i) = max(min_threshold, level_margin x L, peak_margin x band peak, cfar),
+///     and for which the mean of y[i .. i + 7] and y[i + 4] lie above T(i) too (fast-time
+///     confirmation);
+///  5. learning (below); until frame `calibration_frames` the result is the reference rule's
+///     (fixed threshold, mask R) on the same filtered values.
 ///
-/// Safe degradation: a band whose peak has not been learned from `floor_frames`
-/// measurements uses the reference rule (fixed threshold, ringdown mask R), so until
-/// calibrated the pipeline returns exactly what the reference chain returns. Rejected frames
-/// (all zero, saturated, wrong length) touch no state, so they can never lower a threshold.
+/// Why it cannot learn an echo as noise:
+///  - L, the noise level, is robust over range: per frame, the mean m of the band maxima beyond
+///    the template window (34 bands at N = 340), then their mean with each clipped at 1.25 m.
+///    The noise is nearly stationary along range, an echo (9-13 samples) fills at most 2-3
+///    bands, and clipped it moves the statistic by a few per cent. L is the mean of the first 8
+///    frames' statistics, then an EMA (rise 1/4, fall 1/16 per frame), so it is usable after a
+///    few frames at any frame rate.
+///  - The band peaks (the tracked typical maximum of each band, BandPeakTracker) learn only from
+///    bands that end 4 samples before the first detection (first-peak logic makes them
+///    target-free), and only once calibrated; they raise the threshold where a band is noisier
+///    than the rest (ringdown tail, range variation), never lower it below the level term. The
+///    bands of the ringdown window [0, W) learn from every frame while calibrating: that is where
+///    the ringdown is, and an obstacle inside the window at start-up (< ~0.8 m at W = 64) is
+///    learned as ringdown until it moves (docs/detectors.md).
+///  - The leading-window CFAR term (mean of the 16 cells that end 4 cells before i) lifts T at
+///    once during a motor-noise burst; those cells precede the first echo by definition.
+///  - The confirmation: noise is correlated along fast time (a noise peak is a hump of 3-5
+///    samples) but the echo is 9-13 samples wide, so an 8-sample mean above T keeps the echo and
+///    drops most noise humps, which lets T sit lower (docs/detectors.md has the measured rates).
+///  - A frame whose level statistic lies below L / 2 (the whole received signal faded) learns
+///    nothing: it must not lower a threshold.
 ///
-/// Measured on simulated flights with noise floors of 1.7-6k AU, ringdown of 20-60 samples
-/// and motor-noise bursts (tests/pipeline/adaptive_pipeline_test.cpp): false alarms in < 1 % of
-/// target-free measurements and detection >= 95 % for an echo 6 dB above the local noise
-/// peaks, where the fixed chain reports phantom obstacles in most measurements once the floor
-/// exceeds ~3.5k AU.
+/// Calibration (valid frames only; rejected frames touch no state, so they cannot lower a
+/// threshold): I/Q frames: the ringdown template learns from the first
+/// calibration_frames - floor_frames frames (the first seeds it, then K_t = 4, 8, 16), then the
+/// window switches to |iq - template| and its bands restart and learn from the remaining
+/// floor_frames frames. Amplitude frames carry no phase: the window's bands learn the blanking
+/// and the ringdown tail in the magnitude domain from every calibration frame. From frame
+/// calibration_frames on, the template learns from frames with nothing detected inside its
+/// window (one half of it per frame, K_t = 8: the same time constant per frame pair), the
+/// bands one half per frame (rise 1/2, fall 1/16), each only before the first detection.
 ///
-/// Cost: `process()` runs the kernels of dsp/kernel_cortex_m4.hpp for the reference shape (and
-/// every shape with K_s odd or a power of two, 8-sample bands, N a multiple of 4 up to 512 and W
-/// a multiple of 8) when the frame is 4-byte aligned (declare it alignas(4)): on the Cortex-M4
-/// about 5.2k instructions per 340-sample frame with the controller in steady state (1.39 x the
-/// reference pipeline + controller), at most 5.7k on the golden sequence and 6.3k on a stream
-/// with motor-noise bursts in a quarter of the frames (5.4k on average; 1.69 x the reference's
-/// worst frame, 0.78 x the plain float loop's; bench/m4/README.md), at most 5.96k during the
-/// start-up hover; the portable loops take ~27k. They compute the same bits: each
-/// band's threshold without the CFAR term is kept up to date by the tracker, the band maxima of
-/// the filtered frame serve first as a prefilter (a band whose maximum is not above that
-/// threshold cannot hold the first peak, so the exact rule runs on the other bands only: one
-/// word test per pair of values, the CFAR sum only for a value above the band's threshold, slid
-/// by one value to its neighbour) and then for the band update.
-/// `process_portable()` is the specification: the portable magnitude, EMA, first-peak and band
-/// loops (the ringdown template's own EMA takes its packed form when the frame is aligned).
+/// Cost: `process()` runs the kernels of dsp/kernel_cortex_m4.hpp for the magnitude, the EMA, the
+/// band maxima and the band update when the frame is 4-byte aligned (declare it alignas(4)) and
+/// the shape is the reference one (K_s odd or a power of two, N a multiple of 4 up to 512, W a
+/// multiple of 8); `process_portable()` is the specification: the portable loops, the same bits.
+/// The first-peak search is the same code on both: a band is searched only when its maximum lies
+/// above its threshold before the CFAR term. bench/m4/README.md has the counts.
 ///
-/// State: N x 2 B (EMA) + W x 4 B (template) + 6 B per band (peak, frame count, threshold) +
-/// settings: 1,308 B at N = 340, W = 64 (sizeof; the halves of the amortised learning add a
-/// byte each).
+/// State: N x 2 B (EMA) + W x 4 B (template) + 6 B per band + the level and settings.
 
 #include <array>
 #include <bit>
@@ -102,22 +85,26 @@ namespace batdeck {
 
 /// The adaptive detector's own settings (the rest is PipelineSettings).
 struct AdaptiveSettings {
-    float peak_margin = 1.4F;       ///< threshold >= 1.4 x band peak (3 dB above the noise peaks)
-    float cfar_factor = 3.0F;       ///< threshold >= 3 x mean of the leading reference cells
+    float level_margin = 1.15F;     ///< threshold >= 1.15 x the noise level L (robust over range)
+    float peak_margin = 1.15F;      ///< threshold >= 1.15 x the band's tracked noise peak
+    float cfar_factor = 1.3F;       ///< threshold >= 1.3 x mean of the leading reference cells
     float min_threshold = 1500.0F;  ///< LSB; the threshold never goes below
-    std::uint16_t calibration_frames = 32;  ///< ringdown learning at start-up (~1 s at 33 Hz)
-    std::uint8_t floor_frames = 16;         ///< target-free measurements before a band is trusted
-    std::uint16_t min_mask = 10;  ///< samples never detected: transmit (8 at N = 4) + damping
+    std::uint16_t calibration_frames = 10;  ///< valid frames before the adaptive rule is used
+    std::uint8_t floor_frames = 4;  ///< band updates before a band's peak is trusted; the last
+                                    ///< floor_frames calibration frames learn the I/Q window
+    std::uint16_t min_mask = 10;    ///< samples never detected: transmit (8 at N = 4) + damping
 
     [[nodiscard]] constexpr ConfigStatus validate() const noexcept {
         const auto factor_ok = [](float f) { return f >= 1.0F && f <= 64.0F; };  // NaN fails
-        if (!factor_ok(peak_margin) || !factor_ok(cfar_factor)) {
+        if (!factor_ok(level_margin) || !factor_ok(peak_margin) || !factor_ok(cfar_factor)) {
             return ConfigStatus::bad_threshold;
         }
         if (!(min_threshold > 0.0F && min_threshold < mag16_full_scale)) {
             return ConfigStatus::bad_threshold;
         }
-        if (calibration_frames == 0 || floor_frames == 0) { return ConfigStatus::bad_timing; }
+        if (floor_frames == 0 || calibration_frames <= floor_frames) {
+            return ConfigStatus::bad_timing;
+        }
         return ConfigStatus::ok;
     }
 };
@@ -130,6 +117,9 @@ class AdaptiveEchoPipeline {
     static_assert(W >= R && W < N, "AdaptiveEchoPipeline: the template window must cover the "
                                    "mask and be shorter than the frame (R <= W < N)");
     static_assert(Ks >= 1, "AdaptiveEchoPipeline: K_s must be at least 1");
+    static_assert((W % B) == 0 && N >= W + 4 * B,
+                  "AdaptiveEchoPipeline: the window must be whole bands, with at least four "
+                  "whole bands after it for the noise level");
 
 public:
     using value_type = Mag16;
@@ -138,6 +128,11 @@ public:
     static constexpr std::size_t template_window = W;
     static constexpr std::uint32_t cfar_cells = 16;  // power of two: the mean is a shift
     static constexpr std::uint32_t cfar_guard = 4;   // the echo's rising edge stays out
+    /// Fast-time confirmation: the mean of y[i .. i + 7] and y[i + 4] above T(i) too.
+    static constexpr std::size_t confirm_span = 8;
+    /// The bands the noise level L is taken over: the whole bands after the window.
+    static constexpr std::size_t level_from_band = W / B;
+    static constexpr std::size_t level_to_band = N / B;
 
     AdaptiveEchoPipeline() noexcept { apply(PipelineSettings{}, AdaptiveSettings{}); }
 
@@ -169,22 +164,27 @@ public:
         ringdown_.reset();
         floor_.reset();
         reseed_window_ = false;
-        startup_frames_ = 0;
+        valid_frames_ = 0;
+        amplitude_frames_ = 0;
+        level_ = 0;
+        level_threshold_ = fixed_threshold_;
     }
 
     Detection process(std::span<const IqSample> frame) noexcept {
         if (const FrameStatus s = check_frame(frame, N, R); s != FrameStatus::ok) {
             return Detection::rejected(s);
         }
+        std::uint32_t maxima[pair_words];
         if constexpr (kernel_shape) {
             // The kernels need a 4-byte aligned frame (declare it alignas(4)); otherwise the
             // portable loops run.
             if (kernel_cortex_m4::aligned(frame.data(), ema_.data())) {
-                std::uint32_t maxima[BandPeakTracker<N, B>::pair_words];
-                return finish(frame, kernel_first_peak(frame.data(), maxima), maxima);
+                kernel_filter(frame.data());
+                (void)floor_.prefilter(ema_.values(), maxima);
+                return finish(frame, maxima);
             }
         }
-        return portable(frame);
+        return portable(frame, maxima);
     }
 
     /// The same as `process(frame)` on the portable per-sample loops: the reference the kernels
@@ -193,20 +193,22 @@ public:
         if (const FrameStatus s = check_frame(frame, N, R); s != FrameStatus::ok) {
             return Detection::rejected(s);
         }
-        return portable(frame);
+        std::uint32_t maxima[pair_words];
+        return portable(frame, maxima);
     }
 
-    /// On-sensor amplitudes carry no phase: no ringdown subtraction (the mask stays R), the
-    /// noise-following threshold still applies.
+    /// On-sensor amplitudes carry no phase: no ringdown subtraction; the window's bands learn
+    /// the blanking and the ringdown tail in the magnitude domain.
     Detection process(std::span<const std::uint16_t> amplitudes) noexcept {
         if (const FrameStatus s = check_frame(amplitudes, N); s != FrameStatus::ok) {
             return Detection::rejected(s);
         }
+        std::uint32_t maxima[pair_words];
+        bool done = false;
         if constexpr (kernel_shape) {
-            // The kernels: amplitudes to Mag16 with one UQADD16 per pair (a + a saturates at
-            // 65535: to_mag16), the EMA, then the band prefilter as for I/Q frames. The first
-            // frame after the calibration (which re-seeds the window) and a buffer without
-            // alignas(4) take the portable loops.
+            // One UQADD16 per pair (a + a saturates at 65535: to_mag16), the EMA, the band
+            // maxima. The first frame after the I/Q calibration (which re-seeds the window) and
+            // a buffer without alignas(4) take the portable loops.
             if (!reseed_window_ && kernel_cortex_m4::aligned4(amplitudes.data(), ema_.data())) {
                 if (ema_.seeded()) {
                     kernel_cortex_m4::amplitude_ema_groups<Ks, groups>(amplitudes.data(),
@@ -216,20 +218,36 @@ public:
                                                                              ema_.data());
                 }
                 ema_.end_frame();
-                std::uint32_t maxima[BandPeakTracker<N, B>::pair_words];
-                const std::size_t first = prefiltered_first_peak(R, maxima);
-                learn_floor(first, maxima);
-                return crossing_detection<Mag16>(ema_.values(), first, 0, threshold_at_, settings_);
+                (void)floor_.prefilter(ema_.values(), maxima);
+                done = true;
             }
         }
-        filter([&](std::size_t i) noexcept { return to_mag16(std::uint32_t{amplitudes[i]}); });
-        const std::size_t first = detect(false);
-        learn_floor(first);
+        if (!done) {
+            filter([&](std::size_t i) noexcept { return to_mag16(std::uint32_t{amplitudes[i]}); });
+            portable_maxima(maxima);
+        }
+        if (amplitude_frames_ < 0xFFFFU) { ++amplitude_frames_; }
+        const bool calibrated = this->calibrated();
+        const std::size_t first = search(maxima, calibrated);
+        (void)learn(first, maxima);
         return crossing_detection<Mag16>(ema_.values(), first, 0, threshold_at_, settings_);
     }
 
+    /// True from frame `calibration_frames` on: the adaptive rule is in use.
+    [[nodiscard]] bool calibrated() const noexcept {
+        return valid_frames_ >= adaptive_.calibration_frames;
+    }
+    /// Valid frames seen since the last reset (saturates at 65535).
+    [[nodiscard]] std::uint16_t valid_frames() const noexcept { return valid_frames_; }
+    /// Of those, on-sensor amplitude frames.
+    [[nodiscard]] std::uint16_t amplitude_frames() const noexcept { return amplitude_frames_; }
+    /// The noise level L (LSB): the robust typical band maximum beyond the window.
+    [[nodiscard]] float noise_level() const noexcept { return from_mag16(level_); }
+    /// The level term of the threshold (LSB): max(min_threshold, level_margin x L).
+    [[nodiscard]] float level_threshold() const noexcept { return from_mag16(level_threshold_); }
+
     [[nodiscard]] bool ringdown_calibrated() const noexcept {
-        return ringdown_.frames() >= adaptive_.calibration_frames;
+        return ringdown_.frames() >= template_frames();
     }
     /// Where the learned ringdown sinks below the fixed threshold (R until calibrated).
     [[nodiscard]] std::size_t ringdown_end() const noexcept {
@@ -237,11 +255,15 @@ public:
     }
     /// First sample that may produce a detection now.
     [[nodiscard]] std::size_t mask() const noexcept {
-        return ringdown_calibrated() ? adaptive_.min_mask : R;
+        return calibrated() ? adaptive_.min_mask : R;
     }
-    /// Threshold (LSB) at sample i for the latest frame's statistics.
+    /// Threshold (LSB) at sample i for the latest frame's statistics (before the confirmation).
     [[nodiscard]] float threshold(std::size_t i) const noexcept {
-        return from_mag16(threshold_for(i, cfar_mean_at(i)));
+        if (!calibrated() || i >= N) { return from_mag16(fixed_threshold_); }
+        const std::uint32_t tb = band_threshold(i / B);
+        const std::uint32_t c = (cfar_mean_at(i) * cfar_q8_) >> 8U;
+        const std::uint32_t t = c > tb ? c : tb;
+        return from_mag16(static_cast<Mag16>(t < mag16_max ? t : mag16_max));
     }
     [[nodiscard]] bool band_calibrated(std::size_t i) const noexcept {
         return floor_.frames(floor_.band_of(i)) >= adaptive_.floor_frames;
@@ -258,15 +280,20 @@ public:
     [[nodiscard]] const BandPeakTracker<N, B>& noise_peaks() const noexcept { return floor_; }
 
 private:
+    using Tracker = BandPeakTracker<N, B>;
+    static constexpr std::size_t pair_words = Tracker::pair_words;
     static constexpr std::size_t groups = N / 4;  // groups of four samples (kernel shapes)
     // Shapes the kernels take: groups of four samples, bands of 8 that the packed band kernels
     // take (BandPeakTracker::packed), a template window of whole bands.
-    static constexpr bool kernel_shape = kernel_cortex_m4::supports_ks<Ks> &&
-                                         BandPeakTracker<N, B>::packed && (N % 4) == 0 &&
-                                         (W % B) == 0;
+    static constexpr bool kernel_shape =
+        kernel_cortex_m4::supports_ks<Ks> && Tracker::packed && (N % 4) == 0 && (W % B) == 0;
 
     static constexpr std::uint32_t q8(float f) noexcept {
         return static_cast<std::uint32_t>(f * 256.0F + 0.5F);
+    }
+
+    [[nodiscard]] std::uint16_t template_frames() const noexcept {
+        return static_cast<std::uint16_t>(adaptive_.calibration_frames - adaptive_.floor_frames);
     }
 
     void apply(const PipelineSettings& s, const AdaptiveSettings& a) noexcept {
@@ -274,67 +301,93 @@ private:
         adaptive_ = a;
         fixed_threshold_ = threshold_as<Mag16>(s.threshold);
         min_threshold_ = threshold_as<Mag16>(a.min_threshold);
+        level_q8_ = q8(a.level_margin);
         peak_margin_q8_ = q8(a.peak_margin);
         cfar_q8_ = q8(a.cfar_factor);
         if (adaptive_.min_mask >= N) { adaptive_.min_mask = static_cast<std::uint16_t>(R); }
-        // Each band's threshold before the CFAR term (threshold_for() without it, the fixed
-        // threshold while the band is not calibrated), kept by the tracker for the prefilter.
-        floor_.set_rule(PeakThresholdRule{peak_margin_q8_, min_threshold_, fixed_threshold_,
-                                          adaptive_.floor_frames});
+        // Each band's peak term (0 until the band is trusted: then the level term rules).
+        floor_.set_rule(
+            PeakThresholdRule{peak_margin_q8_, min_threshold_, 0, adaptive_.floor_frames});
+        level_threshold_ = valid_frames_ == 0 ? fixed_threshold_ : level_rule(level_);
+    }
+
+    // The level term for the level L (Mag16): max(min_threshold, level_margin x L).
+    [[nodiscard]] Mag16 level_rule(std::uint32_t level) const noexcept {
+        std::uint32_t t = (level * level_q8_) >> 8U;
+        t = t > min_threshold_ ? t : min_threshold_;
+        return static_cast<Mag16>(t < mag16_max ? t : mag16_max);
+    }
+
+    // Band b's threshold before the CFAR term, once calibrated.
+    [[nodiscard]] std::uint32_t band_threshold(std::size_t b) const noexcept {
+        const std::uint32_t tb = floor_.threshold(b);
+        return tb > level_threshold_ ? tb : level_threshold_;
     }
 
     // The chain on the portable per-sample loops (the specification of the kernels).
-    Detection portable(std::span<const IqSample> frame) noexcept {
-        const bool calibrated = ringdown_calibrated();
+    Detection portable(std::span<const IqSample> frame, std::uint32_t* maxima) noexcept {
+        const bool subtract = ringdown_calibrated();
         const SqrtfMagnitude magnitude{};
         filter([&](std::size_t i) noexcept {
-            return calibrated && i < W ? to_mag16(ringdown_.residual(i, frame[i]))
-                                       : to_mag16(magnitude(frame[i]));
+            return subtract && i < W ? to_mag16(ringdown_.residual(i, frame[i]))
+                                     : to_mag16(magnitude(frame[i]));
         });
-        return finish(frame, detect(calibrated), nullptr);
+        portable_maxima(maxima);
+        return finish(frame, maxima);
     }
 
-    // Learning after the first peak `first` of a valid I/Q frame, and its Detection (`maxima`:
-    // the band maxima of the kernel path, or nullptr).
-    Detection finish(std::span<const IqSample> frame, std::size_t first,
-                     const std::uint32_t* maxima) noexcept {
-        const bool calibrated = ringdown_calibrated();
-        if (!calibrated || first == no_crossing || first >= W + cfar_guard) {
-            if (in_hover()) {
+    // Every band's maximum in the layout of BandPeakTracker::prefilter (band 2k low half, 2k + 1
+    // high half; the padding band after an odd last band 0).
+    void portable_maxima(std::uint32_t* maxima) const noexcept {
+        const Mag16* const y = ema_.values().data();
+        for (std::size_t k = 0; k < pair_words; ++k) { maxima[k] = 0; }
+        for (std::size_t b = 0; b < Tracker::bands; ++b) {
+            const std::size_t end = (b + 1) * B < N ? (b + 1) * B : N;
+            std::uint32_t hi = 0;
+            for (std::size_t i = b * B; i < end; ++i) { hi = y[i] > hi ? y[i] : hi; }
+            maxima[b / 2] |= hi << (16U * (b % 2));
+        }
+    }
+
+    [[nodiscard]] static std::uint32_t max_of(const std::uint32_t* maxima, std::size_t b) noexcept {
+        return (maxima[b / 2] >> (16U * (b % 2))) & 0xFFFFU;
+    }
+
+    // Detection, then learning, of a valid I/Q frame whose filtered values and band maxima are
+    // in place.
+    Detection finish(std::span<const IqSample> frame, const std::uint32_t* maxima) noexcept {
+        const bool calibrated = this->calibrated();
+        const std::size_t first = search(maxima, calibrated);
+        const bool subtracting = ringdown_calibrated();
+        if (learn(first, maxima)) {
+            if (!subtracting) {
                 ringdown_.learn(frame);
-            } else {
+                if (ringdown_calibrated()) {
+                    // The window's inputs change from |iq| to |iq - template| from the next
+                    // frame on: its filter re-seeds, its bands restart (after this frame's
+                    // update, which still saw |iq|) and learn the subtracted noise in the last
+                    // floor_frames calibration frames.
+                    floor_.reset_bands_before(W);
+                    reseed_window_ = true;
+                }
+            } else if (calibrated && (first == no_crossing || first >= W + cfar_guard)) {
                 ringdown_.learn_alternate(frame);
             }
-        }
-        learn_floor(first, maxima);
-        if (!calibrated && ringdown_calibrated()) {
-            // The window's inputs change from |iq| to |iq - template|: restart its filter and
-            // its noise statistics from the next frame on. The window's bands restart from a
-            // peak of zero (after this frame's update, which still saw |iq|), so they climb to
-            // the subtracted noise peaks during the rest of the start-up hover (floor_frames
-            // frames) and are calibrated, and settled, when it ends.
-            floor_.restart_bands_before(W);
-            reseed_window_ = true;
         }
         return crossing_detection<Mag16>(ema_.values(), first, 0, threshold_at_, settings_);
     }
 
-    // The kernel path of process(): magnitudes (|iq - template| in the window once calibrated)
-    // and the EMA in groups of four samples, then every band's maximum, which serves twice: as
-    // the prefilter of the first-peak search (a band whose maximum lies at or below its
-    // threshold before the CFAR term cannot hold the first peak, so detect()'s exact rule runs
-    // on the other bands only, in order) and for the band update after it (`maxima`).
-    std::size_t kernel_first_peak(const IqSample* frame, std::uint32_t* maxima) noexcept {
-        const bool calibrated = ringdown_calibrated();
-        const std::size_t start = calibrated ? adaptive_.min_mask : R;
+    // The kernel path of process(): magnitudes (|iq - template| in the window once the template
+    // is learned) and the EMA in groups of four samples.
+    void kernel_filter(const IqSample* frame) noexcept {
         if constexpr (kernel_shape) {
             Mag16* const y = ema_.data();
             constexpr std::size_t wg = W / 4;
-            if (!ema_.seeded()) {  // the first frame after a reset (never calibrated): y = x
+            if (!ema_.seeded()) {  // the first frame after a reset: y = x
                 kernel_cortex_m4::sqrtf_ema_groups<Ks, groups, true>(frame, y);
-            } else if (calibrated) {
+            } else if (ringdown_calibrated()) {
                 const IqSample* const t = ringdown_.values().data();
-                if (reseed_window_) {  // the first frame after the calibration: y = x
+                if (reseed_window_) {  // the first frame after the switch: y = x in the window
                     kernel_cortex_m4::residual_ema_groups<Ks, wg, true>(frame, t, y);
                 } else {
                     kernel_cortex_m4::residual_ema_groups<Ks, wg>(frame, t, y);
@@ -345,82 +398,56 @@ private:
             }
             ema_.end_frame();
             reseed_window_ = false;
-            return prefiltered_first_peak(start, maxima);
         }
-        threshold_at_ = fixed_threshold_;
-        return no_crossing;
     }
 
-    // detect(), from the filtered frame: every band's maximum into `maxima`, and the exact rule
-    // on the bands whose maximum lies above their threshold (before the CFAR term), in order.
-    std::size_t prefiltered_first_peak(std::size_t start, std::uint32_t* maxima) noexcept {
-        if constexpr (kernel_shape) {
-            const Mag16* const thresholds = floor_.thresholds();  // 4-byte aligned
-            for (std::uint32_t bits = floor_.prefilter(ema_.values(), maxima); bits != 0;
-                 bits &= bits - 1U) {
-                const auto k = static_cast<std::size_t>(std::countr_zero(bits));
-                // Non-zero halves: the bands of the pair whose maximum is above the threshold
-                // (the padding band after an odd last band has a maximum of 0).
-                std::uint32_t over;
-                std::memcpy(&over, thresholds + 2 * k, sizeof over);
-                over = m4::uqsub16(maxima[k], over);
-                if ((over & 0xFFFFU) != 0U) {
-                    if (const std::size_t i = band_first_peak(2 * k, start); i != no_crossing) {
-                        return i;
-                    }
-                }
-                if ((over >> 16U) != 0U) {
-                    if (const std::size_t i = band_first_peak(2 * k + 1, start); i != no_crossing) {
-                        return i;
-                    }
-                }
-            }
-        }
-        threshold_at_ = fixed_threshold_;
-        return no_crossing;
-    }
-
-    // detect()'s rule on band b, whose maximum is above its threshold: a calibrated band whose
-    // samples all have their whole CFAR window takes band_first_peak (one word test per pair of
-    // values, the CFAR sum only for a value above the band's threshold), any other first_peak_in.
-    std::size_t band_first_peak(std::size_t b, std::size_t start) noexcept {
-        const std::size_t begin = b * B;
-        const std::size_t end = begin + B < N ? begin + B : N;
-        if (begin >= start + cfar_guard + cfar_cells &&
-            floor_.frames(b) >= adaptive_.floor_frames) {
-            static_assert(cfar_cells == 16 && cfar_guard == 4, "band_first_peak's window");
-            const std::uint32_t tb = floor_.threshold(b);
-            std::uint32_t by_cfar = 0;
-            const auto n = static_cast<std::uint32_t>(end - begin);
-            const std::uint32_t j =
-                kernel_cortex_m4::band_first_peak(ema_.data() + begin, n, tb, cfar_q8_, by_cfar);
-            if (j == n) { return no_crossing; }
-            threshold_at_ = static_cast<Mag16>(by_cfar > tb ? by_cfar : tb);
-            return begin + j;
-        }
-        return end <= start ? no_crossing : first_peak_in(begin, end, start);
-    }
-
-    // detect()'s rule on the samples [begin, end) of one band whose maximum is above the band's
-    // threshold, or no_crossing. The CFAR sum is computed only for a sample above the band's
-    // threshold, and slid from one such sample to the next.
-    std::size_t first_peak_in(std::size_t begin, std::size_t end, std::size_t start) noexcept {
+    // The first peak of the filtered frame: before calibration the reference rule (fixed
+    // threshold, mask R), afterwards the adaptive one. A band is searched only when its maximum
+    // lies above its threshold before the CFAR term (no sample of it can be above otherwise).
+    std::size_t search(const std::uint32_t* maxima, bool calibrated) noexcept {
         const Mag16* const y = ema_.data();
-        const std::uint32_t tb = floor_.threshold(begin / B);
-        std::size_t i = begin < start ? start : begin;
-        if (!band_calibrated(begin)) {  // the reference rule: fixed threshold, mask R
-            for (i = i < R ? R : i; i < end; ++i) {
-                if (y[i] > tb) {
-                    threshold_at_ = fixed_threshold_;
-                    return i;
+        if (!calibrated) {
+            const std::uint32_t t = fixed_threshold_;
+            threshold_at_ = fixed_threshold_;
+            for (std::size_t b = R / B; b < Tracker::bands; ++b) {
+                if (max_of(maxima, b) <= t) { continue; }
+                const std::size_t end = (b + 1) * B < N ? (b + 1) * B : N;
+                for (std::size_t i = b * B < R ? R : b * B; i < end; ++i) {
+                    if (y[i] > t) { return i; }
                 }
             }
             return no_crossing;
         }
-        const std::size_t full = start + cfar_guard + cfar_cells;  // >= 20: never 0
+        const std::size_t start = adaptive_.min_mask;
+        over_band_ = static_cast<std::uint16_t>(Tracker::bands);
+        for (std::size_t b = start / B; b < Tracker::bands; ++b) {
+            const std::uint32_t m = max_of(maxima, b);
+            // The first band that reaches above the level term (inside the window: above its
+            // own threshold, the ringdown's) ends the learning, detected or not: a weak echo
+            // that is missed is never learned as noise.
+            const std::uint32_t gate = b < W / B ? band_threshold(b) : level_threshold_;
+            if (m > gate && over_band_ == Tracker::bands) {
+                over_band_ = static_cast<std::uint16_t>(b);
+            }
+            const std::uint32_t tb = band_threshold(b);
+            if (m <= tb) { continue; }
+            if (const std::size_t i = confirmed_in(b, tb, start); i != no_crossing) { return i; }
+        }
+        threshold_at_ = level_threshold_;
+        return no_crossing;
+    }
+
+    // The adaptive rule on band b (maximum above tb): the first sample i >= start above
+    // t = max(tb, cfar(i)) whose next 8 values have a mean above t, y[i + 4] too. The CFAR sum is
+    // computed only for a sample above tb, and slid from one such sample to the next.
+    std::size_t confirmed_in(std::size_t b, std::uint32_t tb, std::size_t start) noexcept {
+        const Mag16* const y = ema_.data();
+        const std::size_t begin = b * B;
+        const std::size_t end = begin + B < N - confirm_span ? begin + B : N - confirm_span;
+        const std::size_t full = start + cfar_guard + cfar_cells;
         std::size_t summed = 0;  // the sample whose CFAR sum `sum` holds (0: none)
         std::uint32_t sum = 0;
-        for (; i < end; ++i) {
+        for (std::size_t i = begin < start ? start : begin; i < end; ++i) {
             const std::uint32_t v = y[i];
             if (v <= tb) { continue; }
             std::uint32_t t = tb;
@@ -439,7 +466,10 @@ private:
                 if (v <= by_cfar) { continue; }
                 t = by_cfar > t ? by_cfar : t;
             }
-            threshold_at_ = static_cast<Mag16>(t);
+            std::uint32_t ahead = 0;  // the mean of y[i .. i + 7] must be above t too
+            for (std::size_t j = 0; j < confirm_span; ++j) { ahead += y[i + j]; }
+            if (ahead <= t * confirm_span || y[i + confirm_span / 2] <= t) { continue; }
+            threshold_at_ = static_cast<Mag16>(t < mag16_max ? t : mag16_max);
             return i;
         }
         return no_crossing;
@@ -470,72 +500,86 @@ private:
         return sum / cfar_cells;
     }
 
-    [[nodiscard]] Mag16 threshold_for(std::size_t i, std::uint32_t cfar_mean) const noexcept {
-        if (!band_calibrated(i)) { return fixed_threshold_; }
-        std::uint32_t t = min_threshold_;
-        const std::uint32_t by_peak = (floor_.peak(floor_.band_of(i)) * peak_margin_q8_) >> 8U;
-        const std::uint32_t by_cfar = (cfar_mean * cfar_q8_) >> 8U;
-        t = by_peak > t ? by_peak : t;
-        t = by_cfar > t ? by_cfar : t;
-        return static_cast<Mag16>(t < mag16_max ? t : mag16_max);
-    }
-
-    std::size_t detect(bool calibrated) noexcept {
-        const auto y = ema_.values();
-        const std::size_t start = calibrated ? adaptive_.min_mask : R;
-        std::uint32_t sum = 0;  // running sum of the reference cells
-        for (std::size_t i = start; i < N; ++i) {
-            if (i >= start + cfar_guard + 1) { sum += y[i - cfar_guard - 1]; }
-            if (i >= start + cfar_guard + cfar_cells + 1) {
-                sum -= y[i - cfar_guard - cfar_cells - 1];
-            }
-            const bool full = i >= start + cfar_guard + cfar_cells;
-            const bool trusted = band_calibrated(i);
-            // Uncalibrated bands follow the reference rule, mask R included.
-            if (!trusted && i < R) { continue; }
-            const Mag16 t =
-                trusted ? threshold_for(i, full ? sum / cfar_cells : 0U) : fixed_threshold_;
-            if (y[i] > t) {
-                threshold_at_ = t;
-                return i;
-            }
+    // The frame's level statistic: the mean of the band maxima over [level_from_band,
+    // level_to_band), each clipped at `clip`.
+    [[nodiscard]] static std::uint32_t clipped_mean(const std::uint32_t* maxima,
+                                                    std::uint32_t clip) noexcept {
+        std::uint32_t sum = 0;
+        for (std::size_t b = level_from_band; b < level_to_band; ++b) {
+            const std::uint32_t m = max_of(maxima, b);
+            sum += m < clip ? m : clip;
         }
-        threshold_at_ = fixed_threshold_;
-        return no_crossing;
+        constexpr auto n = static_cast<std::uint32_t>(level_to_band - level_from_band);
+        return (sum + n / 2U) / n;
     }
 
-    // At start-up (the free-space hover: template frames, then one floor_frames span more
-    // for the window's bands, whose inputs changed) every band learns from every frame;
-    // afterwards only the bands before the first detection do. Without the start-up phase a
-    // high noise floor would trip the fixed threshold early in every frame and no band would
-    // ever become target-free.
-    void learn_floor(std::size_t first, const std::uint32_t* maxima = nullptr) noexcept {
-        if (in_hover()) {
-            ++startup_frames_;
-            floor_.update(ema_.values(), N, maxima);
-            return;
+    // The frame's level statistic, robust over range: the mean m of the band maxima over
+    // [level_from_band, level_to_band), then their mean with each clipped at 1.25 m (an echo of
+    // a few bands moves m, and far less the clipped mean).
+    [[nodiscard]] static std::uint32_t frame_level(const std::uint32_t* maxima) noexcept {
+        const std::uint32_t m = clipped_mean(maxima, 0xFFFFU);
+        return clipped_mean(maxima, m + (m >> 2U));
+    }
+
+    // The noise level L: the mean of the first 8 learning frames' statistics, then an EMA that
+    // rises by 1/4 and falls by 1/16 of the difference per frame.
+    void learn_level(std::uint32_t s) noexcept {
+        if (valid_frames_ == 0) {
+            level_ = static_cast<Mag16>(s);
+        } else {
+            const std::int32_t d = static_cast<std::int32_t>(s) - std::int32_t{level_};
+            std::int32_t step;
+            if (valid_frames_ < 8) {
+                const std::int32_t k = std::int32_t{valid_frames_} + 1;  // the mean of k frames
+                step = d >= 0 ? (d + k / 2) / k : -((-d + k / 2) / k);
+            } else {
+                step = d > 0 ? round_div<4>(d) : round_div<16>(d);
+            }
+            level_ = static_cast<Mag16>(std::int32_t{level_} + step);
         }
-        const std::size_t clear =
-            first == no_crossing ? N : (first > cfar_guard ? first - cfar_guard : 0);
-        floor_.update_alternate(ema_.values(), clear, maxima);
+        level_threshold_ = level_rule(level_);
     }
 
-    // True during the start-up hover (its valid frames: calibration_frames + floor_frames).
-    [[nodiscard]] bool in_hover() const noexcept {
-        return startup_frames_ < std::size_t{adaptive_.calibration_frames} + adaptive_.floor_frames;
+    // Learning after the first peak `first` of a valid frame (its band maxima `maxima`).
+    // Calibrating: the level, and the window's bands from every frame (the ringdown is there);
+    // afterwards the level, and one half of the bands per frame, each only when it ends
+    // cfar_guard samples before the first detection.
+    bool learn(std::size_t first, const std::uint32_t* maxima) noexcept {
+        const std::uint32_t s = frame_level(maxima);
+        // A frame whose level lies below half of L broke the model (the whole received signal
+        // faded): it must not lower any threshold, so nothing learns from it.
+        if (valid_frames_ != 0 && s < (std::uint32_t{level_} >> 1U)) { return false; }
+        const bool calibrating = !calibrated();
+        learn_level(s);
+        if (calibrating) {
+            floor_.update(ema_.values(), W, maxima);
+        } else {
+            std::size_t clear =
+                first == no_crossing ? N : (first > cfar_guard ? first - cfar_guard : 0);
+            const std::size_t over = std::size_t{over_band_} * B;
+            clear = over < clear ? over : clear;
+            floor_.update_alternate(ema_.values(), clear, maxima);
+        }
+        if (valid_frames_ < 0xFFFFU) { ++valid_frames_; }
+        return true;
     }
 
     PipelineSettings settings_{};
     AdaptiveSettings adaptive_{};
     SlowTimeEma<Mag16, N, Ks> ema_{};
     RingdownTemplate<W> ringdown_{};
-    BandPeakTracker<N, B> floor_{};
-    std::uint32_t peak_margin_q8_ = 358;
-    std::uint32_t cfar_q8_ = 768;
+    Tracker floor_{};
+    std::uint32_t level_q8_ = 294;
+    std::uint32_t peak_margin_q8_ = 294;
+    std::uint32_t cfar_q8_ = 333;
     Mag16 fixed_threshold_ = 12000;
     Mag16 min_threshold_ = 3000;
     Mag16 threshold_at_ = 12000;
-    std::uint16_t startup_frames_ = 0;
+    Mag16 level_ = 0;                // the noise level L
+    Mag16 level_threshold_ = 12000;  // max(min_threshold, level_margin x L)
+    std::uint16_t valid_frames_ = 0;
+    std::uint16_t amplitude_frames_ = 0;
+    std::uint16_t over_band_ = 0;  // the latest search's first band above its learning gate
     bool reseed_window_ = false;
 };
 

@@ -82,26 +82,20 @@ public:
     /// Which half `learn_alternate` averages next (0: the first).
     [[nodiscard]] constexpr std::uint8_t phase() const noexcept { return phase_; }
 
-    /// Averages the first W samples of a frame into the template (the first frame seeds it).
+    /// Averages the first W samples of a frame into the template: the first frame seeds it, the
+    /// next three average with K_t = 4, the four after them with K_t = 8, then K_t (a short
+    /// start-up: the template is usable after a few frames, and the first frame's noise fades as
+    /// fast as a running mean's would, to within a factor of two).
     constexpr void learn(std::span<const IqSample> frame) noexcept {
-        const std::size_t n = frame.size() < W ? frame.size() : W;
-        if constexpr (kernel_cortex_m4::supports_template_kt<Kt>) {
-            // Both components of a sample in one word (SHSUB16/SHADD16/SADD16 on the M4):
-            // the same values as the loop below.
-            if (!std::is_constant_evaluated() && frames_ != 0 &&
-                kernel_cortex_m4::aligned4(frame.data(), template_.data())) {
-                kernel_cortex_m4::template_ema<Kt>(frame.data(), template_.data(), n);
-                if (frames_ < 0xFFFFU) { ++frames_; }
-                return;
-            }
-        }
-        for (std::size_t i = 0; i < n; ++i) {
-            if (frames_ == 0) {
-                template_[i] = frame[i];
-            } else {
-                template_[i].q = step(template_[i].q, frame[i].q);
-                template_[i].i = step(template_[i].i, frame[i].i);
-            }
+        if (frames_ == 0) {
+            const std::size_t n = frame.size() < W ? frame.size() : W;
+            for (std::size_t i = 0; i < n; ++i) { template_[i] = frame[i]; }
+        } else if (frames_ < 4) {
+            learn_with<(Kt < 4 ? Kt : 4)>(frame);
+        } else if (frames_ < 8) {
+            learn_with<(Kt < 8 ? Kt : 8)>(frame);
+        } else {
+            learn_with<Kt>(frame);
         }
         if (frames_ < 0xFFFFU) { ++frames_; }
     }
@@ -135,6 +129,25 @@ public:
     }
 
 private:
+    // One EMA step of the window with K (K <= K_t).
+    template <std::size_t K>
+    constexpr void learn_with(std::span<const IqSample> frame) noexcept {
+        const std::size_t n = frame.size() < W ? frame.size() : W;
+        if constexpr (kernel_cortex_m4::supports_template_kt<K>) {
+            // Both components of a sample in one word (SHSUB16/SHADD16/SADD16 on the M4): the
+            // same values as the loop below.
+            if (!std::is_constant_evaluated() &&
+                kernel_cortex_m4::aligned4(frame.data(), template_.data())) {
+                kernel_cortex_m4::template_ema<K>(frame.data(), template_.data(), n);
+                return;
+            }
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+            template_[i].q = step<K>(template_[i].q, frame[i].q);
+            template_[i].i = step<K>(template_[i].i, frame[i].i);
+        }
+    }
+
     template <std::size_t K = Kt>
     static constexpr std::int16_t step(std::int16_t t, std::int16_t x) noexcept {
         const std::int32_t d = std::int32_t{x} - t;

@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: Apache-2.0
+// The adaptive detector on the simulator's real-sensor profile (issue 11): on-sensor amplitudes
+// with the sensor's blanking and ringdown tail, a correlated noise floor of 4.5-5.7k, a wall in
+// view from frame 0, at 4.8 Hz and at 33 Hz, 20 seeds per condition; every bound applies to the
+// worst seed, and each condition checks that the fixed chain fails there.
+
+#include <gtest/gtest.h>
+
+#include "pipeline/adaptive_real_stream.hpp"
+
+namespace {
+
+using batdeck::sim::RealSensorProfile;
+using batdeck::sim::StandScene;
+using batdeck_test::Condition;
+using batdeck_test::measure_seeds;
+using batdeck_test::print_rates;
+using batdeck_test::SeedRates;
+
+constexpr int seeds = 20;
+constexpr int frames = 110;  // 100 measured frames from frame 10 on
+
+struct Case {
+    const char* name;
+    RealSensorProfile (*profile)();
+    float wall_m;
+    double min_detection;  // worst seed
+};
+
+RealSensorProfile at_rate(RealSensorProfile p, float hz) {
+    p.frame_rate_hz = hz;
+    return p;
+}
+
+class AdaptiveRealProfile : public ::testing::TestWithParam<std::tuple<Case, float>> {};
+
+TEST_P(AdaptiveRealProfile, DetectsTheWallFromFrameTenWithFewFalseAlarms) {
+    const auto [cs, hz] = GetParam();
+    const Condition c{at_rate(cs.profile(), hz), StandScene{cs.wall_m}};
+    const SeedRates a = measure_seeds<batdeck::adaptive_pipeline>(c, seeds, frames);
+    const SeedRates f = measure_seeds<batdeck::reference_pipeline>(c, seeds, frames);
+    char what[96];
+    std::snprintf(what, sizeof what, "%s %.1f Hz adaptive", cs.name, static_cast<double>(hz));
+    print_rates(what, a);
+    std::snprintf(what, sizeof what, "%s %.1f Hz fixed", cs.name, static_cast<double>(hz));
+    print_rates(what, f);
+    EXPECT_GE(a.detection.worst, cs.min_detection) << cs.name;
+    EXPECT_LE(a.false_alarm.worst, 0.01) << cs.name;
+    // The fixed chain fails here: its first detection is a noise peak ahead of the wall.
+    EXPECT_LT(f.detection.mean, 0.5) << cs.name;
+    EXPECT_GT(f.false_alarm.mean, 0.5) << cs.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Table, AdaptiveRealProfile,
+    ::testing::Combine(
+        ::testing::Values(
+            Case{"circular 2.0 m (3.3)", &RealSensorProfile::circular_horn_2m, 2.0F, 0.98},
+            Case{"circular 2.5 m (2.5)", &RealSensorProfile::circular_horn_2_5m, 2.5F, 0.98},
+            Case{"horizontal 2.0 m (2.0)", &RealSensorProfile::horizontal_horn_2m, 2.0F, 0.85},
+            Case{"horizontal 2.5 m (1.9)", &RealSensorProfile::horizontal_horn_2_5m, 2.5F, 0.85}),
+        ::testing::Values(4.8F, 33.0F)));
+
+}  // namespace
