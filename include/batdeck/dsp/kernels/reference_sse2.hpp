@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// \file
-/// x86-64 kernel of the reference chain (sqrtf magnitude -> Mag16 -> slow-time EMA -> first
-/// crossing), four samples per step with SSE2 (the x86-64 baseline, so no special flags).
+/// x86-64 kernels of the reference chain (sqrtf magnitude or on-sensor amplitude -> Mag16 ->
+/// slow-time EMA -> first crossing), four samples per step with SSE2 (the x86-64 baseline, so no
+/// special flags).
 ///
 /// It computes exactly what the portable loop computes; the tests compare the two on every
 /// difference d = x - y and on random frames:
@@ -65,11 +66,11 @@ template <std::size_t Ks>
     return _mm_xor_si128(_mm_packs_epi32(biased, biased), _mm_set1_epi16(-32768));
 }
 
-/// Runs the chain over `count` samples starting at the first sample after the mask.
-/// Updates (or seeds) `state`, returns the offset of the first value above `threshold`,
-/// or `no_crossing` (size_t(-1)).
-template <std::size_t Ks, std::size_t Count>
-inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
+/// The EMA and the first-crossing test over `Count` samples, four per step, of the Mag16 values
+/// `mag4(j)` (samples j .. j + 3 in int32 lanes) and, for the tail, `mag1(j)`. Updates (or seeds)
+/// `state`, returns the offset of the first value above `threshold`, or `no_crossing`.
+template <std::size_t Ks, std::size_t Count, class Mag4, class Mag1>
+inline std::size_t ema_first(Mag4&& mag4, Mag1&& mag1, Mag16* state, bool seeded,
                              Mag16 threshold) noexcept {
     constexpr std::size_t none = static_cast<std::size_t>(-1);
     std::size_t first = none;
@@ -79,7 +80,7 @@ inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
     // (-Waggressive-loop-optimizations) when the frame's array bound is known.
     for (std::size_t block = 0; block < body / 4; ++block) {
         const std::size_t j = 4 * block;
-        const __m128i x = mag16_4(frame + j);
+        const __m128i x = mag4(j);
         __m128i y = x;
         if (seeded) {
             const __m128i s = _mm_unpacklo_epi16(
@@ -95,7 +96,7 @@ inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
         }
     }
     for (std::size_t j = body; j < Count; ++j) {  // tail: the portable formulas
-        const Mag16 x = to_mag16(arch::sqrt_f32(static_cast<float>(squared_magnitude(frame[j]))));
+        const Mag16 x = mag1(j);
         Mag16 y = x;
         if (seeded) {
             const std::int32_t s = state[j];
@@ -106,6 +107,34 @@ inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
         if (first == none && y > threshold) { first = j; }
     }
     return first;
+}
+
+/// Runs the chain over `Count` I/Q samples starting at the first sample after the mask.
+/// Updates (or seeds) `state`, returns the offset of the first value above `threshold`,
+/// or `no_crossing` (size_t(-1)).
+template <std::size_t Ks, std::size_t Count>
+inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
+                             Mag16 threshold) noexcept {
+    return ema_first<Ks, Count>(
+        [frame](std::size_t j) noexcept { return mag16_4(frame + j); },
+        [frame](std::size_t j) noexcept {
+            return to_mag16(arch::sqrt_f32(static_cast<float>(squared_magnitude(frame[j]))));
+        },
+        state, seeded, threshold);
+}
+
+/// The chain on `Count` on-sensor amplitudes: PADDUSW a + a (saturated at 65535) is `to_mag16`
+/// of an integer amplitude, then the EMA and the test as for I/Q.
+template <std::size_t Ks, std::size_t Count>
+inline std::size_t amplitude_ema(const std::uint16_t* amplitudes, Mag16* state, bool seeded,
+                                 Mag16 threshold) noexcept {
+    return ema_first<Ks, Count>(
+        [amplitudes](std::size_t j) noexcept {
+            const __m128i a = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(amplitudes + j));
+            return _mm_unpacklo_epi16(_mm_adds_epu16(a, a), _mm_setzero_si128());
+        },
+        [amplitudes](std::size_t j) noexcept { return to_mag16(std::uint32_t{amplitudes[j]}); },
+        state, seeded, threshold);
 }
 
 #if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__) && !defined(BATDECK_NO_AVX2)
