@@ -200,7 +200,7 @@ TEST(AdaptiveAmortised, RejectedFramesDoNotAdvanceTheHalves) {
         fill();
         (void)p.process(std::span<const IqSample>(frame));
     }
-    ASSERT_TRUE(p.band_calibrated(300));
+    ASSERT_TRUE(p.calibrated());
     const auto template_phase = p.ringdown_template().phase();
     const auto band_phase = p.noise_peaks().phase();
     const auto peaks = p.noise_peaks();

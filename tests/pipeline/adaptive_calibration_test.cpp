@@ -1,11 +1,10 @@
 // SPDX-License-Identifier: Apache-2.0
-// The adaptive pipeline right after its start-up calibration: the bands inside the ringdown
-// template's window restart from a peak of zero when the template is calibrated (after that
-// frame's own update, which still saw |iq|) and climb to the subtracted noise peaks during the
-// rest of the hover, so that when the 48-frame hover ends every band is calibrated and close
-// obstacles (0.20-0.30 m, inside the paper's 20-sample mask) are detected in the first frames.
-// The frames: the adaptive golden sequence's synthetic world (tests/golden/adaptive_world.hpp: a
-// 3.5k AU floor, a 40-sample ringdown of 30k AU).
+// The adaptive pipeline's calibration on I/Q frames: the ringdown template learns from the first
+// 6 valid frames, then the window's bands restart (after that frame's own update, which still saw
+// |iq|) and learn the subtracted noise from frames 6-9, so that from frame 10 every window band is
+// calibrated and close obstacles (0.20-0.30 m, inside the paper's 20-sample mask) are detected
+// in the first frames. The frames: the adaptive golden sequence's synthetic world
+// (tests/golden/adaptive_world.hpp: a 3.5k AU floor, a 40-sample ringdown of 30k AU).
 
 #include <batdeck/batdeck.hpp>
 #include <batdeck/dsp/adaptive_pipeline.hpp>
@@ -26,7 +25,8 @@ using batdeck::golden::AdaptiveScene;
 using batdeck::golden::AdaptiveWorld;
 using Frame = std::array<IqSample, AdaptiveWorld::samples>;
 
-constexpr int hover_frames = 32 + 16;  // calibration_frames + floor_frames (the defaults)
+constexpr int template_frames = 10 - 4;  // calibration_frames - floor_frames (the defaults)
+constexpr int hover_frames = 10;         // calibration_frames
 
 void hover(batdeck::adaptive_pipeline& p, AdaptiveWorld& w, Frame& f, int frames) {
     for (int n = 0; n < frames; ++n) {
@@ -39,21 +39,23 @@ TEST(AdaptiveCalibration, EveryBandIsCalibratedWhenTheHoverEnds) {
     AdaptiveWorld w(0xCA11B8ULL);
     batdeck::adaptive_pipeline p;
     alignas(4) Frame f{};
-    hover(p, w, f, 32);
+    hover(p, w, f, template_frames);
     ASSERT_TRUE(p.ringdown_calibrated());
-    // The window's bands restarted from zero after the calibration frame's update.
+    EXPECT_FALSE(p.calibrated());
+    // The window's bands restarted after the calibration frame's update.
     for (std::size_t b = 0; b * 8 < batdeck::adaptive_pipeline::template_window; ++b) {
         EXPECT_EQ(p.noise_peaks().peak(b), 0U) << "band " << b;
         EXPECT_EQ(p.noise_peaks().frames(b), 1U) << "band " << b;
         EXPECT_FALSE(p.band_calibrated(b * 8)) << "band " << b;
     }
-    hover(p, w, f, hover_frames - 32);
-    for (std::size_t i = 0; i < batdeck::adaptive_pipeline::samples; i += 8) {
+    hover(p, w, f, hover_frames - template_frames);
+    EXPECT_TRUE(p.calibrated());
+    for (std::size_t i = 0; i < batdeck::adaptive_pipeline::template_window; i += 8) {
         EXPECT_TRUE(p.band_calibrated(i)) << "sample " << i;
     }
+    EXPECT_GT(p.noise_level(), 3000.0F);
     // ... and settled: the window's thresholds are close to where 300 more target-free
-    // measurements take them (before the fix they started at the unsubtracted ringdown's peaks,
-    // almost twice as high, and decayed by 1/32 per measurement).
+    // measurements take them (not at the unsubtracted ringdown's peaks, almost twice as high).
     std::array<float, 8> at_end{};
     for (std::size_t b = 0; b < at_end.size(); ++b) {
         at_end[b] = batdeck::from_mag16(p.noise_peaks().threshold(b));
@@ -62,15 +64,16 @@ TEST(AdaptiveCalibration, EveryBandIsCalibratedWhenTheHoverEnds) {
     for (std::size_t b = 2; b < at_end.size(); ++b) {  // bands 0, 1 lie inside min_mask
         const float settled = batdeck::from_mag16(p.noise_peaks().threshold(b));
         EXPECT_LT(at_end[b], 1.25F * settled) << "band " << b;
-        EXPECT_GT(at_end[b], 0.80F * settled) << "band " << b;
+        // restarted from zero, they climbed most of the way in 4 frames (the level term is the
+        // threshold meanwhile)
+        EXPECT_GT(at_end[b], 0.60F * settled) << "band " << b;
     }
 }
 
 TEST(AdaptiveCalibration, CloseObstacleDetectedInTheFirstFramesAfterTheHover) {
     // 0.20 .. 0.30 m is sample 19 .. 26 at N = 4 (CIC delay 4): inside or at the edge of the
     // paper's 20-sample mask, under the 40-sample ringdown. A 12k AU echo: the K_s = 3 filter
-    // reaches 19/27 of it (8.4k AU) in the third frame, above the settled window thresholds
-    // (~7.5k AU) but below the ~13k AU the window bands had right after the hover before.
+    // reaches 19/27 of it (8.4k AU) in the third frame, above the settled window thresholds.
     const batdeck::SampleGeometry g;
     for (const float d_m : {0.20F, 0.25F, 0.30F}) {
         const int k = static_cast<int>(std::lround(g.index_at(d_m)));
@@ -103,16 +106,14 @@ TEST(AdaptiveCalibration, CloseObstacleDetectedInTheFirstFramesAfterTheHover) {
     }
 }
 
-TEST(AdaptiveCalibration, UntilTheWindowBandsAreCalibratedTheyUseTheFixedThreshold) {
+TEST(AdaptiveCalibration, UntilCalibratedTheFixedThresholdRules) {
     AdaptiveWorld w(0x5AFEULL);
     batdeck::adaptive_pipeline p;
     alignas(4) Frame f{};
-    hover(p, w, f, 33);
+    hover(p, w, f, template_frames + 1);
     ASSERT_TRUE(p.ringdown_calibrated());
-    // Restarted from zero, the peaks are far below the noise: the rule keeps the fixed threshold
-    // (never the minimum) until floor_frames updates.
-    for (std::size_t i = 16; i < batdeck::adaptive_pipeline::template_window; i += 8) {
-        EXPECT_FALSE(p.band_calibrated(i));
+    ASSERT_FALSE(p.calibrated());
+    for (std::size_t i = 16; i < batdeck::adaptive_pipeline::samples; i += 8) {
         EXPECT_EQ(p.threshold(i), p.settings().threshold) << "sample " << i;
     }
     // A rejected frame touches nothing.

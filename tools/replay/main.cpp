@@ -386,26 +386,50 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
             if (pipeline.band_calibrated(b * peaks.band_width)) { ++calibrated; }
         }
 
-        if (pipeline.ringdown_calibrated()) {
-            fmt::print(stderr,
-                       "  adaptive: ringdown learned from {} frames, it sinks below {:.0f} LSB "
-                       "at sample {} ({:.2f} m); detections from sample {}; {} of {} bands "
-                       "calibrated\n",
-                       pipeline.ringdown_template().frames(),
-                       static_cast<double>(settings.threshold), pipeline.ringdown_end(),
-                       static_cast<double>(settings.geometry.distance_m(
-                           static_cast<float>(pipeline.ringdown_end()))),
-                       pipeline.mask(), calibrated, peaks.bands);
+        const unsigned valid = pipeline.valid_frames();
+        const unsigned amplitude = pipeline.amplitude_frames();
+        const char* on = amplitude == 0
+                             ? "I/Q frames"
+                             : (amplitude == valid ? "amplitude frames" : "mixed frames");
+        if (pipeline.calibrated()) {
+            fmt::print(
+                stderr,
+                "  adaptive: calibrated on {} at valid frame {} (of {}), no free-space start: "
+                "noise level {:.0f} LSB, level threshold {:.0f} LSB; detections from "
+                "sample {}; {} of {} bands with a learned noise peak\n",
+                on, pipeline.adaptive_settings().calibration_frames, valid,
+                static_cast<double>(pipeline.noise_level()),
+                static_cast<double>(pipeline.level_threshold()), pipeline.mask(), calibrated,
+                peaks.bands);
+            if (pipeline.ringdown_calibrated()) {
+                fmt::print(stderr,
+                           "  adaptive: ringdown template (I/Q) learned from {} frames, it sinks "
+                           "below {:.0f} LSB at sample {} ({:.2f} m)\n",
+                           pipeline.ringdown_template().frames(),
+                           static_cast<double>(settings.threshold), pipeline.ringdown_end(),
+                           static_cast<double>(settings.geometry.distance_m(
+                               static_cast<float>(pipeline.ringdown_end()))));
+            } else {
+                fmt::print(
+                    stderr,
+                    "  adaptive: ringdown and blanking learned in the magnitude domain (band "
+                    "peaks of samples 0-{})\n",
+                    pipeline.template_window - 1);
+            }
         } else {
             fmt::print(stderr,
-                       "  adaptive: not calibrated ({} of {} ringdown frames): the reference "
-                       "rule throughout\n",
-                       pipeline.ringdown_template().frames(),
-                       pipeline.adaptive_settings().calibration_frames);
+                       "  adaptive: not calibrated ({} of {} valid frames): the reference rule "
+                       "throughout\n",
+                       valid, pipeline.adaptive_settings().calibration_frames);
         }
     }
     if constexpr (requires { pipeline.ringdown_calibrated(); }) {
-        json["adaptive"] = {{"ringdown_calibrated", pipeline.ringdown_calibrated()},
+        json["adaptive"] = {{"calibrated", pipeline.calibrated()},
+                            {"valid_frames", pipeline.valid_frames()},
+                            {"amplitude_frames", pipeline.amplitude_frames()},
+                            {"noise_level_lsb", rounded(pipeline.noise_level())},
+                            {"level_threshold_lsb", rounded(pipeline.level_threshold())},
+                            {"ringdown_calibrated", pipeline.ringdown_calibrated()},
                             {"ringdown_end", pipeline.ringdown_end()},
                             {"mask", pipeline.mask()}};
     }
@@ -480,6 +504,10 @@ int main(int argc, char** argv) {
                    "threshold that follows the noise (reference shape only)")
         ->check(CLI::IsMember({"fixed", "adaptive"}))
         ->capture_default_str();
+    app.add_option("--level-margin", opt.adaptive.level_margin,
+                   "adaptive: threshold over the robust noise level of the frame")
+        ->check(CLI::Range(1.0F, 64.0F))
+        ->capture_default_str();
     app.add_option("--peak-margin", opt.adaptive.peak_margin,
                    "adaptive: threshold over the tracked noise peak of each band")
         ->check(CLI::Range(1.0F, 64.0F))
@@ -493,11 +521,11 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1.0F, 32767.0F))
         ->capture_default_str();
     app.add_option("--calibration-frames", opt.adaptive.calibration_frames,
-                   "adaptive: start-up frames that learn the ringdown")
+                   "adaptive: valid frames before the adaptive rule is used")
         ->check(CLI::Range(1, 65535))
         ->capture_default_str();
     tools_cli::add_number(app, "--floor-frames", opt.adaptive.floor_frames,
-                          "adaptive: target-free frames before a band's noise is trusted")
+                          "adaptive: band updates before a band's noise peak is trusted")
         ->check(CLI::Range(1, 255));
     app.add_option("--dump", opt.dump,
                    "write the filtered magnitude and the detection threshold of every sample of "

@@ -364,10 +364,11 @@ private:
                 ringdown_.learn(frame);
                 if (ringdown_calibrated()) {
                     // The window's inputs change from |iq| to |iq - template| from the next
-                    // frame on: its filter re-seeds, its bands restart (after this frame's
-                    // update, which still saw |iq|) and learn the subtracted noise in the last
-                    // floor_frames calibration frames.
-                    floor_.reset_bands_before(W);
+                    // frame on: its filter re-seeds, its bands restart from a peak of zero
+                    // (after this frame's update, which still saw |iq|) and climb to the
+                    // subtracted noise peaks (rise 1/4) in the last floor_frames calibration
+                    // frames; the level term is the threshold meanwhile.
+                    floor_.restart_bands_before(W);
                     reseed_window_ = true;
                 }
             } else if (calibrated && (first == no_crossing || first >= W + cfar_guard)) {
@@ -423,8 +424,9 @@ private:
         for (std::size_t b = start / B; b < Tracker::bands; ++b) {
             const std::uint32_t m = max_of(maxima, b);
             // The first band that reaches above the level term (inside the window: above its
-            // own threshold, the ringdown's) ends the learning, detected or not: a weak echo
-            // that is missed is never learned as noise.
+            // own threshold, the ringdown's) ends the learning, detected or not: an echo that
+            // is missed is not learned as noise (a band term learned from values up to the
+            // level term never exceeds peak_margin x the level term).
             const std::uint32_t gate = b < W / B ? band_threshold(b) : level_threshold_;
             if (m > gate && over_band_ == Tracker::bands) {
                 over_band_ = static_cast<std::uint16_t>(b);
