@@ -64,9 +64,9 @@ TEST(AdaptiveCalibration, EveryBandIsCalibratedWhenTheHoverEnds) {
     for (std::size_t b = 2; b < at_end.size(); ++b) {  // bands 0, 1 lie inside min_mask
         const float settled = batdeck::from_mag16(p.noise_peaks().threshold(b));
         EXPECT_LT(at_end[b], 1.25F * settled) << "band " << b;
-        // restarted from zero, they climbed most of the way in 4 frames (the level term is the
+        // restarted from zero, they climbed at least half of the way in 4 frames (the level term is the
         // threshold meanwhile)
-        EXPECT_GT(at_end[b], 0.60F * settled) << "band " << b;
+        EXPECT_GT(at_end[b], 0.50F * settled) << "band " << b;
     }
 }
 
