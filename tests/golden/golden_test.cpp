@@ -94,7 +94,7 @@ TEST(Golden, AdaptiveSequenceCoversCalibrationAndTheEdgeCases) {
     }
     EXPECT_TRUE(rejected[0] && rejected[1] && rejected[2] && rejected[3]);
     EXPECT_GE(calibrated, 60U);
-    EXPECT_GE(adaptive_frame_count - calibrated, 32U + 3U)
+    EXPECT_GE(adaptive_frame_count - calibrated, 6U + 3U)  // template frames + after the reset
         << "the start-up and the frames after the reset must be in the sequence";
     EXPECT_GE(inside_old_mask, 3U);
     EXPECT_GE(targets, 30U);

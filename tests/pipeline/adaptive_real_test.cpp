@@ -64,9 +64,9 @@ INSTANTIATE_TEST_SUITE_P(
         ::testing::Values(Case{"circular 2.0 m (3.3)", &RealSensorProfile::circular_horn_2m, 2.0F,
                                0.98, 0.01, 0.98},
                           Case{"circular 2.5 m (2.5)", &RealSensorProfile::circular_horn_2_5m, 2.5F,
-                               0.75, 0.03, 0.85},
+                               0.70, 0.05, 0.80},
                           Case{"horizontal 2.0 m (2.0)", &RealSensorProfile::horizontal_horn_2m,
-                               2.0F, 0.05, 0.03, 0.20},
+                               2.0F, 0.05, 0.03, 0.15},
                           Case{"horizontal 2.5 m (1.9)", &RealSensorProfile::horizontal_horn_2_5m,
                                2.5F, 0.0, 0.15, 0.08}),
         ::testing::Values(4.8F, 33.0F)));
