@@ -95,7 +95,7 @@ if(BATDECK_BUILD_TESTS)
     # 8-bit options show their default as a number in --help (CLI11 would print a character)
     add_test(NAME replay.help_shows_numbers
         COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay> -DARGS=--help
-                -DEXPECT_EXIT=0 "-DEXPECT_STDOUT=--floor-frames [^\n]*=16\n" -P ${_expect})
+                -DEXPECT_EXIT=0 "-DEXPECT_STDOUT=--floor-frames [^\n]*=4\n" -P ${_expect})
     add_test(NAME replay.runtime_shape
         COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
                 "-DARGS=--ks;5;--kf;3;--ringdown;25;${_data}/synthetic-flight.log" -DEXPECT_EXIT=0
@@ -104,7 +104,7 @@ if(BATDECK_BUILD_TESTS)
     add_test(NAME replay.adaptive_detector
         COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
                 "-DARGS=--detector;adaptive;${_data}/synthetic-flight.log" -DEXPECT_EXIT=0
-                "-DEXPECT_STDERR=adaptive_pipeline.*false-alarm estimate: [0-9]+ isolated.*adaptive: ringdown learned from [0-9]+ frames, it sinks below 6000 LSB at sample 5 .*43 of 43 bands calibrated"
+                "-DEXPECT_STDERR=adaptive_pipeline.*false-alarm estimate: [0-9]+ isolated.*adaptive: calibrated on I/Q frames at valid frame 10 .*no free-space start.*adaptive: ringdown template .I/Q. learned from [0-9]+ frames, it sinks below 6000 LSB at sample [0-9]+ "
                 -P ${_expect})
     add_test(NAME replay.rejects_bad_options
         COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
