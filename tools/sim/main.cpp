@@ -760,10 +760,12 @@ int cmd_record(const Common& c, double seconds, const std::string& log_path,
     h.samples = o.measurement.samples;
     h.period_s = static_cast<double>(o.measurement.period_ms) * 1e-3;
     h.kind = batdeck::host::SampleKind::iq;
+    h.truth = true;  // version 2: every row with its ground truth (issue 14)
     h.extra = {{"source", "batdeck-sim"},
                {"scene", scene.name},
                {"seed", std::to_string(c.seed)},
                {"detector", to_string(o.detector)}};
+    ensure_parent(path);  // --log d/x.log with no d yet
     std::ofstream out(path, std::ios::binary);
     if (!out) { throw std::runtime_error(path + ": cannot open for writing"); }
     batdeck::host::BatdeckLogWriter writer(out, h);
@@ -772,7 +774,19 @@ int cmd_record(const Common& c, double seconds, const std::string& log_path,
     const FlightResult r =
         batdeck::sim::fly(scene, o, [&](const batdeck::sim::MeasurementRecord& m) {
             if (status != batdeck::host::WriteStatus::ok) { return; }
-            status = writer.write(m.t_s, m.iq);
+            batdeck::host::LogTruth truth;
+            if (std::isfinite(m.truth_distance_m)) {
+                truth.echo_present = true;
+                truth.distance_m = std::round(m.truth_distance_m * 1e4) / 1e4;
+                if (m.truth_obstacle == Scene::floor_index) {
+                    truth.obstacle = "floor";
+                    truth.material = scene.floor().name;
+                } else if (m.truth_obstacle < scene.obstacles.size()) {
+                    truth.obstacle = scene.obstacles[m.truth_obstacle].name;
+                    truth.material = scene.material_of(m.truth_obstacle).name;
+                }
+            }
+            status = writer.write(m.t_s, m.iq, truth);
             ++rows;
         });
     if (status != batdeck::host::WriteStatus::ok || !writer.flush()) {
@@ -866,6 +880,7 @@ int cmd_record_real(const Common& c, const RealRecordOptions& r, const std::stri
         ensure_dir(c.out);
         path = (fs::path(c.out) / (default_name + (amp ? ".csv" : ".log"))).string();
     }
+    ensure_parent(path);  // --log d/x.log with no d yet
     std::ofstream out(path, std::ios::binary);
     if (!out) { throw std::runtime_error(path + ": cannot open for writing"); }
     std::ofstream truth_out;
