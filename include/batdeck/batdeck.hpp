@@ -5,8 +5,10 @@
 /// allocation-free, exception-free and uses single precision only. Host-only tools live in
 /// batdeck/host/ and batdeck/sim/ and are never included from here.
 
+#include "batdeck/control/direction_controller.hpp"
 #include "batdeck/control/exploration.hpp"
 #include "batdeck/control/oa_controller.hpp"
+#include "batdeck/control/obstacle_picture.hpp"
 #include "batdeck/control/random.hpp"
 #include "batdeck/control/setpoint.hpp"
 #include "batdeck/core/detection.hpp"
@@ -25,7 +27,10 @@
 #include "batdeck/dsp/pipeline_settings.hpp"
 #include "batdeck/dsp/ringdown.hpp"
 #include "batdeck/dsp/ringdown_template.hpp"
+#include "batdeck/hal/crosstalk.hpp"
 #include "batdeck/hal/measurement.hpp"
 #include "batdeck/hal/port.hpp"
+#include "batdeck/hal/schedule.hpp"
 #include "batdeck/hal/sensing_loop.hpp"
+#include "batdeck/hal/sensor_array.hpp"
 #include "batdeck/profile/arch.hpp"

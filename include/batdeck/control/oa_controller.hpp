@@ -95,7 +95,16 @@ public:
         distance_m_ = 0.0F;
         has_distance_ = false;
         mode_ = OaMode::failsafe;
+        preferred_sign_ = 0;
     }
+
+    /// The turn direction to use instead of the exploration draw: +1 left, -1 right, 0 the
+    /// paper's random exploration sign (the default). The draws go on either way, so a
+    /// controller that never prefers a side behaves exactly as the paper's.
+    constexpr void prefer_turn(int sign) noexcept {
+        preferred_sign_ = sign > 0 ? 1 : (sign < 0 ? -1 : 0);
+    }
+    [[nodiscard]] constexpr int preferred_turn() const noexcept { return preferred_sign_; }
 
     /// Applies new settings; on error keeps the previous ones and says why.
     constexpr ConfigStatus configure(const OaControllerSettings& s) noexcept {
@@ -146,7 +155,8 @@ public:
             return output();
         }
 
-        const float sign = static_cast<float>(explore_.sign());
+        const float sign =
+            static_cast<float>(preferred_sign_ != 0 ? preferred_sign_ : explore_.sign());
         float yaw_magnitude = 0.0F;
         float target_mps = 0.0F;
         if (distance_m_ < s_.stop_distance_m) {
@@ -209,6 +219,7 @@ private:
     float distance_m_ = 0.0F;
     bool has_distance_ = false;
     OaMode mode_ = OaMode::failsafe;
+    int preferred_sign_ = 0;
 };
 
 }  // namespace batdeck::control

@@ -1,0 +1,127 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// A direction-aware obstacle-avoidance controller over the obstacle picture.
+///
+///  - The paper's forward rules (OaController, unchanged) on the fused forward sector.
+///  - When a turn begins (the forward range drops below the turn distance while cruising) and
+///    both sides are known, it turns toward the side with more clearance, if that side is
+///    freer by at least `side_margin_m`; otherwise, and without side information, it keeps
+///    the paper's random exploration sign. The chosen side holds until the drone cruises
+///    again, so it does not oscillate in front of an obstacle (the paper's rule of not
+///    redrawing while blocked).
+///  - Fail-safe as the paper's controller: a forward sector without fresh trusted data is "no
+///    fresh data" (no forward motion; hover after the data timeout).
+/// With one forward sensor its outputs are those of OaController on the same measurements,
+/// bit for bit: no side is ever known, so the exploration sign always decides.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "batdeck/control/oa_controller.hpp"
+#include "batdeck/control/obstacle_picture.hpp"
+#include "batdeck/control/setpoint.hpp"
+#include "batdeck/core/status.hpp"
+
+namespace batdeck::control {
+
+struct DirectionSettings {
+    OaControllerSettings oa{};
+    float forward_half_width_deg = 35.0F;  ///< sources within this of 0° form the forward range
+    float side_from_deg = 15.0F;           ///< sides: sources at bearings in [from, to] ...
+    float side_to_deg = 135.0F;            ///< ... (left) and [-to, -from] (right)
+    float side_margin_m = 0.20F;           ///< a side must be freer by this to be preferred
+
+    [[nodiscard]] constexpr ConfigStatus validate() const noexcept {
+        if (const ConfigStatus s = oa.validate(); s != ConfigStatus::ok) { return s; }
+        if (!(forward_half_width_deg >= 0.0F && forward_half_width_deg <= 180.0F &&
+              side_from_deg >= 0.0F && side_from_deg <= side_to_deg && side_to_deg <= 180.0F &&
+              side_margin_m >= 0.0F && side_margin_m < 100.0F)) {
+            return ConfigStatus::bad_distance_band;
+        }
+        return ConfigStatus::ok;
+    }
+};
+
+/// What the controller saw in one step (for logs and tests).
+struct DirectionView {
+    SectorRange forward{};
+    SectorRange left{};
+    SectorRange right{};
+    int preferred = 0;  ///< +1 left, -1 right, 0 the exploration sign
+};
+
+class DirectionController {
+public:
+    constexpr explicit DirectionController(std::uint64_t seed = 1) noexcept : oa_(seed) {}
+
+    constexpr void reset(std::uint64_t seed) noexcept {
+        oa_.reset(seed);
+        turning_ = false;
+        view_ = DirectionView{};
+    }
+
+    /// Applies new settings; on error keeps the previous ones and says why.
+    constexpr ConfigStatus configure(const DirectionSettings& s) noexcept {
+        const ConfigStatus status = s.validate();
+        if (status != ConfigStatus::ok) { return status; }
+        const ConfigStatus oa = oa_.configure(s.oa);
+        if (oa == ConfigStatus::ok) { s_ = s; }
+        return oa;
+    }
+    [[nodiscard]] constexpr const DirectionSettings& settings() const noexcept { return s_; }
+
+    /// One control step on the picture as it stands at `now_us`; `dt_s` since the last step.
+    template <std::size_t N>
+    Setpoint operator()(const ObstaclePicture<N>& picture, std::uint64_t now_us,
+                        float dt_s) noexcept {
+        const float half_side = 0.5F * (s_.side_to_deg - s_.side_from_deg);
+        const float mid_side = 0.5F * (s_.side_to_deg + s_.side_from_deg);
+        DirectionView v;
+        v.forward = picture.sector(0.0F, s_.forward_half_width_deg, now_us);
+        v.left = picture.sector(mid_side, half_side, now_us);
+        v.right = picture.sector(-mid_side, half_side, now_us);
+        return (*this)(v, dt_s);
+    }
+
+    /// One control step on sector ranges already fused (e.g. by another picture).
+    Setpoint operator()(DirectionView v, float dt_s) noexcept {
+        const RangeMeasurement& f = v.forward.range;
+        const float free_m = s_.oa.free_range_m;
+        const bool cruise =
+            f.kind == RangeMeasurement::Kind::free ||
+            (f.kind == RangeMeasurement::Kind::obstacle && f.distance_m >= s_.oa.turn_distance_m);
+        const bool turn =
+            f.kind == RangeMeasurement::Kind::obstacle && f.distance_m < s_.oa.turn_distance_m;
+        if (cruise) {
+            turning_ = false;
+            oa_.prefer_turn(0);
+        } else if (turn && !turning_) {
+            turning_ = true;
+            int side = 0;
+            if (v.left.known() && v.right.known()) {
+                const float l = v.left.clearance_m(free_m);
+                const float r = v.right.clearance_m(free_m);
+                if (l >= r + s_.side_margin_m) { side = 1; }
+                if (r >= l + s_.side_margin_m) { side = -1; }
+            }
+            oa_.prefer_turn(side);
+        }
+        v.preferred = oa_.preferred_turn();
+        view_ = v;
+        return oa_(f, dt_s);
+    }
+
+    [[nodiscard]] constexpr OaMode mode() const noexcept { return oa_.mode(); }
+    [[nodiscard]] constexpr const DirectionView& view() const noexcept { return view_; }
+    [[nodiscard]] constexpr const OaController& oa() const noexcept { return oa_; }
+    [[nodiscard]] constexpr Setpoint last() const noexcept { return oa_.last(); }
+
+private:
+    DirectionSettings s_{};
+    OaController oa_;
+    DirectionView view_{};
+    bool turning_ = false;
+};
+
+}  // namespace batdeck::control

@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// The obstacle picture: the latest range of every sensor (ultrasound and laser ToF) at its
+/// bearing, with its age and trust, fused per direction (the paper's future work: "fusing
+/// ultrasound with laser ToF").
+///
+/// Each source keeps one reading: an obstacle at d, free (nothing in range), or nothing
+/// trusted. A failed or rejected measurement drops the source's reading at once (as the
+/// single-sensor controller stops on it); a reading older than the source's `max_age_s`
+/// expires. A sector's range fuses the fresh trusted readings of the sources that look into
+/// it:
+///  - the closest obstacle wins, whoever saw it: a ToF "no return", or its far return through
+///    glass, cannot erase an ultrasound echo, and an ultrasound miss on soft fabric cannot
+///    erase a ToF return;
+///  - free only when every fresh source in the sector says free;
+///  - no data when none is fresh (a controller must not move toward it).
+/// Time is an input (microseconds of one clock for every source), never read from a clock.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "batdeck/control/setpoint.hpp"
+
+namespace batdeck::control {
+
+enum class RangeSensorKind : std::uint8_t { ultrasound, tof };
+
+/// How far a reading may be trusted.
+enum class Trust : std::uint8_t {
+    none,         ///< failed, rejected or never measured
+    unconfirmed,  ///< measured, but possibly cross-talk: not used
+    trusted,
+};
+
+/// One range sensor as the picture sees it (body frame, yaw counter-clockwise from forward).
+struct RangeSource {
+    float bearing_deg = 0.0F;
+    RangeSensorKind kind = RangeSensorKind::ultrasound;
+    float max_age_s = 0.100F;  ///< older readings expire (about its revisit period + margin)
+};
+
+/// A source's latest reading.
+struct SourceReading {
+    RangeMeasurement::Kind kind = RangeMeasurement::Kind::no_data;
+    float distance_m = 0.0F;
+    std::uint64_t timestamp_us = 0;
+    Trust trust = Trust::none;
+};
+
+/// What the picture says about one sector.
+struct SectorRange {
+    RangeMeasurement range = RangeMeasurement::missing();
+    std::uint8_t fresh_sources = 0;  ///< fresh trusted sources that looked into the sector
+    std::uint8_t source = 0xFF;      ///< the source of the closest obstacle (0xFF: none)
+
+    [[nodiscard]] constexpr bool known() const noexcept {
+        return range.kind != RangeMeasurement::Kind::no_data;
+    }
+    /// The sector's clearance: the obstacle's distance, `free_range_m` when free, 0 unknown.
+    [[nodiscard]] constexpr float clearance_m(float free_range_m) const noexcept {
+        switch (range.kind) {
+            case RangeMeasurement::Kind::obstacle: return range.distance_m;
+            case RangeMeasurement::Kind::free: return free_range_m;
+            case RangeMeasurement::Kind::no_data: return 0.0F;
+        }
+        return 0.0F;
+    }
+};
+
+enum class PictureStatus : std::uint8_t {
+    ok,
+    bad_count,    ///< 0 sources or more than the picture holds
+    bad_bearing,  ///< a bearing not finite (or beyond +-720°)
+    bad_age,      ///< a max age not finite or not positive
+};
+
+[[nodiscard]] constexpr const char* to_string(PictureStatus s) noexcept {
+    switch (s) {
+        case PictureStatus::ok: return "ok";
+        case PictureStatus::bad_count: return "source count must be 1 .. the picture's capacity";
+        case PictureStatus::bad_bearing: return "source bearings must be finite degrees";
+        case PictureStatus::bad_age: return "source max ages must be finite and positive";
+    }
+    return "unknown";
+}
+
+/// Smallest absolute difference of two headings, 0..180°.
+[[nodiscard]] constexpr float bearing_difference_deg(float a, float b) noexcept {
+    float d = a - b;
+    for (int k = 0; k < 4 && d > 180.0F; ++k) { d -= 360.0F; }
+    for (int k = 0; k < 4 && d < -180.0F; ++k) { d += 360.0F; }
+    return d < 0.0F ? -d : d;
+}
+
+template <std::size_t N>
+class ObstaclePicture {
+    static_assert(N >= 1 && N <= 16, "a picture holds 1..16 sources");
+
+public:
+    constexpr ObstaclePicture() noexcept = default;
+
+    /// Declares the sources; every reading is cleared. Refuses a count of 0 or above N, or a
+    /// bearing or age that is not finite (ages must be positive).
+    [[nodiscard]] constexpr PictureStatus configure(const RangeSource (&sources)[N],
+                                                    std::size_t count) noexcept {
+        if (count == 0 || count > N) { return PictureStatus::bad_count; }
+        for (std::size_t i = 0; i < count; ++i) {
+            const RangeSource& s = sources[i];
+            if (!(s.bearing_deg > -720.0F && s.bearing_deg < 720.0F)) {
+                return PictureStatus::bad_bearing;
+            }
+            if (!(s.max_age_s > 0.0F && s.max_age_s < 100.0F)) { return PictureStatus::bad_age; }
+        }
+        count_ = count;
+        for (std::size_t i = 0; i < N; ++i) {
+            sources_[i] = i < count ? sources[i] : RangeSource{};
+            readings_[i] = SourceReading{};
+        }
+        return PictureStatus::ok;
+    }
+
+    /// A new measurement of source `i` taken at `t_us`. An obstacle whose distance is NaN,
+    /// infinite or negative, or no_data, drops the source's reading (as a failed measurement).
+    constexpr void update(std::size_t i, RangeMeasurement m, std::uint64_t t_us,
+                          Trust trust = Trust::trusted) noexcept {
+        if (i >= count_) { return; }
+        if (m.kind == RangeMeasurement::Kind::obstacle &&
+            !(m.distance_m >= 0.0F && m.distance_m < 1.0e30F)) {
+            m = RangeMeasurement::missing();
+        }
+        if (m.kind == RangeMeasurement::Kind::no_data || trust == Trust::none) {
+            fail(i, t_us);
+            return;
+        }
+        if (trust == Trust::unconfirmed) { return; }  // keep the previous trusted reading
+        readings_[i] = SourceReading{m.kind, m.distance_m, t_us, Trust::trusted};
+    }
+
+    /// Source `i` failed at `t_us` (timeout, bus error, rejected frame): its reading is gone.
+    constexpr void fail(std::size_t i, std::uint64_t t_us) noexcept {
+        if (i >= count_) { return; }
+        readings_[i] = SourceReading{RangeMeasurement::Kind::no_data, 0.0F, t_us, Trust::none};
+    }
+
+    /// Age of source i's reading at `now_us` in seconds (0 for a reading from the future).
+    [[nodiscard]] constexpr float age_s(std::size_t i, std::uint64_t now_us) const noexcept {
+        if (i >= count_) { return 1.0e30F; }
+        const std::uint64_t t = readings_[i].timestamp_us;
+        const std::uint64_t d = now_us > t ? now_us - t : 0U;
+        return static_cast<float>(static_cast<std::uint32_t>(d < 0xFFFFFFFFU ? d : 0xFFFFFFFFU)) *
+               1.0e-6F;
+    }
+
+    /// Trusted and younger than the source's max age.
+    [[nodiscard]] constexpr bool fresh(std::size_t i, std::uint64_t now_us) const noexcept {
+        return i < count_ && readings_[i].trust == Trust::trusted &&
+               age_s(i, now_us) <= sources_[i].max_age_s;
+    }
+
+    /// Fuses the sources whose bearing lies within `half_width_deg` of `centre_deg`.
+    [[nodiscard]] constexpr SectorRange sector(float centre_deg, float half_width_deg,
+                                               std::uint64_t now_us) const noexcept {
+        SectorRange out;
+        bool any_free = false;
+        bool any_obstacle = false;
+        float best = 0.0F;
+        for (std::size_t i = 0; i < count_; ++i) {
+            if (bearing_difference_deg(sources_[i].bearing_deg, centre_deg) > half_width_deg ||
+                !fresh(i, now_us)) {
+                continue;
+            }
+            ++out.fresh_sources;
+            const SourceReading& r = readings_[i];
+            if (r.kind == RangeMeasurement::Kind::obstacle) {
+                if (!any_obstacle || r.distance_m < best) {
+                    best = r.distance_m;
+                    out.source = static_cast<std::uint8_t>(i);
+                }
+                any_obstacle = true;
+            } else {
+                any_free = true;
+            }
+        }
+        if (any_obstacle) {
+            out.range = RangeMeasurement::obstacle_at(best);
+        } else if (any_free) {
+            out.range = RangeMeasurement::free_range();
+        }
+        return out;
+    }
+
+    [[nodiscard]] constexpr std::size_t source_count() const noexcept { return count_; }
+    [[nodiscard]] constexpr const RangeSource& source(std::size_t i) const noexcept {
+        return sources_[i < N ? i : 0];
+    }
+    [[nodiscard]] constexpr const SourceReading& reading(std::size_t i) const noexcept {
+        return readings_[i < N ? i : 0];
+    }
+
+private:
+    RangeSource sources_[N]{};
+    SourceReading readings_[N]{};
+    std::size_t count_ = 0;
+};
+
+}  // namespace batdeck::control

@@ -1,0 +1,227 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// When each of up to N ICU-30201s on one deck transmits (the paper's future work: "up to
+/// four sensors on the deck for full spatial perception").
+///
+/// Sensors at the same f_op hear each other's pings. Two sensors "hear each other" when
+///  - their beams overlap: a ping of one reflects off an obstacle both beams see and reaches
+///    the other as if it were its own echo (axes no farther apart than the beam width plus a guard for
+///    the side lobes), or
+///  - one lies inside the other's beam (a direct path across the deck), and
+///  - their operating frequencies are closer than the receive band (sensors far apart in f_op
+///    do not demodulate each other's pings).
+/// Modes:
+///  - groups:       firing groups by greedy colouring of that graph: sensors that hear each
+///                  other never share a slot, the others fire together (fewer slots, every
+///                  sensor measures more often);
+///  - round_robin:  one sensor per slot;
+///  - pitch_catch:  one sensor transmits per slot and every other sensor listens in sync
+///                  (SonicLib's triggered receive-only mode): bistatic echoes for free;
+///  - all_together: every sensor in one slot (the cross-talk baseline; not for flight).
+/// One slot per measurement period; slots repeat in order.
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+namespace batdeck::hal {
+
+/// Where a sensor sits on the deck and where it looks (body frame: x forward, y left, yaw
+/// counter-clockwise from forward).
+struct SensorMount {
+    float yaw_deg = 0.0F;
+    float x_m = 0.0F;
+    float y_m = 0.0F;
+    float f_op_hz = 50000.0F;  ///< the calibrated f_op (SonicLib's ch_get_frequency)
+};
+
+enum class ScheduleMode : std::uint8_t { groups, round_robin, pitch_catch, all_together };
+
+[[nodiscard]] constexpr const char* to_string(ScheduleMode m) noexcept {
+    switch (m) {
+        case ScheduleMode::groups: return "groups";
+        case ScheduleMode::round_robin: return "round-robin";
+        case ScheduleMode::pitch_catch: return "pitch-catch";
+        case ScheduleMode::all_together: return "all together";
+    }
+    return "unknown";
+}
+
+struct ScheduleSettings {
+    ScheduleMode mode = ScheduleMode::groups;
+    float beam_width_deg = 55.0F;  ///< the horn's FoV (paper: 55°)
+    /// Added to the beam width for the side lobes: axes no farther apart than width + guard
+    /// (90° with the defaults: sensors 90° apart still hear each other's reflections).
+    float side_lobe_guard_deg = 35.0F;
+    float receive_band_hz = 6000.0F;  ///< PMUT bandwidth: farther apart in f_op: deaf
+};
+
+enum class ScheduleStatus : std::uint8_t {
+    ok,
+    bad_count,     ///< 0 sensors or more than the array holds
+    bad_mount,     ///< a yaw, position or f_op is not finite (or f_op not positive)
+    bad_settings,  ///< beam width or guard not finite, negative, or the width 0
+};
+
+[[nodiscard]] constexpr const char* to_string(ScheduleStatus s) noexcept {
+    switch (s) {
+        case ScheduleStatus::ok: return "ok";
+        case ScheduleStatus::bad_count: return "sensor count must be 1 .. the array's capacity";
+        case ScheduleStatus::bad_mount:
+            return "mount yaw and position must be finite and f_op positive";
+        case ScheduleStatus::bad_settings:
+            return "beam width must be positive and the guard and band finite and >= 0";
+    }
+    return "unknown";
+}
+
+/// One measurement period: who transmits, who only listens (bit i = sensor i).
+struct FiringSlot {
+    std::uint8_t transmit = 0;
+    std::uint8_t listen = 0;
+
+    [[nodiscard]] constexpr bool transmits(std::size_t i) const noexcept {
+        return ((transmit >> i) & 1U) != 0U;
+    }
+    [[nodiscard]] constexpr bool listens(std::size_t i) const noexcept {
+        return ((listen >> i) & 1U) != 0U;
+    }
+    [[nodiscard]] constexpr bool measures(std::size_t i) const noexcept {
+        return transmits(i) || listens(i);
+    }
+    /// More than one transmitter: another sensor's ping may arrive (cross-talk possible).
+    [[nodiscard]] constexpr bool shared() const noexcept {
+        return (transmit & static_cast<std::uint8_t>(transmit - 1U)) != 0U;
+    }
+};
+
+/// Smallest absolute difference of two headings, 0..180°.
+[[nodiscard]] constexpr float heading_difference_deg(float a, float b) noexcept {
+    float d = a - b;
+    while (d > 180.0F) { d -= 360.0F; }
+    while (d < -180.0F) { d += 360.0F; }
+    return d < 0.0F ? -d : d;
+}
+
+template <std::size_t N>
+class FiringSchedule {
+    static_assert(N >= 1 && N <= 8, "a schedule holds 1..8 sensors (8-bit masks)");
+
+public:
+    constexpr FiringSchedule() noexcept = default;
+
+    /// Computes the slots for `count` sensors mounted as `mounts[0..count)`.
+    [[nodiscard]] ScheduleStatus configure(const SensorMount (&mounts)[N], std::size_t count,
+                                           const ScheduleSettings& s) noexcept {
+        const auto finite = [](float x) { return x > -1.0e30F && x < 1.0e30F; };
+        if (count == 0 || count > N) { return ScheduleStatus::bad_count; }
+        if (!(s.beam_width_deg > 0.0F && finite(s.beam_width_deg) &&
+              s.side_lobe_guard_deg >= 0.0F && finite(s.side_lobe_guard_deg) &&
+              s.receive_band_hz >= 0.0F && finite(s.receive_band_hz))) {
+            return ScheduleStatus::bad_settings;
+        }
+        for (std::size_t i = 0; i < count; ++i) {
+            const SensorMount& m = mounts[i];
+            if (!(finite(m.yaw_deg) && finite(m.x_m) && finite(m.y_m) && m.f_op_hz > 0.0F &&
+                  finite(m.f_op_hz))) {
+                return ScheduleStatus::bad_mount;
+            }
+        }
+        count_ = count;
+        settings_ = s;
+        for (std::size_t i = 0; i < N; ++i) { hears_[i] = 0; }
+        for (std::size_t i = 0; i < count; ++i) {
+            for (std::size_t j = i + 1; j < count; ++j) {
+                if (hear(mounts[i], mounts[j], s)) {
+                    hears_[i] = static_cast<std::uint8_t>(hears_[i] | (1U << j));
+                    hears_[j] = static_cast<std::uint8_t>(hears_[j] | (1U << i));
+                }
+            }
+        }
+        build();
+        next_ = 0;
+        return ScheduleStatus::ok;
+    }
+
+    [[nodiscard]] constexpr std::size_t sensor_count() const noexcept { return count_; }
+    [[nodiscard]] constexpr std::size_t slot_count() const noexcept { return slot_count_; }
+    [[nodiscard]] constexpr FiringSlot slot(std::size_t k) const noexcept {
+        return k < slot_count_ ? slots_[k] : FiringSlot{};
+    }
+    /// Sensors i and j can hear each other's pings.
+    [[nodiscard]] constexpr bool hear(std::size_t i, std::size_t j) const noexcept {
+        return i < N && j < N && ((hears_[i] >> j) & 1U) != 0U;
+    }
+    [[nodiscard]] constexpr const ScheduleSettings& settings() const noexcept { return settings_; }
+
+    /// The slot for this period; the next call returns the following one (round the cycle).
+    constexpr FiringSlot advance() noexcept {
+        if (slot_count_ == 0) { return FiringSlot{}; }
+        const FiringSlot s = slots_[next_];
+        next_ = next_ + 1 < slot_count_ ? next_ + 1 : 0;
+        return s;
+    }
+    /// Index of the slot advance() returns next.
+    [[nodiscard]] constexpr std::size_t next_slot() const noexcept { return next_; }
+
+private:
+    // Overlapping beams, or one sensor inside the other's beam, at frequencies both receive.
+    [[nodiscard]] static bool hear(const SensorMount& a, const SensorMount& b,
+                                   const ScheduleSettings& s) noexcept {
+        const float df = a.f_op_hz > b.f_op_hz ? a.f_op_hz - b.f_op_hz : b.f_op_hz - a.f_op_hz;
+        if (df > s.receive_band_hz) { return false; }
+        const float reach_deg = s.beam_width_deg + s.side_lobe_guard_deg;
+        if (heading_difference_deg(a.yaw_deg, b.yaw_deg) <= reach_deg) { return true; }
+        // direct path: the other sensor within half the reach of an axis
+        const float dx = b.x_m - a.x_m;
+        const float dy = b.y_m - a.y_m;
+        const float len = std::sqrt(dx * dx + dy * dy);
+        if (!(len > 1.0e-4F)) { return false; }  // co-located: the beams decide
+        const float half = 0.5F * reach_deg * 0.0174532925F;
+        const float cos_half = std::cos(half);
+        const float ya = a.yaw_deg * 0.0174532925F;
+        const float yb = b.yaw_deg * 0.0174532925F;
+        const bool b_in_a = (std::cos(ya) * dx + std::sin(ya) * dy) / len > cos_half;
+        const bool a_in_b = -(std::cos(yb) * dx + std::sin(yb) * dy) / len > cos_half;
+        return b_in_a || a_in_b;
+    }
+
+    constexpr void build() noexcept {
+        slot_count_ = 0;
+        const auto all = static_cast<std::uint8_t>((1U << count_) - 1U);
+        switch (settings_.mode) {
+            case ScheduleMode::all_together: slots_[slot_count_++] = FiringSlot{all, 0}; break;
+            case ScheduleMode::round_robin:
+                for (std::size_t i = 0; i < count_; ++i) {
+                    slots_[slot_count_++] = FiringSlot{static_cast<std::uint8_t>(1U << i), 0};
+                }
+                break;
+            case ScheduleMode::pitch_catch:
+                for (std::size_t i = 0; i < count_; ++i) {
+                    const auto me = static_cast<std::uint8_t>(1U << i);
+                    slots_[slot_count_++] = FiringSlot{me, static_cast<std::uint8_t>(all & ~me)};
+                }
+                break;
+            case ScheduleMode::groups:
+                // greedy colouring in sensor order: each sensor joins the first slot none of
+                // whose members hears it
+                for (std::size_t i = 0; i < count_; ++i) {
+                    std::size_t k = 0;
+                    while (k < slot_count_ && (slots_[k].transmit & hears_[i]) != 0U) { ++k; }
+                    if (k == slot_count_) { slots_[slot_count_++] = FiringSlot{}; }
+                    slots_[k].transmit = static_cast<std::uint8_t>(slots_[k].transmit | (1U << i));
+                }
+                break;
+        }
+    }
+
+    ScheduleSettings settings_{};
+    FiringSlot slots_[N]{};
+    std::uint8_t hears_[N]{};
+    std::size_t count_ = 0;
+    std::size_t slot_count_ = 0;
+    std::size_t next_ = 0;
+};
+
+}  // namespace batdeck::hal

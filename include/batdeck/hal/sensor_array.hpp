@@ -1,0 +1,300 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// Up to N ICU-30201s on one deck (one chip select and one INT line each), fired by a
+/// FiringSchedule: one slot per `step()`, every measurement time-stamped by its port.
+///
+/// A step triggers the slot's transmitters `trigger_spacing_us` apart (in reversed order on
+/// every other cycle, for the cross-talk gate) and, in pitch-catch slots, puts the listeners
+/// into receive-only mode in sync with the transmitter; then waits for, reads and processes
+/// every sensor of the slot with its own pipeline (listeners with their own listen
+/// pipeline: their frames hold the other sensor's echoes, which must not mix into their own
+/// EMA). A sensor that shared its slot with another transmitter goes through its
+/// CrosstalkGate. Every failure (trigger, timeout, bus, short read, repeated timestamp,
+/// rejected frame) is a reading without trust, so the obstacle picture drops that sensor's
+/// range at once.
+///
+/// Ports: the SensorPort concept, plus optionally
+///   trigger_after(delay_us)  transmit `delay_us` after now (a timer, or a busy wait)
+///   listen_after(delay_us)   receive only, in sync with a transmitter (SonicLib's triggered
+///                            receive-only mode); required for pitch-catch
+/// Without trigger_after the array calls trigger() in order (the SPI latency spaces them).
+
+#include <concepts>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "batdeck/control/obstacle_picture.hpp"
+#include "batdeck/control/setpoint.hpp"
+#include "batdeck/core/detection.hpp"
+#include "batdeck/core/iq_sample.hpp"
+#include "batdeck/dsp/pipeline_settings.hpp"
+#include "batdeck/hal/crosstalk.hpp"
+#include "batdeck/hal/measurement.hpp"
+#include "batdeck/hal/port.hpp"
+#include "batdeck/hal/schedule.hpp"
+
+namespace batdeck::hal {
+
+struct ArraySettings {
+    ScheduleSettings schedule{};
+    std::uint32_t trigger_spacing_us = 1000;  ///< between the transmitters of a shared slot
+    CrosstalkSettings crosstalk{};
+};
+
+/// One sensor's measurement in a step.
+struct ArrayReading {
+    std::uint8_t sensor = 0;
+    std::uint8_t transmitter = 0;  ///< whose ping it heard (== sensor unless listening)
+    bool listening = false;        ///< a pitch-catch listener
+    bool exposed = false;          ///< another transmitter shared the slot
+    bool stale = false;            ///< the port repeated the previous timestamp
+    PortStatus port = PortStatus::ok;
+    Detection detection = Detection::rejected(FrameStatus::missing);
+    CrosstalkVerdict verdict = CrosstalkVerdict::clean;
+    std::uint64_t timestamp_us = 0;       ///< when the port took the measurement
+    std::uint32_t trigger_offset_us = 0;  ///< its transmit (or listen) delay in the slot
+
+    [[nodiscard]] constexpr bool fresh() const noexcept {
+        return port == PortStatus::ok && !stale && detection.valid();
+    }
+    [[nodiscard]] constexpr control::Trust trust() const noexcept {
+        if (!fresh()) { return control::Trust::none; }
+        return verdict == CrosstalkVerdict::unconfirmed ? control::Trust::unconfirmed
+                                                        : control::Trust::trusted;
+    }
+    [[nodiscard]] constexpr control::RangeMeasurement measurement() const noexcept {
+        return fresh() ? control::RangeMeasurement::from(detection)
+                       : control::RangeMeasurement::missing();
+    }
+};
+
+template <std::size_t N>
+struct ArrayStep {
+    ArrayReading readings[N]{};
+    std::size_t count = 0;  ///< readings[0..count)
+    FiringSlot slot{};
+    std::size_t slot_index = 0;
+    std::uint64_t now_us = 0;  ///< the array's clock when the slot fired
+    float dt_s = 0.0F;         ///< since the previous step (the period on the first)
+};
+
+template <class Port, class Pipeline, std::size_t N, class Sample = IqSample>
+    requires SensorPort<Port, Sample>
+class SensorArray {
+    static_assert(N >= 1 && N <= 8, "an array holds 1..8 sensors");
+
+public:
+    /// The array keeps the pointers: the caller owns ports, pipelines and the frame buffer
+    /// (one frame, `pipeline.sample_count()` samples; not in CCM RAM on the Crazyflie: DMA).
+    /// `listen` pipelines are needed for pitch-catch only (nullptr elsewhere).
+    constexpr SensorArray(Port* const (&ports)[N], Pipeline* const (&pipelines)[N],
+                          std::span<Sample> buffer,
+                          Pipeline* const (&listen)[N] = no_listen_) noexcept
+        : buffer_(buffer) {
+        for (std::size_t i = 0; i < N; ++i) {
+            ports_[i] = ports[i];
+            pipelines_[i] = pipelines[i];
+            listen_[i] = listen[i];
+        }
+    }
+
+    /// Configures `count` sensors mounted as `mounts` (f_op replaced by each port's
+    /// calibrated value) and computes the schedule.
+    PortStatus start(const SensorMount (&mounts)[N], std::size_t count,
+                     const MeasurementConfig& config, const ArraySettings& settings,
+                     PipelineSettings pipeline = PipelineSettings{}) noexcept {
+        configured_ = false;
+        if (count == 0 || count > N || validate(config) != MeasurementConfigStatus::ok ||
+            config.samples != buffer_.size() || !settings.crosstalk.valid() ||
+            settings.trigger_spacing_us > 20000U) {
+            return PortStatus::bad_config;
+        }
+        const bool pitch_catch = settings.schedule.mode == ScheduleMode::pitch_catch;
+        if (pitch_catch && !can_listen) { return PortStatus::bad_config; }
+        SensorMount calibrated[N]{};
+        for (std::size_t i = 0; i < count; ++i) {
+            if (ports_[i] == nullptr || pipelines_[i] == nullptr ||
+                pipelines_[i]->sample_count() != config.samples ||
+                (pitch_catch && count > 1 &&
+                 (listen_[i] == nullptr || listen_[i]->sample_count() != config.samples))) {
+                return PortStatus::bad_config;
+            }
+            if (const PortStatus s = ports_[i]->configure(config); s != PortStatus::ok) {
+                return s;
+            }
+            calibrated[i] = mounts[i];
+            calibrated[i].f_op_hz = static_cast<float>(ports_[i]->operating_frequency_hz());
+            PipelineSettings ps = pipeline;
+            ps.geometry.f_op_hz = calibrated[i].f_op_hz;
+            ps.geometry.odr = config.odr;
+            if (pipelines_[i]->configure(ps) != ConfigStatus::ok) {
+                return PortStatus::bad_settings;
+            }
+            if (pitch_catch && listen_[i] != nullptr &&
+                listen_[i]->configure(ps) != ConfigStatus::ok) {
+                return PortStatus::bad_settings;
+            }
+            gates_[i].reset();
+            have_frame_[i] = false;
+        }
+        if (schedule_.configure(calibrated, count, settings.schedule) != ScheduleStatus::ok) {
+            return PortStatus::bad_config;
+        }
+        settings_ = settings;
+        config_ = config;
+        count_ = count;
+        cycle_ = 0;
+        have_step_ = false;
+        configured_ = true;
+        return PortStatus::ok;
+    }
+
+    /// Fires the next slot and returns what each of its sensors measured.
+    ArrayStep<N> step() noexcept {
+        ArrayStep<N> out;
+        if (!configured_) {
+            out.count = 0;
+            return out;
+        }
+        const std::uint64_t now = ports_[0]->now_us();
+        const std::uint64_t elapsed = now >= last_step_us_ ? now - last_step_us_ : 0U;
+        out.dt_s = !have_step_ ? static_cast<float>(config_.period_ms) * 1.0e-3F
+                               : static_cast<float>(static_cast<std::uint32_t>(
+                                     elapsed < 0xFFFFFFFFU ? elapsed : 0xFFFFFFFFU)) *
+                                     1.0e-6F;
+        have_step_ = true;
+        last_step_us_ = now;
+        out.now_us = now;
+        out.slot_index = schedule_.next_slot();
+        out.slot = schedule_.advance();
+        const bool reversed = (cycle_ & 1U) != 0U;
+        if (schedule_.next_slot() == 0) { ++cycle_; }
+        const bool exposed = out.slot.shared();
+
+        // trigger: transmitters spaced, in reversed order on odd cycles; listeners in sync
+        std::size_t order = 0;
+        for (std::size_t k = 0; k < count_; ++k) {
+            const std::size_t i = reversed ? count_ - 1 - k : k;
+            if (!out.slot.measures(i)) { continue; }
+            ArrayReading& r = out.readings[out.count++];
+            r.sensor = static_cast<std::uint8_t>(i);
+            r.transmitter = static_cast<std::uint8_t>(i);
+            r.exposed = exposed;
+            if (out.slot.transmits(i)) {
+                r.trigger_offset_us =
+                    static_cast<std::uint32_t>(order++) * settings_.trigger_spacing_us;
+                r.port = transmit(*ports_[i], r.trigger_offset_us);
+            } else {
+                r.listening = true;
+                r.port = listen(*ports_[i]);
+            }
+        }
+        if (out.slot.listen != 0U) {
+            for (std::size_t k = 0; k < out.count; ++k) {
+                ArrayReading& r = out.readings[k];
+                if (!r.listening) { continue; }
+                for (std::size_t j = 0; j < count_; ++j) {
+                    if (out.slot.transmits(j)) { r.transmitter = static_cast<std::uint8_t>(j); }
+                }
+            }
+        }
+        // read and process in sensor order
+        for (std::size_t k = 0; k < out.count; ++k) {
+            ArrayReading& r = out.readings[k];
+            const std::size_t i = r.sensor;
+            if (r.port == PortStatus::ok) {
+                r.port = ports_[i]->wait_ready(config_.ready_timeout_ms);
+            }
+            if (r.port == PortStatus::ok) {
+                const ReadResult rr = ports_[i]->read(buffer_);
+                r.port = rr.status;
+                if (r.port == PortStatus::ok && rr.samples != buffer_.size()) {
+                    r.port = PortStatus::wrong_length;
+                }
+                if (r.port == PortStatus::ok) {
+                    r.timestamp_us = rr.timestamp_us;
+                    r.stale = have_frame_[i] && rr.timestamp_us == last_frame_us_[i];
+                    have_frame_[i] = true;
+                    last_frame_us_[i] = rr.timestamp_us;
+                    if (!r.stale) {
+                        Pipeline& p = r.listening ? *listen_[i] : *pipelines_[i];
+                        r.detection =
+                            p.process(std::span<const Sample>(buffer_.data(), buffer_.size()));
+                    }
+                }
+            }
+            if (!r.listening) {
+                r.verdict =
+                    gates_[i](r.fresh() ? r.detection : Detection::rejected(FrameStatus::missing),
+                              r.timestamp_us, r.exposed, settings_.crosstalk);
+            }
+        }
+        return out;
+    }
+
+    /// Hands a step's readings to a picture: sensor i's own measurements to source
+    /// `own_source[i]`, its pitch-catch listening (from any transmitter) to
+    /// `listen_source[i]` (0xFF: not used).
+    template <std::size_t M>
+    static constexpr void publish(const ArrayStep<N>& step, control::ObstaclePicture<M>& picture,
+                                  const std::uint8_t (&own_source)[N],
+                                  const std::uint8_t (&listen_source)[N]) noexcept {
+        for (std::size_t k = 0; k < step.count; ++k) {
+            const ArrayReading& r = step.readings[k];
+            const std::uint8_t src = r.listening ? listen_source[r.sensor] : own_source[r.sensor];
+            if (src == 0xFF) { continue; }
+            const std::uint64_t t = r.fresh() ? r.timestamp_us : step.now_us;
+            picture.update(src, r.measurement(), t, r.trust());
+        }
+    }
+
+    [[nodiscard]] constexpr const FiringSchedule<N>& schedule() const noexcept { return schedule_; }
+    [[nodiscard]] constexpr bool configured() const noexcept { return configured_; }
+    [[nodiscard]] constexpr std::size_t sensor_count() const noexcept { return count_; }
+    [[nodiscard]] constexpr const MeasurementConfig& config() const noexcept { return config_; }
+
+    static constexpr bool can_delay = requires(Port & p, std::uint32_t us) {
+        { p.trigger_after(us) } -> std::same_as<PortStatus>;
+    };
+    static constexpr bool can_listen = requires(Port & p, std::uint32_t us) {
+        { p.listen_after(us) } -> std::same_as<PortStatus>;
+    };
+
+private:
+    static constexpr Pipeline* no_listen_[N]{};
+    static PortStatus transmit(Port& p, std::uint32_t delay_us) noexcept {
+        if constexpr (can_delay) {
+            return p.trigger_after(delay_us);
+        } else {
+            (void)delay_us;
+            return p.trigger();
+        }
+    }
+    static PortStatus listen(Port& p) noexcept {
+        if constexpr (can_listen) {
+            return p.listen_after(0U);
+        } else {
+            return PortStatus::not_configured;
+        }
+    }
+
+    Port* ports_[N]{};
+    Pipeline* pipelines_[N]{};
+    Pipeline* listen_[N]{};
+    std::span<Sample> buffer_;
+    FiringSchedule<N> schedule_{};
+    CrosstalkGate gates_[N]{};
+    ArraySettings settings_{};
+    MeasurementConfig config_{};
+    std::uint64_t last_frame_us_[N]{};
+    std::uint64_t last_step_us_ = 0;
+    std::size_t count_ = 0;
+    std::uint32_t cycle_ = 0;
+    bool have_frame_[N]{};
+    bool have_step_ = false;
+    bool configured_ = false;
+};
+
+}  // namespace batdeck::hal

@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: Apache-2.0
+// The obstacle picture: fusion of ultrasound and ToF ranges per bearing, ages and trust.
+
+#include <batdeck/control/obstacle_picture.hpp>
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <limits>
+
+namespace {
+
+using batdeck::control::ObstaclePicture;
+using batdeck::control::PictureStatus;
+using batdeck::control::RangeMeasurement;
+using batdeck::control::RangeSensorKind;
+using batdeck::control::RangeSource;
+using batdeck::control::Trust;
+using Kind = RangeMeasurement::Kind;
+
+constexpr std::uint64_t t0 = 5'000'000;
+
+// ultrasound front, ToF front, ToF left, ToF right
+ObstaclePicture<4> front_pair() {
+    const RangeSource s[4] = {{0.0F, RangeSensorKind::ultrasound, 0.1F},
+                              {0.0F, RangeSensorKind::tof, 0.1F},
+                              {90.0F, RangeSensorKind::tof, 0.1F},
+                              {-90.0F, RangeSensorKind::tof, 0.1F}};
+    ObstaclePicture<4> p;
+    EXPECT_EQ(p.configure(s, 4), PictureStatus::ok);
+    return p;
+}
+
+TEST(ObstaclePicture, TofNoReturnDoesNotEraseAnUltrasoundEcho) {
+    ObstaclePicture<4> p = front_pair();
+    p.update(0, RangeMeasurement::obstacle_at(0.6F), t0);
+    p.update(1, RangeMeasurement::free_range(), t0 + 1000);
+    const auto f = p.sector(0.0F, 30.0F, t0 + 2000);
+    ASSERT_EQ(f.range.kind, Kind::obstacle);
+    EXPECT_FLOAT_EQ(f.range.distance_m, 0.6F);
+    EXPECT_EQ(f.source, 0U);
+    EXPECT_EQ(f.fresh_sources, 2U);
+}
+
+TEST(ObstaclePicture, TofFarReturnThroughGlassDoesNotEraseAnUltrasoundEcho) {
+    ObstaclePicture<4> p = front_pair();
+    p.update(0, RangeMeasurement::obstacle_at(0.5F), t0);        // the glass door
+    p.update(1, RangeMeasurement::obstacle_at(3.2F), t0 + 100);  // the wall behind it
+    const auto f = p.sector(0.0F, 30.0F, t0 + 200);
+    EXPECT_FLOAT_EQ(f.range.distance_m, 0.5F);
+}
+
+TEST(ObstaclePicture, UltrasoundMissOnASoftObstacleDoesNotEraseATofReturn) {
+    ObstaclePicture<4> p = front_pair();
+    p.update(1, RangeMeasurement::obstacle_at(0.7F), t0);  // the chair, seen by the laser
+    p.update(0, RangeMeasurement::free_range(), t0 + 10);  // the upholstery swallowed the ping
+    const auto f = p.sector(0.0F, 30.0F, t0 + 20);
+    ASSERT_EQ(f.range.kind, Kind::obstacle);
+    EXPECT_FLOAT_EQ(f.range.distance_m, 0.7F);
+    EXPECT_EQ(f.source, 1U);
+}
+
+TEST(ObstaclePicture, FreeOnlyWhenEveryFreshSourceIsFree) {
+    ObstaclePicture<4> p = front_pair();
+    EXPECT_EQ(p.sector(0.0F, 30.0F, t0).range.kind, Kind::no_data);  // nothing measured
+    p.update(0, RangeMeasurement::free_range(), t0);
+    p.update(1, RangeMeasurement::free_range(), t0);
+    EXPECT_EQ(p.sector(0.0F, 30.0F, t0).range.kind, Kind::free);
+    // the side sensors are not in the forward sector
+    p.update(2, RangeMeasurement::obstacle_at(0.2F), t0);
+    EXPECT_EQ(p.sector(0.0F, 30.0F, t0).range.kind, Kind::free);
+    EXPECT_FLOAT_EQ(p.sector(90.0F, 45.0F, t0).range.distance_m, 0.2F);
+    EXPECT_FLOAT_EQ(p.sector(90.0F, 45.0F, t0).clearance_m(4.6F), 0.2F);
+    EXPECT_FLOAT_EQ(p.sector(0.0F, 30.0F, t0).clearance_m(4.6F), 4.6F);
+    EXPECT_FLOAT_EQ(p.sector(-90.0F, 45.0F, t0).clearance_m(4.6F), 0.0F);
+}
+
+TEST(ObstaclePicture, StaleDataExpires) {
+    ObstaclePicture<4> p = front_pair();
+    p.update(0, RangeMeasurement::obstacle_at(0.6F), t0);
+    p.update(1, RangeMeasurement::obstacle_at(1.5F), t0 + 60'000);
+    EXPECT_FLOAT_EQ(p.sector(0.0F, 30.0F, t0 + 100'000).range.distance_m, 0.6F);
+    EXPECT_NEAR(p.age_s(0, t0 + 100'000), 0.1F, 1e-6F);
+    // 0.101 s after the ultrasound reading it expires; the ToF's is still fresh
+    EXPECT_FLOAT_EQ(p.sector(0.0F, 30.0F, t0 + 101'000).range.distance_m, 1.5F);
+    EXPECT_EQ(p.sector(0.0F, 30.0F, t0 + 170'000).range.kind, Kind::no_data);
+}
+
+TEST(ObstaclePicture, FailuresDropAReadingAndUnconfirmedKeepsThePrevious) {
+    ObstaclePicture<4> p = front_pair();
+    p.update(0, RangeMeasurement::obstacle_at(0.9F), t0);
+    p.update(0, RangeMeasurement::obstacle_at(0.3F), t0 + 30'000, Trust::unconfirmed);
+    EXPECT_FLOAT_EQ(p.sector(0.0F, 10.0F, t0 + 30'000).range.distance_m, 0.9F);
+    EXPECT_EQ(p.reading(0).timestamp_us, t0);
+    p.update(0, RangeMeasurement::missing(), t0 + 60'000);
+    EXPECT_EQ(p.sector(0.0F, 10.0F, t0 + 60'000).range.kind, Kind::no_data);
+    p.update(0, RangeMeasurement::obstacle_at(0.8F), t0 + 90'000);
+    EXPECT_TRUE(p.fresh(0, t0 + 90'000));
+    for (const float bad :
+         {std::numeric_limits<float>::quiet_NaN(), -1.0F, std::numeric_limits<float>::infinity()}) {
+        p.update(0, RangeMeasurement::obstacle_at(bad), t0 + 120'000);
+        EXPECT_FALSE(p.fresh(0, t0 + 120'000)) << bad;
+        p.update(0, RangeMeasurement::obstacle_at(0.8F), t0 + 130'000);
+    }
+    p.update(0, RangeMeasurement::obstacle_at(0.8F), t0, Trust::none);
+    EXPECT_FALSE(p.fresh(0, t0));
+    p.update(9, RangeMeasurement::obstacle_at(0.1F), t0);  // out of range: ignored
+    EXPECT_EQ(p.source_count(), 4U);
+}
+
+TEST(ObstaclePicture, BadConfigurationIsNamed) {
+    ObstaclePicture<2> p;
+    RangeSource s[2] = {{0.0F, RangeSensorKind::ultrasound, 0.1F}, {}};
+    EXPECT_EQ(p.configure(s, 0), PictureStatus::bad_count);
+    EXPECT_EQ(p.configure(s, 3), PictureStatus::bad_count);
+    s[1].max_age_s = 0.0F;
+    EXPECT_EQ(p.configure(s, 2), PictureStatus::bad_age);
+    s[1].max_age_s = 0.1F;
+    s[1].bearing_deg = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_EQ(p.configure(s, 2), PictureStatus::bad_bearing);
+    EXPECT_STRNE(to_string(PictureStatus::bad_age), "unknown");
+    static constinit ObstaclePicture<4> global{};
+    EXPECT_EQ(global.source_count(), 0U);
+}
+
+}  // namespace

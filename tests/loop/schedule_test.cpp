@@ -1,0 +1,158 @@
+// SPDX-License-Identifier: Apache-2.0
+// Firing schedules: groups from the mounting, round-robin, pitch-catch, all together.
+
+#include <batdeck/hal/schedule.hpp>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+namespace {
+
+using batdeck::hal::FiringSchedule;
+using batdeck::hal::FiringSlot;
+using batdeck::hal::ScheduleMode;
+using batdeck::hal::ScheduleSettings;
+using batdeck::hal::ScheduleStatus;
+using batdeck::hal::SensorMount;
+
+// four sensors on a 3 cm deck looking front, left, back, right
+constexpr SensorMount x4[4] = {{0.0F, 0.015F, 0.0F, 50000.0F},
+                               {90.0F, 0.0F, 0.015F, 50000.0F},
+                               {180.0F, -0.015F, 0.0F, 50000.0F},
+                               {-90.0F, 0.0F, -0.015F, 50000.0F}};
+
+ScheduleSettings mode(ScheduleMode m) {
+    ScheduleSettings s;
+    s.mode = m;
+    return s;
+}
+
+// no slot holds two transmitters that hear each other, and every sensor transmits once
+template <std::size_t N>
+void expect_valid_groups(const FiringSchedule<N>& sch) {
+    unsigned seen = 0;
+    for (std::size_t k = 0; k < sch.slot_count(); ++k) {
+        const FiringSlot s = sch.slot(k);
+        EXPECT_EQ(seen & s.transmit, 0U);
+        seen |= s.transmit;
+        for (std::size_t i = 0; i < sch.sensor_count(); ++i) {
+            for (std::size_t j = i + 1; j < sch.sensor_count(); ++j) {
+                if (s.transmits(i) && s.transmits(j)) { EXPECT_FALSE(sch.hear(i, j)) << i << j; }
+            }
+        }
+    }
+    EXPECT_EQ(seen, (1U << sch.sensor_count()) - 1U);
+}
+
+TEST(FiringSchedule, FourWayDeckFiresOppositeSensorsTogether) {
+    FiringSchedule<4> sch;
+    ASSERT_EQ(sch.configure(x4, 4, ScheduleSettings{}), ScheduleStatus::ok);
+    // 90° apart: beams plus side lobes overlap; 180° apart: they do not
+    EXPECT_TRUE(sch.hear(0, 1));
+    EXPECT_TRUE(sch.hear(1, 2));
+    EXPECT_FALSE(sch.hear(0, 2));
+    EXPECT_FALSE(sch.hear(1, 3));
+    ASSERT_EQ(sch.slot_count(), 2U);
+    EXPECT_EQ(sch.slot(0).transmit, 0b0101U);
+    EXPECT_EQ(sch.slot(1).transmit, 0b1010U);
+    EXPECT_TRUE(sch.slot(0).shared());
+    expect_valid_groups(sch);
+}
+
+TEST(FiringSchedule, OverlappingBeamsNeverShareASlot) {
+    const SensorMount two[2] = {{30.0F, 0.0F, 0.01F, 50000.0F}, {-30.0F, 0.0F, -0.01F, 50000.0F}};
+    FiringSchedule<2> sch;
+    ASSERT_EQ(sch.configure(two, 2, ScheduleSettings{}), ScheduleStatus::ok);
+    EXPECT_TRUE(sch.hear(0, 1));
+    EXPECT_EQ(sch.slot_count(), 2U);
+    EXPECT_FALSE(sch.slot(0).shared());
+    expect_valid_groups(sch);
+}
+
+TEST(FiringSchedule, SensorsFarApartInFrequencyDoNotHearEachOther) {
+    const SensorMount two[2] = {{0.0F, 0.0F, 0.0F, 45000.0F}, {10.0F, 0.0F, 0.0F, 55000.0F}};
+    FiringSchedule<2> sch;
+    ASSERT_EQ(sch.configure(two, 2, ScheduleSettings{}), ScheduleStatus::ok);
+    EXPECT_FALSE(sch.hear(0, 1));
+    EXPECT_EQ(sch.slot_count(), 1U);
+    ScheduleSettings wide;
+    wide.receive_band_hz = 20000.0F;
+    ASSERT_EQ(sch.configure(two, 2, wide), ScheduleStatus::ok);
+    EXPECT_EQ(sch.slot_count(), 2U);
+}
+
+TEST(FiringSchedule, ASensorInsideAnotherBeamHearsItDirectly) {
+    // back to back axes (no beam overlap), but the second sits 20 cm in front of the first
+    const SensorMount pair[2] = {{0.0F, 0.0F, 0.0F, 50000.0F}, {180.0F, 0.2F, 0.0F, 50000.0F}};
+    FiringSchedule<2> sch;
+    ASSERT_EQ(sch.configure(pair, 2, ScheduleSettings{}), ScheduleStatus::ok);
+    EXPECT_TRUE(sch.hear(0, 1));
+    EXPECT_EQ(sch.slot_count(), 2U);
+    // the same axes on the same spot: nothing to hear
+    const SensorMount apart[2] = {{0.0F, 0.0F, 0.0F, 50000.0F}, {180.0F, -0.2F, 0.0F, 50000.0F}};
+    ASSERT_EQ(sch.configure(apart, 2, ScheduleSettings{}), ScheduleStatus::ok);
+    EXPECT_FALSE(sch.hear(0, 1));
+}
+
+TEST(FiringSchedule, RoundRobinPitchCatchAndAllTogether) {
+    FiringSchedule<4> sch;
+    ASSERT_EQ(sch.configure(x4, 4, mode(ScheduleMode::round_robin)), ScheduleStatus::ok);
+    ASSERT_EQ(sch.slot_count(), 4U);
+    for (std::size_t k = 0; k < 4; ++k) {
+        EXPECT_EQ(sch.slot(k).transmit, 1U << k);
+        EXPECT_EQ(sch.slot(k).listen, 0U);
+    }
+    ASSERT_EQ(sch.configure(x4, 3, mode(ScheduleMode::pitch_catch)), ScheduleStatus::ok);
+    ASSERT_EQ(sch.slot_count(), 3U);
+    for (std::size_t k = 0; k < 3; ++k) {
+        EXPECT_EQ(sch.slot(k).transmit, 1U << k);
+        EXPECT_EQ(sch.slot(k).listen, 0b111U & ~(1U << k));
+        EXPECT_FALSE(sch.slot(k).shared());
+        EXPECT_TRUE(sch.slot(k).measures(0) && sch.slot(k).measures(2));
+    }
+    ASSERT_EQ(sch.configure(x4, 4, mode(ScheduleMode::all_together)), ScheduleStatus::ok);
+    ASSERT_EQ(sch.slot_count(), 1U);
+    EXPECT_EQ(sch.slot(0).transmit, 0b1111U);
+    EXPECT_TRUE(sch.slot(0).shared());
+}
+
+TEST(FiringSchedule, AdvanceCyclesThroughTheSlots) {
+    FiringSchedule<4> sch;
+    ASSERT_EQ(sch.configure(x4, 4, mode(ScheduleMode::round_robin)), ScheduleStatus::ok);
+    for (unsigned k = 0; k < 9; ++k) {
+        EXPECT_EQ(sch.next_slot(), k % 4);
+        EXPECT_EQ(sch.advance().transmit, 1U << (k % 4));
+    }
+}
+
+TEST(FiringSchedule, BadInputIsRefusedWithTheCause) {
+    FiringSchedule<4> sch;
+    EXPECT_EQ(sch.configure(x4, 0, ScheduleSettings{}), ScheduleStatus::bad_count);
+    EXPECT_EQ(sch.configure(x4, 5, ScheduleSettings{}), ScheduleStatus::bad_count);
+    SensorMount bad[4] = {x4[0], x4[1], x4[2], x4[3]};
+    bad[2].yaw_deg = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_EQ(sch.configure(bad, 4, ScheduleSettings{}), ScheduleStatus::bad_mount);
+    bad[2] = x4[2];
+    bad[1].f_op_hz = 0.0F;
+    EXPECT_EQ(sch.configure(bad, 4, ScheduleSettings{}), ScheduleStatus::bad_mount);
+    ScheduleSettings s;
+    s.beam_width_deg = 0.0F;
+    EXPECT_EQ(sch.configure(x4, 4, s), ScheduleStatus::bad_settings);
+    s = ScheduleSettings{};
+    s.side_lobe_guard_deg = std::numeric_limits<float>::infinity();
+    EXPECT_EQ(sch.configure(x4, 4, s), ScheduleStatus::bad_settings);
+    EXPECT_EQ(sch.slot_count(), 0U);  // nothing configured yet
+    EXPECT_EQ(sch.advance().transmit, 0U);
+    EXPECT_STRNE(to_string(ScheduleStatus::bad_mount), "unknown");
+}
+
+TEST(FiringSchedule, IsConstinit) {
+    static constinit FiringSchedule<4> s{};
+    EXPECT_EQ(s.slot_count(), 0U);
+    EXPECT_FLOAT_EQ(batdeck::hal::heading_difference_deg(170.0F, -170.0F), 20.0F);
+}
+
+}  // namespace

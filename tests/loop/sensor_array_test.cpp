@@ -1,0 +1,289 @@
+// SPDX-License-Identifier: Apache-2.0
+// The sensor array: slots fired as scheduled, time stamps, faults, pitch-catch listening,
+// cross-talk rejection, and publishing into the obstacle picture.
+
+#include <batdeck/batdeck.hpp>
+#include <batdeck/control/direction_controller.hpp>
+#include <batdeck/control/obstacle_picture.hpp>
+#include <batdeck/hal/crosstalk.hpp>
+#include <batdeck/hal/sensor_array.hpp>
+#include <batdeck/host/synthetic_echo.hpp>
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace {
+
+using batdeck::Detection;
+using batdeck::IqSample;
+using batdeck::hal::ArraySettings;
+using batdeck::hal::CrosstalkGate;
+using batdeck::hal::CrosstalkSettings;
+using batdeck::hal::CrosstalkVerdict;
+using batdeck::hal::MeasurementConfig;
+using batdeck::hal::PortStatus;
+using batdeck::hal::ReadResult;
+using batdeck::hal::ScheduleMode;
+using batdeck::hal::SensorMount;
+
+// Shared clock of the fake deck: one period per step.
+struct Clock {
+    std::uint64_t now_us = 2'000'000;
+};
+
+// A sensor that sees a wall at `wall_m`; `foreign_m` > 0 adds a second, closer "echo" that
+// only appears while it shares the slot (its position depends on the trigger offset).
+class FakeSensor {
+public:
+    Clock* clock = nullptr;
+    float wall_m = 2.0F;
+    bool fail_next = false;
+    std::vector<std::uint32_t> offsets;  // trigger_after() delays seen
+    std::vector<std::uint32_t> listens;
+    bool listening = false;
+    float foreign_m = 0.0F;
+    float f_op_hz = 50000.0F;
+
+    PortStatus configure(const MeasurementConfig&) { return PortStatus::ok; }
+    PortStatus trigger() { return trigger_after(0); }
+    PortStatus trigger_after(std::uint32_t delay_us) {
+        offsets.push_back(delay_us);
+        listening = false;
+        stamp_ = clock->now_us + delay_us;
+        triggered_ = true;
+        return PortStatus::ok;
+    }
+    PortStatus listen_after(std::uint32_t delay_us) {
+        listens.push_back(delay_us);
+        listening = true;
+        stamp_ = clock->now_us + delay_us;
+        triggered_ = true;
+        return PortStatus::ok;
+    }
+    PortStatus wait_ready(std::uint32_t) {
+        if (fail_next) {
+            fail_next = false;
+            triggered_ = false;
+            return PortStatus::timeout;
+        }
+        return triggered_ ? PortStatus::ok : PortStatus::timeout;
+    }
+    ReadResult read(std::span<IqSample> frame) {
+        triggered_ = false;
+        const float d = foreign_m > 0.0F ? foreign_m : wall_m;
+        echo_(frame, d);
+        return {PortStatus::ok, static_cast<std::uint16_t>(frame.size()), stamp_};
+    }
+    [[nodiscard]] float operating_frequency_hz() const { return f_op_hz; }
+    [[nodiscard]] std::uint64_t now_us() const { return clock->now_us; }
+
+private:
+    batdeck::host::SyntheticEcho echo_{11};
+    std::uint64_t stamp_ = 0;
+    bool triggered_ = false;
+};
+
+static_assert(batdeck::hal::IqPort<FakeSensor>);
+
+using Array = batdeck::hal::SensorArray<FakeSensor, batdeck::reference_pipeline, 4>;
+static_assert(Array::can_delay && Array::can_listen);
+
+constexpr SensorMount x4[4] = {{0.0F, 0.015F, 0.0F, 50000.0F},
+                               {90.0F, 0.0F, 0.015F, 50000.0F},
+                               {180.0F, -0.015F, 0.0F, 50000.0F},
+                               {-90.0F, 0.0F, -0.015F, 50000.0F}};
+
+struct Deck {
+    Clock clock;
+    std::array<FakeSensor, 4> s;
+    std::array<batdeck::reference_pipeline, 4> p;
+    std::array<batdeck::reference_pipeline, 4> l;
+    std::array<IqSample, 340> buffer{};
+    Array array;
+
+    Deck()
+        : array({&s[0], &s[1], &s[2], &s[3]}, {&p[0], &p[1], &p[2], &p[3]}, buffer,
+                {&l[0], &l[1], &l[2], &l[3]}) {
+        for (std::size_t i = 0; i < 4; ++i) {
+            s[i].clock = &clock;
+            s[i].wall_m = 1.0F + 0.5F * static_cast<float>(i);
+        }
+    }
+    PortStatus start(ScheduleMode mode, std::size_t count = 4) {
+        ArraySettings a;
+        a.schedule.mode = mode;
+        return array.start(x4, count, MeasurementConfig{}, a);
+    }
+    batdeck::hal::ArrayStep<4> step() {
+        clock.now_us += 30'000;
+        return array.step();
+    }
+};
+
+TEST(SensorArray, GroupsFireAsScheduledWithSpacedTriggersAndTimeStamps) {
+    Deck d;
+    ASSERT_EQ(d.start(ScheduleMode::groups), PortStatus::ok);
+    ASSERT_EQ(d.array.schedule().slot_count(), 2U);
+    for (int k = 0; k < 8; ++k) {
+        const auto st = d.step();
+        ASSERT_EQ(st.count, 2U);
+        EXPECT_EQ(st.slot_index, static_cast<std::size_t>(k % 2));
+        EXPECT_FLOAT_EQ(st.dt_s, 0.030F);
+        for (std::size_t j = 0; j < st.count; ++j) {
+            const auto& r = st.readings[j];
+            EXPECT_EQ(r.sensor % 2, static_cast<unsigned>(k % 2));
+            EXPECT_TRUE(r.exposed);
+            EXPECT_TRUE(r.fresh());
+            EXPECT_EQ(r.timestamp_us, st.now_us + r.trigger_offset_us);
+            ASSERT_TRUE(r.detection.has_target());
+            EXPECT_NEAR(r.detection.distance_m, d.s[r.sensor].wall_m, 0.1F);
+        }
+        // the two transmitters 1 ms apart, their order reversed every cycle
+        const bool reversed = (k / 2) % 2 == 1;
+        EXPECT_EQ(st.readings[0].trigger_offset_us, 0U);
+        EXPECT_EQ(st.readings[1].trigger_offset_us, 1000U);
+        EXPECT_EQ(st.readings[0].sensor < st.readings[1].sensor, !reversed) << k;
+    }
+}
+
+TEST(SensorArray, RoundRobinSlotsAreNotExposedAndPassTheGate) {
+    Deck d;
+    ASSERT_EQ(d.start(ScheduleMode::round_robin), PortStatus::ok);
+    for (int k = 0; k < 8; ++k) {
+        const auto st = d.step();
+        ASSERT_EQ(st.count, 1U);
+        EXPECT_EQ(st.readings[0].sensor, static_cast<unsigned>(k % 4));
+        EXPECT_FALSE(st.readings[0].exposed);
+        EXPECT_EQ(st.readings[0].verdict, CrosstalkVerdict::clean);
+        EXPECT_EQ(st.readings[0].trust(), batdeck::control::Trust::trusted);
+    }
+}
+
+TEST(SensorArray, PitchCatchListenersListenInSync) {
+    Deck d;
+    ASSERT_EQ(d.start(ScheduleMode::pitch_catch, 3), PortStatus::ok);
+    const auto st = d.step();
+    ASSERT_EQ(st.count, 3U);
+    int listeners = 0;
+    for (std::size_t j = 0; j < st.count; ++j) {
+        const auto& r = st.readings[j];
+        EXPECT_EQ(r.transmitter, 0U);
+        EXPECT_FALSE(r.exposed);
+        if (r.listening) {
+            ++listeners;
+            EXPECT_EQ(r.trigger_offset_us, 0U);
+            EXPECT_TRUE(d.s[r.sensor].listening);
+        }
+    }
+    EXPECT_EQ(listeners, 2);
+    EXPECT_EQ(d.s[0].offsets.size(), 1U);
+    EXPECT_EQ(d.s[1].listens.size(), 1U);
+    EXPECT_TRUE(d.s[1].offsets.empty());
+}
+
+TEST(SensorArray, FaultsAreReadingsWithoutTrustThatDropTheRange) {
+    Deck d;
+    ASSERT_EQ(d.start(ScheduleMode::round_robin, 1), PortStatus::ok);
+    const batdeck::control::RangeSource src[1] = {{0.0F}};
+    batdeck::control::ObstaclePicture<1> picture;
+    ASSERT_EQ(picture.configure(src, 1), batdeck::control::PictureStatus::ok);
+    const std::uint8_t own[4] = {0, 0xFF, 0xFF, 0xFF};
+    const std::uint8_t none[4] = {0xFF, 0xFF, 0xFF, 0xFF};
+    auto st = d.step();
+    Array::publish(st, picture, own, none);
+    EXPECT_TRUE(picture.fresh(0, st.now_us));
+    d.s[0].fail_next = true;
+    st = d.step();
+    EXPECT_EQ(st.readings[0].port, PortStatus::timeout);
+    EXPECT_EQ(st.readings[0].trust(), batdeck::control::Trust::none);
+    Array::publish(st, picture, own, none);
+    EXPECT_FALSE(picture.fresh(0, st.now_us));
+    EXPECT_EQ(picture.sector(0.0F, 10.0F, st.now_us).range.kind,
+              batdeck::control::RangeMeasurement::Kind::no_data);
+}
+
+TEST(SensorArray, RefusesBadStarts) {
+    Deck d;
+    ArraySettings a;
+    EXPECT_EQ(d.array.start(x4, 0, MeasurementConfig{}, a), PortStatus::bad_config);
+    EXPECT_EQ(d.array.start(x4, 5, MeasurementConfig{}, a), PortStatus::bad_config);
+    MeasurementConfig short_frame;
+    short_frame.samples = 100;
+    EXPECT_EQ(d.array.start(x4, 4, short_frame, a), PortStatus::bad_config);
+    a.crosstalk.tolerance_m = -1.0F;
+    EXPECT_EQ(d.array.start(x4, 4, MeasurementConfig{}, a), PortStatus::bad_config);
+    EXPECT_FALSE(d.array.configured());
+    EXPECT_EQ(d.array.step().count, 0U);
+    // pitch-catch needs listen pipelines
+    Clock clock;
+    std::array<FakeSensor, 4> s;
+    for (auto& x : s) { x.clock = &clock; }
+    std::array<batdeck::reference_pipeline, 4> p;
+    std::array<IqSample, 340> buffer{};
+    Array bare({&s[0], &s[1], &s[2], &s[3]}, {&p[0], &p[1], &p[2], &p[3]}, buffer);
+    ArraySettings pc;
+    pc.schedule.mode = ScheduleMode::pitch_catch;
+    EXPECT_EQ(bare.start(x4, 2, MeasurementConfig{}, pc), PortStatus::bad_config);
+    EXPECT_EQ(bare.start(x4, 2, MeasurementConfig{}, ArraySettings{}), PortStatus::ok);
+}
+
+TEST(CrosstalkGate, ExposedDetectionsNeedAConsistentPredecessor) {
+    const CrosstalkSettings s;
+    CrosstalkGate g;
+    Detection near;
+    near.target = true;
+    near.distance_m = 0.8F;
+    Detection jump = near;
+    jump.distance_m = 1.3F;
+    Detection free;
+    EXPECT_EQ(g(near, 1'000'000, false, s), CrosstalkVerdict::clean);
+    EXPECT_EQ(g(near, 1'060'000, true, s), CrosstalkVerdict::confirmed);
+    EXPECT_EQ(g(jump, 1'120'000, true, s), CrosstalkVerdict::unconfirmed);
+    EXPECT_EQ(g(jump, 1'180'000, true, s), CrosstalkVerdict::confirmed);  // it stayed
+    EXPECT_EQ(g(free, 1'240'000, true, s), CrosstalkVerdict::confirmed);
+    EXPECT_EQ(g(near, 1'300'000, true, s), CrosstalkVerdict::unconfirmed);  // after free
+    // closing speed: 0.8 -> 0.72 in 60 ms is within 0.1 + 1.5 x 0.06
+    Detection closer = near;
+    closer.distance_m = 0.72F;
+    EXPECT_EQ(g(closer, 1'360'000, true, s), CrosstalkVerdict::confirmed);
+    // too old a predecessor confirms nothing
+    EXPECT_EQ(g(closer, 2'000'000, true, s), CrosstalkVerdict::unconfirmed);
+    EXPECT_EQ(g(Detection::rejected(batdeck::FrameStatus::missing), 2'100'000, true, s),
+              CrosstalkVerdict::confirmed);  // no target: nothing to confirm
+}
+
+TEST(SensorArray, AlternatingForeignEchoIsRejectedOwnEchoKept) {
+    Deck d;
+    ASSERT_EQ(d.start(ScheduleMode::all_together, 2), PortStatus::ok);
+    const batdeck::control::RangeSource src[2] = {{0.0F}, {90.0F}};
+    batdeck::control::ObstaclePicture<2> picture;
+    ASSERT_EQ(picture.configure(src, 2), batdeck::control::PictureStatus::ok);
+    const std::uint8_t own[4] = {0, 1, 0xFF, 0xFF};
+    const std::uint8_t none[4] = {0xFF, 0xFF, 0xFF, 0xFF};
+    int unconfirmed = 0;
+    for (int k = 0; k < 12; ++k) {
+        // sensor 0 hears sensor 1's ping 17 cm closer or farther than 0.9 m, by the order
+        d.s[0].foreign_m = k % 2 == 0 ? 0.73F : 1.07F;
+        if (k < 4) { d.s[0].foreign_m = 0.0F; }  // the wall only, to start with
+        const auto st = d.step();
+        Array::publish(st, picture, own, none);
+        for (std::size_t j = 0; j < st.count; ++j) {
+            if (st.readings[j].sensor == 0 && k >= 5) {
+                unconfirmed += st.readings[j].verdict == CrosstalkVerdict::unconfirmed ? 1 : 0;
+            }
+        }
+        // the phantom at 0.73 m never becomes the trusted forward range; held readings expire
+        const auto f = picture.sector(0.0F, 10.0F, st.now_us);
+        if (f.range.kind == batdeck::control::RangeMeasurement::Kind::obstacle) {
+            EXPECT_GT(f.range.distance_m, 0.78F) << k;
+        }
+        if (k >= 1 && k < 4) { EXPECT_TRUE(f.known()) << k; }
+    }
+    EXPECT_GE(unconfirmed, 4);  // most of the 7 exposed frames after the first
+}
+
+}  // namespace
