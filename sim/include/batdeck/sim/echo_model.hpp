@@ -253,9 +253,66 @@ public:
     void echoes(const Scene& scene, const SensorPose& pose, std::vector<Echo>& out) const {
         out.clear();
         if (!s_.transmit) { return; }
-        const Eigen::Vector3d up(-std::sin(pose.pitch) * std::cos(pose.yaw),
-                                 -std::sin(pose.pitch) * std::sin(pose.yaw), std::cos(pose.pitch));
-        Ctx ctx{scene, pose, pose.axis(), up, scene.floor().acoustic_reflection, max_range_m()};
+        const Eigen::Vector3d up = up_of(pose);
+        Ctx ctx{scene,         pose,        pose.axis(), up,   scene.floor().acoustic_reflection,
+                max_range_m(), pose.axis(), up,          false};
+        collect(ctx, out);
+    }
+
+    /// Cross-talk: what a sensor at `rx` receives of the ping of another sensor at `tx` that
+    /// transmitted `delay_s` after the receiver's own trigger (negative: before). The sensors
+    /// sit centimetres apart and the reflectors decimetres away, so every reflected path is
+    /// taken from the midpoint of the two, with the transmitter's beam gain on the way out
+    /// and the receiver's on the way back; plus the direct path across the deck (spreading
+    /// over its length, both beams' gains along it). Appended to `out`; the echoes'
+    /// `distance_m` is the one-way distance the receiver's frame puts them at.
+    void crosstalk_echoes(const Scene& scene, const SensorPose& tx, const SensorPose& rx,
+                          double delay_s, std::vector<Echo>& out) const {
+        SensorPose mid = rx;
+        mid.position = 0.5 * (tx.position + rx.position);
+        mid.velocity = 0.5 * (tx.velocity + rx.velocity);
+        const std::size_t first = out.size();
+        Ctx ctx{scene,         mid,       tx.axis(), up_of(tx), scene.floor().acoustic_reflection,
+                max_range_m(), rx.axis(), up_of(rx), true};
+        collect(ctx, out);
+        // the direct path
+        const Eigen::Vector3d d = rx.position - tx.position;
+        const double l = d.norm();
+        if (l > 1e-4) {
+            const Eigen::Vector3d u = d / l;
+            double gt = gain(u.dot(ctx.axis));
+            if (u.dot(ctx.up) < shadow_sin_) { gt *= shadow_; }
+            double gr = gain(-u.dot(ctx.axis_rx));
+            if (-u.dot(ctx.up_rx) < shadow_sin_) { gr *= shadow_; }
+            const double absorb = std::pow(10.0, -alpha_db_ * (l - 2.0) / 20.0);
+            Echo e;
+            e.delay_samples = l / c_ / ts_ + static_cast<double>(cic_delay_samples(s_.odr)) - rise_;
+            e.amplitude = s_.reference_amplitude_lsb * (2.0 / l) * absorb * gt * gr *
+                          std::polar(1.0, -2.0 * std::numbers::pi * l / lambda_);
+            e.distance_m = 0.5 * l;
+            e.obstacle = direct_path;
+            out.push_back(e);
+        }
+        const double shift = delay_s / ts_;
+        for (std::size_t i = first; i < out.size(); ++i) {
+            out[i].delay_samples += shift;
+            out[i].distance_m += 0.5 * c_ * delay_s;
+        }
+    }
+
+    /// Echo::obstacle of the direct path between two sensors.
+    static constexpr std::size_t direct_path = static_cast<std::size_t>(-2);
+
+private:
+    struct Ctx;
+    static Eigen::Vector3d up_of(const SensorPose& pose) {
+        return {-std::sin(pose.pitch) * std::cos(pose.yaw),
+                -std::sin(pose.pitch) * std::sin(pose.yaw), std::cos(pose.pitch)};
+    }
+
+    void collect(const Ctx& ctx, std::vector<Echo>& out) const {
+        const Scene& scene = ctx.scene;
+        const SensorPose& pose = ctx.pose;
         for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
             const Obstacle& o = scene.obstacles[i];
             if ((pose.position.head<2>() - o.bound_center).norm() - o.bound_radius >
@@ -278,6 +335,7 @@ public:
         }
     }
 
+public:
     /// Renders one I/Q frame from a list of echoes: ringdown, echoes, motor noise, int16.
     void render(const std::vector<Echo>& echoes, std::span<IqSample> out, MotorNoise& noise,
                 Rng& rng) {
@@ -323,6 +381,9 @@ private:
         Eigen::Vector3d up;
         double floor_r;
         double max_range;
+        Eigen::Vector3d axis_rx;  ///< the receiver's axis (cross-talk; else `axis`)
+        Eigen::Vector3d up_rx;
+        bool bistatic;
     };
 
     void update() {
@@ -384,9 +445,14 @@ private:
         const Eigen::Vector3d u = d / rho;
         double g = gain(u.dot(ctx.axis));
         if (u.dot(ctx.up) < shadow_sin_) { g *= shadow_; }
+        double g_rx = g;
+        if (ctx.bistatic) {
+            g_rx = gain(u.dot(ctx.axis_rx));
+            if (u.dot(ctx.up_rx) < shadow_sin_) { g_rx *= shadow_; }
+        }
         const double spread = 1.0 / rho;  // reference distance 1 m
         const double absorb = std::pow(10.0, -alpha_db_ * (2.0 * rho - 2.0) / 20.0);
-        const double mag = s_.reference_amplitude_lsb * reflection * spread * absorb * g * g;
+        const double mag = s_.reference_amplitude_lsb * reflection * spread * absorb * g * g_rx;
         if (mag * std::abs(f) < min_echo_lsb) { return; }
         Echo e;
         const double l = 2.0 * rho;
