@@ -316,12 +316,13 @@ if(TARGET batdeck_sim AND BATDECK_BUILD_TOOLS
                     "-DARGS=-E;cat;${_sim_det_out}/${file}" -DEXPECT_EXIT=0
                     "-DEXPECT_STDOUT=${regex}" -P "${_sim_det_expect}")
     endfunction()
-    # results.csv keeps issue 6's six columns (fixed detector and ToF); the adaptive flights
-    # have their own file with the same columns, the detection scores theirs
+    # results.csv keeps issue 6's six columns (fixed detector and ToF) plus issue 13's sensor
+    # configuration; the adaptive flights have their own file with the same columns, the
+    # detection scores theirs
     batdeck_sim_output_test(sim.results_csv_has_the_six_columns results.csv
-        "^flight,sensor,time_s,distance_m,end,cause\n1,us,[^,\n]*,[^,\n]*,(crash|battery|time),[^,\n]*\n2,us,.*\n1,tof,[^,\n]*,[^,\n]*,(crash|battery|time),[^,\n]*\n2,tof,")
+        "^flight,sensor,time_s,distance_m,end,cause,configuration\n1,us,[^,\n]*,[^,\n]*,(crash|battery|time),[^,\n]*,us-front\n2,us,.*\n1,tof,[^,\n]*,[^,\n]*,(crash|battery|time),[^,\n]*,tof-front\n2,tof,")
     batdeck_sim_output_test(sim.results_adaptive_csv results-adaptive.csv
-        "^flight,sensor,time_s,distance_m,end,cause\n1,us,[^\n]*\n2,us,[^\n]*\n$")
+        "^flight,sensor,time_s,distance_m,end,cause,configuration\n1,us,[^\n]*,us-front\n2,us,[^\n]*,us-front\n$")
     batdeck_sim_output_test(sim.detections_csv_has_both_detectors detections.csv
         "^flight,sensor,detector,measurements,[^\n]*\n1,us,fixed,[0-9]+,.*\n1,us,adaptive,[0-9]+,")
     batdeck_sim_output_test(sim.report_compares_detectors report.md
@@ -331,5 +332,30 @@ if(TARGET batdeck_sim AND BATDECK_BUILD_TOOLS
         sim.detections_csv_has_both_detectors sim.report_compares_detectors)
     set_tests_properties(${_sim_det_checks} PROPERTIES FIXTURES_REQUIRED sim_detector_run)
     set_tests_properties(sim.explore_detector_both ${_sim_det_checks}
+                         PROPERTIES LABELS sim TIMEOUT 300)
+
+    # explore --sensors (issue 13): configurations on the same seeds, the comparison table, the
+    # configuration column, an unknown configuration named
+    set(_sim_sens_out "${CMAKE_CURRENT_BINARY_DIR}/sim-sensors-out")
+    add_test(NAME sim.explore_sensors
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                "-DARGS=explore;--flights;2;--sensors;us-front;us-front+multiranger;us-x4:all;--seed;2;--max-time;8;--out;${_sim_sens_out}"
+                -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=Sensor configurations.*\\| us-front \\| 1 \\|.*\\| us-front\\+multiranger \\|.*\\| us-x4:all \\| 1 \\|"
+                "-DEXPECT_STDERR=\\[us-x4:all\\] flight.*wrote results.csv and sensors.md"
+                -P "${_sim_det_expect}")
+    add_test(NAME sim.explore_sensors_csv
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND}
+                "-DARGS=-E;cat;${_sim_sens_out}/results.csv" -DEXPECT_EXIT=0
+                "-DEXPECT_STDOUT=^flight,sensor,time_s,distance_m,end,cause,configuration\n1,us,[^\n]*,us-front\n2,us,[^\n]*,us-front\n1,us,[^\n]*,us-front\\+multiranger\n.*,us-x4:all\n$"
+                -P "${_sim_det_expect}")
+    set_tests_properties(sim.explore_sensors PROPERTIES FIXTURES_SETUP sim_sensors_run)
+    set_tests_properties(sim.explore_sensors_csv PROPERTIES FIXTURES_REQUIRED sim_sensors_run)
+    add_test(NAME sim.explore_sensors_unknown
+        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
+                "-DARGS=explore;--sensors;us-x9;--out;${_sim_sens_out}-bad"
+                -DEXPECT_EXIT=nonzero "-DEXPECT_STDERR=--sensors us-x9: unknown sensor configuration"
+                -P "${_sim_det_expect}")
+    set_tests_properties(sim.explore_sensors sim.explore_sensors_csv sim.explore_sensors_unknown
                          PROPERTIES LABELS sim TIMEOUT 300)
 endif()

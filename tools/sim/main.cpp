@@ -41,6 +41,7 @@
 #include <batdeck/sim/simulator.hpp>
 
 #include "figures.hpp"
+#include "sensors.hpp"
 
 namespace fs = std::filesystem;
 using batdeck::sim::FlightOptions;
@@ -113,7 +114,8 @@ void write_report(const std::string& dir) {
                      "`control::OaController` flies the ultrasound drone; the laser-ToF drone "
                      "runs the same controller on the VL53L1 model's distance.\n\n";
     bool any = false;
-    for (const char* part : {"explore.md", "compare.md", "characterize.md", "noise.md"}) {
+    for (const char* part :
+         {"explore.md", "sensors.md", "compare.md", "characterize.md", "noise.md"}) {
         const std::string t = read_text(fs::path(dir) / part);
         if (!t.empty()) {
             md += t + "\n";
@@ -160,6 +162,7 @@ struct ExploreOptions {
     std::string hover_view = "free";
     double max_time_s = 1200.0;
     bool pictures = true;
+    std::vector<std::string> sensors;  // --sensors: configurations (sensors.cpp)
 };
 
 using batdeck::sim::Detector;
@@ -400,6 +403,14 @@ std::string detector_comparison(const std::vector<FlightResult>& fx,
 }
 
 int cmd_explore(const Common& c, const ExploreOptions& e) {
+    if (!e.sensors.empty()) {
+        batdeck_sim::SensorsRun run{c.out,        c.scene_file, c.seed,     c.jobs,
+                                    c.fop_hz,     e.flights,    e.detector, e.hover,
+                                    e.hover_view, e.max_time_s, e.pictures, e.sensors};
+        const int rc = batdeck_sim::explore_sensors(run);
+        if (rc == 0) { write_report(c.out); }
+        return rc;
+    }
     const Scene scene = load(c);
     ensure_dir(c.out);
     std::vector<Series> all;
@@ -415,7 +426,7 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
     // results.csv: the six columns of Table I for the fixed (paper's) detector and the ToF;
     // results-adaptive.csv: the same for the adaptive detector's flights; detections.csv: how
     // each ultrasound flight's detections scored against the scene's echoes
-    const std::string header = "flight,sensor,time_s,distance_m,end,cause\n";
+    const std::string header = "flight,sensor,time_s,distance_m,end,cause,configuration\n";
     std::string csv = header;
     std::string csv_adaptive = header;
     std::string detections = "flight,sensor,detector,measurements,detections,phantoms,"
@@ -445,10 +456,11 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
             const auto& r = rs[i];
             const auto& t = r.truth;
             std::string& out = series.detector == Detector::adaptive ? csv_adaptive : csv;
-            out += fmt::format("{},{},{:.2f},{:.2f},{},{}\n", i + 1, to_string(series.kind),
+            out += fmt::format("{},{},{:.2f},{:.2f},{},{},{}\n", i + 1, to_string(series.kind),
                                r.time_s, r.distance_m,
                                r.crashed ? "crash" : (r.cause == "battery" ? "battery" : "time"),
-                               csv_field(r.crashed ? r.cause : ""));
+                               csv_field(r.crashed ? r.cause : ""),
+                               series.ultrasound() ? "us-front" : "tof-front");
             if (series.kind == SensorKind::ultrasound) {
                 detections +=
                     fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", i + 1, to_string(series.kind),
@@ -789,6 +801,13 @@ int main(int argc, char** argv) {
     explore->add_option("--flights", e.flights, "number of flights")
         ->check(CLI::Range(1, 100000))
         ->capture_default_str();
+    explore
+        ->add_option("--sensors", e.sensors,
+                     "sensor configurations to compare on the same seeds: us-front, tof-front, "
+                     "multiranger, us-front+multiranger, us-x4, us-x2, us-x2+tof, or a list "
+                     "us@0,tof@90; a suffix :groups (default), :rr, :pc or :all picks the "
+                     "firing schedule (replaces --sensor)")
+        ->expected(1, -1);
     explore->add_option("--sensor", e.sensor, "us, tof or both")
         ->check(CLI::IsMember({"us", "tof", "both"}))
         ->capture_default_str();

@@ -1,0 +1,30 @@
+// SPDX-License-Identifier: Apache-2.0
+// batdeck-sim explore --sensors: flights of several sensor configurations (issue 13).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace batdeck_sim {
+
+struct SensorsRun {
+    std::string out = "sim-out";
+    std::string scene_file;
+    std::uint64_t seed = 1;
+    unsigned jobs = 0;
+    double fop_hz = 50000.0;
+    int flights = 10;
+    std::string detector = "fixed";
+    int hover = -1;
+    std::string hover_view = "free";
+    double max_time_s = 1200.0;
+    bool pictures = true;
+    std::vector<std::string> sensors;  ///< configurations (SensorSetup specs)
+};
+
+/// Flies every configuration over the same seeds; writes results.csv (with the
+/// configuration column), sensors.md, paths-<configuration>.png and paths-sensors.png.
+int explore_sensors(const SensorsRun& run);
+
+}  // namespace batdeck_sim
