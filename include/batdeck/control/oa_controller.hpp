@@ -102,7 +102,7 @@ public:
     /// paper's random exploration sign (the default). The draws go on either way, so a
     /// controller that never prefers a side behaves exactly as the paper's.
     constexpr void prefer_turn(int sign) noexcept {
-        preferred_sign_ = sign > 0 ? 1 : (sign < 0 ? -1 : 0);
+        preferred_sign_ = static_cast<std::int8_t>(sign > 0 ? 1 : (sign < 0 ? -1 : 0));
     }
     [[nodiscard]] constexpr int preferred_turn() const noexcept { return preferred_sign_; }
 
@@ -219,7 +219,7 @@ private:
     float distance_m_ = 0.0F;
     bool has_distance_ = false;
     OaMode mode_ = OaMode::failsafe;
-    int preferred_sign_ = 0;
+    std::int8_t preferred_sign_ = 0;  // fits the padding: the state stays the same size
 };
 
 }  // namespace batdeck::control
