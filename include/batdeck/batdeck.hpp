@@ -34,3 +34,4 @@
 #include "batdeck/hal/sensing_loop.hpp"
 #include "batdeck/hal/sensor_array.hpp"
 #include "batdeck/profile/arch.hpp"
+#include "batdeck/version.hpp"
