@@ -37,7 +37,8 @@ TEST(SensorSetup, NamedConfigurationsAndLists) {
     const SensorSetup x2 = setup("us-x2+tof");
     EXPECT_EQ(x2.count(SensorKind::ultrasound), 2U);
     EXPECT_EQ(x2.count(SensorKind::tof), 1U);
-    const SensorSetup list = setup("us@10,tof@-45.5:all");
+    const SensorSetup list = setup("us@10,tof@-45.5:all/1000");
+    EXPECT_EQ(list.trigger_spacing_us, 1000U);
     ASSERT_EQ(list.mounts.size(), 2U);
     EXPECT_DOUBLE_EQ(list.mounts[1].yaw_deg, -45.5);
     EXPECT_EQ(list.schedule, batdeck::hal::ScheduleMode::all_together);
@@ -48,6 +49,7 @@ TEST(SensorSetup, NamedConfigurationsAndLists) {
     EXPECT_NE(error.find("yaw"), std::string::npos);
     EXPECT_FALSE(batdeck::sim::parse_sensor_setup("us@0,us@1,us@2,us@3,us@4", error));
     EXPECT_FALSE(batdeck::sim::parse_sensor_setup("us-x4:sometimes", error));
+    EXPECT_FALSE(batdeck::sim::parse_sensor_setup("us-x4:all/-5", error));
 }
 
 TEST(Crosstalk, ASideSensorsPingReachesTheFrontSensorOffAWall) {
@@ -145,6 +147,29 @@ TEST(SpatialFlight, FourSensorsFlyWithTheComputedSchedule) {
     EXPECT_GT(r.crosstalk.measurements, 600U);  // ~2 sensors x 450 periods after the hover
     EXPECT_EQ(r.crosstalk.exposed, r.crosstalk.measurements);
     EXPECT_GT(r.flight.distance_m, 1.0);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(FlightModel, TiltLimitCapsTheAcceleration) {
+    // a step to 1.15 m/s: the 0.2 s lag asks 5.75 m/s^2; a 20° tilt allows g tan 20° = 3.57
+    for (const double tilt : {0.0, 20.0}) {
+        batdeck::sim::DroneParams p;
+        p.drift_sigma_mps = 0.0;
+        p.max_tilt_deg = tilt;
+        batdeck::sim::FlightModel m(p, 0.7, batdeck::sim::Rng(1));
+        batdeck::control::Setpoint sp;
+        sp.forward_mps = 1.15F;
+        for (int k = 0; k < 20; ++k) { m.advance(sp, 0.005); }  // 0.1 s
+        const double v = m.state().tracked.norm();
+        if (tilt > 0.0) {
+            EXPECT_NEAR(v, 9.81 * std::tan(20.0 * std::numbers::pi / 180.0) * 0.1, 1e-6);
+        } else {
+            EXPECT_GT(v, 0.45);  // 1.15 (1 - e^-0.5)
+        }
+    }
 }
 
 }  // namespace

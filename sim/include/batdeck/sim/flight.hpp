@@ -67,6 +67,9 @@ struct DroneParams {
     /// Correlation time of the height error, seconds.
     double height_tau_s = 2.0;
     double drag_per_s = 0.7;  ///< tilt needed against drag: atan(drag * v / g), ~4° at 1 m/s
+    /// The velocity loop's tilt limit (the Crazyflie's rpLimit, 20°): the horizontal
+    /// acceleration, speeding up and braking, is at most g tan(limit) (0: no limit).
+    double max_tilt_deg = 0.0;
     /// Time constant of the attitude (pitch) response, seconds.
     double attitude_tau_s = 0.05;
     double base_mass_g = 34.0;      ///< Crazyflie 2.1 + Flow deck v2 + motors, props, battery
@@ -220,8 +223,19 @@ public:
         const auto lat = static_cast<double>(sp.lateral_mps);
         const Eigen::Vector2d want(c * fwd - s * lat, s * fwd + c * lat);
         const double av = 1.0 - std::exp(-dt / p_.velocity_tau_s);
-        const Eigen::Vector2d accel = (want - s_.tracked) / p_.velocity_tau_s;
-        s_.tracked += (want - s_.tracked) * av;
+        Eigen::Vector2d accel = (want - s_.tracked) / p_.velocity_tau_s;
+        if (p_.max_tilt_deg > 0.0) {
+            const double a_max = 9.81 * std::tan(p_.max_tilt_deg * std::numbers::pi / 180.0);
+            const double a = accel.norm();
+            if (a * av * p_.velocity_tau_s > a_max * dt) {  // the lag's step exceeds the limit
+                accel *= a_max / a;
+                s_.tracked += accel * dt;
+            } else {
+                s_.tracked += (want - s_.tracked) * av;
+            }
+        } else {
+            s_.tracked += (want - s_.tracked) * av;
+        }
         // the tilt that produces this acceleration (and holds the speed against drag)
         const Eigen::Vector2d heading(c, s);
         const double a_fwd = accel.dot(heading) + p_.drag_per_s * s_.tracked.dot(heading);

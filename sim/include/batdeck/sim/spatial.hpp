@@ -69,6 +69,11 @@ struct SensorSetup {
     hal::ScheduleMode schedule = hal::ScheduleMode::groups;
     bool multiranger = false;     ///< the ToF sensors are the Multi-ranger deck's
     double deck_radius_m = 0.02;  ///< ultrasound sensors' distance from the centre
+    /// Between the transmitters of a shared slot (hal::ArraySettings::trigger_spacing_us). 0:
+    /// in sync (SonicLib's hardware-triggered group), so the direct path across the deck falls
+    /// inside the ringdown mask; 1000 us lets the gate see foreign echoes jump, but moves the
+    /// direct path of back-to-back sensors past the mask.
+    std::uint32_t trigger_spacing_us = 0;
 
     [[nodiscard]] std::size_t count(SensorKind k) const {
         return static_cast<std::size_t>(std::count_if(
@@ -77,7 +82,8 @@ struct SensorSetup {
 };
 
 /// The named configurations, or a list "us@0,us@90,tof@-90"; an optional ":groups", ":rr",
-/// ":pc" or ":all" picks the schedule (default: groups). Empty on error, with `error` set.
+/// ":pc" or ":all" picks the schedule (default: groups), "/N" after it the trigger spacing in
+/// microseconds (":all/1000"; default 0). Empty on error, with `error` set.
 [[nodiscard]] inline std::optional<SensorSetup> parse_sensor_setup(const std::string& spec,
                                                                    std::string& error) {
     SensorSetup s;
@@ -86,7 +92,17 @@ struct SensorSetup {
     std::string body = spec;
     if (const auto colon = spec.rfind(':'); colon != std::string::npos) {
         body = spec.substr(0, colon);
-        const std::string mode = spec.substr(colon + 1);
+        std::string mode = spec.substr(colon + 1);
+        if (const auto slash = mode.find('/'); slash != std::string::npos) {  // ":groups/1000"
+            const std::string us = mode.substr(slash + 1);
+            mode = mode.substr(0, slash);
+            if (us.empty() || us.size() > 5 ||
+                us.find_first_not_of("0123456789") != std::string::npos) {
+                error = "'" + us + "': the trigger spacing after / must be 0..99999 us";
+                return std::nullopt;
+            }
+            s.trigger_spacing_us = static_cast<std::uint32_t>(std::stoul(us));
+        }
         if (mode == "groups") {
             s.schedule = hal::ScheduleMode::groups;
         } else if (mode == "rr") {
@@ -441,6 +457,7 @@ template <class Pipeline>
     Array array(port_ptrs, pipe_ptrs, std::span<IqSample>(buffer), listen_ptrs);
     hal::ArraySettings array_settings;
     array_settings.schedule.mode = setup.schedule;
+    array_settings.trigger_spacing_us = setup.trigger_spacing_us;
     if (n_us > 0) {
         if (array.start(hal_mounts, n_us, opt.measurement, array_settings) != hal::PortStatus::ok) {
             res.cause = "sensor did not start";
