@@ -561,6 +561,13 @@ template <class Pipeline>
                 rec.iq = ports[0].frame();
                 rec.target = st.readings[0].fresh() && st.readings[0].detection.has_target();
                 rec.distance_m = st.readings[0].detection.distance_m;
+                for (const Echo& e : ports[0].echoes()) {
+                    if (std::abs(e.amplitude) >= truth_level &&
+                        e.distance_m < rec.truth_distance_m) {
+                        rec.truth_distance_m = e.distance_m;
+                        rec.truth_obstacle = e.obstacle;
+                    }
+                }
             }
         }
         const std::uint64_t t_us =
