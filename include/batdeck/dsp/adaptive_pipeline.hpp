@@ -94,6 +94,8 @@ struct AdaptiveSettings {
                                     ///< floor_frames calibration frames learn the I/Q window
     std::uint16_t min_mask = 10;    ///< samples never detected: transmit (8 at N = 4) + damping
 
+    /// ok, or why not: bad_threshold (a factor outside 1 to 64, the minimum not in 0 to full scale)
+    /// or bad_timing (floor_frames 0, or not fewer than calibration_frames).
     [[nodiscard]] constexpr ConfigStatus validate() const noexcept {
         const auto factor_ok = [](float f) { return f >= 1.0F && f <= 64.0F; };  // NaN fails
         if (!factor_ok(level_margin) || !factor_ok(peak_margin) || !factor_ok(cfar_factor)) {
@@ -109,6 +111,10 @@ struct AdaptiveSettings {
     }
 };
 
+/// The self-calibrating echo detector (the paper's future work; docs/detectors.md): the reference
+/// chain's stages plus a learned ringdown template (I/Q) or magnitude ringdown (amplitudes), a
+/// robust noise level, band noise peaks and a CFAR term, the reference rule until calibrated.
+/// Allocation-free; `sizeof` is its RAM cost.
 template <std::size_t N = 340, std::size_t Ks = 3, std::size_t W = 64,
           std::size_t R = paper_ringdown_samples, std::size_t B = 8>
 class AdaptiveEchoPipeline {
@@ -122,33 +128,46 @@ class AdaptiveEchoPipeline {
                   "whole bands after it for the noise level");
 
 public:
+    /// The filters' number type: Mag16.
     using value_type = Mag16;
+    /// N, samples per measurement.
     static constexpr std::size_t samples = N;
+    /// R, the reference rule's ringdown mask.
     static constexpr std::size_t ringdown = R;
+    /// W, the samples the ringdown template covers.
     static constexpr std::size_t template_window = W;
+    /// Reference cells of the CFAR mean (a power of two: the mean is a shift).
     static constexpr std::uint32_t cfar_cells = 16;  // power of two: the mean is a shift
-    static constexpr std::uint32_t cfar_guard = 4;   // the echo's rising edge stays out
+    /// Guard cells between the cell under test and its reference cells (the echo's rising edge
+    /// stays out).
+    static constexpr std::uint32_t cfar_guard = 4;  // the echo's rising edge stays out
     /// Fast-time confirmation: the mean of y[i .. i + 7] and y[i + 4] above T(i) too.
     static constexpr std::size_t confirm_span = 8;
     /// The bands the noise level L is taken over: the whole bands after the window.
     static constexpr std::size_t level_from_band = W / B;
+    /// One past the last band of the noise level.
     static constexpr std::size_t level_to_band = N / B;
 
     AdaptiveEchoPipeline() noexcept { apply(PipelineSettings{}, AdaptiveSettings{}); }
 
+    /// N.
     [[nodiscard]] static constexpr std::size_t sample_count() noexcept { return N; }
+    /// R.
     [[nodiscard]] static constexpr std::size_t ringdown_samples() noexcept { return R; }
 
+    /// Applies new pipeline settings; on error keeps the previous ones and says why.
     ConfigStatus configure(const PipelineSettings& s) noexcept {
         const ConfigStatus status = s.validate(mag16_full_scale);
         if (status == ConfigStatus::ok) { apply(s, adaptive_); }
         return status;
     }
+    /// Applies new adaptive settings; on error keeps the previous ones and says why.
     ConfigStatus configure(const AdaptiveSettings& a) noexcept {
         const ConfigStatus status = a.validate();
         if (status == ConfigStatus::ok) { apply(settings_, a); }
         return status;
     }
+    /// The pipeline settings in force.
     [[nodiscard]] const PipelineSettings& settings() const noexcept { return settings_; }
     /// Changes only the threshold (LSB), keeping the geometry a SensingLoop set from the
     /// sensor's calibrated f_op.
@@ -157,8 +176,11 @@ public:
         s.threshold = threshold_lsb;
         return configure(s);
     }
+    /// The adaptive settings in force.
     [[nodiscard]] const AdaptiveSettings& adaptive_settings() const noexcept { return adaptive_; }
 
+    /// Forgets everything it learned: the next frames calibrate again (the reference rule
+    /// meanwhile).
     void reset() noexcept {
         ema_.reset();
         ringdown_.reset();
@@ -170,6 +192,8 @@ public:
         level_threshold_ = fixed_threshold_;
     }
 
+    /// One measurement of I/Q samples (SonicLib order); a frame it cannot trust is rejected before
+    /// it touches any state, and never lowers a threshold.
     Detection process(std::span<const IqSample> frame) noexcept {
         if (const FrameStatus s = check_frame(frame, N, R); s != FrameStatus::ok) {
             return Detection::rejected(s);
@@ -246,6 +270,7 @@ public:
     /// The level term of the threshold (LSB): max(min_threshold, level_margin x L).
     [[nodiscard]] float level_threshold() const noexcept { return from_mag16(level_threshold_); }
 
+    /// The ringdown has been learned.
     [[nodiscard]] bool ringdown_calibrated() const noexcept {
         return ringdown_.frames() >= template_frames();
     }
@@ -265,18 +290,23 @@ public:
         const std::uint32_t t = c > tb ? c : tb;
         return from_mag16(static_cast<Mag16>(t < mag16_max ? t : mag16_max));
     }
+    /// The noise band of sample `i` has been learned from enough frames.
     [[nodiscard]] bool band_calibrated(std::size_t i) const noexcept {
         return floor_.frames(floor_.band_of(i)) >= adaptive_.floor_frames;
     }
+    /// Filtered magnitude (LSB) of sample `i` after the latest frame.
     [[nodiscard]] float filtered(std::size_t i) const noexcept {
         return i < N ? from_mag16(ema_.values()[i]) : 0.0F;
     }
+    /// The filtered frame, all N samples (Mag16).
     [[nodiscard]] std::span<const Mag16, N> filtered_values() const noexcept {
         return ema_.values();
     }
+    /// The learned ringdown template.
     [[nodiscard]] const RingdownTemplate<W>& ringdown_template() const noexcept {
         return ringdown_;
     }
+    /// The band noise-peak tracker.
     [[nodiscard]] const BandPeakTracker<N, B>& noise_peaks() const noexcept { return floor_; }
 
 private:

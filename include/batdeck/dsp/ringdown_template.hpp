@@ -26,6 +26,9 @@
 
 namespace batdeck {
 
+/// The phase-stable ringdown of the transmit burst, learned as an I/Q average over measurements
+/// (EMA of length K_t) and subtracted as a complex value, so that obstacles inside the old ringdown
+/// mask become visible (paper: future work, self-calibration). Allocation-free.
 template <std::size_t W, std::size_t Kt = 16>
 class RingdownTemplate {
     static_assert(W >= 1 && W <= 1024, "RingdownTemplate: window W must be 1 .. 1024 samples");
@@ -33,8 +36,10 @@ class RingdownTemplate {
                   "RingdownTemplate: K_t must be odd or a power of two");
 
 public:
+    /// W, the samples it covers.
     static constexpr std::size_t window = W;
 
+    /// Forgets the template: the next frames learn it again.
     constexpr void reset() noexcept {
         template_ = {};
         frames_ = 0;
@@ -124,6 +129,7 @@ public:
         return k;
     }
 
+    /// The learned template, W I/Q samples.
     [[nodiscard]] constexpr std::span<const IqSample, W> values() const noexcept {
         return template_;
     }
