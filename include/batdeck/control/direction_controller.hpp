@@ -25,13 +25,17 @@
 
 namespace batdeck::control {
 
+/// What the direction-aware controller adds to the paper's rules: which bearings make the forward
+/// range and the two sides, and how much freer a side must be to be chosen.
 struct DirectionSettings {
+    /// The paper's rules, applied to the fused forward range.
     OaControllerSettings oa{};
     float forward_half_width_deg = 35.0F;  ///< sources within this of 0° form the forward range
     float side_from_deg = 15.0F;           ///< sides: sources at bearings in [from, to] ...
     float side_to_deg = 135.0F;            ///< ... (left) and [-to, -from] (right)
     float side_margin_m = 0.20F;           ///< a side must be freer by this to be preferred
 
+    /// ok, or why not (the paper's rules' reason, or bad_distance_band for the sectors and margin).
     [[nodiscard]] constexpr ConfigStatus validate() const noexcept {
         if (const ConfigStatus s = oa.validate(); s != ConfigStatus::ok) { return s; }
         if (!(forward_half_width_deg >= 0.0F && forward_half_width_deg <= 180.0F &&
@@ -45,16 +49,24 @@ struct DirectionSettings {
 
 /// What the controller saw in one step (for logs and tests).
 struct DirectionView {
+    /// The fused range ahead.
     SectorRange forward{};
+    /// The fused range to the left.
     SectorRange left{};
+    /// The fused range to the right.
     SectorRange right{};
     int preferred = 0;  ///< +1 left, -1 right, 0 the exploration sign
 };
 
+/// The paper's controller on a fused obstacle picture, turning toward the freer side instead of a
+/// random sign wherever side information exists; with one forward sensor it is exactly
+/// OaController. The same fail-safe: no forward motion without a trusted forward range.
 class DirectionController {
 public:
+    /// A controller whose exploration sign (used when no side is known) is drawn from `seed`.
     constexpr explicit DirectionController(std::uint64_t seed = 1) noexcept : oa_(seed) {}
 
+    /// Back to the state after construction with a new seed; the settings are kept.
     constexpr void reset(std::uint64_t seed) noexcept {
         oa_.reset(seed);
         turning_ = false;
@@ -69,6 +81,7 @@ public:
         if (oa == ConfigStatus::ok) { s_ = s; }
         return oa;
     }
+    /// The settings in force.
     [[nodiscard]] constexpr const DirectionSettings& settings() const noexcept { return s_; }
 
     /// One control step on the picture as it stands at `now_us`; `dt_s` since the last step.
@@ -112,9 +125,13 @@ public:
         return oa_(f, dt_s);
     }
 
+    /// What the controller did in its latest step.
     [[nodiscard]] constexpr OaMode mode() const noexcept { return oa_.mode(); }
+    /// The sector ranges of the latest step.
     [[nodiscard]] constexpr const DirectionView& view() const noexcept { return view_; }
+    /// The paper's controller inside it.
     [[nodiscard]] constexpr const OaController& oa() const noexcept { return oa_; }
+    /// The setpoint of the latest step.
     [[nodiscard]] constexpr Setpoint last() const noexcept { return oa_.last(); }
 
 private:

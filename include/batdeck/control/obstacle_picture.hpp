@@ -24,6 +24,7 @@
 
 namespace batdeck::control {
 
+/// The kind of range sensor: ultrasound (ICU-30201) or laser ToF (VL53L1).
 enum class RangeSensorKind : std::uint8_t { ultrasound, tof };
 
 /// How far a reading may be trusted.
@@ -35,25 +36,33 @@ enum class Trust : std::uint8_t {
 
 /// One range sensor as the picture sees it (body frame, yaw counter-clockwise from forward).
 struct RangeSource {
+    /// Where the sensor looks, degrees counter-clockwise from forward.
     float bearing_deg = 0.0F;
+    /// Ultrasound or ToF: decides how its "no return" is fused.
     RangeSensorKind kind = RangeSensorKind::ultrasound;
     float max_age_s = 0.100F;  ///< older readings expire (about its revisit period + margin)
 };
 
 /// A source's latest reading.
 struct SourceReading {
+    /// Obstacle, free or no data.
     RangeMeasurement::Kind kind = RangeMeasurement::Kind::no_data;
+    /// Distance of the obstacle, metres.
     float distance_m = 0.0F;
+    /// When it was measured (the port's clock), microseconds.
     std::uint64_t timestamp_us = 0;
+    /// How far it may be trusted.
     Trust trust = Trust::none;
 };
 
 /// What the picture says about one sector.
 struct SectorRange {
+    /// The fused range of the sector.
     RangeMeasurement range = RangeMeasurement::missing();
     std::uint8_t fresh_sources = 0;  ///< fresh trusted sources that looked into the sector
     std::uint8_t source = 0xFF;      ///< the source of the closest obstacle (0xFF: none)
 
+    /// Some fresh trusted source said something about the sector.
     [[nodiscard]] constexpr bool known() const noexcept {
         return range.kind != RangeMeasurement::Kind::no_data;
     }
@@ -68,6 +77,7 @@ struct SectorRange {
     }
 };
 
+/// Why configure() refused a list of sources.
 enum class PictureStatus : std::uint8_t {
     ok,
     bad_count,    ///< 0 sources or more than the picture holds
@@ -75,6 +85,7 @@ enum class PictureStatus : std::uint8_t {
     bad_age,      ///< a max age not finite or not positive
 };
 
+/// Text of a status, for messages.
 [[nodiscard]] constexpr const char* to_string(PictureStatus s) noexcept {
     switch (s) {
         case PictureStatus::ok: return "ok";
@@ -93,6 +104,9 @@ enum class PictureStatus : std::uint8_t {
     return d < 0.0F ? -d : d;
 }
 
+/// Ranges per bearing from up to N sources (ultrasound and ToF), each with its age and trust, fused
+/// per sector so that a ToF "no return" does not erase an ultrasound echo, an ultrasound miss on a
+/// soft obstacle does not erase a ToF return, and stale data expires. Allocation-free.
 template <std::size_t N>
 class ObstaclePicture {
     static_assert(N >= 1 && N <= 16, "a picture holds 1..16 sources");
@@ -190,10 +204,13 @@ public:
         return out;
     }
 
+    /// Number of sources configured.
     [[nodiscard]] constexpr std::size_t source_count() const noexcept { return count_; }
+    /// Source `i`.
     [[nodiscard]] constexpr const RangeSource& source(std::size_t i) const noexcept {
         return sources_[i < N ? i : 0];
     }
+    /// The latest reading of source `i`.
     [[nodiscard]] constexpr const SourceReading& reading(std::size_t i) const noexcept {
         return readings_[i < N ? i : 0];
     }

@@ -19,17 +19,20 @@
 
 namespace batdeck::hal {
 
+/// How consistent two frames of one sensor must be for an exposed detection to count.
 struct CrosstalkSettings {
     float tolerance_m = 0.10F;     ///< an obstacle's range jitter between two frames
     float max_closing_mps = 1.5F;  ///< the drone's top speed plus margin
     float max_gap_s = 0.25F;       ///< an older previous detection confirms nothing
 
+    /// All limits finite and in range.
     [[nodiscard]] constexpr bool valid() const noexcept {
         return tolerance_m >= 0.0F && tolerance_m < 10.0F && max_closing_mps >= 0.0F &&
                max_closing_mps < 100.0F && max_gap_s > 0.0F && max_gap_s < 100.0F;
     }
 };
 
+/// The gate's verdict on one detection.
 enum class CrosstalkVerdict : std::uint8_t {
     clean,        ///< the slot had one transmitter: nothing foreign could arrive
     confirmed,    ///< exposed, and consistent with the previous frame (or no target)
@@ -65,6 +68,7 @@ public:
                                                                  : CrosstalkVerdict::unconfirmed;
     }
 
+    /// Forgets the previous detection.
     constexpr void reset() noexcept {
         has_last_ = false;
         last_m_ = 0.0F;

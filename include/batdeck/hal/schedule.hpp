@@ -30,14 +30,20 @@ namespace batdeck::hal {
 /// Where a sensor sits on the deck and where it looks (body frame: x forward, y left, yaw
 /// counter-clockwise from forward).
 struct SensorMount {
+    /// Where its axis points, degrees counter-clockwise from forward.
     float yaw_deg = 0.0F;
+    /// Position forward of the deck's centre, metres.
     float x_m = 0.0F;
+    /// Position left of the deck's centre, metres.
     float y_m = 0.0F;
     float f_op_hz = 50000.0F;  ///< the calibrated f_op (SonicLib's ch_get_frequency)
 };
 
+/// How the sensors of an array take turns: firing groups computed from the mounts, round-robin,
+/// pitch-catch (one transmits, the others listen in sync), or all at once (for comparison).
 enum class ScheduleMode : std::uint8_t { groups, round_robin, pitch_catch, all_together };
 
+/// "groups", "round-robin", "pitch-catch" or "all together".
 [[nodiscard]] constexpr const char* to_string(ScheduleMode m) noexcept {
     switch (m) {
         case ScheduleMode::groups: return "groups";
@@ -48,7 +54,9 @@ enum class ScheduleMode : std::uint8_t { groups, round_robin, pitch_catch, all_t
     return "unknown";
 }
 
+/// How a FiringSchedule is computed.
 struct ScheduleSettings {
+    /// The kind of schedule.
     ScheduleMode mode = ScheduleMode::groups;
     float beam_width_deg = 55.0F;  ///< the horn's FoV (paper: 55°)
     /// Added to the beam width for the side lobes: axes no farther apart than width + guard
@@ -57,6 +65,7 @@ struct ScheduleSettings {
     float receive_band_hz = 6000.0F;  ///< PMUT bandwidth: farther apart in f_op: deaf
 };
 
+/// Why FiringSchedule::configure() refused.
 enum class ScheduleStatus : std::uint8_t {
     ok,
     bad_count,     ///< 0 sensors or more than the array holds
@@ -64,6 +73,7 @@ enum class ScheduleStatus : std::uint8_t {
     bad_settings,  ///< beam width or guard not finite, negative, or the width 0
 };
 
+/// Text of a status, for messages.
 [[nodiscard]] constexpr const char* to_string(ScheduleStatus s) noexcept {
     switch (s) {
         case ScheduleStatus::ok: return "ok";
@@ -78,15 +88,20 @@ enum class ScheduleStatus : std::uint8_t {
 
 /// One measurement period: who transmits, who only listens (bit i = sensor i).
 struct FiringSlot {
+    /// Bit i set: sensor i transmits in this slot.
     std::uint8_t transmit = 0;
+    /// Bit i set: sensor i only listens (pitch-catch).
     std::uint8_t listen = 0;
 
+    /// Sensor `i` transmits in this slot.
     [[nodiscard]] constexpr bool transmits(std::size_t i) const noexcept {
         return ((transmit >> i) & 1U) != 0U;
     }
+    /// Sensor `i` listens without transmitting.
     [[nodiscard]] constexpr bool listens(std::size_t i) const noexcept {
         return ((listen >> i) & 1U) != 0U;
     }
+    /// Sensor `i` takes a measurement in this slot.
     [[nodiscard]] constexpr bool measures(std::size_t i) const noexcept {
         return transmits(i) || listens(i);
     }
@@ -104,6 +119,8 @@ struct FiringSlot {
     return d < 0.0F ? -d : d;
 }
 
+/// The firing slots of up to N sensors: sensors whose beams or direct paths can hear each other
+/// never transmit in the same slot. Allocation-free; computed once from the mounts.
 template <std::size_t N>
 class FiringSchedule {
     static_assert(N >= 1 && N <= 8, "a schedule holds 1..8 sensors (8-bit masks)");
@@ -144,8 +161,11 @@ public:
         return ScheduleStatus::ok;
     }
 
+    /// Sensors configured.
     [[nodiscard]] constexpr std::size_t sensor_count() const noexcept { return count_; }
+    /// Slots in one cycle.
     [[nodiscard]] constexpr std::size_t slot_count() const noexcept { return slot_count_; }
+    /// Slot `k` of the cycle (an empty slot past the end).
     [[nodiscard]] constexpr FiringSlot slot(std::size_t k) const noexcept {
         return k < slot_count_ ? slots_[k] : FiringSlot{};
     }
@@ -153,6 +173,7 @@ public:
     [[nodiscard]] constexpr bool hear(std::size_t i, std::size_t j) const noexcept {
         return i < N && j < N && ((hears_[i] >> j) & 1U) != 0U;
     }
+    /// The settings it was computed with.
     [[nodiscard]] constexpr const ScheduleSettings& settings() const noexcept { return settings_; }
 
     /// The slot for this period; the next call returns the following one (round the cycle).

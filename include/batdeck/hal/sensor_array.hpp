@@ -37,49 +37,65 @@
 
 namespace batdeck::hal {
 
+/// How a SensorArray fires and gates its sensors.
 struct ArraySettings {
+    /// How the firing schedule is computed.
     ScheduleSettings schedule{};
     std::uint32_t trigger_spacing_us = 1000;  ///< between the transmitters of a shared slot
+    /// The cross-talk gate's limits.
     CrosstalkSettings crosstalk{};
 };
 
 /// One sensor's measurement in a step.
 struct ArrayReading {
+    /// The sensor's index in the array.
     std::uint8_t sensor = 0;
     std::uint8_t transmitter = 0;  ///< whose ping it heard (== sensor unless listening)
     bool listening = false;        ///< a pitch-catch listener
     bool exposed = false;          ///< another transmitter shared the slot
     bool stale = false;            ///< the port repeated the previous timestamp
+    /// ok, or the first port call that failed.
     PortStatus port = PortStatus::ok;
+    /// The pipeline's verdict (rejected when there was no frame).
     Detection detection = Detection::rejected(FrameStatus::missing);
+    /// The cross-talk gate's verdict.
     CrosstalkVerdict verdict = CrosstalkVerdict::clean;
     std::uint64_t timestamp_us = 0;       ///< when the port took the measurement
     std::uint32_t trigger_offset_us = 0;  ///< its transmit (or listen) delay in the slot
 
+    /// The port delivered a new frame and the pipeline accepted it.
     [[nodiscard]] constexpr bool fresh() const noexcept {
         return port == PortStatus::ok && !stale && detection.valid();
     }
+    /// How far the reading may be trusted: none, unconfirmed (possible cross-talk) or trusted.
     [[nodiscard]] constexpr control::Trust trust() const noexcept {
         if (!fresh()) { return control::Trust::none; }
         return verdict == CrosstalkVerdict::unconfirmed ? control::Trust::unconfirmed
                                                         : control::Trust::trusted;
     }
+    /// The reading as the controller sees it (no data unless fresh).
     [[nodiscard]] constexpr control::RangeMeasurement measurement() const noexcept {
         return fresh() ? control::RangeMeasurement::from(detection)
                        : control::RangeMeasurement::missing();
     }
 };
 
+/// What one slot of a SensorArray measured.
 template <std::size_t N>
 struct ArrayStep {
+    /// One reading per sensor that measured in the slot.
     ArrayReading readings[N]{};
     std::size_t count = 0;  ///< readings[0..count)
+    /// The slot that fired.
     FiringSlot slot{};
+    /// Its index in the schedule's cycle.
     std::size_t slot_index = 0;
     std::uint64_t now_us = 0;  ///< the array's clock when the slot fired
     float dt_s = 0.0F;         ///< since the previous step (the period on the first)
 };
 
+/// Up to N ICU-30201s (ports and pipelines) fired by a FiringSchedule, every measurement
+/// time-stamped and gated against cross-talk where the slot lets another sensor's ping arrive.
 template <class Port, class Pipeline, std::size_t N, class Sample = IqSample>
     requires SensorPort<Port, Sample>
 class SensorArray {
@@ -250,14 +266,20 @@ public:
         }
     }
 
+    /// The schedule in use.
     [[nodiscard]] constexpr const FiringSchedule<N>& schedule() const noexcept { return schedule_; }
+    /// configure() succeeded.
     [[nodiscard]] constexpr bool configured() const noexcept { return configured_; }
+    /// Sensors in the array.
     [[nodiscard]] constexpr std::size_t sensor_count() const noexcept { return count_; }
+    /// The measurement of every sensor.
     [[nodiscard]] constexpr const MeasurementConfig& config() const noexcept { return config_; }
 
+    /// The port can delay its trigger (needed for shared slots).
     static constexpr bool can_delay = requires(Port & p, std::uint32_t us) {
         { p.trigger_after(us) } -> std::same_as<PortStatus>;
     };
+    /// The port can listen without transmitting (needed for pitch-catch).
     static constexpr bool can_listen = requires(Port & p, std::uint32_t us) {
         { p.listen_after(us) } -> std::same_as<PortStatus>;
     };

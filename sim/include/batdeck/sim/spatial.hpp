@@ -56,16 +56,24 @@ namespace batdeck::sim {
 
 /// One sensor on the deck.
 struct SensorMountSpec {
+    /// Ultrasound (ICU-30201) or laser ToF (VL53L1).
     SensorKind kind = SensorKind::ultrasound;
     double yaw_deg = 0.0;  ///< counter-clockwise from forward
 };
 
+/// Most ultrasound sensors a setup may have (the Crazyflie app's chip selects).
 inline constexpr std::size_t max_ultrasound_sensors = 4;
+/// Most sources of a setup's obstacle picture.
 inline constexpr std::size_t max_picture_sources = 12;
 
+/// A sensor configuration of `explore --sensors`: the mounts, the firing schedule and whether the
+/// ToF sensors are the Multi-ranger deck's.
 struct SensorSetup {
+    /// Its name (e.g. "us-front", "us-front+multiranger", "us-x4", "us-x2+tof").
     std::string name = "us-front";
+    /// Every sensor and where it looks.
     std::vector<SensorMountSpec> mounts{{SensorKind::ultrasound, 0.0}};
+    /// How the ultrasound sensors take turns.
     hal::ScheduleMode schedule = hal::ScheduleMode::groups;
     bool multiranger = false;     ///< the ToF sensors are the Multi-ranger deck's
     double deck_radius_m = 0.02;  ///< ultrasound sensors' distance from the centre
@@ -75,6 +83,7 @@ struct SensorSetup {
     /// direct path of back-to-back sensors past the mask.
     std::uint32_t trigger_spacing_us = 0;
 
+    /// Number of sensors of kind `k`.
     [[nodiscard]] std::size_t count(SensorKind k) const {
         return static_cast<std::size_t>(std::count_if(
             mounts.begin(), mounts.end(), [k](const SensorMountSpec& m) { return m.kind == k; }));
@@ -188,15 +197,21 @@ struct SensorSetup {
 
 /// The pings of the slot being measured, shared by the ultrasound ports of one deck.
 struct DeckWorld {
+    /// The room.
     const Scene* scene = nullptr;
     std::vector<SensorPose> poses;  ///< per ultrasound sensor
+    /// Simulation time, seconds: the ports' clock.
     double time_s = 0.0;
     bool crosstalk = true;  ///< false: each sensor hears only itself (the ideal schedule)
 
+    /// One transmission of the slot.
     struct Ping {
+        /// The sensor that transmitted.
         std::size_t sensor = 0;
+        /// When, seconds.
         double t_s = 0.0;
     };
+    /// The transmissions of the slot being measured.
     std::vector<Ping> pings;
 };
 
@@ -209,6 +224,7 @@ struct CrosstalkTruth {
     std::size_t trusted_phantoms = 0;  ///< ... that the gate let through as trusted
     std::size_t unconfirmed = 0;       ///< readings the gate held back
 
+    /// Adds another flight's counts.
     CrosstalkTruth& operator+=(const CrosstalkTruth& o) {
         measurements += o.measurements;
         exposed += o.exposed;
@@ -223,10 +239,13 @@ struct CrosstalkTruth {
 /// listens and reads it.
 class DeckPort {
 public:
+    /// Sensor `index` of the deck in `world`, rendered by `model` with `noise`, with its own random
+    /// stream.
     DeckPort(DeckWorld& world, std::size_t index, EchoModel& model, MotorNoise& noise,
              std::uint64_t seed)
         : world_(&world), index_(index), model_(&model), noise_(&noise), rng_(seed) {}
 
+    /// Accepts I/Q measurements the echo model can render (else bad_config).
     hal::PortStatus configure(const hal::MeasurementConfig& c) {
         configured_ = false;
         if (c.format != hal::SampleFormat::iq || c.samples == 0 ||
@@ -239,10 +258,15 @@ public:
         triggered_ = false;
         return hal::PortStatus::ok;
     }
+    /// Transmits now and measures.
     hal::PortStatus trigger() { return trigger_after(0); }
+    /// Transmits `delay_us` microseconds into the slot and measures (a shared slot's later
+    /// transmitter).
     hal::PortStatus trigger_after(std::uint32_t delay_us) { return arm(delay_us, true); }
+    /// Measures without transmitting, `delay_us` into the slot (a pitch-catch listener).
     hal::PortStatus listen_after(std::uint32_t delay_us) { return arm(delay_us, false); }
 
+    /// ok after a trigger or listen, else timeout.
     [[nodiscard]] hal::PortStatus wait_ready(std::uint32_t /*timeout_ms*/) const {
         return triggered_ ? hal::PortStatus::ok : hal::PortStatus::timeout;
     }
@@ -282,13 +306,18 @@ public:
         return {hal::PortStatus::ok, static_cast<std::uint16_t>(frame_.size()), stamp};
     }
 
+    /// The simulated sensor's calibrated operating frequency.
     [[nodiscard]] float operating_frequency_hz() const {
         return static_cast<float>(model_->sensor().f_op_hz);
     }
+    /// The world's time in microseconds.
     [[nodiscard]] std::uint64_t now_us() const { return us_of(world_->time_s); }
 
+    /// The latest frame.
     [[nodiscard]] std::span<const IqSample> frame() const { return frame_; }
+    /// The sensor's own echoes in the latest frame (the truth, for scoring).
     [[nodiscard]] const std::vector<Echo>& echoes() const { return echoes_; }
+    /// Echoes of other sensors' pings in the latest frame (cross-talk).
     [[nodiscard]] const std::vector<Echo>& foreign() const { return foreign_; }
 
 private:
@@ -334,8 +363,11 @@ private:
 
 static_assert(hal::IqPort<DeckPort>);
 
+/// The outcome of one flight of a sensor setup.
 struct SpatialResult {
+    /// The flight itself (as for one sensor).
     FlightResult flight;
+    /// Its cross-talk statistics.
     CrosstalkTruth crosstalk;
     std::size_t slots = 0;  ///< the schedule's slot count
 };
