@@ -146,11 +146,11 @@ public:
             ps.geometry.f_op_hz = calibrated[i].f_op_hz;
             ps.geometry.odr = config.odr;
             if (pipelines_[i]->configure(ps) != ConfigStatus::ok) {
-                return PortStatus::bad_settings;
+                return PortStatus::bad_config;  // the pipeline refused its settings
             }
             if (pitch_catch && listen_[i] != nullptr &&
                 listen_[i]->configure(ps) != ConfigStatus::ok) {
-                return PortStatus::bad_settings;
+                return PortStatus::bad_config;  // the pipeline refused its settings
             }
             gates_[i].reset();
             have_frame_[i] = false;
