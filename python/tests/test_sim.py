@@ -16,7 +16,10 @@ def test_record_is_what_the_sensing_loop_saw():
     r = batdeck.sim.record(seconds=2.0, seed=2)
     n = len(r["t_s"])
     assert r["iq"].shape == (n, 340, 2) and r["iq"].dtype == np.int16
-    assert r["hover"][:48].all() and not r["hover"][48:].any()
+    # the recording starts with the adaptive detector's calibration hover, and only there
+    hover = r["hover"]
+    count = int(hover.sum())
+    assert 0 < count < n and hover[:count].all() and not hover[count:].any()
     # the reference pipeline on the recorded frames reports what the flight's loop reported
     out = batdeck.ReferencePipeline().process_recording(r["iq"])
     assert np.array_equal(out.target, r["target"])
