@@ -299,7 +299,7 @@ unsigned adaptive_costs(std::uint32_t& worst_stack) {
     namespace golden = batdeck::golden;
     AdaptiveState st;  // constructed here: firmware runs no global constructors
     unsigned mismatches = 0;
-    unsigned since_reset = 0;  // valid frames since the last reset
+    unsigned since_reset = 0;         // valid frames since the last reset
     constexpr unsigned startup = 10;  // AdaptiveSettings::calibration_frames
     for (std::uint32_t k = 0; k < golden::adaptive_frame_count; ++k) {
         const golden::AdaptiveInput& in = golden::adaptive_inputs[k];

@@ -45,7 +45,7 @@ struct MeasurementConfig {
     }
 };
 
-enum class [[nodiscard]] MeasurementConfigStatus : std::uint8_t {
+enum class [[nodiscard]] MeasurementConfigStatus : std::uint8_t{
     ok,
     bad_geometry,      ///< f_op or ODR divider out of range (see SampleGeometry::validate)
     bad_sample_count,  ///< 0 or above the sensor's 340

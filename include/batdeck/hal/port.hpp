@@ -26,7 +26,7 @@
 namespace batdeck::hal {
 
 /// [[nodiscard]]: every port call can fail, and a failure must reach the controller.
-enum class [[nodiscard]] PortStatus : std::uint8_t {
+enum class [[nodiscard]] PortStatus : std::uint8_t{
     ok,
     timeout,         ///< no data-ready within the timeout
     bus_error,       ///< SPI transfer failed or the sensor did not answer
