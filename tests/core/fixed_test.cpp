@@ -182,6 +182,17 @@ TEST(RoundDivider, RuntimeDivisorEqualsExactRoundingForEveryDividend) {
     }
 }
 
+// Where assertions are live (host builds without NDEBUG, e.g. the ASan stage) an unsupported
+// divisor stops the program; where they are compiled out it divides by one.
+#if BATDECK_ASSERT_POLICY == BATDECK_ASSERT_POLICY_ASSERT && !defined(NDEBUG)
+TEST(RoundDividerDeathTest, UnsupportedDivisorAsserts) {
+    for (const std::uint32_t k : {0U, 6U, 10U, 1025U, 2048U, 100000U}) {
+        EXPECT_DEATH(static_cast<void>(batdeck::RoundDivider(k)), "supports") << k;
+    }
+    EXPECT_DEATH(static_cast<void>(batdeck::UnsignedRoundDivider(0U)), "supports");
+    EXPECT_DEATH(static_cast<void>(batdeck::UnsignedRoundDivider(5000U)), "supports");
+}
+#else
 TEST(RoundDivider, UnsupportedDivisorDividesByOne) {
     for (const std::uint32_t k : {0U, 6U, 10U, 1025U, 2048U, 100000U}) {
         const batdeck::RoundDivider div(k);
@@ -194,6 +205,7 @@ TEST(RoundDivider, UnsupportedDivisorDividesByOne) {
     const batdeck::UnsignedRoundDivider big(5000U);
     EXPECT_EQ(big(12345U), 12345U);
 }
+#endif
 
 TEST(RoundDivider, ConstexprAndCompileTimeFormAgree) {
     constexpr batdeck::RoundDivider three(3U);
