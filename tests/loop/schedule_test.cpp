@@ -47,9 +47,43 @@ void expect_valid_groups(const FiringSchedule<N>& sch) {
     EXPECT_EQ(seen, (1U << sch.sensor_count()) - 1U);
 }
 
-TEST(FiringSchedule, FourWayDeckFiresOppositeSensorsTogether) {
+// a horn whose back lobe is 40 dB down: back-to-back sensors do not hear each other
+ScheduleSettings isolating() {
+    ScheduleSettings s;
+    s.back_lobe_db = 40.0F;
+    return s;
+}
+
+TEST(FiringSchedule, TheBackLobeDecidesWhetherOppositeSensorsShare) {
+    // the ICU-30201's horn: 25 dB down behind, less than the 34 dB a close wall's echo needs,
+    // so on one f_op every pair hears each other: one sensor per slot
     FiringSchedule<4> sch;
     ASSERT_EQ(sch.configure(x4, 4, ScheduleSettings{}), ScheduleStatus::ok);
+    EXPECT_TRUE(sch.hear(0, 2));
+    EXPECT_TRUE(sch.hear(1, 3));
+    ASSERT_EQ(sch.slot_count(), 4U);
+    for (std::size_t k = 0; k < 4; ++k) { EXPECT_FALSE(sch.slot(k).shared()); }
+    expect_valid_groups(sch);
+    // exactly at the isolation it isolates
+    ScheduleSettings edge;
+    edge.back_lobe_db = edge.isolation_db;
+    ASSERT_EQ(sch.configure(x4, 4, edge), ScheduleStatus::ok);
+    EXPECT_FALSE(sch.hear(0, 2));
+    EXPECT_EQ(sch.slot_count(), 2U);
+    // sensors far apart in f_op still share, whatever the back lobe
+    SensorMount split[4] = {x4[0], x4[1], x4[2], x4[3]};
+    split[2].f_op_hz = 58000.0F;
+    split[3].f_op_hz = 58000.0F;
+    ASSERT_EQ(sch.configure(split, 4, ScheduleSettings{}), ScheduleStatus::ok);
+    EXPECT_FALSE(sch.hear(0, 2));
+    EXPECT_TRUE(sch.hear(2, 3));
+    EXPECT_EQ(sch.slot_count(), 2U);
+    expect_valid_groups(sch);
+}
+
+TEST(FiringSchedule, FourWayDeckFiresOppositeSensorsTogether) {
+    FiringSchedule<4> sch;
+    ASSERT_EQ(sch.configure(x4, 4, isolating()), ScheduleStatus::ok);
     // 90° apart: beams plus side lobes overlap; 180° apart: they do not
     EXPECT_TRUE(sch.hear(0, 1));
     EXPECT_TRUE(sch.hear(1, 2));
@@ -88,12 +122,12 @@ TEST(FiringSchedule, ASensorInsideAnotherBeamHearsItDirectly) {
     // back to back axes (no beam overlap), but the second sits 20 cm in front of the first
     const SensorMount pair[2] = {{0.0F, 0.0F, 0.0F, 50000.0F}, {180.0F, 0.2F, 0.0F, 50000.0F}};
     FiringSchedule<2> sch;
-    ASSERT_EQ(sch.configure(pair, 2, ScheduleSettings{}), ScheduleStatus::ok);
+    ASSERT_EQ(sch.configure(pair, 2, isolating()), ScheduleStatus::ok);
     EXPECT_TRUE(sch.hear(0, 1));
     EXPECT_EQ(sch.slot_count(), 2U);
     // the same axes on the same spot: nothing to hear
     const SensorMount apart[2] = {{0.0F, 0.0F, 0.0F, 50000.0F}, {180.0F, -0.2F, 0.0F, 50000.0F}};
-    ASSERT_EQ(sch.configure(apart, 2, ScheduleSettings{}), ScheduleStatus::ok);
+    ASSERT_EQ(sch.configure(apart, 2, isolating()), ScheduleStatus::ok);
     EXPECT_FALSE(sch.hear(0, 1));
 }
 
@@ -143,6 +177,12 @@ TEST(FiringSchedule, BadInputIsRefusedWithTheCause) {
     EXPECT_EQ(sch.configure(x4, 4, s), ScheduleStatus::bad_settings);
     s = ScheduleSettings{};
     s.side_lobe_guard_deg = std::numeric_limits<float>::infinity();
+    EXPECT_EQ(sch.configure(x4, 4, s), ScheduleStatus::bad_settings);
+    s = ScheduleSettings{};
+    s.back_lobe_db = -1.0F;
+    EXPECT_EQ(sch.configure(x4, 4, s), ScheduleStatus::bad_settings);
+    s = ScheduleSettings{};
+    s.isolation_db = std::numeric_limits<float>::quiet_NaN();
     EXPECT_EQ(sch.configure(x4, 4, s), ScheduleStatus::bad_settings);
     EXPECT_EQ(sch.slot_count(), 0U);  // nothing configured yet
     EXPECT_EQ(sch.advance().transmit, 0U);

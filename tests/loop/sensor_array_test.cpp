@@ -116,6 +116,7 @@ struct Deck {
     PortStatus start(ScheduleMode mode, std::size_t count = 4) {
         ArraySettings a;
         a.schedule.mode = mode;
+        a.schedule.back_lobe_db = 40.0F;  // a horn whose back lobe isolates: opposite sensors share
         return array.start(x4, count, MeasurementConfig{}, a);
     }
     batdeck::hal::ArrayStep<4> step() {

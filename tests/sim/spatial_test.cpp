@@ -2,13 +2,19 @@
 // Flights with several sensors: configurations, cross-talk in the echo model, and the
 // single-sensor flight of the new path being the old one bit for bit.
 
+#include <batdeck/batdeck.hpp>
+#include <batdeck/control/direction_controller.hpp>
+#include <batdeck/hal/sensor_array.hpp>
 #include <batdeck/sim/experiments.hpp>
 #include <batdeck/sim/office.hpp>
+#include <batdeck/sim/sim_port.hpp>
 #include <batdeck/sim/simulator.hpp>
 #include <batdeck/sim/spatial.hpp>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -111,31 +117,69 @@ TEST(Crosstalk, MonostaticEchoesAreUnchanged) {
     }
 }
 
-class OneSensorSetup : public ::testing::TestWithParam<SensorKind> {};
-
-TEST_P(OneSensorSetup, FliesTheOldFlightBitForBit) {
+// fly() is fly_setup() with one sensor; that flight is the paper's single-sensor firmware
+// loop because, on the same frames, the one-sensor array + picture + direction controller
+// gives hal::SensingLoop + OaController's setpoints bit for bit.
+TEST(OneSensorSetup, GivesTheSensingLoopsSetpointsBitForBit) {
     const batdeck::sim::Scene scene = batdeck::sim::office_scene();
-    SensorSetup s = setup(GetParam() == SensorKind::tof ? "tof-front" : "us-front");
-    s.deck_radius_m = 0.0;
-    for (const std::uint64_t seed : {3U, 8U}) {
-        FlightOptions o;
-        o.sensor = GetParam();
-        o.seed = seed;
-        o.max_time_s = 25.0;
-        const batdeck::sim::FlightResult a = batdeck::sim::fly(scene, o);
-        const batdeck::sim::SpatialResult b = batdeck::sim::fly_setup(scene, o, s);
-        EXPECT_EQ(a.time_s, b.flight.time_s) << seed;
-        EXPECT_EQ(a.distance_m, b.flight.distance_m) << seed;
-        EXPECT_EQ(a.cause, b.flight.cause) << seed;
-        EXPECT_EQ(a.detections, b.flight.detections) << seed;
-        EXPECT_EQ(a.truth.phantoms, b.flight.truth.phantoms) << seed;
-        ASSERT_EQ(a.path.size(), b.flight.path.size());
-        EXPECT_EQ(a.path.back().x, b.flight.path.back().x);
+    batdeck::sim::SimWorld world;
+    world.scene = &scene;
+    world.pose.position = {1.5, 1.5, scene.flight_height_m};
+    world.pose.yaw = 0.3;
+    batdeck::sim::DeckWorld deck;
+    deck.scene = &scene;
+    deck.poses = {world.pose};
+    EchoModel model_a;
+    EchoModel model_b;
+    batdeck::sim::MotorNoise noise_a;
+    batdeck::sim::MotorNoise noise_b;
+    batdeck::sim::SimPort port_a(world, model_a, noise_a, 77);
+    batdeck::sim::DeckPort port_b(deck, 0, model_b, noise_b, 77);
+    batdeck::reference_pipeline pipe_a;
+    batdeck::reference_pipeline pipe_b;
+    batdeck::control::OaController oa(5);
+    batdeck::control::DirectionController dc(5);
+    std::vector<batdeck::IqSample> buf_a(340);
+    std::vector<batdeck::IqSample> buf_b(340);
+    batdeck::hal::SensingLoop<batdeck::sim::SimPort, batdeck::reference_pipeline> loop(
+        port_a, pipe_a, oa, buf_a);
+    using Array = batdeck::hal::SensorArray<batdeck::sim::DeckPort, batdeck::reference_pipeline, 1>;
+    batdeck::sim::DeckPort* ports[1]{&port_b};
+    batdeck::reference_pipeline* pipes[1]{&pipe_b};
+    Array array(ports, pipes, std::span<batdeck::IqSample>(buf_b));
+    const batdeck::hal::MeasurementConfig config{};
+    ASSERT_TRUE(loop.start(config).ok());
+    const batdeck::hal::SensorMount mount[1]{};
+    ASSERT_EQ(array.start(mount, 1, config, batdeck::hal::ArraySettings{}),
+              batdeck::hal::PortStatus::ok);
+    const batdeck::control::RangeSource src[1]{
+        {0.0F, batdeck::control::RangeSensorKind::ultrasound, 0.07F}};
+    batdeck::control::ObstaclePicture<1> picture;
+    ASSERT_EQ(picture.configure(src, 1), batdeck::control::PictureStatus::ok);
+    const std::uint8_t own[1]{0};
+    const std::uint8_t none[1]{0xFF};
+    int turns = 0;
+    for (int k = 0; k < 600; ++k) {
+        const batdeck::hal::LoopStep a = loop.step();
+        const auto st = array.step();
+        Array::publish(st, picture, own, none);
+        const batdeck::control::Setpoint b = dc(picture, st.readings[0].timestamp_us, st.dt_s);
+        ASSERT_EQ(st.count, 1U);
+        ASSERT_EQ(a.detection.distance_m, st.readings[0].detection.distance_m) << k;
+        ASSERT_EQ(a.setpoint.forward_mps, b.forward_mps) << k;
+        ASSERT_EQ(a.setpoint.yaw_rate_dps, b.yaw_rate_dps) << k;
+        if (b.yaw_rate_dps != 0.0F) { ++turns; }
+        // fly the setpoint for one period (kinematics only), both worlds alike
+        SensorPose& p = world.pose;
+        p.yaw += static_cast<double>(a.setpoint.yaw_rate_dps) * std::numbers::pi / 180.0 * 0.03;
+        p.position.x() += static_cast<double>(a.setpoint.forward_mps) * std::cos(p.yaw) * 0.03;
+        p.position.y() += static_cast<double>(a.setpoint.forward_mps) * std::sin(p.yaw) * 0.03;
+        world.time_s += 0.03;
+        deck.poses[0] = p;
+        deck.time_s = world.time_s;
     }
+    EXPECT_GT(turns, 10);  // the office made it turn: the rules were exercised
 }
-
-INSTANTIATE_TEST_SUITE_P(Sensors, OneSensorSetup,
-                         ::testing::Values(SensorKind::ultrasound, SensorKind::tof));
 
 TEST(SpatialFlight, FourSensorsFlyWithTheComputedSchedule) {
     const batdeck::sim::Scene scene = batdeck::sim::office_scene();
@@ -143,9 +187,10 @@ TEST(SpatialFlight, FourSensorsFlyWithTheComputedSchedule) {
     o.seed = 5;
     o.max_time_s = 15.0;
     const batdeck::sim::SpatialResult r = batdeck::sim::fly_setup(scene, o, setup("us-x4"));
-    EXPECT_EQ(r.slots, 2U);
-    EXPECT_GT(r.crosstalk.measurements, 600U);  // ~2 sensors x 450 periods after the hover
-    EXPECT_EQ(r.crosstalk.exposed, r.crosstalk.measurements);
+    EXPECT_EQ(r.slots, 4U);  // the horn's back lobe does not isolate: one sensor per slot
+    EXPECT_GT(r.crosstalk.measurements, 300U);  // 1 sensor x 450 periods after the hover
+    EXPECT_EQ(r.crosstalk.exposed, 0U);
+    EXPECT_EQ(r.crosstalk.phantoms, 0U);
     EXPECT_GT(r.flight.distance_m, 1.0);
 }
 
@@ -170,6 +215,56 @@ TEST(FlightModel, TiltLimitCapsTheAcceleration) {
             EXPECT_GT(v, 0.45);  // 1.15 (1 - e^-0.5)
         }
     }
+}
+
+}  // namespace
+
+namespace {
+
+// Issue 13's cross-talk targets over 20 seeds, every seed bounded: under the computed
+// schedule <= 0.5 % of the ultrasound measurements are cross-talk phantoms (after the gate:
+// what reaches the obstacle picture as trusted, and before it: what the pipeline reports),
+// and all four sensors firing together gives >= 10x more.
+TEST(Crosstalk, TheComputedScheduleKeepsPhantomsUnderHalfAPercentOverTwentySeeds) {
+    const batdeck::sim::Scene scene = batdeck::sim::office_scene();
+    batdeck::sim::CrosstalkTruth computed_sum;
+    batdeck::sim::CrosstalkTruth all_sum;
+    double worst_computed = 0.0;
+    double lowest_all = 1.0;
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+        FlightOptions o;
+        o.seed = seed;
+        o.max_time_s = 6.0;  // 1.44 s hover, then ~150 periods
+        o.stop_on_crash = false;
+        const auto computed = batdeck::sim::fly_setup(scene, o, setup("us-x4")).crosstalk;
+        const auto all = batdeck::sim::fly_setup(scene, o, setup("us-x4:all")).crosstalk;
+        ASSERT_GT(computed.measurements, 100U) << seed;
+        ASSERT_GT(all.measurements, 400U) << seed;
+        const double rc =
+            static_cast<double>(computed.phantoms) / static_cast<double>(computed.measurements);
+        const double ra = static_cast<double>(all.phantoms) / static_cast<double>(all.measurements);
+        EXPECT_LE(rc, 0.005) << "seed " << seed;
+        EXPECT_GE(ra, 10.0 * rc) << "seed " << seed;
+        EXPECT_GT(all.phantoms, 0U) << "seed " << seed;  // cross-talk is there to be avoided
+        worst_computed = std::max(worst_computed, rc);
+        lowest_all = std::min(lowest_all, ra);
+        computed_sum += computed;
+        all_sum += all;
+    }
+    const auto rate = [](std::size_t k, std::size_t n) {
+        return static_cast<double>(k) / static_cast<double>(n);
+    };
+    const double computed_rate = rate(computed_sum.phantoms, computed_sum.measurements);
+    const double all_rate = rate(all_sum.phantoms, all_sum.measurements);
+    const double all_trusted = rate(all_sum.trusted_phantoms, all_sum.measurements);
+    std::printf("cross-talk phantoms over 20 seeds: computed %zu / %zu (worst seed %.4f), "
+                "all together %zu / %zu = %.4f (trusted %.4f, lowest seed %.4f)\n",
+                computed_sum.phantoms, computed_sum.measurements, worst_computed, all_sum.phantoms,
+                all_sum.measurements, all_rate, all_trusted, lowest_all);
+    EXPECT_LE(computed_rate, 0.005);
+    EXPECT_LE(rate(computed_sum.trusted_phantoms, computed_sum.measurements), 0.005);
+    // >= 10x: all together against the computed schedule's bound itself
+    EXPECT_GE(all_rate, 10.0 * std::max(computed_rate, 0.005));
 }
 
 }  // namespace

@@ -57,11 +57,25 @@ flags=(
 includes=(-I"$root/include" -I"$app/src/include" -I"$app/src/cxx" -I"$here/stubs")
 units=(app_instance soniclib_bus)
 
+# Every variant of the app: the paper's one sensor, and the several-sensor app (issue 13) with
+# and without the Multi-ranger (BATDECK_SENSOR_COUNT, BATDECK_MULTIRANGER: README.md).
+variants=(
+    "one-sensor:"
+    "multiranger:-DBATDECK_MULTIRANGER=1"
+    "x4:-DBATDECK_SENSOR_COUNT=4"
+    "x4-multiranger:-DBATDECK_SENSOR_COUNT=4 -DBATDECK_MULTIRANGER=1"
+)
+for variant in "${variants[@]}"; do
+name="${variant%%:*}"
+read -r -a vflags <<<"${variant#*:}"
+vout="$out/m4/$name"
+mkdir -p "$vout"
+echo "VARIANT $name ${vflags[*]:-}"
 for u in "${units[@]}"; do
     echo "M4  src/cxx/$u.cpp"
-    "$cxx" "${flags[@]}" "${includes[@]}" -c "$app/src/cxx/$u.cpp" -o "$out/m4/$u.o"
+    "$cxx" "${flags[@]}" "${vflags[@]}" "${includes[@]}" -c "$app/src/cxx/$u.cpp" -o "$vout/$u.o"
 done
-objs=("${units[@]/#/$out/m4/}")
+objs=("${units[@]/#/$vout/}")
 objs=("${objs[@]/%/.o}")
 
 # The SonicLib board support is C and includes no firmware header either: the firmware's C
@@ -69,9 +83,9 @@ objs=("${objs[@]/%/.o}")
 cflags=("${flags[@]/-std=gnu++20/-std=gnu11}")
 cflags=("${cflags[@]/-fno-rtti/-Werror=implicit-int}")
 echo "M4  src/icu_bsp.c"
-"${prefix}gcc" "${cflags[@]}" -I"$app/src/include" -I"$here/stubs" -c "$app/src/icu_bsp.c" \
-    -o "$out/m4/icu_bsp.o"
-objs+=("$out/m4/icu_bsp.o")
+"${prefix}gcc" "${cflags[@]}" "${vflags[@]}" -I"$app/src/include" -I"$here/stubs" -c "$app/src/icu_bsp.c" \
+    -o "$vout/icu_bsp.o"
+objs+=("$vout/icu_bsp.o")
 
 # Forbidden runtime: heap, exceptions, RTTI, guard variables, double soft-float, errno.
 forbidden='^(malloc|calloc|realloc|free|_sbrk|_malloc_r|_free_r|__errno|_Znw.*|_Zna.*|_Zdl.*|_Zda.*|__cxa_.*|_Unwind_.*|__gxx_personality.*|_ZTI.*|_ZTS.*|__aeabi_d.*|__aeabi_f2d|__aeabi_[il2u]*2d|__aeabi_ul2d|__aeabi_l2d)$'
@@ -100,7 +114,9 @@ sed 's/^/    /' <<<"$undefined"
 echo "largest stack frames (bytes):"
 # sed reads all of its input: head would close the pipe early, and with pipefail the SIGPIPE
 # that sort then gets would fail the check (exit 141)
-cat "$out"/m4/*.su | sort -t$'\t' -k2 -n -r | sed -n '1,8s/^/    /p'
+cat "$vout"/*.su | sort -t$'\t' -k2 -n -r | sed -n '1,8s/^/    /p'
+
+done
 
 # 4. The app's Makefile against a stand-in of the firmware's make (ci/fake-firmware): the SPI
 #    mode define reaches the firmware however EXTRA_CFLAGS is passed (command line,

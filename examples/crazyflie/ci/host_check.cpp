@@ -14,6 +14,7 @@
 #include "batdeck_cf_shared.h"
 #include "icu_port.hpp"
 #include "oa_app.hpp"
+#include "spatial_app.hpp"
 #include "velocity_command.hpp"
 
 // The C file of LOG/PARAM groups owns these on the drone.
@@ -308,6 +309,88 @@ void check_no_sensor() {
     CHECK(!o.send);
 }
 
+// The several-sensor app: four ICU-30201s (one fake bus each) and the Multi-ranger's ranges.
+struct SpatialRig {
+    std::array<FakeBus, 4> bus{};
+    std::array<batdeck_cf::IcuPort<FakeBus>, 4> port{
+        batdeck_cf::IcuPort<FakeBus>{bus[0]}, batdeck_cf::IcuPort<FakeBus>{bus[1]},
+        batdeck_cf::IcuPort<FakeBus>{bus[2]}, batdeck_cf::IcuPort<FakeBus>{bus[3]}};
+    batdeck_cf::IcuPort<FakeBus>* ports[4]{&port[0], &port[1], &port[2], &port[3]};
+    std::array<IqSample, 340> frame{};
+    batdeck_cf::SpatialApp<batdeck_cf::IcuPort<FakeBus>, 4> app{ports, frame, 7};
+    batdeck_cf::AppParams params{};
+    batdeck_cf::TofRanges tof{32.767F, 32.767F, 32.767F, 32.767F};  // out of range: free
+    bool with_tof = true;
+
+    batdeck_cf::SpatialOutput<4> tick() {
+        for (FakeBus& b : bus) { b.time_us += 30000; }
+        return app.tick(params, with_tof ? &tof : nullptr);
+    }
+};
+
+void check_spatial() {
+    SpatialRig rig;
+    constexpr batdeck::hal::SensorMount x4[4] = {{0.0F, 0.02F, 0.0F, 50000.0F},
+                                                 {90.0F, 0.0F, 0.02F, 50000.0F},
+                                                 {180.0F, -0.02F, 0.0F, 50000.0F},
+                                                 {-90.0F, 0.0F, -0.02F, 50000.0F}};
+    CHECK(rig.app.start(x4, 4, true, batdeck_cf::paper_measurement()) == PortStatus::ok);
+    // one f_op, back lobes that do not isolate: one sensor per slot
+    CHECK(rig.app.array().schedule().slot_count() == 4);
+    CHECK(rig.app.picture().source_count() == 8);
+    batdeck_cf::SpatialOutput<4> o = rig.tick();
+    CHECK(!o.send && o.state == FlightState::idle && o.step.count == 1);
+    CHECK(o.step.readings[0].timestamp_us == rig.bus[0].time_us);
+
+    rig.params.enable = true;
+    int ticks = 0;
+    do { o = rig.tick(); } while (o.state != FlightState::flying && ++ticks < 100);
+    CHECK(o.state == FlightState::flying);
+    for (int k = 0; k < 40; ++k) { o = rig.tick(); }
+    CHECK(o.send && o.command.vx_mps > 1.0F && o.command.yaw_rate_dps == 0.0F);
+
+    // Glass ahead: the ultrasound sees it at 0.30 m, the front ToF reads through it (far return):
+    // the echo is not erased; stop and turn toward the freer side (the right: the left ToF sees
+    // a wall at 0.5 m).
+    rig.bus[0].echo_index = index_for(0.30F);
+    rig.tof.front_m = 3.2F;
+    rig.tof.left_m = 0.5F;
+    for (int k = 0; k < 12; ++k) { o = rig.tick(); }
+    CHECK(o.view.forward.range.kind == batdeck::control::RangeMeasurement::Kind::obstacle);
+    CHECK(near(o.view.forward.range.distance_m, 0.30F, 0.03F));
+    CHECK(o.command.vx_mps == 0.0F && o.command.yaw_rate_dps < 0.0F);
+    rig.app.publish(batdeck_cf_log);
+    CHECK(batdeck_cf_log.target == 1 && near(batdeck_cf_log.distance_m, 0.30F, 0.03F));
+
+    // Upholstery ahead: the ultrasound misses it, the ToF sees it at 0.4 m: still an obstacle.
+    rig.bus[0].echo_index = -1;
+    rig.tof.front_m = 0.4F;
+    for (int k = 0; k < 8; ++k) { o = rig.tick(); }
+    CHECK(o.command.vx_mps == 0.0F && near(o.view.forward.range.distance_m, 0.4F, 0.01F));
+
+    // Every forward source gone (front sensor times out, the Multi-ranger not read): no forward
+    // motion at once, then the landing after 1 s.
+    rig.tof.front_m = 32.767F;
+    for (int k = 0; k < 8; ++k) { o = rig.tick(); }
+    CHECK(o.command.vx_mps > 0.0F);
+    rig.bus[0].wait = BusWait::timeout;
+    rig.with_tof = false;
+    for (int k = 0; k < 8; ++k) {
+        o = rig.tick();
+        if (k >= 4) { CHECK(o.command.vx_mps == 0.0F && !o.view.forward.known()); }
+    }
+    ticks = 0;
+    while (o.state == FlightState::flying && ++ticks < 100) { o = rig.tick(); }
+    CHECK(o.state == FlightState::landing && ticks > 20 && ticks < 40);
+
+    // A bad start is refused with the cause (no sensor answers).
+    SpatialRig dead;
+    for (FakeBus& b : dead.bus) { b.open_ok = false; }
+    CHECK(dead.app.start(x4, 4, false, batdeck_cf::paper_measurement()) == PortStatus::bus_error);
+    dead.params.enable = true;
+    CHECK(dead.tick().state == FlightState::locked_out);
+}
+
 }  // namespace
 
 int main() {
@@ -317,6 +400,7 @@ int main() {
     check_flight();
     check_sensor_loss();
     check_no_sensor();
+    check_spatial();
     std::printf("host_check: %s (app object %zu bytes)\n", failures == 0 ? "ok" : "FAILED",
                 sizeof(batdeck_cf::OaApp<batdeck_cf::IcuPort<FakeBus>>));
     return failures == 0 ? EXIT_SUCCESS : EXIT_FAILURE;

@@ -45,6 +45,74 @@
 #error "BatDeck: BATDECK_INT1_IO must be 2 (IO2, PB5) or 4 (IO4, PC12)"
 #endif
 
+/* Several ICU-30201s (issue 13's spatial perception): BATDECK_SENSOR_COUNT = 1..4 sensors,
+ * each on its own chip select and INT1 line. Sensor 0 uses BATDECK_CS_PIN and BATDECK_INT1_IO
+ * above; sensors 1..3 use BATDECK_CS<k>_PIN and BATDECK_INT<k>_IO, where an INT choice is
+ * one of the deck pins whose EXTI line no default firmware driver owns:
+ *   2  IO2 PB5 line 5    4  IO4 PC12 line 12    10  TX1 PC10 line 10    11  RX1 PC11 line 11
+ * Defaults: CS on TX2 (PA2), RX2 (PA3), IO3 (PB4); INT on IO4, TX1, RX1. Four sensors take
+ * all eight free deck GPIOs: with the Flow deck v2 (its chip select is IO3) at most three.
+ * NOT YET VERIFIED ON HARDWARE. The count must reach SonicLib too (CHIRP_MAX_NUM_SENSORS in
+ * chirp_board_config.h): pass -DBATDECK_SENSOR_COUNT=n in EXTRA_CFLAGS. */
+#ifndef BATDECK_SENSOR_COUNT
+#define BATDECK_SENSOR_COUNT 1
+#endif
+#if BATDECK_SENSOR_COUNT < 1 || BATDECK_SENSOR_COUNT > 4
+#error "BatDeck: BATDECK_SENSOR_COUNT must be 1..4"
+#endif
+#ifndef BATDECK_CS1_PIN
+#define BATDECK_CS1_PIN DECK_GPIO_TX2
+#endif
+#ifndef BATDECK_CS2_PIN
+#define BATDECK_CS2_PIN DECK_GPIO_RX2
+#endif
+#ifndef BATDECK_CS3_PIN
+#define BATDECK_CS3_PIN DECK_GPIO_IO3
+#endif
+#ifndef BATDECK_INT1_S1_IO
+#define BATDECK_INT1_S1_IO 4
+#endif
+#ifndef BATDECK_INT1_S2_IO
+#define BATDECK_INT1_S2_IO 10
+#endif
+#ifndef BATDECK_INT1_S3_IO
+#define BATDECK_INT1_S3_IO 11
+#endif
+/* The EXTI details of an INT choice: BATDECK_IO_<what>(choice). */
+#define BATDECK_IO_PIN_2 DECK_GPIO_IO2
+#define BATDECK_IO_PIN_4 DECK_GPIO_IO4
+#define BATDECK_IO_PIN_10 DECK_GPIO_TX1
+#define BATDECK_IO_PIN_11 DECK_GPIO_RX1
+#define BATDECK_IO_PORT_2 EXTI_PortSourceGPIOB
+#define BATDECK_IO_PORT_4 EXTI_PortSourceGPIOC
+#define BATDECK_IO_PORT_10 EXTI_PortSourceGPIOC
+#define BATDECK_IO_PORT_11 EXTI_PortSourceGPIOC
+#define BATDECK_IO_SOURCE_2 EXTI_PinSource5
+#define BATDECK_IO_SOURCE_4 EXTI_PinSource12
+#define BATDECK_IO_SOURCE_10 EXTI_PinSource10
+#define BATDECK_IO_SOURCE_11 EXTI_PinSource11
+#define BATDECK_IO_LINE_2 EXTI_Line5
+#define BATDECK_IO_LINE_4 EXTI_Line12
+#define BATDECK_IO_LINE_10 EXTI_Line10
+#define BATDECK_IO_LINE_11 EXTI_Line11
+#define BATDECK_IO_CALLBACK_2 EXTI5_Callback
+#define BATDECK_IO_CALLBACK_4 EXTI12_Callback
+#define BATDECK_IO_CALLBACK_10 EXTI10_Callback
+#define BATDECK_IO_CALLBACK_11 EXTI11_Callback
+#define BATDECK_IO_CAT_(a, b) a##b
+#define BATDECK_IO_X_(a, b) BATDECK_IO_CAT_(a, b)
+#define BATDECK_IO_(what, choice) BATDECK_IO_X_(BATDECK_IO_##what##_, choice)
+#define BATDECK_IO_VALID_(c) ((c) == 2 || (c) == 4 || (c) == 10 || (c) == 11)
+#if BATDECK_SENSOR_COUNT > 1 && (!BATDECK_IO_VALID_(BATDECK_INT1_S1_IO) || BATDECK_INT1_S1_IO == BATDECK_INT1_IO)
+#error "BatDeck: BATDECK_INT1_S1_IO must be 2, 4, 10 or 11 and differ from the other sensors' INT1"
+#endif
+#if BATDECK_SENSOR_COUNT > 2 && (!BATDECK_IO_VALID_(BATDECK_INT1_S2_IO) || BATDECK_INT1_S2_IO == BATDECK_INT1_IO || BATDECK_INT1_S2_IO == BATDECK_INT1_S1_IO)
+#error "BatDeck: BATDECK_INT1_S2_IO must be 2, 4, 10 or 11 and differ from the other sensors' INT1"
+#endif
+#if BATDECK_SENSOR_COUNT > 3 && (!BATDECK_IO_VALID_(BATDECK_INT1_S3_IO) || BATDECK_INT1_S3_IO == BATDECK_INT1_IO || BATDECK_INT1_S3_IO == BATDECK_INT1_S1_IO || BATDECK_INT1_S3_IO == BATDECK_INT1_S2_IO)
+#error "BatDeck: BATDECK_INT1_S3_IO must be 2, 4, 10 or 11 and differ from the other sensors' INT1"
+#endif
+
 /* Deck SPI clock: prescaler 8 of the 84 MHz APB2 clock (10.5 MHz; the firmware calls it
  * "12 MHz"). The ICU-30201 allows up to 13 MHz, SPI mode 3 (see README: DECK_SPI_MODE3). */
 #ifndef BATDECK_SPI_BAUDRATE

@@ -8,9 +8,13 @@
 ///  - their beams overlap: a ping of one reflects off an obstacle both beams see and reaches
 ///    the other as if it were its own echo (axes no farther apart than the beam width plus a guard for
 ///    the side lobes), or
-///  - one lies inside the other's beam (a direct path across the deck), and
-///  - their operating frequencies are closer than the receive band (sensors far apart in f_op
-///    do not demodulate each other's pings).
+///  - one lies inside the other's beam (a direct path across the deck), or
+///  - the horn's back lobe does not isolate them: an obstacle in the other's beam, behind this
+///    sensor, returns the other's ping into this sensor's back lobe; a close wall's echo is so
+///    strong that the back lobe must be `isolation_db` down for it to stay under the threshold
+///    (otherwise back-to-back sensors hear each other too),
+///  and their operating frequencies are closer than the receive band (sensors far apart in f_op
+///  do not demodulate each other's pings).
 /// Modes:
 ///  - groups:       firing groups by greedy colouring of that graph: sensors that hear each
 ///                  other never share a slot, the others fire together (fewer slots, every
@@ -63,6 +67,15 @@ struct ScheduleSettings {
     /// (90° with the defaults: sensors 90° apart still hear each other's reflections).
     float side_lobe_guard_deg = 35.0F;
     float receive_band_hz = 6000.0F;  ///< PMUT bandwidth: farther apart in f_op: deaf
+    /// The horn's front-to-back ratio: how much weaker a sensor receives from straight behind
+    /// than on its axis, dB (one way).
+    float back_lobe_db = 25.0F;
+    /// How far down a foreign echo must arrive for it never to cross the detection threshold:
+    /// a wall 0.3 m away on the other's axis echoes ~120,000 LSB (A_ref 36,000 at 1 m), the
+    /// threshold (6000) less the motor noise's peaks leaves ~2500: 20 log10(120000 / 2500)
+    /// = 34 dB. A back lobe at least this far down isolates back-to-back sensors; a stronger
+    /// one does not.
+    float isolation_db = 34.0F;
 };
 
 /// Why FiringSchedule::configure() refused.
@@ -70,7 +83,7 @@ enum class ScheduleStatus : std::uint8_t {
     ok,
     bad_count,     ///< 0 sensors or more than the array holds
     bad_mount,     ///< a yaw, position or f_op is not finite (or f_op not positive)
-    bad_settings,  ///< beam width or guard not finite, negative, or the width 0
+    bad_settings,  ///< beam width, guard, band or lobe levels not finite or negative, or the width 0
 };
 
 /// Text of a status, for messages.
@@ -81,7 +94,8 @@ enum class ScheduleStatus : std::uint8_t {
         case ScheduleStatus::bad_mount:
             return "mount yaw and position must be finite and f_op positive";
         case ScheduleStatus::bad_settings:
-            return "beam width must be positive and the guard and band finite and >= 0";
+            return "beam width must be positive and the guard, band, back lobe and isolation "
+                   "finite and >= 0";
     }
     return "unknown";
 }
@@ -135,7 +149,8 @@ public:
         if (count == 0 || count > N) { return ScheduleStatus::bad_count; }
         if (!(s.beam_width_deg > 0.0F && finite(s.beam_width_deg) &&
               s.side_lobe_guard_deg >= 0.0F && finite(s.side_lobe_guard_deg) &&
-              s.receive_band_hz >= 0.0F && finite(s.receive_band_hz))) {
+              s.receive_band_hz >= 0.0F && finite(s.receive_band_hz) && s.back_lobe_db >= 0.0F &&
+              finite(s.back_lobe_db) && s.isolation_db >= 0.0F && finite(s.isolation_db))) {
             return ScheduleStatus::bad_settings;
         }
         for (std::size_t i = 0; i < count; ++i) {
@@ -187,11 +202,14 @@ public:
     [[nodiscard]] constexpr std::size_t next_slot() const noexcept { return next_; }
 
 private:
-    // Overlapping beams, or one sensor inside the other's beam, at frequencies both receive.
+    // Overlapping beams, one sensor inside the other's beam, or a back lobe too strong to
+    // isolate them, at frequencies both receive.
     [[nodiscard]] static bool hear(const SensorMount& a, const SensorMount& b,
                                    const ScheduleSettings& s) noexcept {
         const float df = a.f_op_hz > b.f_op_hz ? a.f_op_hz - b.f_op_hz : b.f_op_hz - a.f_op_hz;
         if (df > s.receive_band_hz) { return false; }
+        // every direction off the axis receives at least as well as straight behind
+        if (s.back_lobe_db < s.isolation_db) { return true; }
         const float reach_deg = s.beam_width_deg + s.side_lobe_guard_deg;
         if (heading_difference_deg(a.yaw_deg, b.yaw_deg) <= reach_deg) { return true; }
         // direct path: the other sensor within half the reach of an axis

@@ -12,6 +12,8 @@ extern "C" {
 #include "app.h"
 #include "commander.h"
 #include "debug.h"
+#include "param.h"
+#include "range.h"
 #include "stabilizer_types.h"
 #include "task.h"
 #include "usec_time.h"
@@ -43,6 +45,25 @@ setpoint_t to_setpoint(const batdeck_cf::VelocityCommand& c) {
     return sp;
 }
 
+#if BATDECK_SPATIAL_APP
+// The Multi-ranger deck's driver (multiranger.c) publishes its ranges through the range API;
+// the deck's presence is its "deck.bcMultiranger" parameter. NOT YET VERIFIED ON HARDWARE.
+bool multiranger_present() {
+    if (!batdeck_cf::use_multiranger) { return false; }
+    const paramVarId_t id = paramGetVarId("deck", "bcMultiranger");
+    return PARAM_VARID_IS_VALID(id) && paramGetUint(id) != 0;
+}
+
+batdeck_cf::TofRanges read_multiranger() {
+    batdeck_cf::TofRanges r;
+    r.front_m = rangeGet(rangeFront);
+    r.back_m = rangeGet(rangeBack);
+    r.left_m = rangeGet(rangeLeft);
+    r.right_m = rangeGet(rangeRight);
+    return r;
+}
+#endif
+
 batdeck_cf::AppParams read_params() {
     const volatile batdeck_cf_param_t& p = batdeck_cf_param;  // written by the param task
     batdeck_cf::AppParams a;
@@ -59,15 +80,36 @@ void appMain() {
     // never runs global constructors.
     batdeck_cf::App& app = batdeck_cf::create_app(usecTimestamp());
     const batdeck::hal::MeasurementConfig config = batdeck_cf::paper_measurement();
+#if BATDECK_SPATIAL_APP
+    batdeck::hal::SensorMount mounts[batdeck_cf::sensor_count]{};
+    for (std::size_t k = 0; k < batdeck_cf::sensor_count; ++k) {
+        mounts[k] = batdeck_cf::deck_mount(k);
+    }
+    const bool multiranger = multiranger_present();
+    const batdeck::hal::PortStatus started = app.start(
+        mounts, batdeck_cf::sensor_count, multiranger, config, batdeck_cf_param.threshold);
+    DEBUG_PRINT("%u x ICU-30201 %s, %u slots, Multi-ranger %s, %u B static RAM\n",
+                static_cast<unsigned>(batdeck_cf::sensor_count), batdeck::hal::to_string(started),
+                static_cast<unsigned>(app.array().schedule().slot_count()),
+                multiranger ? "fused" : "not used",
+                static_cast<unsigned>(batdeck_cf::app_static_ram_bytes()));
+#else
     const batdeck::hal::StartResult started = app.start(config, batdeck_cf_param.threshold);
     DEBUG_PRINT("ICU-30201 %s, %u B static RAM\n", batdeck::hal::to_string(started),
                 static_cast<unsigned>(batdeck_cf::app_static_ram_bytes()));
+#endif
 
     const TickType_t period = M2T(config.period_ms);
     TickType_t last_wake = xTaskGetTickCount();
     std::uint16_t overruns = 0;
     while (true) {
+#if BATDECK_SPATIAL_APP
+        const batdeck_cf::TofRanges tof =
+            multiranger ? read_multiranger() : batdeck_cf::TofRanges{};
+        const auto out = app.tick(read_params(), multiranger ? &tof : nullptr);
+#else
         const batdeck_cf::AppOutput out = app.tick(read_params());
+#endif
         if (out.send) {
             setpoint_t sp = to_setpoint(out.command);
             commanderSetSetpoint(&sp, commander_priority);

@@ -40,9 +40,9 @@ constexpr std::uint8_t rx_gain_reduce = 0;  // full gain for the echoes
 constexpr std::uint8_t rx_atten = 0;
 constexpr std::uint8_t meas = CH_DEFAULT_MEAS_NUM;
 
-ch_dev_t* dev() noexcept { return batdeck_bsp_device(); }
-
 }  // namespace
+
+ch_dev_t* SoniclibBus::dev() const noexcept { return batdeck_bsp_device(sensor_); }
 
 bool SoniclibBus::open() noexcept { return batdeck_bsp_open() == 0; }
 
@@ -55,7 +55,7 @@ bool SoniclibBus::write_measurement(const IcuMeasurement& m) noexcept {
     config.mode = CH_MEAS_MODE_ACTIVE;
 
     unsigned err = ch_meas_init(d, meas, &config, nullptr);
-    err |= static_cast<unsigned>(batdeck_bsp_algo_configure(meas));
+    err |= static_cast<unsigned>(batdeck_bsp_algo_configure(sensor_, meas));
     err |= ch_meas_add_segment_tx(d, meas, m.tx_cycles, tx_pulse_width, tx_phase, 0);
     err |= ch_meas_add_segment_rx(d, meas, rx_low_gain_samples, rx_low_gain_reduce,
                                   rx_low_gain_atten, 0);
@@ -69,7 +69,7 @@ bool SoniclibBus::write_measurement(const IcuMeasurement& m) noexcept {
         err |= ch_meas_optimize(d, nullptr, nullptr);
     }
     err |= ch_meas_set_iq_output(d, meas, CH_OUTPUT_IQ);
-    err |= static_cast<unsigned>(batdeck_bsp_algo_apply());
+    err |= static_cast<unsigned>(batdeck_bsp_algo_apply(sensor_));
     err |= ch_set_interrupt_mode(d, CH_INTERRUPT_MODE_PULSE);  // INT1 pulses low: EXTI edge
     ch_set_trigger_type(d, CH_TRIGGER_TYPE_SW);                // trigger over SPI, INT1 stays in
     err |= ch_set_mode(d, CH_MODE_TRIGGERED_TX_RX);            // last: the sensor is live
@@ -79,13 +79,13 @@ bool SoniclibBus::write_measurement(const IcuMeasurement& m) noexcept {
 // ---- end of the part not yet verified on hardware ---------------------------------------------
 
 bool SoniclibBus::trigger() noexcept {
-    batdeck_bsp_clear_ready();
+    batdeck_bsp_clear_ready(sensor_);
     ch_trigger(dev());
     return true;
 }
 
 BusWait SoniclibBus::wait_data_ready(std::uint32_t timeout_ms) noexcept {
-    switch (batdeck_bsp_wait_ready(timeout_ms)) {
+    switch (batdeck_bsp_wait_ready(sensor_, timeout_ms)) {
         case 0: return BusWait::ready;
         case 1: return BusWait::timeout;
         default: return BusWait::error;

@@ -10,11 +10,19 @@
 #include "batdeck/core/iq_sample.hpp"
 #include "icu_port.hpp"
 
+extern "C" {
+typedef struct ch_dev_t ch_dev_t;  // SonicLib's device (soniclib.h)
+}
+
 namespace batdeck_cf {
 
 class SoniclibBus {
 public:
-    /// Board and sensor bring-up (icu_bsp.c: ch_group_init, ch_init, ch_group_start).
+    /// The bus of sensor `sensor` of the deck (SonicLib's dev_num, 0 .. BATDECK_SENSOR_COUNT-1).
+    explicit constexpr SoniclibBus(std::uint8_t sensor = 0) noexcept : sensor_(sensor) {}
+
+    /// Board and bring-up of every sensor of the deck, once (icu_bsp.c: ch_group_init, ch_init,
+    /// ch_group_start).
     bool open() noexcept;
     /// ch_meas_init, the segments, ch_meas_write_config, [ch_meas_optimize], triggered mode.
     bool write_measurement(const IcuMeasurement& m) noexcept;
@@ -28,6 +36,10 @@ public:
     std::uint32_t frequency_hz() noexcept;
     /// usecTimestamp.
     std::uint64_t now_us() noexcept;
+
+private:
+    ::ch_dev_t* dev() const noexcept;
+    std::uint8_t sensor_;
 };
 
 static_assert(IcuBus<SoniclibBus>);

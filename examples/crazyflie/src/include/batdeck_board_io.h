@@ -15,28 +15,31 @@
 extern "C" {
 #endif
 
-/* Chip select, INT1 (input, pull-up, EXTI routed but disabled), deck SPI, the data-ready
- * semaphore. Idempotent. */
+/* Chip selects, INT1 lines (input, pull-up, EXTI routed but disabled), deck SPI, the
+ * data-ready semaphore. Idempotent. `sensor` below is 0 .. BATDECK_SENSOR_COUNT - 1; a mask
+ * has bit k for sensor k. */
 void batdeck_board_init(void);
 
 /* Deck SPI, held from begin to end (spiBeginTransaction at the BatDeck's clock). */
 void batdeck_board_spi_begin(void);
 void batdeck_board_spi_end(void);
-/* Chip select: true drives it low. */
-void batdeck_board_cs(bool selected);
+/* A sensor's chip select: true drives it low. */
+void batdeck_board_cs(uint8_t sensor, bool selected);
 /* Full-duplex transfers in DMA chunks; 0 = ok. */
 int batdeck_board_spi_write(const uint8_t *data, uint16_t num_bytes);
 int batdeck_board_spi_read(uint8_t *data, uint16_t num_bytes);
 
-/* INT1 as an output (SonicLib drives it for hardware triggers and calibration) or an input. */
-void batdeck_board_int1_output(bool output);
-void batdeck_board_int1_write(bool high);
-/* The falling-edge interrupt on INT1. */
-void batdeck_board_int1_irq(bool enable);
-/* Forgets INT1 edges seen so far. */
-void batdeck_board_int1_clear(void);
-/* Waits for an INT1 edge; false after timeout_ms without one. */
-bool batdeck_board_int1_wait(uint32_t timeout_ms);
+/* A sensor's INT1 as an output (SonicLib drives it for hardware triggers and calibration) or
+ * an input. */
+void batdeck_board_int1_output(uint8_t sensor, bool output);
+void batdeck_board_int1_write(uint8_t sensor, bool high);
+/* The falling-edge interrupt on a sensor's INT1. */
+void batdeck_board_int1_irq(uint8_t sensor, bool enable);
+/* Forgets the INT1 edges seen so far of the sensors in `mask`. */
+void batdeck_board_int1_clear(uint32_t mask);
+/* Waits for an INT1 edge of a sensor in `mask`; returns (and forgets) the edges seen of
+ * `mask`, 0 after timeout_ms without one. */
+uint32_t batdeck_board_int1_wait(uint32_t mask, uint32_t timeout_ms);
 
 uint32_t batdeck_board_millis(void);
 void batdeck_board_delay_us(uint32_t us);

@@ -14,7 +14,10 @@
 #define INCLUDE_SHASTA_SUPPORT
 #endif
 
-#define CHIRP_MAX_NUM_SENSORS 1  /* one sensor on the deck */
+#ifndef BATDECK_SENSOR_COUNT
+#define BATDECK_SENSOR_COUNT 1
+#endif
+#define CHIRP_MAX_NUM_SENSORS BATDECK_SENSOR_COUNT /* 1..4 ICU-30201s on the deck */
 #define CHIRP_NUM_BUSES 1        /* the deck SPI */
 #define CHIRP_SENSOR_INT_PIN 1   /* data-ready on INT1 */
 #define CHIRP_SENSOR_TRIG_PIN 1  /* hardware trigger (if used) on INT1 */

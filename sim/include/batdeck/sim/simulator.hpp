@@ -3,9 +3,11 @@
 /// \file
 /// Host only: one random-exploration flight, as in the paper's "In-field OA Tests".
 ///
-/// Ultrasound: `hal::SensingLoop<SimPort, reference_pipeline, control::OaController>` (or
-/// `adaptive_pipeline` with Detector::adaptive), the code the Crazyflie runs, measures every
-/// 30 ms (33 Hz). Laser ToF: the same controller fed
+/// Ultrasound: the firmware's `hal::SensorArray` of one sensor with `reference_pipeline` (or
+/// `adaptive_pipeline` with Detector::adaptive) and `control::DirectionController`, which with
+/// one sensor gives the setpoints of `hal::SensingLoop` with `control::OaController`, the code the
+/// Crazyflie runs; it measures every 30 ms (33 Hz). `fly()` is `fly_setup()` (spatial.hpp) with
+/// that one sensor. Laser ToF: the same controller fed
 /// the VL53L1 model's distance at the same rate ("same avoidance algorithm"). Either way the
 /// setpoint of a measurement taken at t flies the drone from t + 30 ms (the paper's ~30 ms
 /// from the start of a measurement to the command), integrated in 5 ms steps with collision
@@ -278,202 +280,10 @@ namespace detail {
     return free;
 }
 
-template <class Pipeline>
-[[nodiscard]] FlightResult fly_with(const Scene& scene, const FlightOptions& opt,
-                                    const MeasurementSink& sink) {
-    FlightResult res;
-    res.sensor = opt.sensor;
-    res.detector = opt.detector;
-    res.seed = opt.seed;
-    Rng start_rng(mix_seed(opt.seed, 11));
-    Rng battery_rng(mix_seed(opt.seed, 12));
-    const Eigen::Vector3d start = opt.start ? *opt.start
-                                            : random_start(scene, scene.flight_height_m,
-                                                           opt.min_start_clearance_m, start_rng);
-    res.start = start;
-
-    DroneParams dp = opt.drone;
-    if (opt.sensor == SensorKind::tof) {
-        dp.deck_mass_g = 2.0;  // Multi-ranger deck with one VL53L1
-        dp.sensor_power_w = opt.tof.power_w;
-    }
-    const double usable = battery_rng.uniform(dp.usable_min, dp.usable_max);
-    const double budget_j = dp.battery_j() * usable;
-    res.endurance_s = budget_j / dp.power_w();
-
-    FlightModel drone(dp, scene.flight_height_m, Rng(mix_seed(opt.seed, 13)));
-    drone.place(start.head<2>(), start.z());
-    const double period_s = static_cast<double>(opt.measurement.period_ms) * 1e-3;
-
-    const Scene free_space = free_space_of(scene);
-    SimWorld world;
-    world.scene = &scene;
-    const auto sync_world = [&]() {
-        const DroneState& s = drone.state();
-        world.pose.position = s.position;
-        world.pose.yaw = s.yaw;
-        world.pose.pitch = opt.model_pitch ? s.pitch : 0.0;
-        world.pose.velocity = Eigen::Vector3d(s.velocity.x(), s.velocity.y(), 0.0);
-        world.time_s = s.time_s;
-    };
-    sync_world();
-
-    EchoModel model(opt.ultrasound, scene.air);
-    MotorNoise noise(opt.ultrasound.noise);
-    SimPort port(world, model, noise, mix_seed(opt.seed, 14));
-    Pipeline pipeline;
-    if constexpr (requires { pipeline.configure(opt.adaptive); }) {
-        if (pipeline.configure(opt.adaptive) != ConfigStatus::ok) {
-            res.cause = "invalid adaptive settings";
-            return res;
-        }
-    }
-    control::OaController controller(mix_seed(opt.seed, 15));
-    std::vector<IqSample> buffer(opt.measurement.samples);
-    hal::SensingLoop<SimPort, Pipeline> loop(port, pipeline, controller, buffer);
-    TofModel tof(opt.tof);
-    Rng tof_rng(mix_seed(opt.seed, 16));
-
-    if (opt.sensor == SensorKind::ultrasound) {
-        if (!loop.start(opt.measurement).ok()) {
-            res.cause = "sensor did not start";
-            return res;
-        }
-    }
-    const double truth_level =
-        opt.truth_level_lsb >= 0.0 ? opt.truth_level_lsb : 2.0 * opt.ultrasound.noise.mean_lsb;
-    const double noise_level = opt.ultrasound.noise.mean_lsb;
-    const std::size_t hover_n = opt.hover_count();
-
-    control::Setpoint active{};  // hovering until the first measurement's setpoint arrives
-    double next_path_t = 0.0;
-    const auto substeps = static_cast<int>(std::lround(period_s / opt.substep_s));
-    const double dt = period_s / substeps;
-    for (std::size_t m = 0;; ++m) {
-        const bool hover = m < hover_n;
-        const DroneState& s = drone.state();
-        // one measurement at the current pose
-        MeasurementRecord rec;
-        rec.t_s = s.time_s;
-        rec.hover = hover;
-        control::Setpoint sp{};
-        if (opt.sensor == SensorKind::ultrasound) {
-            world.scene = hover && opt.hover_view == HoverView::free_space ? &free_space : &scene;
-            // the start-up hover: measurements without the controller (the setpoint stays zero)
-            const hal::LoopStep step = hover ? loop.sense() : loop.step();
-            sp = step.setpoint;
-            rec.iq = port.frame();
-            rec.target = step.fresh() && step.detection.has_target();
-            rec.distance_m = step.detection.distance_m;
-            for (const Echo& e : port.echoes()) {
-                if (std::abs(e.amplitude) >= truth_level && e.distance_m < rec.truth_distance_m) {
-                    rec.truth_distance_m = e.distance_m;
-                    rec.truth_obstacle = e.obstacle;
-                }
-            }
-            if (!hover) {
-                // the truth: the nearest echo the scene really returned
-                DetectionTruth& t = res.truth;
-                const double truth = nearest_echo_m(port.echoes(), truth_level);
-                const double d = rec.target ? rec.distance_m : 0.0;
-                ++t.measurements;
-                if (!std::isfinite(truth)) {
-                    ++t.free;
-                    if (rec.target) { ++t.free_alarms; }
-                }
-                if (rec.target && d < truth - opt.truth_tolerance_m) { ++t.phantoms; }
-                // nothing at all there: not even an echo as strong as the floor's mean
-                if (rec.target &&
-                    d < nearest_echo_m(port.echoes(), noise_level) - opt.truth_tolerance_m) {
-                    ++t.noise_alarms;
-                }
-                if (rec.target && std::abs(d - truth) <= opt.truth_tolerance_m) {
-                    ++t.matched;
-                    t.abs_error_sum += std::abs(d - truth);
-                }
-                if (truth < opt.near_m) {
-                    ++t.near;
-                    if (!rec.target || d > truth + opt.truth_tolerance_m) { ++t.near_missed; }
-                }
-            }
-        } else if (!hover) {
-            const TofReading r = tof.measure(scene, world.pose, tof_rng);
-            const control::RangeMeasurement meas =
-                r.target ? control::RangeMeasurement::obstacle_at(static_cast<float>(r.distance_m))
-                         : control::RangeMeasurement::free_range();
-            sp = controller(meas, static_cast<float>(period_s));
-            rec.target = r.target;
-            rec.distance_m = r.distance_m;
-        }
-        rec.forward_mps = sp.forward_mps;
-        rec.yaw_rate_dps = sp.yaw_rate_dps;
-        if (hover) {
-            ++res.hover_measurements;
-        } else {
-            ++res.measurements;
-            if (rec.target) { ++res.detections; }
-        }
-        if (sink) { sink(rec); }
-        if (s.time_s >= next_path_t) {
-            PathPoint p;
-            p.t_s = s.time_s;
-            p.x = s.position.x();
-            p.y = s.position.y();
-            p.yaw = s.yaw;
-            if (rec.target) { p.detected_m = rec.distance_m; }
-            res.path.push_back(p);
-            next_path_t += opt.path_interval_s;
-        }
-
-        // the drone flies the previous setpoint until this one arrives
-        bool ended = false;
-        for (int k = 0; k < substeps; ++k) {
-            drone.advance(active, dt);
-            const DroneState& now = drone.state();
-            if (now.energy_j >= budget_j) {
-                res.cause = "battery";
-                ended = true;
-                break;
-            }
-            if (const auto hit = find_collision(scene, now.position, dp)) {
-                if (opt.stop_on_crash || hit->out_of_area) {
-                    res.crashed = true;
-                    res.cause = crash_cause(scene, *hit);
-                    res.category = crash_category(scene, *hit);
-                    res.material = scene.material_of(hit->obstacle).name;
-                    ended = true;
-                    break;
-                }
-                ++res.contacts;
-            }
-        }
-        active = sp;
-        sync_world();
-        if (ended || drone.state().time_s >= opt.max_time_s) { break; }
-    }
-    if (res.cause.empty()) { res.cause = "time limit"; }
-    const DroneState& s = drone.state();
-    res.time_s = s.time_s;
-    res.distance_m = s.distance_m;
-    PathPoint last;
-    last.t_s = s.time_s;
-    last.x = s.position.x();
-    last.y = s.position.y();
-    last.yaw = s.yaw;
-    res.path.push_back(last);
-    return res;
-}
-
 }  // namespace detail
 
-/// Flies one flight: the start-up hover (FlightOptions::hover_measurements), then random
-/// exploration until a crash, the battery or max_time_s ends it.
-[[nodiscard]] inline FlightResult fly(const Scene& scene, const FlightOptions& opt,
-                                      const MeasurementSink& sink = {}) {
-    if (opt.sensor == SensorKind::ultrasound && opt.detector == Detector::adaptive) {
-        return detail::fly_with<batdeck::adaptive_pipeline>(scene, opt, sink);
-    }
-    return detail::fly_with<batdeck::reference_pipeline>(scene, opt, sink);
-}
-
 }  // namespace batdeck::sim
+
+// fly(): the flight of one sensor is fly_setup() with that sensor (spatial.hpp, which needs
+// the types above).
+#include "batdeck/sim/spatial.hpp"

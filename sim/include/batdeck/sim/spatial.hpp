@@ -49,6 +49,7 @@
 #include "batdeck/sim/flight.hpp"
 #include "batdeck/sim/rng.hpp"
 #include "batdeck/sim/scene.hpp"
+#include "batdeck/sim/sim_port.hpp"
 #include "batdeck/sim/simulator.hpp"
 #include "batdeck/sim/tof_model.hpp"
 
@@ -237,26 +238,17 @@ struct CrosstalkTruth {
 
 /// One ultrasound sensor's port on the shared deck: the firmware's SensorArray triggers,
 /// listens and reads it.
-class DeckPort {
+class DeckPort : public RenderedPort {
 public:
     /// Sensor `index` of the deck in `world`, rendered by `model` with `noise`, with its own random
     /// stream.
     DeckPort(DeckWorld& world, std::size_t index, EchoModel& model, MotorNoise& noise,
              std::uint64_t seed)
-        : world_(&world), index_(index), model_(&model), noise_(&noise), rng_(seed) {}
+        : RenderedPort(model, noise, seed), world_(&world), index_(index) {}
 
     /// Accepts I/Q measurements the echo model can render (else bad_config).
     hal::PortStatus configure(const hal::MeasurementConfig& c) {
-        configured_ = false;
-        if (c.format != hal::SampleFormat::iq || c.samples == 0 ||
-            c.samples > hal::icu30201_max_samples || world_->scene == nullptr) {
-            return hal::PortStatus::bad_config;
-        }
-        model_->set_measurement(c.samples, c.odr, c.tx_cycles);
-        frame_.assign(c.samples, IqSample{0, 0});
-        configured_ = true;
-        triggered_ = false;
-        return hal::PortStatus::ok;
+        return configure_for(world_->scene, c);
     }
     /// Transmits now and measures.
     hal::PortStatus trigger() { return trigger_after(0); }
@@ -265,11 +257,6 @@ public:
     hal::PortStatus trigger_after(std::uint32_t delay_us) { return arm(delay_us, true); }
     /// Measures without transmitting, `delay_us` into the slot (a pitch-catch listener).
     hal::PortStatus listen_after(std::uint32_t delay_us) { return arm(delay_us, false); }
-
-    /// ok after a trigger or listen, else timeout.
-    [[nodiscard]] hal::PortStatus wait_ready(std::uint32_t /*timeout_ms*/) const {
-        return triggered_ ? hal::PortStatus::ok : hal::PortStatus::timeout;
-    }
 
     /// Renders the frame now: every ping of the slot has been registered by then.
     hal::ReadResult read(std::span<IqSample> out) {
@@ -291,40 +278,21 @@ public:
             }
         }
         if (foreign_.empty()) {
-            render(echoes_);
+            render(echoes_, transmitting_);
         } else {
             all_ = echoes_;
             all_.insert(all_.end(), foreign_.begin(), foreign_.end());
-            render(all_);
+            render(all_, transmitting_);
         }
-        const std::uint64_t stamp = us_of(t_s_);
-        if (out.size() != frame_.size()) {
-            return {hal::PortStatus::wrong_length, static_cast<std::uint16_t>(frame_.size()),
-                    stamp};
-        }
-        std::copy(frame_.begin(), frame_.end(), out.begin());
-        return {hal::PortStatus::ok, static_cast<std::uint16_t>(frame_.size()), stamp};
+        return copy_out(out, us_of(t_s_));
     }
 
-    /// The simulated sensor's calibrated operating frequency.
-    [[nodiscard]] float operating_frequency_hz() const {
-        return static_cast<float>(model_->sensor().f_op_hz);
-    }
     /// The world's time in microseconds.
     [[nodiscard]] std::uint64_t now_us() const { return us_of(world_->time_s); }
-
-    /// The latest frame.
-    [[nodiscard]] std::span<const IqSample> frame() const { return frame_; }
-    /// The sensor's own echoes in the latest frame (the truth, for scoring).
-    [[nodiscard]] const std::vector<Echo>& echoes() const { return echoes_; }
     /// Echoes of other sensors' pings in the latest frame (cross-talk).
     [[nodiscard]] const std::vector<Echo>& foreign() const { return foreign_; }
 
 private:
-    static std::uint64_t us_of(double t_s) {
-        const double us = std::round(t_s * 1e6);
-        return us > 0.0 ? static_cast<std::uint64_t>(us) : 0U;
-    }
     hal::PortStatus arm(std::uint32_t delay_us, bool transmit) {
         if (!configured_) { return hal::PortStatus::not_configured; }
         // a new slot: the previous slot's pings are gone (their echoes have died out)
@@ -336,28 +304,12 @@ private:
         triggered_ = true;
         return hal::PortStatus::ok;
     }
-    void render(const std::vector<Echo>& e) {
-        if (transmitting_) {
-            model_->render(e, frame_, *noise_, rng_);
-        } else {  // receive only: no transmit ringdown
-            model_->sensor_mut().transmit = false;
-            model_->render(e, frame_, *noise_, rng_);
-            model_->sensor_mut().transmit = true;
-        }
-    }
 
     DeckWorld* world_;
     std::size_t index_;
-    EchoModel* model_;
-    MotorNoise* noise_;
-    Rng rng_;
-    std::vector<IqSample> frame_;
-    std::vector<Echo> echoes_;
     std::vector<Echo> foreign_;
     std::vector<Echo> all_;
     double t_s_ = 0.0;
-    bool configured_ = false;
-    bool triggered_ = false;
     bool transmitting_ = true;
 };
 
@@ -693,10 +645,24 @@ template <class Pipeline>
 [[nodiscard]] inline SpatialResult fly_setup(const Scene& scene, const FlightOptions& opt,
                                              const SensorSetup& setup,
                                              const MeasurementSink& sink = {}) {
-    if (opt.detector == Detector::adaptive) {
+    if (opt.detector == Detector::adaptive && setup.count(SensorKind::ultrasound) > 0) {
         return detail::fly_setup_with<batdeck::adaptive_pipeline>(scene, opt, setup, sink);
     }
     return detail::fly_setup_with<batdeck::reference_pipeline>(scene, opt, setup, sink);
+}
+
+/// Flies one flight of the paper's one-sensor drone (FlightOptions::sensor at the deck's
+/// centre, looking forward): the start-up hover (FlightOptions::hover_measurements), then
+/// random exploration until a crash, the battery or max_time_s ends it. With one sensor the
+/// array has one slot, the picture one source, and the direction-aware controller is the
+/// paper's OaController, so this is the SensingLoop's flight (tests/sim/spatial_test.cpp).
+[[nodiscard]] inline FlightResult fly(const Scene& scene, const FlightOptions& opt,
+                                      const MeasurementSink& sink = {}) {
+    SensorSetup one;
+    one.name = opt.sensor == SensorKind::tof ? "tof-front" : "us-front";
+    one.mounts = {{opt.sensor, 0.0}};
+    one.deck_radius_m = 0.0;
+    return fly_setup(scene, opt, one, sink).flight;
 }
 
 }  // namespace batdeck::sim

@@ -86,6 +86,7 @@ uint8_t ch_group_start(ch_group_t *grp_ptr);
 uint8_t ch_sensor_is_connected(ch_dev_t *dev_ptr);
 void ch_io_int_callback_set(ch_group_t *grp_ptr, ch_io_int_callback_t callback_func_ptr);
 void ch_interrupt(ch_group_t *grp_ptr, uint8_t dev_num);
+uint8_t ch_get_dev_num(ch_dev_t *dev_ptr);
 
 uint8_t ch_meas_init(ch_dev_t *dev_ptr, uint8_t meas_num, const ch_meas_config_t *meas_config_ptr,
                      const void *thresh_ptr);
