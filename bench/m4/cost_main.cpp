@@ -80,6 +80,12 @@ enum Region : std::uint32_t {
     amplitude_pipeline_kernel,
     amplitude_pipeline_and_controller,
     amplitude_pipeline_portable,
+    spatial_reference_all,
+    spatial_reference_computed,
+    spatial_adaptive_startup,
+    spatial_adaptive_all,
+    spatial_fusion,
+    spatial_adaptive_computed,
     region_end
 };
 
@@ -120,6 +126,13 @@ constexpr const char* region_names[region_end] = {
     "pipeline: reference_pipeline::process (on-sensor amplitudes, uint16)",
     "pipeline + controller (reference, on-sensor amplitudes)",
     "pipeline: reference_pipeline::process_portable (on-sensor amplitudes, uint16)",
+    "spatial: 4 x reference_pipeline + 4 ToF + picture + DirectionController, all 4 in the period",
+    "spatial: the computed schedule (1 sensor per period) + 4 ToF + picture + controller",
+    "spatial: 4 x adaptive_pipeline + 4 ToF + picture + controller, start-up hover",
+    "spatial: 4 x adaptive_pipeline + 4 ToF + picture + DirectionController, all 4 in the period",
+    "spatial: fusion alone (4 + 4 picture updates, DirectionController)",
+    "spatial: the computed schedule with adaptive_pipeline (1 sensor per period) + 4 ToF + "
+    "picture + controller",
 };
 
 template <class F>
@@ -413,6 +426,199 @@ unsigned harsh_costs(std::uint32_t& worst_stack) {
     return mismatches;
 }
 
+// Issue 13: four ICU-30201s (SensorArray, one pipeline each, the cross-talk gates), the
+// Multi-ranger's four ToF ranges, the obstacle picture and the direction-aware controller in one
+// 30 ms period. `all_together` makes every sensor measure in the period: the worst case of any
+// schedule (on one f_op the computed schedule fires one sensor per period; measured too). The
+// port hands each sensor its frame of the period (a memcpy standing in for the SPI DMA).
+struct SpatialPort {
+    const IqSample* next = nullptr;
+    const std::uint64_t* clock = nullptr;
+    bool armed = false;
+
+    batdeck::hal::PortStatus configure(const batdeck::hal::MeasurementConfig&) {
+        return batdeck::hal::PortStatus::ok;
+    }
+    batdeck::hal::PortStatus trigger() { return trigger_after(0); }
+    batdeck::hal::PortStatus trigger_after(std::uint32_t) {
+        armed = true;
+        return batdeck::hal::PortStatus::ok;
+    }
+    batdeck::hal::PortStatus wait_ready(std::uint32_t) const {
+        return armed ? batdeck::hal::PortStatus::ok : batdeck::hal::PortStatus::timeout;
+    }
+    batdeck::hal::ReadResult read(std::span<IqSample> out) {
+        armed = false;
+        std::memcpy(out.data(), next, out.size() * sizeof(IqSample));
+        return {batdeck::hal::PortStatus::ok, static_cast<std::uint16_t>(out.size()), *clock};
+    }
+    float operating_frequency_hz() const { return 50000.0F; }
+    std::uint64_t now_us() const { return *clock; }
+};
+
+template <class Pipeline>
+struct SpatialDeck {
+    using Array = batdeck::hal::SensorArray<SpatialPort, Pipeline, 4>;
+    std::uint64_t clock = 1'000'000;
+    SpatialPort ports[4];
+    Pipeline pipelines[4];
+    alignas(4) std::array<IqSample, N> buffer{};  // the DMA target, shared by the sensors
+    alignas(4) std::array<IqSample, N> frames[4]{};
+    Array array;
+    batdeck::control::ObstaclePicture<8> picture;
+    batdeck::control::DirectionController controller{1};
+
+    SpatialDeck()
+        : array({&ports[0], &ports[1], &ports[2], &ports[3]},
+                {&pipelines[0], &pipelines[1], &pipelines[2], &pipelines[3]},
+                std::span<IqSample>(buffer)) {
+        for (std::size_t i = 0; i < 4; ++i) {
+            ports[i].next = frames[i].data();
+            ports[i].clock = &clock;
+        }
+    }
+    bool start(batdeck::hal::ScheduleMode mode) {
+        constexpr batdeck::hal::SensorMount x4[4] = {{0.0F, 0.02F, 0.0F, 50000.0F},
+                                                     {90.0F, 0.0F, 0.02F, 50000.0F},
+                                                     {180.0F, -0.02F, 0.0F, 50000.0F},
+                                                     {-90.0F, 0.0F, -0.02F, 50000.0F}};
+        batdeck::hal::ArraySettings a;
+        a.schedule.mode = mode;
+        if (array.start(x4, 4, batdeck::hal::MeasurementConfig{}, a) !=
+            batdeck::hal::PortStatus::ok) {
+            return false;
+        }
+        using K = batdeck::control::RangeSensorKind;
+        const batdeck::control::RangeSource src[8] = {
+            {0.0F, K::ultrasound, 0.16F},   {90.0F, K::ultrasound, 0.16F},
+            {180.0F, K::ultrasound, 0.16F}, {-90.0F, K::ultrasound, 0.16F},
+            {0.0F, K::tof, 0.07F},          {90.0F, K::tof, 0.07F},
+            {180.0F, K::tof, 0.07F},        {-90.0F, K::tof, 0.07F}};
+        return picture.configure(src, 8) == batdeck::control::PictureStatus::ok;
+    }
+    // the ToF ranges of the period: 0 = no return
+    void fuse(const batdeck::hal::ArrayStep<4>& st, const float (&tof_m)[4]) {
+        constexpr std::uint8_t own[4] = {0, 1, 2, 3};
+        constexpr std::uint8_t none[4] = {0xFF, 0xFF, 0xFF, 0xFF};
+        Array::publish(st, picture, own, none);
+        for (std::size_t k = 0; k < 4; ++k) {
+            picture.update(4 + k,
+                           tof_m[k] > 0.0F
+                               ? batdeck::control::RangeMeasurement::obstacle_at(tof_m[k])
+                               : batdeck::control::RangeMeasurement::free_range(),
+                           clock);
+        }
+        (void)controller(picture, clock, st.dt_s);
+    }
+    void period(const float (&tof_m)[4]) {
+        clock += 30'000;
+        fuse(array.step(), tof_m);
+    }
+};
+
+void tof_ranges(batdeck::control::Pcg32& rng, float (&tof_m)[4]) {
+    for (float& t : tof_m) {
+        const std::uint32_t r = rng() % 400U;
+        t = r < 40U ? 0.0F : 0.1F + 0.01F * static_cast<float>(r);
+    }
+}
+
+// 4 x reference over the realistic golden frames (sensor i of period p: frame 4 p + i).
+unsigned spatial_reference_costs() {
+    SpatialDeck<batdeck::reference_pipeline> all;
+    SpatialDeck<batdeck::reference_pipeline> computed;
+    if (!all.start(batdeck::hal::ScheduleMode::all_together) ||
+        !computed.start(batdeck::hal::ScheduleMode::groups) ||
+        all.array.schedule().slot_count() != 1 || computed.array.schedule().slot_count() != 4) {
+        Line().str("MISMATCH: the spatial deck did not start").print();
+        return 1;
+    }
+    std::uint32_t realistic[batdeck::golden::frame_count] = {};
+    std::uint32_t count = 0;
+    for (std::uint32_t k = 0; k < batdeck::golden::frame_count; ++k) {
+        const auto& in = batdeck::golden::inputs[k];
+        if (in.length == N &&
+            in.kind != static_cast<std::uint8_t>(batdeck::golden::FrameKind::special) &&
+            batdeck::golden::expected[k].detection.status == 0) {
+            realistic[count++] = k;
+        }
+    }
+    batdeck::control::Pcg32 rng{0x5A7ULL, 0x13ULL};
+    float tof_m[4] = {};
+    unsigned checks = 0;
+    for (std::uint32_t p = 0; p < 120; ++p) {
+        for (std::size_t i = 0; i < 4; ++i) {
+            const std::uint32_t k = realistic[(4 * p + i) % count];
+            std::memcpy(all.frames[i].data(), batdeck::golden::frames[k], sizeof all.frames[i]);
+            std::memcpy(computed.frames[i].data(), batdeck::golden::frames[k],
+                        sizeof computed.frames[i]);
+        }
+        tof_ranges(rng, tof_m);
+        if (p < 2) {  // the first frame of each sensor seeds its filter (measured above)
+            all.period(tof_m);
+            computed.period(tof_m);
+            continue;
+        }
+        measure(spatial_reference_all, [&] { all.period(tof_m); });
+        measure(spatial_reference_computed, [&] { computed.period(tof_m); });
+        // the fusion alone, on a copy of the step the array just made
+        all.clock += 30'000;
+        const batdeck::hal::ArrayStep<4> st = all.array.step();
+        measure(spatial_fusion, [&] { all.fuse(st, tof_m); });
+        checks += st.count == 4 ? 0U : 1U;
+    }
+    if (checks != 0) { Line().str("MISMATCH: a spatial period missed a sensor").print(); }
+    return checks;
+}
+
+// 4 x adaptive over the burst stream's world: a start-up hover of 64 periods, then 150.
+unsigned spatial_adaptive_costs() {
+    SpatialDeck<batdeck::adaptive_pipeline> deck;
+    SpatialDeck<batdeck::adaptive_pipeline> computed;
+    if (!deck.start(batdeck::hal::ScheduleMode::all_together) ||
+        !computed.start(batdeck::hal::ScheduleMode::groups)) {
+        Line().str("MISMATCH: the adaptive spatial deck did not start").print();
+        return 1;
+    }
+    batdeck::golden::AdaptiveWorld world{0x5A7A1ULL};
+    batdeck::control::Pcg32 rng{0x5A7A1ULL, 0x17ULL};
+    const auto below = [&](std::uint32_t n) { return rng() % n; };
+    float tof_m[4] = {};
+    // 64 hover periods: 16 frames of each sensor under the computed schedule, more than the
+    // detector's calibration needs
+    for (std::uint32_t p = 0; p < 64 + 150; ++p) {
+        const bool hover = p < 64;
+        for (std::size_t i = 0; i < 4; ++i) {
+            world(deck.frames[i], batdeck::golden::random_scene(below, !hover));
+            computed.frames[i] = deck.frames[i];
+        }
+        tof_ranges(rng, tof_m);
+        if (p == 0) {
+            deck.period(tof_m);
+            continue;
+        }
+        measure(hover ? spatial_adaptive_startup : spatial_adaptive_all,
+                [&] { deck.period(tof_m); });
+        if (hover) {
+            computed.period(tof_m);  // each sensor sees every fourth hover frame
+        } else {
+            measure(spatial_adaptive_computed, [&] { computed.period(tof_m); });
+        }
+    }
+    return 0;
+}
+
+using SpatialReferenceDeck = SpatialDeck<batdeck::reference_pipeline>;
+using SpatialAdaptiveDeck = SpatialDeck<batdeck::adaptive_pipeline>;
+// the state of the multi-sensor loop: array (schedule, gates), pipelines, picture, controller
+// and the shared frame buffer (the test frames and the ports are the harness's)
+template <class Deck>
+constexpr std::uint32_t spatial_state_bytes() {
+    return static_cast<std::uint32_t>(sizeof(typename Deck::Array) + sizeof(Deck::pipelines) +
+                                      sizeof(Deck::picture) + sizeof(Deck::controller) +
+                                      sizeof(Deck::buffer));
+}
+
 }  // namespace
 
 extern "C" int batdeck_image_main() {
@@ -423,6 +629,11 @@ extern "C" int batdeck_image_main() {
     Line().str("sizeof reference_pipeline ").u32(sizeof(batdeck::reference_pipeline)).print();
     Line().str("sizeof OaController ").u32(sizeof(batdeck::control::OaController)).print();
     Line().str("sizeof adaptive_pipeline ").u32(sizeof(batdeck::adaptive_pipeline)).print();
+    Line()
+        .str("sizeof spatial_reference ")
+        .u32(spatial_state_bytes<SpatialReferenceDeck>())
+        .print();
+    Line().str("sizeof spatial_adaptive ").u32(spatial_state_bytes<SpatialAdaptiveDeck>()).print();
 
     State st;  // constructed here: firmware runs no global constructors
     unsigned mismatches = 0;
@@ -529,6 +740,8 @@ extern "C" int batdeck_image_main() {
     std::uint32_t adaptive_stack = 0;
     mismatches += adaptive_costs(adaptive_stack);
     mismatches += harsh_costs(adaptive_stack);
+    mismatches += spatial_reference_costs();
+    mismatches += spatial_adaptive_costs();
     Line().str("stack adaptive+controller ").u32(adaptive_stack).print();
     Line().str(mismatches == 0 ? "PASS" : "FAIL").print();
     return mismatches == 0 ? 0 : 1;

@@ -310,6 +310,18 @@ def main():
                       ", ".join(f"frame {k} {n:,}" for n, k, rid in top) +
                       f"; {len(over6k)} of {len(burst)} frames above 6,000.")
 
+    spatial = sorted(rid for name, rid in by_name.items() if name.startswith("spatial:"))
+    if spatial:
+        md.append("")
+        md.append("Spatial perception (issue 13): four ICU-30201s in a SensorArray (one pipeline and "
+                  "cross-talk gate each), the Multi-ranger's four ToF ranges, the obstacle picture and "
+                  "the direction-aware controller; one row per 30 ms period (not per frame). State: "
+                  f"{facts.get('sizeof spatial_reference', 0):,} B with reference pipelines, "
+                  f"{facts.get('sizeof spatial_adaptive', 0):,} B with adaptive ones (array, four "
+                  "pipelines, picture, controller, the shared 1,360 B frame buffer).")
+        md.append("")
+        table(spatial)
+
     text_full, ram_full, _ = section_sizes(args.size, args.footprint)
     text_base, ram_base, _ = section_sizes(args.size, args.footprint_base)
     text_adaptive, ram_adaptive, _ = section_sizes(args.size, args.footprint_adaptive)
@@ -318,6 +330,8 @@ def main():
         "state reference": facts.get("sizeof reference_pipeline", 0),
         "flash adaptive": text_adaptive - text_base,
         "state adaptive": facts.get("sizeof adaptive_pipeline", 0),
+        "state spatial reference": facts.get("sizeof spatial_reference", 0),
+        "state spatial adaptive": facts.get("sizeof spatial_adaptive", 0),
     }
     ctrl = facts.get("sizeof OaController", 0)
     md.append("")
