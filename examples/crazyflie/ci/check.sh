@@ -181,6 +181,21 @@ if command -v make >/dev/null; then
             exit 1
         }
     done
+    for n in 2 3 4; do
+        "${prefix}gcc" -E -DBATDECK_SENSOR_COUNT=$n "$app/src/batdeck_board.h" >/dev/null || {
+            echo "error: BATDECK_SENSOR_COUNT=$n: the default pins are refused" >&2
+            exit 1
+        }
+    done
+    if "${prefix}gcc" -E -DBATDECK_SENSOR_COUNT=2 -DBATDECK_INT1_S1_IO=2 \
+        "$app/src/batdeck_board.h" >/dev/null 2>&1; then
+        echo "error: two sensors on one INT1 line (EXTI line 5) were accepted" >&2
+        exit 1
+    fi
+    if "${prefix}gcc" -E -DBATDECK_SENSOR_COUNT=5 "$app/src/batdeck_board.h" >/dev/null 2>&1; then
+        echo "error: five sensors were accepted" >&2
+        exit 1
+    fi
     if "${prefix}gcc" -E -DBATDECK_INT1_IO=3 "$app/src/batdeck_board.h" >/dev/null 2>&1; then
         echo "error: INT1 on IO3 (EXTI line 4, the syslink flow-control pin's) was accepted" >&2
         exit 1

@@ -25,6 +25,19 @@
 #ifndef BATDECK_MULTIRANGER
 #define BATDECK_MULTIRANGER 0
 #endif
+// where sensor k looks, degrees (unset: the defaults of deck_mount)
+#ifndef BATDECK_S0_YAW_DEG
+#define BATDECK_S0_YAW_DEG -1000.0F
+#endif
+#ifndef BATDECK_S1_YAW_DEG
+#define BATDECK_S1_YAW_DEG -1000.0F
+#endif
+#ifndef BATDECK_S2_YAW_DEG
+#define BATDECK_S2_YAW_DEG -1000.0F
+#endif
+#ifndef BATDECK_S3_YAW_DEG
+#define BATDECK_S3_YAW_DEG -1000.0F
+#endif
 #if BATDECK_SENSOR_COUNT > 1 || BATDECK_MULTIRANGER
 #define BATDECK_SPATIAL_APP 1
 #else
@@ -49,19 +62,9 @@ inline constexpr bool use_multiranger = BATDECK_MULTIRANGER != 0;
                                       {30.0F, -30.0F, 0.0F, 0.0F},
                                       {0.0F, 90.0F, -90.0F, 0.0F},
                                       {0.0F, 90.0F, 180.0F, -90.0F}};
-    float yaw = defaults[sensor_count - 1][k];
-#ifdef BATDECK_S0_YAW_DEG
-    if (k == 0) { yaw = BATDECK_S0_YAW_DEG; }
-#endif
-#ifdef BATDECK_S1_YAW_DEG
-    if (k == 1) { yaw = BATDECK_S1_YAW_DEG; }
-#endif
-#ifdef BATDECK_S2_YAW_DEG
-    if (k == 2) { yaw = BATDECK_S2_YAW_DEG; }
-#endif
-#ifdef BATDECK_S3_YAW_DEG
-    if (k == 3) { yaw = BATDECK_S3_YAW_DEG; }
-#endif
+    const float overrides[4] = {BATDECK_S0_YAW_DEG, BATDECK_S1_YAW_DEG, BATDECK_S2_YAW_DEG,
+                                BATDECK_S3_YAW_DEG};
+    const float yaw = overrides[k] > -1000.0F ? overrides[k] : defaults[sensor_count - 1][k];
     const float a = yaw * 0.0174532925F;
     return batdeck::hal::SensorMount{yaw, 0.02F * std::cos(a), 0.02F * std::sin(a), 50000.0F};
 }

@@ -22,6 +22,7 @@
 
 #include "batdeck/control/setpoint.hpp"
 #include "batdeck/core/units.hpp"
+#include "batdeck_cf_shared.h"
 #include "velocity_command.hpp"
 
 namespace batdeck_cf {
@@ -62,6 +63,25 @@ struct RulesOutput {
     return dt > 0.0F && dt < 0.1F ? dt : (dt >= 0.1F ? 0.1F : 0.0F);
 }
 
+/// Copies the rules' verdict into an app's output (its command, send, relax_priority, state).
+template <class Output>
+constexpr void take(Output& out, const RulesOutput& r) noexcept {
+    out.command = r.command;
+    out.send = r.send;
+    out.relax_priority = r.relax_priority;
+    out.state = r.state;
+}
+
+/// The commanded motion of an app's latest output for the LOG group (zero when nothing was
+/// sent).
+template <class Output>
+void log_command(batdeck_cf_log_t& log, const Output& last, FlightState state) noexcept {
+    log.state = static_cast<std::uint8_t>(state);
+    log.v_mps = last.send ? last.command.vx_mps : 0.0F;
+    log.yaw_dps = last.send ? last.command.yaw_rate_dps : 0.0F;
+    log.z_m = last.send ? last.command.z_m : 0.0F;
+}
+
 class FlightRules {
 public:
     explicit constexpr FlightRules(const AppSettings& settings = {}) noexcept
@@ -86,19 +106,13 @@ public:
                 }
                 break;
             case FlightState::takeoff:
-                if (!p.enable || sensor_lost) {
-                    locked_ = sensor_lost;
-                    state_ = FlightState::landing;
-                    landing(out, dt);
-                } else {
-                    takeoff(out, target_z, dt);
-                }
-                break;
             case FlightState::flying:
                 if (!p.enable || sensor_lost) {
                     locked_ = sensor_lost;
                     state_ = FlightState::landing;
                     landing(out, dt);
+                } else if (state_ == FlightState::takeoff) {
+                    takeoff(out, target_z, dt);
                 } else {
                     z_m_ = ramp(z_m_, target_z, settings_.climb_mps * dt);
                     out.command = to_velocity_command(sp, z_m_, settings_.limits);

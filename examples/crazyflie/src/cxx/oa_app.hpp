@@ -90,10 +90,7 @@ public:
         since_start_s_ += dt;
         const RulesOutput r = rules_(out.step.fresh(), out.step.setpoint, dt, p);
         if (r.flight_started) { reset_controller(); }
-        out.command = r.command;
-        out.send = r.send;
-        out.relax_priority = r.relax_priority;
-        out.state = r.state;
+        take(out, r);
         last_ = out;
         return out;
     }
@@ -108,10 +105,7 @@ public:
         log.frame = static_cast<std::uint8_t>(d.status);
         log.port = static_cast<std::uint8_t>(last_.step.port);
         log.mode = static_cast<std::uint8_t>(last_.step.mode);
-        log.state = static_cast<std::uint8_t>(rules_.state());
-        log.v_mps = last_.send ? last_.command.vx_mps : 0.0F;
-        log.yaw_dps = last_.send ? last_.command.yaw_rate_dps : 0.0F;
-        log.z_m = last_.send ? last_.command.z_m : 0.0F;
+        log_command(log, last_, rules_.state());
     }
 
     [[nodiscard]] FlightState state() const noexcept { return rules_.state(); }

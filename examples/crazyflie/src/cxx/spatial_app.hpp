@@ -148,10 +148,7 @@ public:
             ++flights_;
             controller_.reset(seed_ + flights_);
         }
-        out.command = r.command;
-        out.send = r.send;
-        out.relax_priority = r.relax_priority;
-        out.state = r.state;
+        take(out, r);
         last_ = out;
         return out;
     }
@@ -172,10 +169,7 @@ public:
         log.port = first != nullptr ? static_cast<std::uint8_t>(first->port)
                                     : static_cast<std::uint8_t>(status_);
         log.mode = static_cast<std::uint8_t>(controller_.mode());
-        log.state = static_cast<std::uint8_t>(rules_.state());
-        log.v_mps = last_.send ? last_.command.vx_mps : 0.0F;
-        log.yaw_dps = last_.send ? last_.command.yaw_rate_dps : 0.0F;
-        log.z_m = last_.send ? last_.command.z_m : 0.0F;
+        log_command(log, last_, rules_.state());
     }
 
     [[nodiscard]] FlightState state() const noexcept { return rules_.state(); }
