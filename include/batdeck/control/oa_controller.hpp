@@ -27,6 +27,8 @@
 
 namespace batdeck::control {
 
+/// The controller's distance bands, speed limits and timing (defaults: the paper's values).
+/// configure() validates them.
 struct OaControllerSettings {
     float stop_distance_m = 0.40F;        ///< below: no forward motion, full-rate turn
     float turn_distance_m = 0.80F;        ///< below: turning, faster the closer
@@ -38,6 +40,8 @@ struct OaControllerSettings {
     float exploration_period_s = 10.0F;   ///< turn direction redrawn at these ticks
     float data_timeout_s = 0.100F;        ///< no fresh data for longer: hover (v = 0, yaw = 0)
 
+    /// ok, or the first group that is not finite and positive or out of order:
+    /// bad_distance_band (stop < turn <= free range), bad_speed_limit, bad_timing.
     [[nodiscard]] constexpr ConfigStatus validate() const noexcept {
         const auto positive = [](float x) { return x > 0.0F && x < 1.0e30F; };  // NaN fails
         if (!(positive(stop_distance_m) && positive(turn_distance_m) && positive(free_range_m)) ||
@@ -65,6 +69,7 @@ enum class OaMode : std::uint8_t {
     bad_time_step,  ///< dt was NaN, infinite or negative: hovering, clock not advanced
 };
 
+/// The mode's name (a static string), for logs.
 [[nodiscard]] constexpr const char* to_string(OaMode m) noexcept {
     switch (m) {
         case OaMode::cruising: return "cruising";
@@ -77,8 +82,12 @@ enum class OaMode : std::uint8_t {
     return "unknown";
 }
 
+/// The obstacle-avoidance controller: one call per measurement period turns a
+/// RangeMeasurement and the time step into a velocity Setpoint (see the file's rules).
+/// constexpr-constructible, so a controller at namespace scope can be `constinit`.
 class OaController {
 public:
+    /// Default settings; `seed` seeds the exploration sign's random draws.
     constexpr explicit OaController(std::uint64_t seed = 1) noexcept
         : explore_(seed, OaControllerSettings{}.exploration_period_s) {
         apply(OaControllerSettings{});
@@ -104,6 +113,7 @@ public:
     constexpr void prefer_turn(int sign) noexcept {
         preferred_sign_ = static_cast<std::int8_t>(sign > 0 ? 1 : (sign < 0 ? -1 : 0));
     }
+    /// The preferred turn direction: +1, -1, or 0 (none, the exploration sign decides).
     [[nodiscard]] constexpr int preferred_turn() const noexcept { return preferred_sign_; }
 
     /// Applies new settings; on error keeps the previous ones and says why.
@@ -112,6 +122,7 @@ public:
         if (status == ConfigStatus::ok) { apply(s); }
         return status;
     }
+    /// The settings in use.
     [[nodiscard]] constexpr const OaControllerSettings& settings() const noexcept { return s_; }
 
     /// One control step: `m` is this period's measurement, `dt_s` the time since the
@@ -191,12 +202,17 @@ public:
         return (*this)(RangeMeasurement::from(d), dt_s);
     }
 
+    /// What the latest step did (failsafe before the first step).
     [[nodiscard]] constexpr OaMode mode() const noexcept { return mode_; }
+    /// The exploration sign drawn at the latest tick: +1 or -1.
     [[nodiscard]] constexpr int yaw_sign() const noexcept { return explore_.sign(); }
+    /// Seconds of valid time steps since construction or reset().
     [[nodiscard]] constexpr float elapsed_s() const noexcept { return elapsed_s_; }
+    /// Seconds since the latest fresh measurement (0 while data is fresh).
     [[nodiscard]] constexpr float data_age_s() const noexcept { return data_age_s_; }
     /// Latest trusted distance (free range when nothing was detected).
     [[nodiscard]] constexpr float distance_m() const noexcept { return distance_m_; }
+    /// The setpoint of the latest step, without stepping.
     [[nodiscard]] constexpr Setpoint last() const noexcept { return output(); }
 
     /// One sensing loop steps this controller: stepped by two, it would advance twice per
@@ -207,9 +223,11 @@ public:
         owner_ = loop;
         return true;
     }
+    /// Lets another loop claim it; a no-op unless `loop` holds the claim.
     constexpr void release(const void* loop) noexcept {
         if (owner_ == loop) { owner_ = nullptr; }
     }
+    /// A loop holds the claim.
     [[nodiscard]] constexpr bool claimed() const noexcept { return owner_ != nullptr; }
 
 private:

@@ -17,6 +17,7 @@ namespace batdeck {
 /// Magnitude in half-LSB steps: value = raw / 2 sensor LSB.
 using Mag16 = std::uint16_t;
 
+/// Largest raw Mag16 value (65535 half-LSB steps = 32767.5 LSB).
 inline constexpr std::uint32_t mag16_max = 0xFFFFU;
 /// Largest magnitude a Mag16 holds, in LSB.
 inline constexpr float mag16_full_scale = 32767.5F;
@@ -35,6 +36,7 @@ inline constexpr float mag16_full_scale = 32767.5F;
     return lsb >= 32768U ? static_cast<Mag16>(mag16_max) : static_cast<Mag16>(lsb * 2U);
 }
 
+/// Mag16 -> LSB float (exact: raw / 2).
 [[nodiscard]] constexpr float from_mag16(Mag16 m) noexcept { return static_cast<float>(m) * 0.5F; }
 
 namespace detail {
@@ -59,6 +61,7 @@ namespace detail {
 /// the result is exact; the test suite checks every d in range.
 class RoundDivider {
 public:
+    /// `k` is 1..1024 and odd or a power of two (the divisors the rounding is exact for).
     [[nodiscard]] static constexpr bool supports(std::uint32_t k) noexcept {
         return k >= 1 && k <= 1024U && (detail::is_power_of_two(k) || (k % 2U) == 1U);
     }
@@ -68,6 +71,7 @@ public:
           shift_(detail::is_power_of_two(divisor_) ? detail::log2_exact(divisor_) : 0U),
           multiplier_(((std::int64_t{1} << 32) + divisor_ / 2) / divisor_) {}
 
+    /// round(d / divisor()), halves up; exact for |d| <= 2^17.
     [[nodiscard]] constexpr std::int32_t operator()(std::int32_t d) const noexcept {
         if (divisor_ == 1U) { return d; }
         if (detail::is_power_of_two(divisor_)) {
@@ -76,6 +80,7 @@ public:
         return static_cast<std::int32_t>(
             (std::int64_t{d} * multiplier_ + (std::int64_t{1} << 31)) >> 32);
     }
+    /// The divisor K (1 when the constructor got an unsupported one).
     [[nodiscard]] constexpr std::uint32_t divisor() const noexcept { return divisor_; }
 
 private:
@@ -84,6 +89,8 @@ private:
     std::int64_t multiplier_;
 };
 
+/// round(d / K), halves up, for |d| <= 2^17, as RoundDivider does, for a compile-time K: an
+/// unsupported K (even and not a power of two, 0, or above 1024) fails to compile.
 template <std::uint32_t K>
 [[nodiscard]] constexpr std::int32_t round_div(std::int32_t d) noexcept {
     static_assert(K >= 1, "divisor must be at least 1");
@@ -107,6 +114,7 @@ template <std::uint32_t K>
 /// ceil(2^38 / K) and shift; exact because K * 2^26 <= 2^38 (Granlund-Montgomery).
 class UnsignedRoundDivider {
 public:
+    /// `k` is 1..4096.
     [[nodiscard]] static constexpr bool supports(std::uint32_t k) noexcept {
         return k >= 1 && k <= 4096U;
     }
@@ -115,6 +123,7 @@ public:
         : divisor_((BATDECK_ASSERT(supports(k)), supports(k) ? k : 1U)),
           multiplier_(((std::uint64_t{1} << 38) + divisor_ - 1) / divisor_) {}
 
+    /// round(n / K), halves up; exact for n < 2^26.
     [[nodiscard]] constexpr std::uint32_t operator()(std::uint32_t n) const noexcept {
         if (divisor_ == 1U) { return n; }
         return static_cast<std::uint32_t>(((std::uint64_t{n} + divisor_ / 2U) * multiplier_) >> 38);
@@ -125,8 +134,11 @@ private:
     std::uint64_t multiplier_;
 };
 
+/// round(n / K), halves up, for n < 2^26 and a compile-time K in 1..4096 (else it fails to
+/// compile).
 template <std::uint32_t K>
 [[nodiscard]] constexpr std::uint32_t round_div_unsigned(std::uint32_t n) noexcept {
+
     static_assert(K >= 1 && K <= 4096U, "divisor out of range for exact rounding");
     constexpr UnsignedRoundDivider divider(K);
     return divider(n);

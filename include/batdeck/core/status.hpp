@@ -18,6 +18,7 @@ enum class [[nodiscard]] FrameStatus : std::uint8_t{
     missing,       ///< no frame at all: the sensor port reported an error
 };
 
+/// The verdict in words (a static string), for logs.
 [[nodiscard]] constexpr const char* to_string(FrameStatus s) noexcept {
     switch (s) {
         case FrameStatus::ok: return "ok";
@@ -44,7 +45,9 @@ enum class [[nodiscard]] ConfigStatus : std::uint8_t{
     bad_timing,               ///< periods or timeouts not finite or not positive
 };
 
+/// The cause with the valid range, in words (a static string).
 [[nodiscard]] constexpr const char* to_string(ConfigStatus s) noexcept {
+
     switch (s) {
         case ConfigStatus::ok: return "ok";
         case ConfigStatus::bad_operating_frequency:

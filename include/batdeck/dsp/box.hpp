@@ -73,6 +73,7 @@ public:
 template <std::size_t Kf>
 class FastTimeBox<Mag16, Kf> : public detail::BoxRing<Mag16, std::uint32_t, Kf> {
 public:
+    /// Pushes the next sample; returns the mean of the latest K_f (zeros before the frame).
     [[nodiscard]] constexpr Mag16 operator()(Mag16 x) noexcept {
         return static_cast<Mag16>(
             round_div_unsigned<static_cast<std::uint32_t>(Kf)>(this->push(x)));
@@ -91,7 +92,9 @@ class FastTimeBox<float, Kf> : public detail::BoxRing<float, float, Kf> {
     using detail::BoxRing<float, float, Kf>::sum_;
 
 public:
+    /// Pushes the next sample; returns the mean of the latest K_f (zeros before the frame).
     [[nodiscard]] constexpr float operator()(float x) noexcept {
+
         (void)this->push(x);
         if (pos_ == 0) {  // resynchronise: no drift carried from one ring turn to the next
             float exact = 0.0F;

@@ -84,12 +84,14 @@ class SlowTimeEma<Mag16, N, Ks> : public detail::EmaState<Mag16, N> {
     using detail::EmaState<Mag16, N>::state_;
 
 public:
-    static constexpr std::size_t smoothing = Ks;
+    static constexpr std::size_t smoothing = Ks;  ///< K_s
 
     /// Feed sample i of the current frame; returns the filtered value.
     [[nodiscard]] constexpr Mag16 operator()(std::size_t i, Mag16 x) noexcept {
         return this->seeded_ ? update(i, x) : this->seed(i, x);
     }
+    /// One EMA step for sample i of a seeded filter (operator() after the first frame);
+    /// returns the filtered value.
     // Always inlined: a few instructions, called per sample (out of line at -Os when several
     // loops use them).
     [[gnu::always_inline]] constexpr Mag16 update(std::size_t i, Mag16 x) noexcept {
@@ -108,12 +110,15 @@ class SlowTimeEma<float, N, Ks> : public detail::EmaState<float, N> {
     using detail::EmaState<float, N>::state_;
 
 public:
-    static constexpr std::size_t smoothing = Ks;
+    static constexpr std::size_t smoothing = Ks;  ///< K_s
 
+    /// Feed sample i of the current frame; returns the filtered value.
     [[nodiscard]] float operator()(std::size_t i, float x) noexcept {
         return this->seeded_ ? update(i, x) : this->seed(i, x);
     }
+    /// One EMA step for sample i of a seeded filter; returns the filtered value.
     float update(std::size_t i, float x) noexcept {
+
         if constexpr (Ks == 1) {
             return state_[i] = x;
         } else {

@@ -22,7 +22,7 @@ inline constexpr std::size_t no_crossing = static_cast<std::size_t>(-1);
 /// float LSB), and so is the threshold.
 template <class T>
 struct FirstPeakRanger {
-    T threshold{};
+    T threshold{};  ///< in the value type's unit (Mag16: half-LSB steps)
 
     /// Whether a filtered value is a detection: strictly above the threshold. The pipelines
     /// ask this while they filter (one pass over the frame), the scan below after it.

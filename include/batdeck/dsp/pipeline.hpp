@@ -56,12 +56,12 @@ class EchoPipeline {
                   "EchoPipeline: Magnitude must be callable with an IqSample");
 
 public:
-    using value_type = Value;
-    using magnitude_type = Magnitude;
-    static constexpr std::size_t samples = N;
-    static constexpr std::size_t ringdown = R;
-    static constexpr std::size_t slow_time_length = Ks;
-    static constexpr std::size_t fast_time_length = Kf;
+    using value_type = Value;                            ///< the filters' number type
+    using magnitude_type = Magnitude;                    ///< the I/Q -> magnitude stage
+    static constexpr std::size_t samples = N;            ///< samples per frame
+    static constexpr std::size_t ringdown = R;           ///< ringdown mask, samples
+    static constexpr std::size_t slow_time_length = Ks;  ///< K_s (1 = off)
+    static constexpr std::size_t fast_time_length = Kf;  ///< K_f (1 = off)
     /// Samples after the mask: the ones with filter state.
     static constexpr std::size_t tracked = N - R;
     /// First sample whose magnitude is computed (the box needs K_f - 1 samples of history).
@@ -73,8 +73,11 @@ public:
     /// global constructors).
     constexpr EchoPipeline() noexcept : ranger_{threshold_as<Value>(settings_.threshold)} {}
 
+    /// N: process() accepts frames of exactly this many samples.
     [[nodiscard]] static constexpr std::size_t sample_count() noexcept { return N; }
+    /// R, samples.
     [[nodiscard]] static constexpr std::size_t ringdown_samples() noexcept { return R; }
+    /// The template arguments as a PipelineShape (what the host's runtime pipeline takes).
     [[nodiscard]] static constexpr PipelineShape shape() noexcept {
         return {N, R, static_cast<std::uint32_t>(Ks), static_cast<std::uint32_t>(Kf),
                 magnitude_kind_of<Magnitude>};
@@ -86,7 +89,9 @@ public:
         if (status == ConfigStatus::ok) { apply(s); }
         return status;
     }
+    /// The settings in use.
     [[nodiscard]] const PipelineSettings& settings() const noexcept { return settings_; }
+
     /// Changes only the threshold (LSB), keeping the geometry a SensingLoop set from the
     /// sensor's calibrated f_op.
     [[nodiscard]] constexpr ConfigStatus set_threshold(float threshold_lsb) noexcept {

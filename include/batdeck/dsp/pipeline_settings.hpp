@@ -26,6 +26,8 @@ struct PipelineSettings {
     SampleGeometry geometry{};          ///< f_op, ODR divider, speed of sound, CIC correction
     bool refine = false;  ///< distance from the interpolated crossing instead of the index
 
+    /// ok, the geometry's cause (see SampleGeometry::validate), or bad_threshold when the
+    /// threshold is not in (0, full_scale) LSB (NaN fails); full_scale is the pipeline's.
     [[nodiscard]] constexpr ConfigStatus validate(float full_scale) const noexcept {
         if (const ConfigStatus g = geometry.validate(); g != ConfigStatus::ok) { return g; }
         if (!(threshold > 0.0F && threshold < full_scale)) { return ConfigStatus::bad_threshold; }
@@ -38,9 +40,12 @@ struct PipelineSettings {
 template <class T>
 class FilteredFrame {
 public:
+    /// A view (nothing copied) of the filter state `after_mask`, behind `ringdown` masked
+    /// samples.
     constexpr FilteredFrame(std::span<const T> after_mask, std::size_t ringdown) noexcept
         : after_mask_(after_mask), ringdown_(ringdown) {}
 
+    /// N: the masked samples and the filtered ones.
     [[nodiscard]] constexpr std::size_t size() const noexcept {
         return ringdown_ + after_mask_.size();
     }
@@ -49,25 +54,31 @@ public:
         BATDECK_ASSERT(i < size());
         return i < ringdown_ ? T{} : after_mask_[i - ringdown_];
     }
+    /// The ringdown mask's length, samples (they read as 0).
     [[nodiscard]] constexpr std::size_t ringdown() const noexcept { return ringdown_; }
     /// The filter state itself: samples ringdown .. size() - 1.
     [[nodiscard]] constexpr std::span<const T> after_mask() const noexcept { return after_mask_; }
 
+    /// A forward iterator over all size() samples, yielding values (0 inside the mask).
     class iterator {
     public:
-        using iterator_category = std::forward_iterator_tag;
-        using value_type = T;
-        using difference_type = std::ptrdiff_t;
-        using pointer = const T*;
-        using reference = T;
+        using iterator_category = std::forward_iterator_tag;  ///< forward only
+        using value_type = T;                                 ///< the filter's number type
+        using difference_type = std::ptrdiff_t;               ///< std::ptrdiff_t
+        using pointer = const T*;                             ///< for iterator_traits
+        using reference = T;  ///< a value: masked samples have no storage
 
         constexpr iterator() noexcept = default;
+        /// Sample `i` of `*f`.
         constexpr iterator(const FilteredFrame* f, std::size_t i) noexcept : f_(f), i_(i) {}
+        /// The sample, as operator[] reads it.
         [[nodiscard]] constexpr T operator*() const noexcept { return (*f_)[i_]; }
+        /// Next sample.
         constexpr iterator& operator++() noexcept {
             ++i_;
             return *this;
         }
+        /// Next sample; returns the iterator before the step.
         constexpr iterator operator++(int) noexcept {
             iterator old = *this;
             ++i_;
@@ -79,7 +90,9 @@ public:
         const FilteredFrame* f_ = nullptr;
         std::size_t i_ = 0;
     };
+    /// Sample 0.
     [[nodiscard]] constexpr iterator begin() const noexcept { return {this, 0}; }
+    /// Past the last sample.
     [[nodiscard]] constexpr iterator end() const noexcept { return {this, size()}; }
 
 private:
@@ -89,6 +102,7 @@ private:
 
 /// A filter value in sensor LSB.
 [[nodiscard]] constexpr float value_to_lsb(Mag16 v) noexcept { return from_mag16(v); }
+/// A float filter value already is in LSB.
 [[nodiscard]] constexpr float value_to_lsb(float v) noexcept { return v; }
 
 /// The threshold in the filters' number type: y / 2 > t  <=>  y > floor(2 t) for Mag16.

@@ -17,6 +17,7 @@ namespace batdeck {
 /// Which I/Q -> magnitude stage a pipeline runs (`custom`: a user-supplied stage).
 enum class MagnitudeKind : std::uint8_t { sqrtf, exact, alpha_max_beta_min, custom };
 
+/// The MagnitudeKind of a magnitude stage type (`custom` for any other type).
 template <class Magnitude>
 inline constexpr MagnitudeKind magnitude_kind_of =
     std::is_same_v<Magnitude, SqrtfMagnitude>    ? MagnitudeKind::sqrtf
@@ -34,6 +35,7 @@ enum class [[nodiscard]] ShapeStatus : std::uint8_t{
     bad_magnitude,     ///< a custom magnitude stage has no runtime equivalent
 };
 
+/// The cause with the valid range, in words (a static string).
 [[nodiscard]] constexpr const char* to_string(ShapeStatus s) noexcept {
     switch (s) {
         case ShapeStatus::ok: return "ok";
@@ -48,12 +50,14 @@ enum class [[nodiscard]] ShapeStatus : std::uint8_t{
     return "unknown";
 }
 
+/// Frame length, ringdown mask, filter lengths and magnitude stage of a pipeline (defaults:
+/// the paper's reference chain).
 struct PipelineShape {
-    std::size_t samples = 340;
-    std::size_t ringdown = 20;  ///< paper_ringdown_samples
-    std::uint32_t ks = 3;       ///< slow-time EMA length (1 = off)
-    std::uint32_t kf = 1;       ///< fast-time box length (1 = off)
-    MagnitudeKind magnitude = MagnitudeKind::sqrtf;
+    std::size_t samples = 340;                       ///< N, samples per frame
+    std::size_t ringdown = 20;                       ///< paper_ringdown_samples
+    std::uint32_t ks = 3;                            ///< slow-time EMA length (1 = off)
+    std::uint32_t kf = 1;                            ///< fast-time box length (1 = off)
+    MagnitudeKind magnitude = MagnitudeKind::sqrtf;  ///< the I/Q -> magnitude stage
 
     /// Whether a pipeline with 16-bit state can run this shape, and if not, why.
     [[nodiscard]] constexpr ShapeStatus validate() const noexcept {

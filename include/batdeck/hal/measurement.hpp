@@ -29,15 +29,17 @@ using batdeck::SampleFormat;
 /// The ICU-30201 delivers at most 340 samples per measurement.
 inline constexpr std::uint16_t icu30201_max_samples = 340;
 
+/// What one measurement transmits and records; `validate()` checks it and the sensing loops'
+/// `start()` refuse an invalid one. Defaults: the paper's settings.
 struct MeasurementConfig {
-    float f_op_hz = 50000.0F;  ///< nominal; the port reports the calibrated value
-    OdrDivider odr = OdrDivider::div4;
-    std::uint16_t samples = 340;
-    std::uint16_t tx_cycles = 512;        ///< transmit burst, MUTCLK cycles
-    std::uint16_t damping_cycles = 45;    ///< active ringdown damping, MUTCLK cycles
-    std::uint16_t period_ms = 30;         ///< one measurement every period (33 Hz)
-    std::uint16_t ready_timeout_ms = 50;  ///< data-ready wait before reporting a timeout
-    SampleFormat format = SampleFormat::iq;
+    float f_op_hz = 50000.0F;                ///< nominal; the port reports the calibrated value
+    OdrDivider odr = OdrDivider::div4;       ///< sample rate = f_op / divider (12.5 kHz at 50 kHz)
+    std::uint16_t samples = 340;             ///< samples per frame, 1..340
+    std::uint16_t tx_cycles = 512;           ///< transmit burst, MUTCLK cycles
+    std::uint16_t damping_cycles = 45;       ///< active ringdown damping, MUTCLK cycles
+    std::uint16_t period_ms = 30;            ///< one measurement every period (33 Hz)
+    std::uint16_t ready_timeout_ms = 50;     ///< data-ready wait before reporting a timeout
+    SampleFormat format = SampleFormat::iq;  ///< I/Q pairs or on-sensor amplitudes
 
     /// Time the sensor listens for `samples` samples.
     [[nodiscard]] constexpr float listen_time_s() const noexcept {
@@ -45,6 +47,7 @@ struct MeasurementConfig {
     }
 };
 
+/// Why a MeasurementConfig is invalid; each cause has its own value.
 enum class [[nodiscard]] MeasurementConfigStatus : std::uint8_t{
     ok,
     bad_geometry,      ///< f_op or ODR divider out of range (see SampleGeometry::validate)
@@ -54,6 +57,7 @@ enum class [[nodiscard]] MeasurementConfigStatus : std::uint8_t{
     bad_timeout,       ///< 0 or above 10 s
 };
 
+/// The cause with the valid range, in words (a static string).
 [[nodiscard]] constexpr const char* to_string(MeasurementConfigStatus s) noexcept {
     switch (s) {
         case MeasurementConfigStatus::ok: return "ok";
@@ -69,7 +73,9 @@ enum class [[nodiscard]] MeasurementConfigStatus : std::uint8_t{
     return "unknown";
 }
 
+/// ok, or the first invalid field group in the order of MeasurementConfigStatus.
 [[nodiscard]] constexpr MeasurementConfigStatus validate(const MeasurementConfig& c) noexcept {
+
     SampleGeometry g;
     g.f_op_hz = c.f_op_hz;
     g.odr = c.odr;

@@ -36,6 +36,7 @@ enum class [[nodiscard]] PortStatus : std::uint8_t{
     bad_config,      ///< configure() refused the measurement settings
 };
 
+/// The status's name (a static string), for logs.
 [[nodiscard]] constexpr const char* to_string(PortStatus s) noexcept {
     switch (s) {
         case PortStatus::ok: return "ok";
@@ -51,7 +52,8 @@ enum class [[nodiscard]] PortStatus : std::uint8_t{
 
 /// What one read delivered.
 struct ReadResult {
-    PortStatus status = PortStatus::ok;
+    PortStatus status = PortStatus::ok;  ///< ok, or why nothing usable was read
+
     std::uint16_t samples = 0;       ///< samples written into the caller's buffer
     std::uint64_t timestamp_us = 0;  ///< when the measurement was taken (port clock)
 };

@@ -38,8 +38,8 @@ struct LoopStep {
     PortStatus port = PortStatus::ok;  ///< the first port call that failed, or ok
     bool stale = false;                ///< the frame repeated the previous timestamp
     Detection detection{};             ///< the pipeline's verdict (rejected when no frame)
-    control::Setpoint setpoint{};
-    control::OaMode mode = control::OaMode::failsafe;
+    control::Setpoint setpoint{};      ///< the controller's command (zero when it was not stepped)
+    control::OaMode mode = control::OaMode::failsafe;  ///< the controller's mode after the step
     std::uint64_t timestamp_us = 0;  ///< the frame's timestamp (0 without a frame)
     float dt_s = 0.0F;               ///< time since the previous step, as given to the controller
 
@@ -62,12 +62,16 @@ enum class StartStatus : std::uint8_t {
 
 /// What `start()` did, with the cause from the layer that refused.
 struct [[nodiscard]] StartResult {
-    StartStatus status = StartStatus::ok;
+    StartStatus status = StartStatus::ok;  ///< which layer refused, or ok
+    /// validate(config)'s verdict (the cause when `status == bad_measurement`)
     MeasurementConfigStatus measurement = MeasurementConfigStatus::ok;
-    PortStatus port = PortStatus::ok;
+    PortStatus port = PortStatus::ok;  ///< the port's configure() (cause of `port_refused`)
+    /// the pipeline's configure() (cause of `settings_refused`)
     ConfigStatus settings = ConfigStatus::ok;
 
+    /// The loop is started: every layer accepted.
     [[nodiscard]] constexpr bool ok() const noexcept { return status == StartStatus::ok; }
+    /// `r == StartStatus::x` compares the status alone.
     friend constexpr bool operator==(const StartResult& r, StartStatus s) noexcept {
         return r.status == s;
     }
@@ -78,6 +82,7 @@ struct [[nodiscard]] StartResult {
     }
 };
 
+/// The cause in words, from the layer that refused ("ok" when started); a static string.
 [[nodiscard]] constexpr const char* to_string(StartResult r) noexcept {
     switch (r.status) {
         case StartStatus::ok: return "ok";
@@ -98,9 +103,9 @@ template <class Port, class Pipeline, class Sample = IqSample>
     requires SensorPort<Port, Sample> && EchoDetector<Pipeline>
 class SensorChannel {
 public:
-    using sample_type = Sample;
-    using port_type = Port;
-    using pipeline_type = Pipeline;
+    using sample_type = Sample;      ///< IqSample or std::uint16_t (amplitudes)
+    using port_type = Port;          ///< the SensorPort type
+    using pipeline_type = Pipeline;  ///< the EchoDetector type
 
     /// Keeps references: the caller owns the port, the pipeline and the frame buffer (on the
     /// Crazyflie the buffer must not be in CCM RAM: SPI uses DMA). The buffer holds exactly
@@ -183,9 +188,13 @@ public:
     /// No more measurements until the next successful start().
     constexpr void stop() noexcept { configured_ = false; }
 
+    /// The measurement of the last successful start() (default-constructed before).
     [[nodiscard]] constexpr const MeasurementConfig& config() const noexcept { return config_; }
+    /// A start() succeeded and no stop() followed: sense() measures.
     [[nodiscard]] constexpr bool configured() const noexcept { return configured_; }
+    /// The pipeline given to the constructor.
     [[nodiscard]] constexpr Pipeline& pipeline() const noexcept { return *pipeline_; }
+    /// The port given to the constructor.
     [[nodiscard]] constexpr Port& port() const noexcept { return *port_; }
 
 private:
@@ -218,13 +227,16 @@ constexpr void release(Controller& c, const void* loop) noexcept {
 
 }  // namespace detail
 
+/// One sensor, one controller: each step() senses with one SensorChannel and steps the
+/// controller with the result (missing data when anything failed). The Crazyflie task and
+/// batdeck-replay run this loop.
 template <class Port, class Pipeline, class Controller = control::OaController,
           class Sample = IqSample>
     requires SensorPort<Port, Sample> && EchoDetector<Pipeline>
 class SensingLoop {
 public:
-    using sample_type = Sample;
-    using channel_type = SensorChannel<Port, Pipeline, Sample>;
+    using sample_type = Sample;                                  ///< as SensorChannel
+    using channel_type = SensorChannel<Port, Pipeline, Sample>;  ///< the loop's one sensor
 
     /// The loop keeps references: the caller owns the port, the pipeline, the controller and
     /// the frame buffer (see SensorChannel). constexpr, so a loop at namespace scope can be
@@ -238,6 +250,8 @@ public:
     [[nodiscard]] StartResult start(const MeasurementConfig& config) noexcept {
         return start(config, channel_.pipeline().settings());
     }
+    /// The same with new pipeline settings (their f_op and ODR are replaced, see
+    /// SensorChannel::start).
     [[nodiscard]] StartResult start(const MeasurementConfig& config,
                                     const PipelineSettings& settings) noexcept {
         if (!detail::claim(*controller_, this)) {
@@ -288,9 +302,11 @@ public:
         return s;
     }
 
+    /// The measurement of the last successful start().
     [[nodiscard]] constexpr const MeasurementConfig& config() const noexcept {
         return channel_.config();
     }
+    /// Started and not stopped: step() measures and steps the controller.
     [[nodiscard]] constexpr bool configured() const noexcept { return channel_.configured(); }
 
 private:
@@ -303,8 +319,8 @@ template <std::size_t Sensors>
 struct MultiLoopStep {
     std::array<LoopStep, Sensors> sensors{};  ///< each sensor's step (setpoint left zero)
     control::RangeMeasurement measurement{};  ///< what the controller got
-    control::Setpoint setpoint{};
-    control::OaMode mode = control::OaMode::failsafe;
+    control::Setpoint setpoint{};  ///< the controller's command (zero when it was not stepped)
+    control::OaMode mode = control::OaMode::failsafe;  ///< the controller's mode after the step
     float dt_s = 0.0F;  ///< the first sensor's time since its previous step
 
     /// Every sensor delivered a trusted measurement.
@@ -341,9 +357,11 @@ class MultiSensorLoop {
     static_assert(Sensors >= 1, "MultiSensorLoop: at least one sensor");
 
 public:
-    using channel_type = Channel;
-    static constexpr std::size_t sensors = Sensors;
+    using channel_type = Channel;                    ///< a SensorChannel type
+    static constexpr std::size_t sensors = Sensors;  ///< the number of channels
 
+    /// Copies the channels (each keeps references to its port, pipeline and buffer) and keeps
+    /// a reference to the controller. constexpr, so the loop can be `constinit`.
     constexpr MultiSensorLoop(const std::array<Channel, Sensors>& channels,
                               Controller& controller) noexcept
         : channels_(channels), controller_(&controller) {}
@@ -368,6 +386,7 @@ public:
         }
         return StartResult{};
     }
+    /// Stops every channel and lets another loop step the controller.
     constexpr void stop() noexcept {
         for (Channel& c : channels_) { c.stop(); }
         detail::release(*controller_, this);
@@ -386,12 +405,15 @@ public:
         return out;
     }
 
+    /// Channel `k` (0 <= k < Sensors; BATDECK_ASSERT checks it).
     [[nodiscard]] constexpr Channel& channel(std::size_t k) noexcept {
         BATDECK_ASSERT(k < Sensors);
         return channels_[k];
     }
+    /// Every channel is started: step() steps the controller.
     [[nodiscard]] constexpr bool configured() const noexcept {
         for (const Channel& c : channels_) {
+
             if (!c.configured()) { return false; }
         }
         return true;

@@ -7,7 +7,7 @@
 ///
 /// | policy                         | on failure                                                |
 /// |--------------------------------|-----------------------------------------------------------|
-/// | `BATDECK_ASSERT_POLICY_ASSERT`  | `assert()` from <cassert> (host default; gone with NDEBUG) |
+/// | `BATDECK_ASSERT_POLICY_ASSERT`  | `assert()` from `<cassert>` (host default; gone with NDEBUG) |
 /// | `BATDECK_ASSERT_POLICY_HANDLER` | calls the handler hook, then continues; no handler: trap  |
 /// |                                | (firmware default: bare-metal ARM, `BATDECK_FIRMWARE`)     |
 /// | `BATDECK_ASSERT_POLICY_NONE`    | nothing (the condition is not evaluated)                  |
@@ -21,8 +21,19 @@
 
 #include "batdeck/profile/user.hpp"
 
+/// \def BATDECK_ASSERT_POLICY
+/// The assertion policy in force: one of the three values below (see the file's table).
+/// \def BATDECK_ASSERT(condition)
+/// Checks a programming error (never bad input) under BATDECK_ASSERT_POLICY; an expression
+/// of type void.
+/// \def BATDECK_ASSERT_TEXT_(text)
+/// Internal: `text`, or nullptr under BATDECK_ASSERT_NO_TEXT.
+
+/// Policy: assertions compiled out, the condition not evaluated.
 #define BATDECK_ASSERT_POLICY_NONE 0
+/// Policy: `assert()` (host default).
 #define BATDECK_ASSERT_POLICY_ASSERT 1
+/// Policy: the installed handler, else a trap (firmware default).
 #define BATDECK_ASSERT_POLICY_HANDLER 2
 
 #if !defined(BATDECK_ASSERT_POLICY)
@@ -55,7 +66,9 @@ inline assert_handler set_assert_handler(assert_handler handler) noexcept {
     return previous;
 }
 
+/// The installed handler (nullptr when none: a failure traps).
 [[nodiscard]] inline assert_handler current_assert_handler() noexcept {
+
     return detail::installed_assert_handler;
 }
 

@@ -19,7 +19,11 @@
 
 namespace batdeck {
 
+/// \typedef active_profile
+/// The machine profile of this build: profile_cortex_m4 on ARMv7E-M with DSP, else
+/// profile_host.
 #if defined(BATDECK_PROFILE_CORTEX_M4)
+
 using active_profile = profile_cortex_m4;
 #else
 using active_profile = profile_host;

@@ -33,8 +33,11 @@ namespace batdeck::host {
 using batdeck::MagnitudeKind;
 using batdeck::PipelineShape;
 
+/// EchoPipeline's Mag16 chain with its PipelineShape given at run time (state in
+/// std::vector). Same settings, same frame checks, same Detection for the same shape.
 class DynamicEchoPipeline {
 public:
+    /// Largest threshold the 16-bit state can exceed, LSB.
     static constexpr float full_scale = mag16_full_scale;
 
     /// Throws std::invalid_argument naming the reason when `shape.validate()` refuses it
@@ -44,6 +47,7 @@ public:
           state_(shape_.samples - shape_.ringdown, 0),
           ring_(shape_.kf, 0), ranger_{threshold_as<Mag16>(settings_.threshold)} {}
 
+    /// Applies new settings; on error keeps the previous ones and says why.
     [[nodiscard]] ConfigStatus configure(const PipelineSettings& s) {
         const ConfigStatus status = s.validate(full_scale);
         if (status == ConfigStatus::ok) {
@@ -52,20 +56,28 @@ public:
         }
         return status;
     }
+    /// Changes only the threshold (LSB); bad_threshold keeps the previous one.
     [[nodiscard]] ConfigStatus set_threshold(float threshold_lsb) {
         PipelineSettings s = settings_;
         s.threshold = threshold_lsb;
         return configure(s);
     }
+    /// The settings in use.
     [[nodiscard]] const PipelineSettings& settings() const { return settings_; }
+    /// The shape given to the constructor.
     [[nodiscard]] const PipelineShape& shape() const { return shape_; }
+    /// Samples per frame: process() accepts exactly this many.
     [[nodiscard]] std::size_t sample_count() const { return shape_.samples; }
+    /// The ringdown mask, samples.
     [[nodiscard]] std::size_t ringdown_samples() const { return shape_.ringdown; }
+    /// Forgets the slow-time history; the next frame seeds the filter again.
     void reset() {
         std::fill(state_.begin(), state_.end(), Mag16{0});
         seeded_ = false;
     }
 
+    /// One I/Q frame -> Detection; a frame that fails the checks (length, all zero,
+    /// saturated) is rejected with its FrameStatus before it touches the filter state.
     Detection process(std::span<const IqSample> frame) {
         if (const FrameStatus s = check_frame(frame, shape_.samples, shape_.ringdown);
             s != FrameStatus::ok) {
@@ -83,13 +95,19 @@ public:
         }
         return run([&](std::size_t i) { return to_mag16(SqrtfMagnitude{}(frame[i])); });
     }
+    /// One frame of on-sensor amplitudes (LSB) -> Detection; a wrong length or an all-zero
+    /// frame is rejected.
     Detection process(std::span<const std::uint16_t> amplitudes) {
         if (const FrameStatus s = check_frame(amplitudes, shape_.samples); s != FrameStatus::ok) {
             return Detection::rejected(s);
         }
         return run([&](std::size_t i) { return to_mag16(std::uint32_t{amplitudes[i]}); });
     }
+    /// One frame of float magnitudes (LSB) -> Detection; rejected for a wrong length, a NaN,
+    /// infinite or negative value (non_finite) or an all-zero frame.
+
     Detection process(std::span<const float> magnitudes) {
+
         if (const FrameStatus s = check_frame(magnitudes, shape_.samples); s != FrameStatus::ok) {
             return Detection::rejected(s);
         }
