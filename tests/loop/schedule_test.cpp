@@ -30,13 +30,12 @@ ScheduleSettings mode(ScheduleMode m) {
     return s;
 }
 
-// no slot holds two transmitters that hear each other, and every sensor transmits once
+// no slot holds two transmitters that hear each other, and every sensor transmits
 template <std::size_t N>
 void expect_valid_groups(const FiringSchedule<N>& sch) {
     unsigned seen = 0;
     for (std::size_t k = 0; k < sch.slot_count(); ++k) {
         const FiringSlot s = sch.slot(k);
-        EXPECT_EQ(seen & s.transmit, 0U);
         seen |= s.transmit;
         for (std::size_t i = 0; i < sch.sensor_count(); ++i) {
             for (std::size_t j = i + 1; j < sch.sensor_count(); ++j) {
@@ -61,9 +60,35 @@ TEST(FiringSchedule, TheBackLobeDecidesWhetherOppositeSensorsShare) {
     ASSERT_EQ(sch.configure(x4, 4, ScheduleSettings{}), ScheduleStatus::ok);
     EXPECT_TRUE(sch.hear(0, 2));
     EXPECT_TRUE(sch.hear(1, 3));
-    ASSERT_EQ(sch.slot_count(), 4U);
-    for (std::size_t k = 0; k < 4; ++k) { EXPECT_FALSE(sch.slot(k).shared()); }
+    // the forward sensor between each two others: front, left, front, back, front, right
+    ASSERT_EQ(sch.slot_count(), 6U);
+    const unsigned order[6] = {0b0001U, 0b0010U, 0b0001U, 0b0100U, 0b0001U, 0b1000U};
+    for (std::size_t k = 0; k < 6; ++k) {
+        EXPECT_EQ(sch.slot(k).transmit, order[k]) << k;
+        EXPECT_FALSE(sch.slot(k).shared());
+    }
+    EXPECT_EQ(sch.revisit_slots(0), 2U);
+    EXPECT_EQ(sch.revisit_slots(2), 6U);
     expect_valid_groups(sch);
+    // without the interleave: plain one sensor per slot
+    ScheduleSettings plain;
+    plain.forward_every_other = false;
+    ASSERT_EQ(sch.configure(x4, 4, plain), ScheduleStatus::ok);
+    ASSERT_EQ(sch.slot_count(), 4U);
+    EXPECT_EQ(sch.revisit_slots(0), 4U);
+    // the sensor closest to forward leads, whatever its index
+    const SensorMount turned[3] = {{90.0F, 0.0F, 0.02F, 50000.0F},
+                                   {-10.0F, 0.02F, 0.0F, 50000.0F},
+                                   {-90.0F, 0.0F, -0.02F, 50000.0F}};
+    FiringSchedule<3> three;
+    ASSERT_EQ(three.configure(turned, 3, ScheduleSettings{}), ScheduleStatus::ok);
+    ASSERT_EQ(three.slot_count(), 4U);
+    EXPECT_EQ(three.slot(0).transmit, 0b010U);
+    EXPECT_EQ(three.slot(2).transmit, 0b010U);
+    EXPECT_EQ(three.revisit_slots(1), 2U);
+    EXPECT_EQ(three.revisit_slots(0), 4U);
+    expect_valid_groups(three);
+    ASSERT_EQ(sch.configure(x4, 4, ScheduleSettings{}), ScheduleStatus::ok);
     // exactly at the isolation it isolates
     ScheduleSettings edge;
     edge.back_lobe_db = edge.isolation_db;

@@ -187,7 +187,8 @@ TEST(SpatialFlight, FourSensorsFlyWithTheComputedSchedule) {
     o.seed = 5;
     o.max_time_s = 15.0;
     const batdeck::sim::SpatialResult r = batdeck::sim::fly_setup(scene, o, setup("us-x4"));
-    EXPECT_EQ(r.slots, 4U);  // the horn's back lobe does not isolate: one sensor per slot
+    // the horn's back lobe does not isolate: one sensor per slot, the front one in every other
+    EXPECT_EQ(r.slots, 6U);
     EXPECT_GT(r.crosstalk.measurements, 300U);  // 1 sensor x 450 periods after the hover
     EXPECT_EQ(r.crosstalk.exposed, 0U);
     EXPECT_EQ(r.crosstalk.phantoms, 0U);
@@ -231,6 +232,7 @@ TEST(Crosstalk, TheComputedScheduleKeepsPhantomsUnderHalfAPercentOverTwentySeeds
     batdeck::sim::CrosstalkTruth all_sum;
     double worst_computed = 0.0;
     double lowest_all = 1.0;
+    std::vector<double> all_rates;
     for (std::uint64_t seed = 1; seed <= 20; ++seed) {
         FlightOptions o;
         o.seed = seed;
@@ -248,6 +250,7 @@ TEST(Crosstalk, TheComputedScheduleKeepsPhantomsUnderHalfAPercentOverTwentySeeds
         EXPECT_GT(all.phantoms, 0U) << "seed " << seed;  // cross-talk is there to be avoided
         worst_computed = std::max(worst_computed, rc);
         lowest_all = std::min(lowest_all, ra);
+        all_rates.push_back(ra);
         computed_sum += computed;
         all_sum += all;
     }
@@ -257,10 +260,19 @@ TEST(Crosstalk, TheComputedScheduleKeepsPhantomsUnderHalfAPercentOverTwentySeeds
     const double computed_rate = rate(computed_sum.phantoms, computed_sum.measurements);
     const double all_rate = rate(all_sum.phantoms, all_sum.measurements);
     const double all_trusted = rate(all_sum.trusted_phantoms, all_sum.measurements);
+    double mean = 0.0;
+    for (const double r : all_rates) { mean += r / static_cast<double>(all_rates.size()); }
+    double var = 0.0;
+    for (const double r : all_rates) {
+        var += (r - mean) * (r - mean) / static_cast<double>(all_rates.size() - 1);
+    }
+    const double half = 1.96 * std::sqrt(var / static_cast<double>(all_rates.size()));
     std::printf("cross-talk phantoms over 20 seeds: computed %zu / %zu (worst seed %.4f), "
-                "all together %zu / %zu = %.4f (trusted %.4f, lowest seed %.4f)\n",
+                "all together %zu / %zu = %.4f (trusted %.4f; per seed mean %.4f, 95 %% "
+                "interval %.4f-%.4f, lowest %.4f)\n",
                 computed_sum.phantoms, computed_sum.measurements, worst_computed, all_sum.phantoms,
-                all_sum.measurements, all_rate, all_trusted, lowest_all);
+                all_sum.measurements, all_rate, all_trusted, mean, mean - half, mean + half,
+                lowest_all);
     EXPECT_LE(computed_rate, 0.005);
     EXPECT_LE(rate(computed_sum.trusted_phantoms, computed_sum.measurements), 0.005);
     // >= 10x: all together against the computed schedule's bound itself

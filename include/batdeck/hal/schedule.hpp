@@ -18,7 +18,8 @@
 /// Modes:
 ///  - groups:       firing groups by greedy colouring of that graph: sensors that hear each
 ///                  other never share a slot, the others fire together (fewer slots, every
-///                  sensor measures more often);
+///                  sensor measures more often); the forward sensor's group between each two
+///                  others (it revisits every other period, however many sensors there are);
 ///  - round_robin:  one sensor per slot;
 ///  - pitch_catch:  one sensor transmits per slot and every other sensor listens in sync
 ///                  (SonicLib's triggered receive-only mode): bistatic echoes for free;
@@ -76,6 +77,9 @@ struct ScheduleSettings {
     /// = 34 dB. A back lobe at least this far down isolates back-to-back sensors; a stronger
     /// one does not.
     float isolation_db = 34.0F;
+    /// groups: the sensor that looks closest to forward gets every other slot when it cannot
+    /// share one (the paper's forward rules stop on its range; the others only choose the turn).
+    bool forward_every_other = true;
 };
 
 /// Why FiringSchedule::configure() refused.
@@ -162,6 +166,7 @@ public:
         }
         count_ = count;
         settings_ = s;
+        for (std::size_t i = 0; i < count; ++i) { yaw_[i] = mounts[i].yaw_deg; }
         for (std::size_t i = 0; i < N; ++i) { hears_[i] = 0; }
         for (std::size_t i = 0; i < count; ++i) {
             for (std::size_t j = i + 1; j < count; ++j) {
@@ -180,9 +185,16 @@ public:
     [[nodiscard]] constexpr std::size_t sensor_count() const noexcept { return count_; }
     /// Slots in one cycle.
     [[nodiscard]] constexpr std::size_t slot_count() const noexcept { return slot_count_; }
-    /// Slot `k` of the cycle (an empty slot past the end).
+    /// Slot `k` of the cycle (an empty slot past the end; at most 2N slots).
     [[nodiscard]] constexpr FiringSlot slot(std::size_t k) const noexcept {
         return k < slot_count_ ? slots_[k] : FiringSlot{};
+    }
+    /// Slots per cycle divided by the slots in which sensor `i` measures, rounded up: its
+    /// revisit time in periods (0 when it never measures).
+    [[nodiscard]] constexpr std::size_t revisit_slots(std::size_t i) const noexcept {
+        std::size_t n = 0;
+        for (std::size_t k = 0; k < slot_count_; ++k) { n += slots_[k].measures(i) ? 1U : 0U; }
+        return n == 0 ? 0 : (slot_count_ + n - 1) / n;
     }
     /// Sensors i and j can hear each other's pings.
     [[nodiscard]] constexpr bool hear(std::size_t i, std::size_t j) const noexcept {
@@ -251,12 +263,37 @@ private:
                     if (k == slot_count_) { slots_[slot_count_++] = FiringSlot{}; }
                     slots_[k].transmit = static_cast<std::uint8_t>(slots_[k].transmit | (1U << i));
                 }
+                if (settings_.forward_every_other && slot_count_ > 2) { interleave_forward(); }
                 break;
         }
     }
 
+    // The group of the sensor looking closest to forward between each two other groups.
+    constexpr void interleave_forward() noexcept {
+        std::size_t lead = 0;
+        for (std::size_t i = 1; i < count_; ++i) {
+            if (heading_difference_deg(yaw_[i], 0.0F) < heading_difference_deg(yaw_[lead], 0.0F)) {
+                lead = i;
+            }
+        }
+        FiringSlot groups[N]{};
+        const std::size_t n = slot_count_;
+        std::size_t home = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+            groups[k] = slots_[k];
+            if (slots_[k].transmits(lead)) { home = k; }
+        }
+        slot_count_ = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+            if (k == home) { continue; }
+            slots_[slot_count_++] = groups[home];
+            slots_[slot_count_++] = groups[k];
+        }
+    }
+
     ScheduleSettings settings_{};
-    FiringSlot slots_[N]{};
+    FiringSlot slots_[2 * N]{};
+    float yaw_[N]{};
     std::uint8_t hears_[N]{};
     std::size_t count_ = 0;
     std::size_t slot_count_ = 0;

@@ -102,9 +102,9 @@ public:
         if (status_ != batdeck::hal::PortStatus::ok) { return status_; }
         // sources: the ultrasound sensors, then the Multi-ranger's front, back, left, right
         batdeck::control::RangeSource src[max_sources]{};
-        const float revisit_s = static_cast<float>(array_.schedule().slot_count()) *
-                                static_cast<float>(config.period_ms) * 1.0e-3F;
         for (std::size_t i = 0; i < count; ++i) {
+            const float revisit_s = static_cast<float>(array_.schedule().revisit_slots(i)) *
+                                    static_cast<float>(config.period_ms) * 1.0e-3F;
             src[i] = {mounts[i].yaw_deg, batdeck::control::RangeSensorKind::ultrasound,
                       revisit_s + settings.us_age_margin_s};
         }

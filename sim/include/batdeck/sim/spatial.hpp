@@ -456,12 +456,14 @@ template <class Pipeline>
     std::size_t n_src = 0;
     std::uint8_t own_src[max_ultrasound_sensors]{0xFF, 0xFF, 0xFF, 0xFF};
     std::uint8_t listen_src[max_ultrasound_sensors]{0xFF, 0xFF, 0xFF, 0xFF};
-    const double us_revisit_s = static_cast<double>(std::max<std::size_t>(out.slots, 1)) * period_s;
     for (std::size_t i = 0; i < n_us; ++i) {
+        const double revisit_s =
+            static_cast<double>(std::max<std::size_t>(array.schedule().revisit_slots(i), 1)) *
+            period_s;
         own_src[i] = static_cast<std::uint8_t>(n_src);
         sources[n_src++] = {static_cast<float>(us_mounts[i].yaw_deg),
                             control::RangeSensorKind::ultrasound,
-                            static_cast<float>(us_revisit_s + 0.04)};
+                            static_cast<float>(revisit_s + 0.04)};
     }
     const std::size_t first_tof = n_src;
     for (const SensorMountSpec& m : tof_mounts) {
