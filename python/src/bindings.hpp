@@ -8,11 +8,13 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <span>
 #include <string>
 #include <vector>
 
 #include <batdeck/core/iq_sample.hpp>
+#include <batdeck/core/units.hpp>
 #include <batdeck/host/parse_error.hpp>
 
 namespace batdeck_python {
@@ -27,6 +29,40 @@ void bind_sim(py::module_& m);
 /// Raises batdeck.ParseError (a ValueError) with the `file:line:column: reason` text and the
 /// fields as attributes. Needs the GIL.
 [[noreturn]] void raise_parse_error(const batdeck::host::ParseError& e);
+
+/// Refuses `value` outside lo .. hi with "NAME must be within LO .. HI UNIT (got VALUE)" (a NaN
+/// is outside too).
+template <class T>
+void require_within(const char* name, T value, T lo, T hi, const char* unit = "") {
+    if (!(value >= lo && value <= hi)) {
+        throw py::value_error(std::string(name) + " must be within " +
+                              py::str(py::cast(lo)).cast<std::string>() + " .. " +
+                              py::str(py::cast(hi)).cast<std::string>() + unit + " (got " +
+                              py::str(py::cast(value)).cast<std::string>() + ")");
+    }
+}
+
+/// The position of `value` in `choices`; else raises "NAME must be A, B or C (got 'VALUE')".
+inline std::size_t require_one_of(const char* name, const std::string& value,
+                                  std::initializer_list<const char*> choices) {
+    std::size_t k = 0;
+    std::string list;
+    for (const char* c : choices) {
+        if (value == c) { return k; }
+        list += (k == 0 ? "" : k + 1 == choices.size() ? " or " : ", ") + std::string(c);
+        ++k;
+    }
+    throw py::value_error(std::string(name) + " must be " + list + " (got '" + value + "')");
+}
+
+/// The ODR divider of 2, 4 or 8; else raises ValueError.
+inline batdeck::OdrDivider odr_divider(unsigned div) {
+    batdeck::OdrDivider d{};
+    if (!batdeck::odr_divider_from(div, d)) {
+        throw py::value_error("odr_div must be 2, 4 or 8 (got " + std::to_string(div) + ")");
+    }
+    return d;
+}
 
 /// Frames of one kind, C-contiguous (a view of the caller's array when it already is).
 template <class T>

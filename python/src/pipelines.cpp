@@ -43,11 +43,7 @@ struct CommonArgs {
         if (threshold) { s.threshold = *threshold; }
         if (refine) { s.refine = *refine; }
         if (f_op_hz) { s.geometry.f_op_hz = *f_op_hz; }
-        if (odr_div) {
-            if (!batdeck::odr_divider_from(*odr_div, s.geometry.odr)) {
-                throw py::value_error("odr_div must be 2, 4 or 8");
-            }
-        }
+        if (odr_div) { s.geometry.odr = odr_divider(*odr_div); }
         if (cic_correction) { s.geometry.cic_correction = *cic_correction; }
         if (speed_of_sound_mps) { s.geometry.speed_of_sound_mps = *speed_of_sound_mps; }
         return s;
@@ -81,6 +77,55 @@ void check(batdeck::ConfigStatus s) {
     if (s != batdeck::ConfigStatus::ok) { throw py::value_error(batdeck::to_string(s)); }
 }
 
+// The sensing loop's clock over a recording's timestamps, as host::ReplayPort and
+// hal::SensorChannel keep it: whole microseconds since the first frame (rounded, never below 0);
+// a frame that repeats the previous frame's timestamp is stale; the controller's time step is the
+// time since the previous frame, the period (whole milliseconds) for the first.
+class LoopClock {
+public:
+    LoopClock(const std::optional<carray<double>>& t_s, std::size_t frames, double period_s) {
+        if (!t_s) { return; }
+        if (t_s->ndim() != 1 || static_cast<std::size_t>(t_s->shape(0)) != frames) {
+            throw py::value_error("process_recording: t_s needs one timestamp per frame");
+        }
+        require_within("period_s", period_s, 0.001, 10.0, " s");
+        const auto period_ms = static_cast<std::uint16_t>(std::lround(period_s * 1000.0));
+        const double* t = t_s->data();
+        for (std::size_t f = 0; f < frames; ++f) {
+            if (!std::isfinite(t[f])) {
+                throw py::value_error("process_recording: t_s[" + std::to_string(f) +
+                                      "] is not a finite number");
+            }
+            const double us = std::round((t[f] - t[0]) * 1e6);
+            const std::uint64_t now = us > 0.0 ? static_cast<std::uint64_t>(us) : 0U;
+            if (f == 0) {
+                dt_s_.push_back(static_cast<float>(period_ms) * 1.0e-3F);
+                stale_.push_back(0U);
+            } else {
+                const std::uint64_t last = last_us_;
+                const std::uint64_t elapsed = now >= last ? now - last : 0U;
+                const auto elapsed32 =
+                    static_cast<std::uint32_t>(elapsed < 0xFFFFFFFFU ? elapsed : 0xFFFFFFFFU);
+                dt_s_.push_back(static_cast<float>(elapsed32) * 1.0e-6F);
+                stale_.push_back(now == last ? 1U : 0U);
+            }
+            last_us_ = now;
+        }
+    }
+
+    [[nodiscard]] bool timed() const noexcept { return !dt_s_.empty(); }
+    [[nodiscard]] bool stale(std::size_t f) const noexcept {
+        return f < stale_.size() && stale_[f] != 0U;
+    }
+    [[nodiscard]] std::vector<std::uint8_t> stale_flags() const { return stale_; }
+    [[nodiscard]] std::vector<float> dt_s() const { return dt_s_; }
+
+private:
+    std::vector<std::uint8_t> stale_;
+    std::vector<float> dt_s_;
+    std::uint64_t last_us_ = 0;
+};
+
 // The per-frame outputs of a whole recording, filled without the GIL.
 struct Outputs {
     std::vector<std::uint8_t> status;
@@ -92,6 +137,17 @@ struct Outputs {
     std::vector<float> filtered;   // frames x N, when kept
     std::vector<float> threshold;  // frames x N, when kept
 
+    void reserve(std::size_t frames, std::size_t values) {
+        status.reserve(frames);
+        target.reserve(frames);
+        index.reserve(frames);
+        refined_index.reserve(frames);
+        distance_m.reserve(frames);
+        amplitude.reserve(frames);
+        filtered.reserve(values);
+        threshold.reserve(values);
+    }
+
     void add(const Detection& d) {
         status.push_back(static_cast<std::uint8_t>(d.status));
         target.push_back(d.target ? 1U : 0U);
@@ -99,6 +155,23 @@ struct Outputs {
         refined_index.push_back(d.refined_index);
         distance_m.push_back(d.distance_m);
         amplitude.push_back(d.amplitude);
+    }
+
+    py::dict to_dict(std::size_t frames, std::size_t samples, bool keep_filtered) {
+        py::dict r;
+        const auto f = static_cast<py::ssize_t>(frames);
+        r["status"] = to_numpy(std::move(status), {f});
+        r["target"] = to_numpy_bool(std::move(target), {f});
+        r["index"] = to_numpy(std::move(index), {f});
+        r["refined_index"] = to_numpy(std::move(refined_index), {f});
+        r["distance_m"] = to_numpy(std::move(distance_m), {f});
+        r["amplitude"] = to_numpy(std::move(amplitude), {f});
+        if (keep_filtered) {
+            const auto s = static_cast<py::ssize_t>(samples);
+            r["filtered"] = to_numpy(std::move(filtered), {f, s});
+            r["threshold"] = to_numpy(std::move(threshold), {f, s});
+        }
+        return r;
     }
 };
 
@@ -114,82 +187,68 @@ public:
 
     [[nodiscard]] std::size_t samples() const { return p_.sample_count(); }
 
-    Detection process_one(const py::array& frame) {
-        switch (kind_of(frame, 1, "process")) {
-            case Samples::iq: {
-                const auto a = carray<std::int16_t>::ensure(frame);
-                const std::span<const IqSample> s(reinterpret_cast<const IqSample*>(a.data()),
-                                                  static_cast<std::size_t>(a.shape(0)));
-                py::gil_scoped_release release;
-                return p_.process(s);
-            }
-            case Samples::amplitudes: {
-                const auto a = carray<std::uint16_t>::ensure(frame);
-                const std::span<const std::uint16_t> s(a.data(),
-                                                       static_cast<std::size_t>(a.shape(0)));
-                py::gil_scoped_release release;
-                return p_.process(s);
-            }
+    static constexpr bool takes_magnitudes = requires(P & p, std::span<const float> f) {
+        p.process(f);
+    };
+
+    // The frames C-contiguous as their kind (a view when they already are).
+    static py::array contiguous(Samples kind, const py::array& a) {
+        switch (kind) {
+            case Samples::iq: return carray<std::int16_t>::ensure(a);
+            case Samples::amplitudes: return carray<std::uint16_t>::ensure(a);
             case Samples::magnitudes: break;
         }
-        if constexpr (requires(P & p, std::span<const float> f) { p.process(f); }) {
-            const auto a = carray<float>::ensure(frame);
-            const std::span<const float> s(a.data(), static_cast<std::size_t>(a.shape(0)));
-            py::gil_scoped_release release;
-            return p_.process(s);
-        } else {
+        if (!takes_magnitudes) {
             throw py::type_error("this pipeline takes I/Q (int16) or amplitudes (uint16)");
         }
+        return carray<float>::ensure(a);
     }
 
-    py::dict process_recording(const py::array& frames, bool keep_filtered) {
-        const Samples kind = kind_of(frames, 2, "process_recording");
-        py::array owned;  // keeps the C-contiguous frames (a view when they already were)
-        const void* data = nullptr;
+    // One frame of `n` samples of `kind` at `data` (no GIL needed).
+    Detection process_at(Samples kind, const void* data, std::size_t n) {
         switch (kind) {
-            case Samples::iq: owned = carray<std::int16_t>::ensure(frames); break;
-            case Samples::amplitudes: owned = carray<std::uint16_t>::ensure(frames); break;
+            case Samples::iq:
+                return p_.process(std::span<const IqSample>(static_cast<const IqSample*>(data), n));
+            case Samples::amplitudes:
+                return p_.process(
+                    std::span<const std::uint16_t>(static_cast<const std::uint16_t*>(data), n));
             case Samples::magnitudes:
-                if constexpr (!requires(P & p, std::span<const float> f) { p.process(f); }) {
-                    throw py::type_error("this pipeline takes I/Q (int16) or amplitudes (uint16)");
+                if constexpr (takes_magnitudes) {
+                    return p_.process(std::span<const float>(static_cast<const float*>(data), n));
                 }
-                owned = carray<float>::ensure(frames);
                 break;
         }
-        data = owned.data();
+        return Detection::rejected(batdeck::FrameStatus::missing);
+    }
+
+    Detection process_one(const py::array& frame) {
+        const Samples kind = kind_of(frame, 1, "process");
+        const py::array owned = contiguous(kind, frame);
+        const auto n = static_cast<std::size_t>(owned.shape(0));
+        py::gil_scoped_release release;
+        return process_at(kind, owned.data(), n);
+    }
+
+    py::dict process_recording(const py::array& frames, bool keep_filtered,
+                               const std::optional<carray<double>>& t_s, double period_s) {
+        const Samples kind = kind_of(frames, 2, "process_recording");
+        // the C-contiguous frames (a view when they already were)
+        const py::array owned = contiguous(kind, frames);
         const auto count = static_cast<std::size_t>(owned.shape(0));
         const auto n = static_cast<std::size_t>(owned.shape(1));
+        const std::size_t bytes =
+            n * static_cast<std::size_t>(owned.itemsize()) * (kind == Samples::iq ? 2U : 1U);
+        const auto* data = static_cast<const std::byte*>(owned.data());
+        const LoopClock clock(t_s, count, period_s);
         Outputs out;
         {
             py::gil_scoped_release release;
-            out.status.reserve(count);
-            out.target.reserve(count);
-            out.index.reserve(count);
-            out.refined_index.reserve(count);
-            out.distance_m.reserve(count);
-            out.amplitude.reserve(count);
-            if (keep_filtered) {
-                out.filtered.reserve(count * samples());
-                out.threshold.reserve(count * samples());
-            }
+            out.reserve(count, keep_filtered ? count * samples() : 0);
             for (std::size_t f = 0; f < count; ++f) {
-                Detection d;
-                switch (kind) {
-                    case Samples::iq:
-                        d = p_.process(std::span<const IqSample>(
-                            static_cast<const IqSample*>(data) + f * n, n));
-                        break;
-                    case Samples::amplitudes:
-                        d = p_.process(std::span<const std::uint16_t>(
-                            static_cast<const std::uint16_t*>(data) + f * n, n));
-                        break;
-                    case Samples::magnitudes:
-                        if constexpr (requires(P & p, std::span<const float> s) { p.process(s); }) {
-                            d = p_.process(
-                                std::span<const float>(static_cast<const float*>(data) + f * n, n));
-                        }
-                        break;
-                }
+                // the sensing loop passes no stale frame (a repeated timestamp) to the pipeline
+                const Detection d = clock.stale(f)
+                                        ? Detection::rejected(batdeck::FrameStatus::missing)
+                                        : process_at(kind, data + f * bytes, n);
                 out.add(d);
                 if (keep_filtered) {
                     for (std::size_t k = 0; k < samples(); ++k) {
@@ -200,18 +259,10 @@ public:
                 }
             }
         }
-        py::dict r;
-        const auto frames_n = static_cast<py::ssize_t>(count);
-        r["status"] = to_numpy(std::move(out.status), {frames_n});
-        r["target"] = to_numpy_bool(std::move(out.target), {frames_n});
-        r["index"] = to_numpy(std::move(out.index), {frames_n});
-        r["refined_index"] = to_numpy(std::move(out.refined_index), {frames_n});
-        r["distance_m"] = to_numpy(std::move(out.distance_m), {frames_n});
-        r["amplitude"] = to_numpy(std::move(out.amplitude), {frames_n});
-        if (keep_filtered) {
-            const auto s = static_cast<py::ssize_t>(samples());
-            r["filtered"] = to_numpy(std::move(out.filtered), {frames_n, s});
-            r["threshold"] = to_numpy(std::move(out.threshold), {frames_n, s});
+        py::dict r = out.to_dict(count, samples(), keep_filtered);
+        if (clock.timed()) {
+            r["stale"] = to_numpy_bool(clock.stale_flags(), {static_cast<py::ssize_t>(count)});
+            r["dt_s"] = to_numpy(clock.dt_s(), {static_cast<py::ssize_t>(count)});
         }
         return r;
     }
@@ -270,13 +321,20 @@ constexpr const char* recording_doc =
     "per frame: status (uint8 FrameStatus), target (bool), index (uint16), refined_index, "
     "distance_m and amplitude (float32; 0 without a target, as the C++ Detection); with "
     "keep_filtered=True also filtered and threshold, (frames, N) float32 in LSB after each frame "
-    "(NaN for a rejected frame, which touches no state).";
+    "(NaN for a rejected frame, which touches no state). With t_s (the frames' timestamps, "
+    "seconds, as a batdeck log's Recording.t_s) the frames go through the sensing loop's clock as "
+    "on the firmware and in batdeck-replay: a frame that repeats the previous timestamp (in whole "
+    "microseconds) is stale and not processed (status missing, as the loop reports it), and the "
+    "result also holds stale (bool) and dt_s (float32: the time step the loop gives the "
+    "controller, period_s rounded to whole ms for the first frame), so that Controller.run(status, "
+    "target, distance_m, dt_s) repeats batdeck-replay's setpoints.";
 
 template <class P, class Class>
 void common_methods(Class& c) {
     c.def("process", &Pipeline<P>::process_one, py::arg("frame"), process_doc)
         .def("process_recording", &Pipeline<P>::process_recording, py::arg("frames"),
-             py::arg("keep_filtered") = false, recording_doc)
+             py::arg("keep_filtered") = false, py::arg("t_s") = py::none(),
+             py::arg("period_s") = 0.03, recording_doc)
         .def("filtered", &Pipeline<P>::filtered,
              "Filtered magnitude (LSB) of every sample after the latest frame (0 inside the "
              "ringdown mask of the fixed chains).")
@@ -492,13 +550,11 @@ void bind_pipelines(py::module_& m) {
                 shape.ringdown = ringdown;
                 shape.ks = ks;
                 shape.kf = kf;
-                if (magnitude == "exact") {
-                    shape.magnitude = batdeck::host::MagnitudeKind::exact;
-                } else if (magnitude == "fast") {
-                    shape.magnitude = batdeck::host::MagnitudeKind::alpha_max_beta_min;
-                } else if (magnitude != "sqrtf") {
-                    throw py::value_error("magnitude must be sqrtf, exact or fast");
-                }
+                using batdeck::host::MagnitudeKind;
+                const MagnitudeKind kinds[] = {MagnitudeKind::sqrtf, MagnitudeKind::exact,
+                                               MagnitudeKind::alpha_max_beta_min};
+                shape.magnitude =
+                    kinds[require_one_of("magnitude", magnitude, {"sqrtf", "exact", "fast"})];
                 if (const batdeck::ShapeStatus why = shape.validate();
                     why != batdeck::ShapeStatus::ok) {
                     throw py::value_error(batdeck::to_string(why));
@@ -529,21 +585,20 @@ void bind_pipelines(py::module_& m) {
             const auto n = static_cast<std::size_t>(a.size() / 2);
             const auto* s = reinterpret_cast<const IqSample*>(a.data());
             std::vector<py::ssize_t> shape(a.shape(), a.shape() + a.ndim() - 1);
-            if (kind == "exact") {
+            const std::size_t which = require_one_of("kind", kind, {"sqrtf", "exact", "fast"});
+            if (which == 1) {
                 std::vector<std::uint16_t> out(n);
                 const batdeck::ExactMagnitude mag{};
                 for (std::size_t k = 0; k < n; ++k) { out[k] = mag(s[k]); }
                 return to_numpy(std::move(out), shape);
             }
             std::vector<float> out(n);
-            if (kind == "sqrtf") {
+            if (which == 0) {
                 const batdeck::SqrtfMagnitude mag{};
                 for (std::size_t k = 0; k < n; ++k) { out[k] = mag(s[k]); }
-            } else if (kind == "fast") {
+            } else {
                 const batdeck::AlphaMaxBetaMin mag{};
                 for (std::size_t k = 0; k < n; ++k) { out[k] = mag(s[k]); }
-            } else {
-                throw py::value_error("kind must be sqrtf, exact or fast");
             }
             return to_numpy(std::move(out), shape);
         },

@@ -3,6 +3,7 @@
 // whole recording into numpy arrays, or frame by frame), the batdeck-log writer and the CSV row
 // writers. A refused recording raises batdeck.ParseError with `file:line:column: reason`.
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -195,23 +196,71 @@ private:
     host::Frame frame_;
 };
 
+// One frame's ground truth from Python: a dict of echo_present, distance_m, peak_index,
+// first_index, last_index, obstacle and material (what Recording.truth holds per frame; a missing
+// key, None, NaN, a negative index or "" is unknown). `frame` picks element `frame` of array
+// values (write_recording), -1 takes scalars (write).
+std::optional<host::LogTruth> truth_of(const py::dict& d, py::ssize_t frame) {
+    static constexpr const char* keys[] = {"known",      "echo_present", "distance_m",
+                                           "peak_index", "first_index",  "last_index",
+                                           "obstacle",   "material"};
+    for (const auto& [k, v] : d) {
+        const auto key = py::str(k).cast<std::string>();
+        if (std::find_if(std::begin(keys), std::end(keys),
+                         [&](const char* name) { return key == name; }) == std::end(keys)) {
+            throw py::value_error("truth: unknown key '" + key +
+                                  "' (known, echo_present, distance_m, peak_index, first_index, "
+                                  "last_index, obstacle, material)");
+        }
+    }
+    const auto field = [&](const char* key) -> py::object {
+        if (!d.contains(key)) { return py::none(); }
+        py::object v = d[key];
+        return frame < 0 || v.is_none() ? v : py::object(v[py::int_(frame)]);
+    };
+    if (const py::object known = field("known"); !known.is_none() && !known.cast<bool>()) {
+        return std::nullopt;
+    }
+    host::LogTruth t;
+    const py::object present = field("echo_present");
+    t.echo_present = !present.is_none() && present.cast<bool>();
+    if (const py::object v = field("distance_m"); !v.is_none()) {
+        const auto m = v.cast<double>();
+        if (std::isfinite(m)) { t.distance_m = m; }
+    }
+    const auto index = [&](const char* key, std::optional<std::size_t>& out) {
+        if (const py::object v = field(key); !v.is_none()) {
+            const auto i = v.cast<std::int64_t>();
+            if (i >= 0) { out = static_cast<std::size_t>(i); }
+        }
+    };
+    index("peak_index", t.peak_index);
+    index("first_index", t.first_index);
+    index("last_index", t.last_index);
+    if (const py::object v = field("obstacle"); !v.is_none()) {
+        t.obstacle = v.cast<std::string>();
+    }
+    if (const py::object v = field("material"); !v.is_none()) {
+        t.material = v.cast<std::string>();
+    }
+    return t;
+}
+
 // The batdeck-log writer over a file.
 class LogWriter {
 public:
     LogWriter(const std::string& path, const std::string& kind, std::size_t samples, double f_op_hz,
-              unsigned odr_div, double period_s, const py::dict& extra)
+              unsigned odr_div, double period_s, const py::dict& extra, bool truth)
         : path_(path), out_(path, std::ios::binary) {
         if (!out_) { throw py::value_error(path + ": cannot open for writing"); }
         host::LogHeader h;
-        if (!host::sample_kind_from(kind, h.kind)) {
-            throw py::value_error("kind must be amp or iq (got '" + kind + "')");
-        }
+        h.kind = require_one_of("kind", kind, {"iq", "amp"}) == 0 ? host::SampleKind::iq
+                                                                  : host::SampleKind::amplitude;
         h.samples = samples;
         h.f_op_hz = f_op_hz;
-        if (!batdeck::odr_divider_from(odr_div, h.odr)) {
-            throw py::value_error("odr_div must be 2, 4 or 8");
-        }
+        h.odr = odr_divider(odr_div);
         h.period_s = period_s;
+        h.truth = truth;
         for (const auto& [k, v] : extra) {
             h.extra.emplace_back(py::str(k).cast<std::string>(), py::str(v).cast<std::string>());
         }
@@ -221,47 +270,42 @@ public:
         writer_.emplace(out_, std::move(h));
     }
 
-    void write(double t_s, const py::array& frame) {
-        const bool iq = writer_->header().kind == host::SampleKind::iq;
+    void write(double t_s, const py::array& frame, const std::optional<py::dict>& truth) {
         const Samples kind = kind_of(frame, 1, "write");
-        host::WriteStatus s = host::WriteStatus::wrong_kind;
-        if (iq && kind == Samples::iq) {
-            const auto a = carray<std::int16_t>::ensure(frame);
-            s = writer_->write(t_s, std::span<const batdeck::IqSample>(
-                                        reinterpret_cast<const batdeck::IqSample*>(a.data()),
-                                        static_cast<std::size_t>(a.shape(0))));
-        } else if (!iq && kind == Samples::amplitudes) {
-            const auto a = carray<std::uint16_t>::ensure(frame);
-            s = writer_->write(t_s, std::span<const std::uint16_t>(
-                                        a.data(), static_cast<std::size_t>(a.shape(0))));
-        }
-        check(s);
+        check_kind(kind);
+        check_truth(truth);
+        const std::optional<host::LogTruth> t = truth ? truth_of(*truth, -1) : std::nullopt;
+        const py::array a = kind == Samples::iq ? py::array(carray<std::int16_t>::ensure(frame))
+                                                : py::array(carray<std::uint16_t>::ensure(frame));
+        check(row(t_s, a.data(), static_cast<std::size_t>(a.shape(0)), t));
     }
 
-    void write_recording(const carray<double>& t_s, const py::array& frames) {
+    void write_recording(const carray<double>& t_s, const py::array& frames,
+                         const std::optional<py::dict>& truth) {
         const Samples kind = kind_of(frames, 2, "write_recording");
         if (t_s.ndim() != 1 || t_s.shape(0) != frames.shape(0)) {
             throw py::value_error("write_recording: one timestamp per frame");
         }
-        const bool iq = writer_->header().kind == host::SampleKind::iq;
-        if (iq != (kind == Samples::iq) || kind == Samples::magnitudes) {
-            check(host::WriteStatus::wrong_kind);
-        }
+        check_kind(kind);
+        check_truth(truth);
         const auto count = static_cast<std::size_t>(frames.shape(0));
-        const auto n = static_cast<std::size_t>(frames.shape(1));
-        host::WriteStatus s = host::WriteStatus::ok;
-        if (iq) {
-            const auto a = carray<std::int16_t>::ensure(frames);
-            const auto* p = reinterpret_cast<const batdeck::IqSample*>(a.data());
-            py::gil_scoped_release release;
-            for (std::size_t f = 0; f < count && s == host::WriteStatus::ok; ++f) {
-                s = writer_->write(t_s.data()[f], std::span(p + f * n, n));
+        std::vector<std::optional<host::LogTruth>> truths;
+        if (truth) {
+            for (std::size_t f = 0; f < count; ++f) {
+                truths.push_back(truth_of(*truth, static_cast<py::ssize_t>(f)));
             }
-        } else {
-            const auto a = carray<std::uint16_t>::ensure(frames);
+        }
+        const py::array a = kind == Samples::iq ? py::array(carray<std::int16_t>::ensure(frames))
+                                                : py::array(carray<std::uint16_t>::ensure(frames));
+        const auto n = static_cast<std::size_t>(a.shape(1));
+        const std::size_t bytes = static_cast<std::size_t>(a.strides(0));
+        const auto* data = static_cast<const std::byte*>(a.data());
+        host::WriteStatus s = host::WriteStatus::ok;
+        {
             py::gil_scoped_release release;
             for (std::size_t f = 0; f < count && s == host::WriteStatus::ok; ++f) {
-                s = writer_->write(t_s.data()[f], std::span(a.data() + f * n, n));
+                s = row(t_s.data()[f], data + f * bytes, n,
+                        truths.empty() ? std::nullopt : truths[f]);
             }
         }
         check(s);
@@ -276,8 +320,35 @@ public:
     }
 
     [[nodiscard]] std::size_t rows() const { return writer_->rows_written(); }
+    [[nodiscard]] int version() const { return writer_->header().truth ? 2 : 1; }
 
 private:
+    void check_truth(const std::optional<py::dict>& truth) const {
+        if (truth && !writer_->header().truth) {
+            throw py::value_error(path_ + ": ground truth needs LogWriter(..., truth=True), a "
+                                          "version-2 log");
+        }
+    }
+
+    void check_kind(Samples kind) const {
+        const bool iq = writer_->header().kind == host::SampleKind::iq;
+        if (iq != (kind == Samples::iq) || kind == Samples::magnitudes) {
+            check(host::WriteStatus::wrong_kind);
+        }
+    }
+
+    // One row of `n` samples of the header's kind at `data`, with its truth line when given.
+    host::WriteStatus row(double t_s, const void* data, std::size_t n,
+                          const std::optional<host::LogTruth>& truth) {
+        if (writer_->header().kind == host::SampleKind::iq) {
+            const std::span<const batdeck::IqSample> iq(static_cast<const batdeck::IqSample*>(data),
+                                                        n);
+            return truth ? writer_->write(t_s, iq, *truth) : writer_->write(t_s, iq);
+        }
+        const std::span<const std::uint16_t> amp(static_cast<const std::uint16_t*>(data), n);
+        return truth ? writer_->write(t_s, amp, *truth) : writer_->write(t_s, amp);
+    }
+
     void check(host::WriteStatus s) const {
         if (s != host::WriteStatus::ok) {
             throw py::value_error(path_ + ": " + host::to_string(s));
@@ -345,17 +416,28 @@ void bind_recordings(py::module_& m) {
     py::class_<LogWriter>(
         m, "LogWriter",
         "Writes a batdeck log (what read_recording and batdeck-replay read back exactly): the "
-        "header on construction, then one row per write(). Use it as a context manager or call "
-        "close().")
+        "header on construction, then one row per write(). With truth=True it writes version 2, "
+        "whose rows may carry ground truth (as batdeck-sim record writes it); without, version 1, "
+        "as the C++ writer (host::BatdeckLogWriter) does for a header without truth. Use it as a "
+        "context manager or call close().")
         .def(py::init<const std::string&, const std::string&, std::size_t, double, unsigned, double,
-                      const py::dict&>(),
+                      const py::dict&, bool>(),
              py::arg("path"), py::arg("kind") = "iq", py::arg("samples") = 340,
              py::arg("f_op_hz") = 50000.0, py::arg("odr_div") = 4, py::arg("period_s") = 0.03,
-             py::arg("extra") = py::dict())
+             py::arg("extra") = py::dict(), py::arg("truth") = false)
         .def("write", &LogWriter::write, py::arg("t_s"), py::arg("frame"),
-             "One row: a timestamp (s, not decreasing) and a (N, 2) int16 or (N,) uint16 frame.")
+             py::arg("truth") = py::none(),
+             "One row: a timestamp (s, not decreasing) and a (N, 2) int16 or (N,) uint16 frame; "
+             "truth (a version-2 log only) is a dict of echo_present, distance_m, peak_index, "
+             "first_index, last_index, obstacle and material (missing, None, NaN, -1 or '': "
+             "unknown).")
         .def("write_recording", &LogWriter::write_recording, py::arg("t_s"), py::arg("frames"),
-             "Every frame of a (frames, N, 2) int16 or (frames, N) uint16 array.")
+             py::arg("truth") = py::none(),
+             "Every frame of a (frames, N, 2) int16 or (frames, N) uint16 array; truth (a "
+             "version-2 log only) is a dict of per-frame arrays as Recording.truth holds them "
+             "(a frame whose 'known' is False gets no truth line).")
+        .def_property_readonly("version", &LogWriter::version,
+                               "The log's version: 2 with truth, else 1.")
         .def("close", &LogWriter::close, "Flushes and closes the file; a failure raises.")
         .def_property_readonly("rows_written", &LogWriter::rows, "Rows written so far.")
         .def("__enter__", [](py::object self) { return self; })

@@ -38,22 +38,19 @@ sim::Scene scene_of(const std::optional<std::string>& file) {
 sim::FlightOptions options(const std::string& sensor, const std::string& detector, double fop_hz,
                            int hover, const std::string& hover_view) {
     sim::FlightOptions o;
-    if (sensor != "us" && sensor != "tof") { throw py::value_error("sensor must be us or tof"); }
-    if (detector != "fixed" && detector != "adaptive") {
-        throw py::value_error("detector must be fixed or adaptive");
-    }
-    if (hover_view != "free" && hover_view != "scene") {
-        throw py::value_error("hover_view must be free or scene");
-    }
-    if (!(fop_hz >= 40000.0 && fop_hz <= 60000.0)) {
-        throw py::value_error("fop_hz must be within 40000 .. 60000 Hz");
-    }
-    if (hover < -1) { throw py::value_error("hover must be -1 (the calibration), 0 or more"); }
-    o.sensor = sensor == "tof" ? sim::SensorKind::tof : sim::SensorKind::ultrasound;
-    o.detector = detector == "adaptive" ? sim::Detector::adaptive : sim::Detector::fixed;
+    o.sensor = require_one_of("sensor", sensor, {"us", "tof"}) == 1 ? sim::SensorKind::tof
+                                                                    : sim::SensorKind::ultrasound;
+    o.detector = require_one_of("detector", detector, {"fixed", "adaptive"}) == 1
+                     ? sim::Detector::adaptive
+                     : sim::Detector::fixed;
+    o.hover_view = require_one_of("hover_view", hover_view, {"free", "scene"}) == 1
+                       ? sim::HoverView::scene
+                       : sim::HoverView::free_space;
+    require_within("fop_hz", fop_hz, 40000.0, 60000.0, " Hz");
+    // -1: the adaptive detector's calibration (FlightOptions::hover_count)
+    require_within("hover", hover, -1, 100000);
     o.ultrasound.f_op_hz = fop_hz;
     o.hover_measurements = hover;
-    o.hover_view = hover_view == "scene" ? sim::HoverView::scene : sim::HoverView::free_space;
     return o;
 }
 
@@ -114,9 +111,7 @@ void bind_sim(py::module_& m) {
         "record",
         [](double seconds, std::uint64_t seed, const std::optional<std::string>& scene_file,
            const std::string& detector, double fop_hz) {
-            if (!(seconds >= 0.1 && seconds <= 3600.0)) {
-                throw py::value_error("seconds must be within 0.1 .. 3600");
-            }
+            require_within("seconds", seconds, 0.1, 3600.0);
             const sim::Scene scene = scene_of(scene_file);
             sim::FlightOptions o = options("us", detector, fop_hz, -1, "free");
             o.seed = sim::mix_seed(seed, 0);  // as batdeck-sim record
@@ -197,12 +192,8 @@ void bind_sim(py::module_& m) {
         [](int flights, const std::string& sensor, const std::string& detector, std::uint64_t seed,
            const std::optional<std::string>& scene_file, int hover, const std::string& hover_view,
            double max_time_s, double fop_hz, unsigned jobs) {
-            if (flights < 1 || flights > 100000) {
-                throw py::value_error("flights must be within 1 .. 100000");
-            }
-            if (!(max_time_s >= 1.0 && max_time_s <= 36000.0)) {
-                throw py::value_error("max_time_s must be within 1 .. 36000");
-            }
+            require_within("flights", flights, 1, 100000);
+            require_within("max_time_s", max_time_s, 1.0, 36000.0);
             const sim::Scene scene = scene_of(scene_file);
             sim::FlightOptions base = options(sensor, detector, fop_hz, hover, hover_view);
             base.max_time_s = max_time_s;

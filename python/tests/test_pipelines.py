@@ -41,26 +41,73 @@ def test_runtime_pipeline_of_the_reference_shape_is_the_reference(recording):
     assert not np.array_equal(a.index, c.index)
 
 
-def test_replay_tool_reports_what_the_module_computes(recording, bundled_log):
-    """batdeck-replay runs the sensing loop, which drops a stale frame (a repeated timestamp)
-    before the pipeline: the others are the pipeline's frames."""
-    text = subprocess.run([tool("BATDECK_REPLAY_EXE"), str(bundled_log)], check=True,
+def replay_rows(path, *args):
+    text = subprocess.run([tool("BATDECK_REPLAY_EXE"), *args, str(path)], check=True,
                           capture_output=True, text=True).stdout
-    rows = list(csv.DictReader(io.StringIO(text)))
+    return list(csv.DictReader(io.StringIO(text)))
+
+
+@pytest.mark.parametrize("pipeline,detector", [(batdeck.ReferencePipeline, "fixed"),
+                                               (batdeck.AdaptivePipeline, "adaptive")])
+def test_replay_tool_reports_what_the_module_computes(recording, bundled_log, pipeline, detector):
+    """With the timestamps, process_recording runs the sensing loop's clock as batdeck-replay
+    (the firmware's SensingLoop over a ReplayPort) does: the stale frame (a repeated timestamp)
+    is dropped before the pipeline, and Controller.run on the outputs and their dt_s gives the
+    loop's setpoints and modes, frame for frame."""
+    rows = replay_rows(bundled_log, "--detector", detector)
     assert len(rows) == len(recording)
-    stale = np.r_[False, np.diff(recording.t_s) == 0]
-    assert stale.sum() == 1
-    out = batdeck.ReferencePipeline().process_recording(recording.frames[~stale])
-    fresh = [row for k, row in enumerate(rows) if not stale[k]]
-    assert [row["status"] for k, row in enumerate(rows) if stale[k]] == ["stale"]
-    for k, row in enumerate(fresh):
-        assert row["status"] == batdeck.status_names[out.status[k]]
+    out = pipeline().process_recording(recording.frames, t_s=recording.t_s,
+                                       period_s=recording.header["period_s"])
+    assert out.stale.dtype == bool and out.dt_s.dtype == np.float32
+    assert np.flatnonzero(out.stale).tolist() == [90]
+    assert [row["status"] for row in rows if row["status"] == "stale"] == ["stale"]
+    ctl = batdeck.Controller().run(out.status, out.target, out.distance_m, out.dt_s)
+    modes = {int(m): m.name for m in batdeck.OaMode.__members__.values()}
+    for k, row in enumerate(rows):
+        status = "stale" if out.stale[k] else batdeck.status_names[out.status[k]]
+        assert row["status"] == status, k
         if out.target[k]:
-            assert int(row["index"]) == out.index[k]
-            assert row["distance_m"] == f"{out.distance_m[k]:.4f}"
-            assert row["amplitude"] == f"{out.amplitude[k]:.1f}"
+            assert int(row["index"]) == out.index[k], k
+            assert row["distance_m"] == f"{out.distance_m[k]:.4f}", k
+            assert row["amplitude"] == f"{out.amplitude[k]:.1f}", k
         else:
-            assert row["index"] == ""
+            assert row["index"] == "", k
+        assert row["v_mps"] == f"{ctl.forward_mps[k]:.3f}", k
+        assert row["yaw_dps"] == f"{ctl.yaw_rate_dps[k]:.2f}", k
+        assert row["mode"] == modes[ctl.mode[k]], k
+
+
+def test_a_stale_frame_touches_no_state(recording):
+    """A stale frame is not processed: the other frames' outputs are those of the recording
+    without it, bit for bit, and its own are a rejection (status missing, NaN filter state)."""
+    p = batdeck.ReferencePipeline()
+    out = p.process_recording(recording.frames, keep_filtered=True, t_s=recording.t_s)
+    fresh = ~out.stale
+    ref = batdeck.ReferencePipeline().process_recording(recording.frames[fresh],
+                                                        keep_filtered=True)
+    for key in ("status", "target", "index", "refined_index", "distance_m", "amplitude"):
+        assert np.array_equal(out[key][fresh], ref[key]), key
+    assert np.array_equal(out.filtered[fresh], ref.filtered, equal_nan=True)
+    assert batdeck.status_names[out.status[90]] == "missing" and not out.target[90]
+    assert np.isnan(out.filtered[90]).all()
+    # without timestamps every frame is processed (a CSV has none; replay never finds it stale)
+    untimed = batdeck.ReferencePipeline().process_recording(recording.frames)
+    assert "stale" not in untimed and untimed.status[90] == 0
+    # the loop's time steps: the period first, then the time since the previous frame
+    assert out.dt_s[0] == np.float32(30) * np.float32(1e-3) and out.dt_s[90] == 0.0
+    assert out.dt_s[1] == np.float32(30000) * np.float32(1e-6)
+
+
+def test_timestamps_are_checked(recording):
+    p = batdeck.ReferencePipeline()
+    with pytest.raises(ValueError, match="one timestamp per frame"):
+        p.process_recording(recording.frames, t_s=recording.t_s[:-1])
+    t = recording.t_s.copy()
+    t[3] = np.nan
+    with pytest.raises(ValueError, match=r"t_s\[3\] is not a finite number"):
+        p.process_recording(recording.frames, t_s=t)
+    with pytest.raises(ValueError, match="period_s must be within"):
+        p.process_recording(recording.frames, t_s=recording.t_s, period_s=0.0)
 
 
 def test_the_adaptive_detector_calibrates_on_the_recording(recording):
@@ -102,6 +149,10 @@ def test_inputs_are_checked():
         batdeck.RuntimePipeline(ks=6)
     with pytest.raises(ValueError, match="odr_div"):
         batdeck.ReferencePipeline(odr_div=3)
+    with pytest.raises(ValueError, match=r"magnitude must be sqrtf, exact or fast \(got 'x'\)"):
+        batdeck.RuntimePipeline(magnitude="x")
+    with pytest.raises(ValueError, match="kind must be sqrtf, exact or fast"):
+        batdeck.magnitude(np.zeros((3, 2), np.int16), kind="slow")
 
 
 def test_a_strided_recording_is_read_as_its_frames(recording):

@@ -79,6 +79,8 @@ def test_writer_refuses_bad_rows(tmp_path):
     w.close()
     with pytest.raises(ValueError, match="odr_div"):
         batdeck.LogWriter(str(tmp_path / "x.log"), odr_div=3)
+    with pytest.raises(ValueError, match=r"kind must be iq or amp \(got 'i'\)"):
+        batdeck.LogWriter(str(tmp_path / "x.log"), kind="i")
 
 
 def test_ground_truth_of_a_version_2_log(tmp_path):
@@ -100,6 +102,47 @@ def test_ground_truth_of_a_version_2_log(tmp_path):
     assert np.all(t["first_index"][present] <= t["peak_index"][present])
     assert np.all(t["peak_index"][present] <= t["last_index"][present])
     assert "concrete" in set(t["material"])
+    # the Python writer writes the same version-2 log back, truth and all
+    copy = tmp_path / "copy.log"
+    with batdeck.LogWriter(str(copy), kind="amp", samples=rec.samples,
+                           f_op_hz=rec.header["f_op_hz"], odr_div=rec.header["odr_div"],
+                           period_s=rec.header["period_s"], extra=rec.header["extra"],
+                           truth=True) as w:
+        assert w.version == 2
+        w.write_recording(rec.t_s, rec.frames, truth=t)
+    back = batdeck.read_recording(copy)
+    assert np.array_equal(back.frames, rec.frames) and np.array_equal(back.t_s, rec.t_s)
+    assert back.header == rec.header
+    for key in ("known", "echo_present", "peak_index", "first_index", "last_index"):
+        assert np.array_equal(back.truth[key], t[key]), key
+    assert np.array_equal(back.truth["distance_m"], t["distance_m"], equal_nan=True)
+    assert back.truth["obstacle"] == t["obstacle"] and back.truth["material"] == t["material"]
+    assert copy.read_bytes() == log.read_bytes()
+
+
+def test_writer_truth_frame_by_frame(tmp_path):
+    path = tmp_path / "t.log"
+    frame = np.arange(4, dtype=np.uint16) + 1
+    with batdeck.LogWriter(str(path), kind="amp", samples=4, truth=True) as w:
+        w.write(0.0, frame, truth={"echo_present": True, "distance_m": 1.25, "peak_index": 2,
+                                   "obstacle": "glass, door", "material": "glass"})
+        w.write(0.03, frame)  # a row without truth
+        w.write(0.06, frame, truth={"distance_m": float("nan"), "first_index": -1})
+        with pytest.raises(ValueError, match="unknown key 'distance'"):
+            w.write(0.09, frame, truth={"distance": 1.0})
+    assert path.read_text().startswith("# batdeck-log 2\n")
+    t = batdeck.read_recording(path).truth
+    assert t["known"].tolist() == [True, False, True]
+    assert t["echo_present"].tolist() == [True, False, False]
+    assert t["distance_m"][0] == 1.25 and np.isnan(t["distance_m"][2])
+    assert t["peak_index"].tolist() == [2, -1, -1] and t["first_index"].tolist() == [-1] * 3
+    assert t["obstacle"] == ["glass, door", "", ""] and t["material"] == ["glass", "", ""]
+    v1 = batdeck.LogWriter(str(tmp_path / "v1.log"), kind="amp", samples=4)
+    assert v1.version == 1
+    with pytest.raises(ValueError, match="truth=True"):
+        v1.write(0.0, frame, truth={"echo_present": True})
+    v1.close()
+    assert (tmp_path / "v1.log").read_text().startswith("# batdeck-log 1\n")
 
 
 

@@ -192,9 +192,13 @@ bool draw_paths(const Scene& scene, const std::vector<const batdeck::sim::Flight
                 cairo_line_to(cr, ex + 6, ey - 6);
                 cairo_set_line_width(cr, 3.0);
                 cairo_stroke(cr);
-            } else {
+            } else if (f.cause == "battery") {
                 cairo_rectangle(cr, ex - 5, ey - 5, 10, 10);
                 cairo_fill(cr);
+            } else {  // the time limit (or a flight that could not start): an open square
+                cairo_rectangle(cr, ex - 5, ey - 5, 10, 10);
+                cairo_set_line_width(cr, 2.0);
+                cairo_stroke(cr);
             }
         }
     }
@@ -214,8 +218,8 @@ bool draw_paths(const Scene& scene, const std::vector<const batdeck::sim::Flight
         if (lx > w - 120) { break; }
     }
     c.text(margin, ly + 22,
-           "o start   x crash   \u25A0 battery low   faint: not at flight height (the drone "
-           "passes over or under)",
+           "o start   x crash   \u25A0 battery low   \u25A1 time limit   faint: not at flight "
+           "height (the drone passes over or under)",
            11);
     if (!flights.empty()) {
         std::string line;

@@ -11,7 +11,8 @@
 
 namespace batdeck_sim {
 
-/// Flight paths on the floor plan; one colour per flight, start o, crash x, battery square.
+/// Flight paths on the floor plan; one colour per flight, start o, crash x, battery low a
+/// filled square, the time limit an open one.
 bool draw_paths(const batdeck::sim::Scene& scene,
                 const std::vector<const batdeck::sim::FlightResult*>& flights,
                 const std::string& title, const std::string& png);

@@ -29,6 +29,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -123,6 +124,23 @@ std::string csv_field(const std::string& s) {
     std::string q = "\"";
     for (const char ch : s) { q += ch == '"' ? std::string("\"\"") : std::string(1, ch); }
     return q + "\"";
+}
+
+// One row of a Markdown table; a `|` inside a cell is escaped, so it does not split the cell.
+std::string md_row(std::initializer_list<std::string> cells) {
+    std::string row = "|";
+    for (const std::string& cell : cells) {
+        row += ' ';
+        for (const char ch : cell) { row += ch == '|' ? std::string("\\|") : std::string(1, ch); }
+        row += " |";
+    }
+    return row + "\n";
+}
+
+// How a flight ended, for its picture and the log: the crash, "battery low" or the time limit.
+std::string end_of(const FlightResult& r) {
+    if (r.crashed) { return "crash: " + r.cause; }
+    return r.cause == "battery" ? std::string("battery low") : r.cause;
 }
 
 const char* sensor_title(SensorKind k) {
@@ -252,10 +270,7 @@ std::vector<FlightResult> run_flights(const Scene& scene, const Series& series, 
             const std::lock_guard<std::mutex> lock(io);
             fmt::print(stderr,
                        "[{}] flight {:>2}/{}: {} after {:.1f} s, {:.1f} m ({} of {} done)\n",
-                       series.tag(), i + 1, n,
-                       r.crashed ? "crash: " + r.cause
-                                 : (r.cause == "battery" ? std::string("battery low") : r.cause),
-                       r.time_s, r.distance_m, ++done, n);
+                       series.tag(), i + 1, n, end_of(r), r.time_s, r.distance_m, ++done, n);
         }
     };
     std::vector<std::thread> pool;
@@ -321,7 +336,7 @@ std::string table(const Series& series, const std::vector<FlightResult>& rs, con
     std::string t;
     const auto row = [&](const std::string& a, const std::string& b, const std::string& c,
                          const std::string& d, const std::string& e) {
-        t += markdown ? fmt::format("| {} | {} | {} | {} | {} |\n", a, b, c, d, e)
+        t += markdown ? md_row({a, b, c, d, e})
                       : fmt::format(" {:>9} | {:>8} | {:>5} | {:>12} | {}\n", a, b, c, d, e);
     };
     t += markdown ? fmt::format("### Random exploration, {}\n\n", series.title())
@@ -420,7 +435,7 @@ std::string detector_comparison(const std::vector<FlightResult>& fx,
     std::string t;
     if (markdown) {
         t += "| same flights | fixed (paper) | adaptive |\n|---|---|---|\n";
-        for (const auto& r : rows) { t += fmt::format("| {} | {} | {} |\n", r[0], r[1], r[2]); }
+        for (const auto& r : rows) { t += md_row({r[0], r[1], r[2]}); }
     } else {
         t += fmt::format("{:<78} | {:>22} | {:>22}\n", "Fixed vs adaptive, same flights", "fixed",
                          "adaptive");
@@ -523,11 +538,7 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
                 batdeck_sim::draw_paths(
                     scene, {&rs[i]},
                     fmt::format("{}, flight {}: {:.0f} s, {:.1f} m, {}", series.title(), i + 1,
-                                rs[i].time_s, rs[i].distance_m,
-                                rs[i].crashed
-                                    ? "crash: " + rs[i].cause
-                                    : (rs[i].cause == "battery" ? std::string("battery low")
-                                                                : rs[i].cause)),
+                                rs[i].time_s, rs[i].distance_m, end_of(rs[i])),
                     (fs::path(c.out) / one).string());
                 links += fmt::format("{}[{}]({})", i == 0 ? "" : " \u00B7 ", i + 1, one);
             }
@@ -1049,7 +1060,9 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     explore
         ->add_option("--hover", e.hover,
-                     "start-up hover, measurements (-1: the adaptive calibration, 48; 0: none)")
+                     fmt::format("start-up hover, measurements (-1: the adaptive detector's "
+                                 "calibration, {}; 0: none)",
+                                 FlightOptions{}.hover_count()))
         ->check(CLI::Range(-1, 100000))
         ->capture_default_str();
     explore
@@ -1093,8 +1106,9 @@ int main(int argc, char** argv) {
     std::string record_detector = "fixed";
     record
         ->add_option("--detector", record_detector,
-                     "the detector that flies the recorded flight (the log starts with the "
-                     "48-measurement calibration hover either way)")
+                     fmt::format("the detector that flies the recorded flight (the log "
+                                 "starts with the {}-measurement calibration hover either way)",
+                                 FlightOptions{}.hover_count()))
         ->check(CLI::IsMember({"fixed", "adaptive"}))
         ->capture_default_str();
 
