@@ -63,7 +63,7 @@ if(MODE STREQUAL "replay")
     if(NOT rc EQUAL 0)
         message(FATAL_ERROR "consumer: the installed batdeck-replay failed (${rc}):\n${err}")
     endif()
-    if(NOT out MATCHES "^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode\n0,0.000,224,"
+    if(NOT out MATCHES "^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode,detector\n0,0.000,224,"
        OR NOT err MATCHES "frames 200 over 5.97 s: target 161")
         message(FATAL_ERROR "consumer: unexpected output of the installed batdeck-replay:\n${err}")
     endif()

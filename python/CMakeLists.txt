@@ -89,7 +89,7 @@ if(BATDECK_BUILD_TESTS)
     add_test(NAME python.plot_recording_example
         COMMAND ${CMAKE_COMMAND} -DCOMMAND=${Python3_EXECUTABLE}
                 "-DARGS=${PROJECT_SOURCE_DIR}/examples/python/plot_recording.py;${PROJECT_SOURCE_DIR}/examples/data/synthetic-flight.log;--out;${_png}"
-                -DEXPECT_EXIT=0 "-DEXPECT_STDOUT=wrote .*: 199 measurements, 161 detections"
+                -DEXPECT_EXIT=0 "-DEXPECT_STDOUT=wrote .*: 200 measurements \\(1 stale\\), 161 detections"
                 -DEXPECT_PNG=${_png} -P "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
     set_tests_properties(python.plot_recording_example PROPERTIES ENVIRONMENT "${_env}"
                                                                   LABELS python TIMEOUT 300)

@@ -25,105 +25,107 @@ target_link_libraries(batdeck-replay PRIVATE nlohmann_json::nlohmann_json
                                              PkgConfig::BATDECK_CAIRO)
 
 if(BATDECK_BUILD_TESTS)
-    set(_expect "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
+    # batdeck_tool_test(<test> <tool target or program> [ARGS a b ...] [EXIT 0|nonzero]
+    #                   [STDOUT regex] [STDERR regex] [PNG file] [COMPARE fileA|fileB]
+    #                   [INPUT file] [LABEL label])
+    # runs the program through cmake/run_and_expect.cmake: its exit code (default 0), its output
+    # against the regexes, a PNG it writes, two files that must be equal, a file on its stdin.
+    function(batdeck_tool_test name tool)
+        cmake_parse_arguments(PARSE_ARGV 2 T "" "EXIT;STDOUT;STDERR;PNG;COMPARE;INPUT;LABEL"
+                              "ARGS")
+        set(exe "${tool}")
+        if(TARGET ${tool})
+            set(exe "$<TARGET_FILE:${tool}>")
+        endif()
+        if(NOT DEFINED T_EXIT)
+            set(T_EXIT 0)
+        endif()
+        # one quoted argument each (a regex or ARGS may hold ';'); an absent one defines nothing
+        foreach(key ARGS STDOUT STDERR PNG COMPARE INPUT)
+            set(_${key} "-DBATDECK_UNSET=")
+        endforeach()
+        foreach(key STDOUT STDERR PNG)
+            if(DEFINED T_${key})
+                set(_${key} "-DEXPECT_${key}=${T_${key}}")
+            endif()
+        endforeach()
+        foreach(key ARGS COMPARE INPUT)
+            if(DEFINED T_${key})
+                set(_${key} "-D${key}=${T_${key}}")
+            endif()
+        endforeach()
+        add_test(NAME ${name}
+                 COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${exe}" "-DEXPECT_EXIT=${T_EXIT}" "${_ARGS}"
+                         "${_STDOUT}" "${_STDERR}" "${_PNG}" "${_COMPARE}" "${_INPUT}"
+                         -P "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
+        if(DEFINED T_LABEL)
+            set_tests_properties(${name} PROPERTIES LABELS ${T_LABEL} TIMEOUT 300)
+        endif()
+    endfunction()
+
     set(_data "${PROJECT_SOURCE_DIR}/examples/data")
+    set(_log "${_data}/synthetic-flight.log")
+    set(_head "^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode,detector\n")
     # The bundled recording is exactly what the committed generator writes.
-    add_test(NAME recording.bundled_is_reproducible
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-make-recording>
-                -DARGS=${CMAKE_CURRENT_BINARY_DIR}/synthetic-flight.log -DEXPECT_EXIT=0
-                -DCOMPARE=${CMAKE_CURRENT_BINARY_DIR}/synthetic-flight.log|${_data}/synthetic-flight.log
-                -P ${_expect})
-    add_test(NAME replay.bundled_recording
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                -DARGS=${_data}/synthetic-flight.log -DEXPECT_EXIT=0
-                "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode\n0,0.000,224,3.0184,6293.0,0.050,0.00,ok,cruising\n"
-                "-DEXPECT_STDERR=frames 200 over 5.97 s: target 161, free 37, rejected 2"
-                -P ${_expect})
+    batdeck_tool_test(recording.bundled_is_reproducible batdeck-make-recording
+        ARGS ${CMAKE_CURRENT_BINARY_DIR}/synthetic-flight.log
+        COMPARE "${CMAKE_CURRENT_BINARY_DIR}/synthetic-flight.log|${_log}")
+    batdeck_tool_test(replay.bundled_recording batdeck-replay ARGS ${_log}
+        STDOUT "${_head}0,0.000,224,3.0184,6293.0,0.050,0.00,ok,cruising,fixed\n"
+        STDERR "frames 200 over 5.97 s: target 161, free 37, rejected 2")
     # the dead-bus frame 60 and the stale frame 90 are marked, and the controller stops
-    add_test(NAME replay.status_column
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                -DARGS=${_data}/synthetic-flight.log -DEXPECT_EXIT=0
-                "-DEXPECT_STDOUT=\n60,1.800,,,,0.000,0.00,all_zero,dropout\n.*\n90,2.670,,,,0.000,0.00,stale,dropout\n"
-                -P ${_expect})
+    batdeck_tool_test(replay.status_column batdeck-replay ARGS ${_log}
+        STDOUT "\n60,1.800,,,,0.000,0.00,all_zero,dropout,fixed\n.*\n90,2.670,,,,0.000,0.00,stale,dropout,fixed\n")
     # --dump, --summary-json and --plot write their files; the summary's figures are the text's
     set(_out "${CMAKE_CURRENT_BINARY_DIR}/replay-out")
     file(MAKE_DIRECTORY "${_out}")
-    add_test(NAME replay.outputs
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                "-DARGS=--dump;${_out}/dump.csv;--summary-json;${_out}/summary.json;--plot;${_out}/replay.png;${_data}/synthetic-flight.log"
-                -DEXPECT_EXIT=0 -DEXPECT_PNG=${_out}/replay.png -P ${_expect})
-    add_test(NAME replay.summary_json
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND} "-DARGS=-E;cat;${_out}/summary.json"
-                -DEXPECT_EXIT=0
-                "-DEXPECT_STDOUT=\"frames\": 200,.*\"targets\": 161,.*\"free\": 37,.*\"rejected\": 2,.*\"all-zero frame\": 1"
-                -P ${_expect})
+    batdeck_tool_test(replay.outputs batdeck-replay
+        ARGS --dump ${_out}/dump.csv --summary-json ${_out}/summary.json --plot ${_out}/replay.png
+             ${_log}
+        PNG ${_out}/replay.png)
+    batdeck_tool_test(replay.summary_json ${CMAKE_COMMAND} ARGS -E cat ${_out}/summary.json
+        STDOUT "\"frames\": 200,.*\"targets\": 161,.*\"free\": 37,.*\"rejected\": 2,.*\"all-zero frame\": 1")
     # one filtered and one threshold row per processed frame (198 of 200), 340 values each
-    add_test(NAME replay.dump
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND} "-DARGS=-E;cat;${_out}/dump.csv"
-                -DEXPECT_EXIT=0
-                "-DEXPECT_STDOUT=^frame,t_s,row,0,1,2,[0-9,]*,339\n0,0.000,filtered,0,.*\n0,0.000,threshold,6000,.*\n59,1.770,threshold,[0-9,.]*\n61,1.830,filtered,.*\n199,5.970,threshold,6000[0-9,.]*\n$"
-                -P ${_expect})
+    batdeck_tool_test(replay.dump ${CMAKE_COMMAND} ARGS -E cat ${_out}/dump.csv
+        STDOUT "^frame,t_s,row,0,1,2,[0-9,]*,339\n0,0.000,filtered,0,.*\n0,0.000,threshold,6000,.*\n59,1.770,threshold,[0-9,.]*\n61,1.830,filtered,.*\n199,5.970,threshold,6000[0-9,.]*\n$")
     set_tests_properties(replay.outputs PROPERTIES FIXTURES_SETUP replay_outputs)
     set_tests_properties(replay.summary_json replay.dump PROPERTIES FIXTURES_REQUIRED replay_outputs)
     # "-" reads standard input
-    add_test(NAME replay.stdin
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay> -DARGS=-
-                -DINPUT=${_data}/synthetic-flight.log -DEXPECT_EXIT=0
-                "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode\n0,0.000,224,3.0184,"
-                "-DEXPECT_STDERR=<stdin> \\(log, 340 samples.*frames 200 over 5.97 s"
-                -P ${_expect})
+    batdeck_tool_test(replay.stdin batdeck-replay ARGS - INPUT ${_log}
+        STDOUT "${_head}0,0.000,224,3.0184,"
+        STDERR "<stdin> \\(log, 340 samples.*frames 200 over 5.97 s")
     # an empty input is an error, not "frames 0"
     file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/empty.csv" "")
-    add_test(NAME replay.empty_input_is_an_error
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                -DARGS=${CMAKE_CURRENT_BINARY_DIR}/empty.csv -DEXPECT_EXIT=nonzero
-                "-DEXPECT_STDERR=empty.csv: no measurement in the input"
-                -P ${_expect})
+    batdeck_tool_test(replay.empty_input_is_an_error batdeck-replay
+        ARGS ${CMAKE_CURRENT_BINARY_DIR}/empty.csv EXIT nonzero
+        STDERR "empty.csv: no measurement in the input")
     # a CSV that does not parse says why: another separator, or a log read as a CSV
     file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/semicolons.csv" "1;2;3\n4;5;6\n")
-    add_test(NAME replay.csv_names_the_separator
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                "-DARGS=--format;amp;--samples;3;--ringdown;1;${CMAKE_CURRENT_BINARY_DIR}/semicolons.csv"
-                -DEXPECT_EXIT=nonzero
-                "-DEXPECT_STDERR=semicolons.csv:1:[0-9]+: .*separated by ';'"
-                -P ${_expect})
-    add_test(NAME replay.log_read_as_csv_suggests_format_log
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                "-DARGS=--format;amp;${_data}/synthetic-flight.log" -DEXPECT_EXIT=nonzero
-                "-DEXPECT_STDERR=synthetic-flight.log:[0-9]+:[0-9]+: .*--format log"
-                -P ${_expect})
+    batdeck_tool_test(replay.csv_names_the_separator batdeck-replay
+        ARGS --format amp --samples 3 --ringdown 1 ${CMAKE_CURRENT_BINARY_DIR}/semicolons.csv
+        EXIT nonzero STDERR "semicolons.csv:1:[0-9]+: .*separated by ';'")
+    batdeck_tool_test(replay.log_read_as_csv_suggests_format_log batdeck-replay
+        ARGS --format amp ${_log} EXIT nonzero
+        STDERR "synthetic-flight.log:[0-9]+:[0-9]+: .*--format log")
     # 8-bit options show their default as a number in --help (CLI11 would print a character)
-    add_test(NAME replay.help_shows_numbers
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay> -DARGS=--help
-                -DEXPECT_EXIT=0 "-DEXPECT_STDOUT=--floor-frames [^\n]*=4\n" -P ${_expect})
-    add_test(NAME replay.runtime_shape
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                "-DARGS=--ks;5;--kf;3;--ringdown;25;${_data}/synthetic-flight.log" -DEXPECT_EXIT=0
-                "-DEXPECT_STDERR=runtime pipeline: K_s 5, K_f 3, ringdown 25"
-                -P ${_expect})
-    add_test(NAME replay.adaptive_detector
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                "-DARGS=--detector;adaptive;${_data}/synthetic-flight.log" -DEXPECT_EXIT=0
-                "-DEXPECT_STDERR=adaptive_pipeline.*false-alarm estimate: [0-9]+ isolated.*adaptive: calibrated on I/Q frames at valid frame 10 .*no free-space start.*adaptive: ringdown template .I/Q. learned from [0-9]+ frames, it sinks below 6000 LSB at sample [0-9]+ "
-                -P ${_expect})
-    add_test(NAME replay.rejects_bad_options
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                "-DARGS=--ks;6;${_data}/synthetic-flight.log" -DEXPECT_EXIT=nonzero
-                "-DEXPECT_STDERR=K_s must be 1..1024 and odd or a power of two"
-                -P ${_expect})
-    add_test(NAME replay.missing_file
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                -DARGS=${CMAKE_CURRENT_BINARY_DIR}/no-such-file.csv -DEXPECT_EXIT=nonzero
-                "-DEXPECT_STDERR=no-such-file.csv"
-                -P ${_expect})
+    batdeck_tool_test(replay.help_shows_numbers batdeck-replay ARGS --help
+        STDOUT "--floor-frames [^\n]*=4\n")
+    batdeck_tool_test(replay.runtime_shape batdeck-replay ARGS --ks 5 --kf 3 --ringdown 25 ${_log}
+        STDERR "runtime pipeline: K_s 5, K_f 3, ringdown 25")
+    # the detector column: the adaptive detector decides with the reference rule until it has
+    # calibrated (10 valid frames), then with its own
+    batdeck_tool_test(replay.adaptive_detector batdeck-replay ARGS --detector adaptive ${_log}
+        STDOUT "\n9,0.270,[^\n]*,calibrating\n10,0.300,[^\n]*,adaptive\n"
+        STDERR "adaptive_pipeline.*false-alarm estimate: [0-9]+ isolated.*adaptive: calibrated on I/Q frames at valid frame 10 .*no free-space start.*adaptive: ringdown template .I/Q. learned from [0-9]+ frames, it sinks below 6000 LSB at sample [0-9]+ ")
+    batdeck_tool_test(replay.rejects_bad_options batdeck-replay ARGS --ks 6 ${_log} EXIT nonzero
+        STDERR "K_s must be 1..1024 and odd or a power of two")
+    batdeck_tool_test(replay.missing_file batdeck-replay
+        ARGS ${CMAKE_CURRENT_BINARY_DIR}/no-such-file.csv EXIT nonzero STDERR "no-such-file.csv")
     # Malformed input: non-zero exit and the located message file:line:column: reason.
     file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-amplitudes.csv" "1,2,3\n4,x,6\n")
-    add_test(NAME replay.malformed_csv_is_located
-        COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                "-DARGS=--format;amp;--samples;3;--ringdown;1;${CMAKE_CURRENT_BINARY_DIR}/bad-amplitudes.csv"
-                -DEXPECT_EXIT=nonzero
-                "-DEXPECT_STDERR=bad-amplitudes.csv:2:3: "
-                -P ${_expect})
+    batdeck_tool_test(replay.malformed_csv_is_located batdeck-replay
+        ARGS --format amp --samples 3 --ringdown 1 ${CMAKE_CURRENT_BINARY_DIR}/bad-amplitudes.csv
+        EXIT nonzero STDERR "bad-amplitudes.csv:2:3: ")
 endif()
 
 # ---------------------------------------------------------------------------------------------
@@ -144,131 +146,90 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
 
     if(BATDECK_BUILD_TESTS)
         set(_sim_out "${CMAKE_CURRENT_BINARY_DIR}/sim-test-out")
+        set(_bin "${CMAKE_CURRENT_BINARY_DIR}")
         # explore: the header of results.csv, the table on stdout, the pictures
-        add_test(NAME sim.explore_small
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
-                    "-DARGS=explore;--flights;2;--sensor;both;--seed;3;--max-time;20;--out;${_sim_out}"
-                    -DEXPECT_EXIT=0
-                    "-DEXPECT_STDOUT=Random exploration, ultrasound.*Time / distance until crash"
-                    "-DEXPECT_STDERR=wrote .*results.csv"
-                    -P ${_expect})
+        batdeck_tool_test(sim.explore_small batdeck-sim LABEL sim
+            ARGS explore --flights 2 --sensor both --detector both --seed 3 --max-time 20
+                 --out ${_sim_out}
+            STDOUT "Random exploration, ultrasound.*Time / distance until crash"
+            STDERR "wrote .*results.csv")
         # a recording of a simulated flight goes through batdeck-replay
-        add_test(NAME sim.record_then_replay
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
-                    "-DARGS=record;--seconds;1.5;--seed;2;--log;${CMAKE_CURRENT_BINARY_DIR}/sim-flight.log"
-                    -DEXPECT_EXIT=0 "-DEXPECT_STDERR=replay it with"
-                    -P ${_expect})
-        add_test(NAME sim.replay_of_recording
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                    -DARGS=${CMAKE_CURRENT_BINARY_DIR}/sim-flight.log -DEXPECT_EXIT=0
-                    "-DEXPECT_STDOUT=^frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode\n0,0.000,"
-                    "-DEXPECT_STDERR=frames [0-9]+ over [0-9.]+ s: target"
-                    -P ${_expect})
+        batdeck_tool_test(sim.record_then_replay batdeck-sim LABEL sim
+            ARGS record --seconds 1.5 --seed 2 --log ${_bin}/sim-flight.log
+            STDERR "replay it with")
+        batdeck_tool_test(sim.replay_of_recording batdeck-replay LABEL sim
+            ARGS ${_bin}/sim-flight.log STDOUT "${_head}0,0.000,"
+            STDERR "frames [0-9]+ over [0-9.]+ s: target")
         # record --profile real (issue 11): a real-sensor recording with truth (issue 14),
         # as a version-2 batdeck log and as an amplitude CSV, both read by batdeck-replay
-        set(_real_log "${CMAKE_CURRENT_BINARY_DIR}/real-stand.log")
-        set(_real_csv "${CMAKE_CURRENT_BINARY_DIR}/real-stand.csv")
-        add_test(NAME sim.record_real_log
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
-                    "-DARGS=record;--profile;real;--preset;horizontal-2m;--frames;30;--rate;33;--seed;4;--log;${_real_log}"
-                    -DEXPECT_EXIT=0
-                    "-DEXPECT_STDERR=real-sensor profile horizontal-2m .*30 frames at 33.0 Hz.*replay it with"
-                    -P ${_expect})
-        add_test(NAME sim.replay_real_log
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                    -DARGS=${_real_log} -DEXPECT_EXIT=0
-                    "-DEXPECT_STDOUT=^frame,t_s,"
-                    "-DEXPECT_STDERR=frames 30 over 0.88 s"
-                    -P ${_expect})
-        add_test(NAME sim.record_real_amp
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
-                    "-DARGS=record;--profile;real;--preset;generic;--floor;3000;--echo-to-floor;2.5;--wall;1.5;--angle;30;--material;glass;--frames;25;--format;amp;--csv;${_real_csv}"
-                    -DEXPECT_EXIT=0
-                    "-DEXPECT_STDERR=glass wall at 1.50 m, 30 deg, 25 frames.*truth: .*real-stand.truth.csv"
-                    -P ${_expect})
-        add_test(NAME sim.replay_real_amp
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-replay>
-                    "-DARGS=--format;amp;${_real_csv}" -DEXPECT_EXIT=0
-                    "-DEXPECT_STDERR=frames 25 over"
-                    -P ${_expect})
-        add_test(NAME sim.record_real_flight
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
-                    "-DARGS=record;--profile;real;--flight;--frames;20;--rate;10;--seed;3;--log;${CMAKE_CURRENT_BINARY_DIR}/real-flight.log"
-                    -DEXPECT_EXIT=0
-                    "-DEXPECT_STDERR=a flight in office, 20 frames at 10.0 Hz"
-                    -P ${_expect})
-        add_test(NAME sim.record_real_refuses_floor_with_preset
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
-                    "-DARGS=record;--profile;real;--preset;circular-2m;--floor;3000;--log;${CMAKE_CURRENT_BINARY_DIR}/never.log"
-                    -DEXPECT_EXIT=nonzero
-                    "-DEXPECT_STDERR=--floor and --echo-to-floor need --preset generic"
-                    -P ${_expect})
+        set(_real_log "${_bin}/real-stand.log")
+        set(_real_csv "${_bin}/real-stand.csv")
+        batdeck_tool_test(sim.record_real_log batdeck-sim LABEL sim
+            ARGS record --profile real --preset horizontal-2m --frames 30 --rate 33 --seed 4
+                 --log ${_real_log}
+            STDERR "real-sensor profile horizontal-2m .*30 frames at 33.0 Hz.*replay it with")
+        batdeck_tool_test(sim.replay_real_log batdeck-replay LABEL sim ARGS ${_real_log}
+            STDOUT "^frame,t_s," STDERR "frames 30 over 0.88 s")
+        batdeck_tool_test(sim.record_real_amp batdeck-sim LABEL sim
+            ARGS record --profile real --preset generic --floor 3000 --echo-to-floor 2.5 --wall 1.5
+                 --angle 30 --material glass --frames 25 --format amp --csv ${_real_csv}
+            STDERR "glass wall at 1.50 m, 30 deg, 25 frames.*truth: .*real-stand.truth.csv")
+        batdeck_tool_test(sim.replay_real_amp batdeck-replay LABEL sim
+            ARGS --format amp ${_real_csv} STDERR "frames 25 over")
+        batdeck_tool_test(sim.record_real_flight batdeck-sim LABEL sim
+            ARGS record --profile real --flight --frames 20 --rate 10 --seed 3
+                 --log ${_bin}/real-flight.log
+            STDERR "a flight in office, 20 frames at 10.0 Hz")
+        batdeck_tool_test(sim.record_real_refuses_floor_with_preset batdeck-sim LABEL sim
+            ARGS record --profile real --preset circular-2m --floor 3000 --log ${_bin}/never.log
+            EXIT nonzero STDERR "--floor and --echo-to-floor need --preset generic")
         set_tests_properties(sim.record_real_log PROPERTIES FIXTURES_SETUP sim_real_log)
         set_tests_properties(sim.replay_real_log PROPERTIES FIXTURES_REQUIRED sim_real_log)
         set_tests_properties(sim.record_real_amp PROPERTIES FIXTURES_SETUP sim_real_amp)
         set_tests_properties(sim.replay_real_amp PROPERTIES FIXTURES_REQUIRED sim_real_amp)
-        set_tests_properties(sim.record_real_log sim.replay_real_log sim.record_real_amp
-                             sim.replay_real_amp sim.record_real_flight
-                             sim.record_real_refuses_floor_with_preset
-            PROPERTIES LABELS sim TIMEOUT 300)
         set_tests_properties(sim.record_then_replay PROPERTIES FIXTURES_SETUP sim_recording)
         set_tests_properties(sim.replay_of_recording PROPERTIES FIXTURES_REQUIRED sim_recording)
         # the bundled office scene file is the built-in office
-        add_test(NAME sim.office_scene_file
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
-                    "-DARGS=scene;--write;${CMAKE_CURRENT_BINARY_DIR}/office.json"
-                    -DEXPECT_EXIT=0
-                    -DCOMPARE=${CMAKE_CURRENT_BINARY_DIR}/office.json|${_data}/scenes/office.json
-                    -P ${_expect})
+        batdeck_tool_test(sim.office_scene_file batdeck-sim LABEL sim
+            ARGS scene --write ${_bin}/office.json
+            COMPARE "${_bin}/office.json|${_data}/scenes/office.json")
         # a scene file with an error: the message names the file and the field
-        file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-scene.json"
+        file(WRITE "${_bin}/bad-scene.json"
              "{\"area\": {\"min\": [0, 0], \"max\": [5, 5]}, \"obstacles\": [\n"
              "  {\"name\": \"wall\", \"shape\": \"box\", \"material\": \"concreet\",\n"
              "   \"center\": [1, 1], \"size\": [1, 1], \"z\": [0, 2]}]}\n")
-        add_test(NAME sim.scene_error_names_file_and_field
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
-                    "-DARGS=explore;--flights;1;--scene;${CMAKE_CURRENT_BINARY_DIR}/bad-scene.json;--out;${_sim_out}"
-                    -DEXPECT_EXIT=nonzero
-                    "-DEXPECT_STDERR=bad-scene.json: obstacles\\[0\\].material: unknown material"
-                    -P ${_expect})
+        batdeck_tool_test(sim.scene_error_names_file_and_field batdeck-sim LABEL sim
+            ARGS explore --flights 1 --scene ${_bin}/bad-scene.json --out ${_sim_out}
+            EXIT nonzero STDERR "bad-scene.json: obstacles\\[0\\].material: unknown material")
         # the flown paths as CSV beside the pictures
-        add_test(NAME sim.paths_csv
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=${CMAKE_COMMAND}
-                    "-DARGS=-E;cat;${_sim_out}/paths-us.csv;${_sim_out}/flights/tof-02.csv"
-                    -DEXPECT_EXIT=0
-                    "-DEXPECT_STDOUT=^flight,t_s,x_m,y_m,yaw_deg,detected_m\n1,0.000,[-0-9.]+,[-0-9.]+,[-0-9.]+,.*\n2,[0-9.]+,.*t_s,x_m,y_m,yaw_deg,detected_m\n0.000,"
-                    -P ${_expect})
+        batdeck_tool_test(sim.paths_csv ${CMAKE_COMMAND} LABEL sim
+            ARGS -E cat ${_sim_out}/paths-us.csv ${_sim_out}/flights/tof-02.csv
+            STDOUT "^flight,t_s,x_m,y_m,yaw_deg,detected_m\n1,0.000,[-0-9.]+,[-0-9.]+,[-0-9.]+,.*\n2,[0-9.]+,.*t_s,x_m,y_m,yaw_deg,detected_m\n0.000,")
         set_tests_properties(sim.explore_small PROPERTIES FIXTURES_SETUP sim_explore_small)
         set_tests_properties(sim.paths_csv PROPERTIES FIXTURES_REQUIRED sim_explore_small)
         # output folders are created; the floor plan is drawn (metre axes, scale bar)
-        set(_sim_new "${CMAKE_CURRENT_BINARY_DIR}/sim-new-folder")
+        set(_sim_new "${_bin}/sim-new-folder")
         file(REMOVE_RECURSE "${_sim_new}")
-        add_test(NAME sim.scene_creates_folders
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
-                    "-DARGS=scene;--write;${_sim_new}/a/office.json;--png;${_sim_new}/b/office.png"
-                    -DEXPECT_EXIT=0 -DEXPECT_PNG=${_sim_new}/b/office.png
-                    "-DCOMPARE=${_sim_new}/a/office.json|${_data}/scenes/office.json"
-                    -P ${_expect})
-        add_test(NAME sim.record_creates_folders
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
-                    "-DARGS=record;--seconds;0.3;--log;${_sim_new}/c/d/flight.log"
-                    -DEXPECT_EXIT=0 "-DEXPECT_STDERR=replay it with" -P ${_expect})
+        batdeck_tool_test(sim.scene_creates_folders batdeck-sim LABEL sim
+            ARGS scene --write ${_sim_new}/a/office.json --png ${_sim_new}/b/office.png
+            PNG ${_sim_new}/b/office.png
+            COMPARE "${_sim_new}/a/office.json|${_data}/scenes/office.json")
+        batdeck_tool_test(sim.record_creates_folders batdeck-sim LABEL sim
+            ARGS record --seconds 0.3 --log ${_sim_new}/c/d/flight.log STDERR "replay it with")
         # nothing detected reads "—", not "0/N (0.00 m)"
-        add_test(NAME sim.characterize_dash_when_nothing_detected
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>
-                    "-DARGS=characterize;--measurements;3;--out;${CMAKE_CURRENT_BINARY_DIR}/sim-char-out"
-                    -DEXPECT_EXIT=0 "-DEXPECT_STDOUT=0/3 \\(—\\)"
-                    -P ${_expect})
-        # 8-bit options print as numbers in every tool's --help
-        add_test(NAME sim.help_shows_numbers
-            COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim> "-DARGS=explore;--help"
-                    -DEXPECT_EXIT=0 "-DEXPECT_STDOUT=--flights INT:INT in \\[1 - 100000\\]=10"
-                    -P ${_expect})
-        set_tests_properties(sim.explore_small sim.record_then_replay sim.replay_of_recording
-                             sim.office_scene_file sim.scene_error_names_file_and_field
-                             sim.paths_csv sim.scene_creates_folders sim.record_creates_folders
-                             sim.characterize_dash_when_nothing_detected sim.help_shows_numbers
-            PROPERTIES LABELS sim TIMEOUT 300)
+        batdeck_tool_test(sim.characterize_dash_when_nothing_detected batdeck-sim LABEL sim
+            ARGS characterize --measurements 3 --out ${_bin}/sim-char-out
+            STDOUT "0/3 \\(—\\)")
+        # 8-bit options print as numbers in every tool's --help; the hover is the adaptive
+        # detector's calibration, whatever its length
+        batdeck_tool_test(sim.help_shows_numbers batdeck-sim LABEL sim ARGS explore --help
+            STDOUT "--flights INT:INT in \\[1 - 100000\\]=10.*calibration, [1-9][0-9]*; 0: none")
+        # a '|' inside a Markdown table cell is escaped (\|), so it does not split the cell
+        batdeck_tool_test(sim.report_escapes_table_cells ${CMAKE_COMMAND} LABEL sim
+            ARGS -E cat ${_sim_out}/report.md
+            STDOUT "\n\\| mean \\\\\\|reported - true\\\\\\| of the right detections \\| [0-9.]+ cm \\| [0-9.]+ cm \\|\n")
+        set_tests_properties(sim.report_escapes_table_cells PROPERTIES
+                             FIXTURES_REQUIRED sim_explore_small)
     endif()
 endif()
 

@@ -8,8 +8,9 @@ threshold, and the distance and velocity against time.
         examples/data/synthetic-flight.log --out recording.png [--detector adaptive]
 
 The frames go through the firmware's pipeline (batdeck.ReferencePipeline, or
-batdeck.AdaptivePipeline) and controller (batdeck.Controller) as batdeck-replay runs them: a frame
-that repeats the previous timestamp is stale and skipped, as the sensing loop skips it.
+batdeck.AdaptivePipeline) and controller (batdeck.Controller) as batdeck-replay runs them: with a
+log's timestamps, process_recording keeps the sensing loop's clock (a frame that repeats the
+previous timestamp is stale and not processed) and gives the loop's time steps to the controller.
 """
 
 import argparse
@@ -42,10 +43,12 @@ def main(argv=None):
                 else batdeck.ReferencePipeline(**settings))
 
     t = rec.times()
-    fresh = np.r_[True, np.diff(t) > 0]  # a repeated timestamp is a stale frame
-    t = t[fresh]
-    out = pipeline.process_recording(rec.frames[fresh], keep_filtered=True)
-    dt = np.r_[header.get("period_s", 0.03), np.diff(t)].astype(np.float32)
+    period_s = header.get("period_s", 0.03)
+    out = pipeline.process_recording(rec.frames, keep_filtered=True, t_s=rec.t_s,
+                                     period_s=period_s)
+    # a CSV has no timestamps: no stale frame, one period per step
+    stale = out.stale if rec.t_s is not None else np.zeros(len(t), bool)
+    dt = out.dt_s if rec.t_s is not None else np.float32(period_s)
     control = batdeck.Controller(seed=1).run(out.status, out.target, out.distance_m, dt)
     ok = out.status == int(batdeck.FrameStatus.ok)
     hit = out.target & ok
@@ -83,10 +86,10 @@ def main(argv=None):
     ascan.legend(fontsize=8)
 
     dist.plot(t[hit], out.distance_m[hit], ".", ms=3, label="first peak")
-    dist.plot(t[~ok], np.zeros((~ok).sum()), "rx", label="rejected frame")
+    dist.plot(t[~ok], np.zeros((~ok).sum()), "rx", label="rejected or stale frame")
     dist.set(ylabel="distance [m]", ylim=(0, None), title=(
-        f"{hit.sum()} detections in {len(t)} measurements, {(~ok).sum()} rejected, "
-        f"{(~fresh).sum()} stale"))
+        f"{hit.sum()} detections in {len(t)} measurements, {(~ok & ~stale).sum()} rejected, "
+        f"{stale.sum()} stale"))
     dist.legend(loc="upper right", fontsize=8)
 
     # velocity: the controller's command, and the closing speed: the slope of a straight line
@@ -104,7 +107,8 @@ def main(argv=None):
     vel.legend(loc="upper right", fontsize=8)
 
     fig.savefig(args.out, dpi=100)
-    print(f"wrote {args.out}: {len(t)} measurements, {hit.sum()} detections")
+    print(f"wrote {args.out}: {len(t)} measurements ({stale.sum()} stale), "
+          f"{hit.sum()} detections")
     return 0
 
 

@@ -2,7 +2,7 @@
 // batdeck-replay: runs a recording through the sensing loop the firmware runs (replay port ->
 // pipeline -> obstacle-avoidance controller) and prints one CSV row per measurement: its
 // detection, the setpoint, the frame's status (ok, why it was rejected, stale, timeout) and the
-// controller's mode.
+// controller's mode and the detector's (fixed; the adaptive one calibrating or adaptive).
 //
 //   batdeck-replay [--format auto|amp|iq|log] [--fop-hz 50000] [--odr-div 4] [--samples 340]
 //                  [--ks 3] [--kf 1] [--ringdown 20] [--threshold 6000] [--period-ms 30]
@@ -191,6 +191,17 @@ std::string mode_id(batdeck::control::OaMode m) {
     return s;
 }
 
+// The detector column: which rule decides the next frame. The adaptive detector uses the reference
+// rule until it has calibrated (calibrating), then its own (adaptive); a fixed chain is fixed.
+template <class Pipeline>
+std::string_view detector_mode(const Pipeline& p) {
+    if constexpr (requires { p.calibrated(); }) {
+        return p.calibrated() ? "adaptive" : "calibrating";
+    } else {
+        return "fixed";
+    }
+}
+
 // The detection threshold of sample i in LSB after the latest frame: the adaptive detector's
 // own, the fixed one (as the 16-bit filters compare it) otherwise.
 template <class Pipeline>
@@ -238,8 +249,9 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
 
     Summary sum;
     std::string row;
-    std::fputs("frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode\n", stdout);
+    std::fputs("frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode,detector\n", stdout);
     for (;;) {
+        const std::string_view rule = detector_mode(pipeline);  // the rule this frame meets
         const batdeck::hal::LoopStep step = loop.step();
         if (step.port == batdeck::hal::PortStatus::end_of_data) { break; }
         const batdeck::Detection& d = step.detection;
@@ -263,9 +275,9 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                 ++sum.rejected[batdeck::to_string(d.status)];
             }
         }
-        row +=
-            fmt::format("{},{},{},{}\n", fixed(step.setpoint.forward_mps, 3),
-                        fixed(step.setpoint.yaw_rate_dps, 2), status_id(step), mode_id(step.mode));
+        row += fmt::format("{},{},{},{},{}\n", fixed(step.setpoint.forward_mps, 3),
+                           fixed(step.setpoint.yaw_rate_dps, 2), status_id(step),
+                           mode_id(step.mode), rule);
         std::fputs(row.c_str(), stdout);
         ++sum.frames;
         sum.forward_sum += static_cast<double>(step.setpoint.forward_mps);

@@ -29,8 +29,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <initializer_list>
 #include <fstream>
+#include <initializer_list>
 #include <map>
 #include <mutex>
 #include <numbers>
@@ -535,11 +535,11 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
                 write_text(fs::path(c.out) /
                                fmt::format("flights/{}-{:02}.csv", series.tag(), i + 1),
                            path_csv(rs[i], 0, true));
-                batdeck_sim::draw_paths(
-                    scene, {&rs[i]},
-                    fmt::format("{}, flight {}: {:.0f} s, {:.1f} m, {}", series.title(), i + 1,
-                                rs[i].time_s, rs[i].distance_m, end_of(rs[i])),
-                    (fs::path(c.out) / one).string());
+                batdeck_sim::draw_paths(scene, {&rs[i]},
+                                        fmt::format("{}, flight {}: {:.0f} s, {:.1f} m, {}",
+                                                    series.title(), i + 1, rs[i].time_s,
+                                                    rs[i].distance_m, end_of(rs[i])),
+                                        (fs::path(c.out) / one).string());
                 links += fmt::format("{}[{}]({})", i == 0 ? "" : " \u00B7 ", i + 1, one);
             }
             md += fmt::format("![{} paths]({})\n\nEach flight: {} (the paths as numbers: "
