@@ -138,7 +138,6 @@ private:
 /// compile).
 template <std::uint32_t K>
 [[nodiscard]] constexpr std::uint32_t round_div_unsigned(std::uint32_t n) noexcept {
-
     static_assert(K >= 1 && K <= 4096U, "divisor out of range for exact rounding");
     constexpr UnsignedRoundDivider divider(K);
     return divider(n);

@@ -47,7 +47,6 @@ enum class [[nodiscard]] ConfigStatus : std::uint8_t{
 
 /// The cause with the valid range, in words (a static string).
 [[nodiscard]] constexpr const char* to_string(ConfigStatus s) noexcept {
-
     switch (s) {
         case ConfigStatus::ok: return "ok";
         case ConfigStatus::bad_operating_frequency:

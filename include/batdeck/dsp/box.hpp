@@ -94,7 +94,6 @@ class FastTimeBox<float, Kf> : public detail::BoxRing<float, float, Kf> {
 public:
     /// Pushes the next sample; returns the mean of the latest K_f (zeros before the frame).
     [[nodiscard]] constexpr float operator()(float x) noexcept {
-
         (void)this->push(x);
         if (pos_ == 0) {  // resynchronise: no drift carried from one ring turn to the next
             float exact = 0.0F;

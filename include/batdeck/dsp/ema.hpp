@@ -118,7 +118,6 @@ public:
     }
     /// One EMA step for sample i of a seeded filter; returns the filtered value.
     float update(std::size_t i, float x) noexcept {
-
         if constexpr (Ks == 1) {
             return state_[i] = x;
         } else {

@@ -91,7 +91,6 @@ public:
     }
     /// The settings in use.
     [[nodiscard]] const PipelineSettings& settings() const noexcept { return settings_; }
-
     /// Changes only the threshold (LSB), keeping the geometry a SensingLoop set from the
     /// sensor's calibrated f_op.
     [[nodiscard]] constexpr ConfigStatus set_threshold(float threshold_lsb) noexcept {

@@ -75,7 +75,6 @@ enum class [[nodiscard]] MeasurementConfigStatus : std::uint8_t{
 
 /// ok, or the first invalid field group in the order of MeasurementConfigStatus.
 [[nodiscard]] constexpr MeasurementConfigStatus validate(const MeasurementConfig& c) noexcept {
-
     SampleGeometry g;
     g.f_op_hz = c.f_op_hz;
     g.odr = c.odr;

@@ -53,9 +53,8 @@ enum class [[nodiscard]] PortStatus : std::uint8_t{
 /// What one read delivered.
 struct ReadResult {
     PortStatus status = PortStatus::ok;  ///< ok, or why nothing usable was read
-
-    std::uint16_t samples = 0;       ///< samples written into the caller's buffer
-    std::uint64_t timestamp_us = 0;  ///< when the measurement was taken (port clock)
+    std::uint16_t samples = 0;           ///< samples written into the caller's buffer
+    std::uint64_t timestamp_us = 0;      ///< when the measurement was taken (port clock)
 };
 
 /// A port that delivers frames of `Sample` (IqSample or std::uint16_t amplitudes).

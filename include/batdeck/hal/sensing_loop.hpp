@@ -413,7 +413,6 @@ public:
     /// Every channel is started: step() steps the controller.
     [[nodiscard]] constexpr bool configured() const noexcept {
         for (const Channel& c : channels_) {
-
             if (!c.configured()) { return false; }
         }
         return true;

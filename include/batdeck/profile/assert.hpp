@@ -68,7 +68,6 @@ inline assert_handler set_assert_handler(assert_handler handler) noexcept {
 
 /// The installed handler (nullptr when none: a failure traps).
 [[nodiscard]] inline assert_handler current_assert_handler() noexcept {
-
     return detail::installed_assert_handler;
 }
 

@@ -23,7 +23,6 @@ namespace batdeck {
 /// The machine profile of this build: profile_cortex_m4 on ARMv7E-M with DSP, else
 /// profile_host.
 #if defined(BATDECK_PROFILE_CORTEX_M4)
-
 using active_profile = profile_cortex_m4;
 #else
 using active_profile = profile_host;

@@ -105,9 +105,7 @@ public:
     }
     /// One frame of float magnitudes (LSB) -> Detection; rejected for a wrong length, a NaN,
     /// infinite or negative value (non_finite) or an all-zero frame.
-
     Detection process(std::span<const float> magnitudes) {
-
         if (const FrameStatus s = check_frame(magnitudes, shape_.samples); s != FrameStatus::ok) {
             return Detection::rejected(s);
         }

@@ -44,7 +44,6 @@ inline constexpr std::size_t max_recording_samples = 4096;
 /// are unspecified.
 struct Frame {
     SampleKind kind = SampleKind::amplitude;  ///< which of `amplitudes` and `iq` is filled
-
     std::size_t index = 0;      ///< 0-based position among the frames of the recording
     std::size_t line = 0;       ///< 1-based line of the row in the file
     std::optional<double> t_s;  ///< timestamp in seconds (batdeck log); empty for CSV files
