@@ -7,8 +7,12 @@
 #
 #   scripts/results.sh            host benchmarks and simulator speed (a few minutes)
 #   scripts/results.sh m4         the Cortex-M4 cost report (scripts/m4-cost.sh, deterministic)
-#   scripts/results.sh host sim   any of: m4, host, sim (simulator speed), explore (the paper's
-#                                 Table I: 100 flights x 2 sensors x 2 detectors x 3 seeds; long)
+#   scripts/results.sh host sim   any of: m4, host, sim (simulator speed), python (the Python
+#                                 module against the same loop in C++), explore (the paper's
+#                                 Table I: 100 flights x 2 sensors x 2 detectors x 3 seeds;
+#                                 about 9 min of CPU time)
+#
+# BATDECK_JOBS (default 2) sets the build's and explore's threads.
 #
 # Timed figures (host, sim) are benchmark runs (Google Benchmark, Release, no -march flags); on a
 # shared machine read the ratios, which are measured in the same run.
@@ -26,10 +30,16 @@ sections=("$@")
 [ "${#sections[@]}" -eq 0 ] && sections=(host sim)
 
 machine() {
-    local cpu
+    local cpu rev
     cpu=$(lscpu 2>/dev/null | sed -n 's/^Model name:[[:space:]]*//p' | head -n 1)
-    printf '%s, %s cores, %s, load average %s' "${cpu:-unknown CPU}" "$(nproc)" \
-        "$(${CXX:-g++} --version | head -n 1)" "$(cut -d' ' -f1-3 /proc/loadavg)"
+    rev=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+    if ! git diff --quiet HEAD -- include host sim tools bench python 2>/dev/null; then
+        rev="$rev + local changes"
+    fi
+    printf '%s, %s cores, %s, load average %s; batdeck %s (commit %s)' "${cpu:-unknown CPU}" \
+        "$(nproc)" "$(${CXX:-g++} --version | head -n 1)" "$(cut -d' ' -f1-3 /proc/loadavg)" \
+        "$(sed -n 's/^#define BATDECK_VERSION_STRING "\(.*\)"/\1/p' include/batdeck/version.hpp)" \
+        "$rev"
 }
 
 # write_section NAME FILE: replaces the text between NAME's markers in the page with FILE
@@ -139,6 +149,34 @@ for section in "${sections[@]}"; do
             run_bench sim build/dev/bench/batdeck_bench 'SimFlightMinute|SimEchoFrame' 'SimFlightMinute/0' \
                 "One simulated flight minute at 33 Hz with the full echo model in the built-in office (\`SimFlightMinute/0\`: ultrasound, \`/1\`: laser ToF) and one ultrasound measurement (\`SimEchoFrame\`), on one core; the target is a flight minute in at most 1 s."
             ;;
+        python)
+            bench_build batdeck_bench batdeck_python
+            body="$OUT/python.md"
+            PYTHONPATH=build/dev/python "$PY" bench/python_recording_bench.py \
+                build/dev/bench/batdeck_bench >"$OUT/python.txt"
+            {
+                echo "The Python module's calls against the same loop in C++ (\`bench/recording_bench.cpp\`,"
+                echo "Google Benchmark) on the same frames, CPU time against CPU time."
+                echo
+                echo "Command: \`scripts/results.sh python\`, i.e. \`PYTHONPATH=build/dev/python $PY"
+                echo "bench/python_recording_bench.py build/dev/bench/batdeck_bench\` (the least CPU time of"
+                echo "several runs). Machine: $(machine); $(date -u +%Y-%m-%d)."
+                echo
+                "$PY" - "$OUT/python.txt" <<'EOF'
+import sys
+lines = open(sys.argv[1], encoding="utf-8").read().splitlines()
+print(lines[0] + ".")
+print()
+print("| pipeline | C++ ns/frame | `process_recording` ns/frame | ratio | `process()` per frame, ns | ratio |")
+print("|---|---:|---:|---:|---:|---:|")
+for line in lines[2:]:
+    f = line.split()
+    if len(f) == 6:
+        print(f"| {f[0]} | {int(f[1]):,} | {int(f[2]):,} | {f[3]} | {int(f[4]):,} | {f[5]} |")
+EOF
+            } >"$body"
+            write_section python "$body"
+            ;;
         explore)
             bench_build batdeck-sim
             body="$OUT/explore.md"
@@ -150,7 +188,7 @@ for section in "${sections[@]}"; do
                 for seed in 1 2 3; do
                     dir="$OUT/explore-$seed"
                     build/dev/tools/batdeck-sim explore --flights 100 --sensor both --detector both \
-                        --seed "$seed" --no-pictures --out "$dir" >"$dir.txt"
+                        --seed "$seed" --jobs "$JOBS" --no-pictures --out "$dir" >"$dir.txt"
                     echo
                     echo "#### Seed $seed"
                     echo
