@@ -16,9 +16,9 @@
 /// bit, and the ultrasound and ToF flights of one seed, with either detector, start from the
 /// same pose with the same battery, motor noise and controller draws (paired comparisons).
 ///
-/// Start-up hover: every flight first hovers at its start pose for `hover_measurements` (48 =
-/// 1.44 s, what `adaptive_pipeline` needs: 32 frames that learn the ringdown, 16 more for the
-/// noise bands), measuring with the controller off, then explores. By default the ultrasound
+/// Start-up hover: every flight first hovers at its start pose for `hover_measurements` (by
+/// default what `adaptive_pipeline` needs to calibrate: its calibration_frames + floor_frames),
+/// measuring with the controller off, then explores. By default the ultrasound
 /// looks at free space during the hover (the scene without its obstacles: the pilot takes off
 /// facing an open direction, as the adaptive detector's calibration requires);
 /// HoverView::scene calibrates in the room itself. Both detectors and the ToF hover the same
@@ -85,9 +85,9 @@ struct FlightOptions {
     AdaptiveSettings adaptive{};          ///< with Detector::adaptive; sets the hover length
     /// Start-up hover before the exploration: measurements with the controller off (zero
     /// setpoint: the drone hovers at its start pose; time and battery run). < 0: as long as
-    /// the adaptive detector calibrates (calibration_frames + floor_frames of `adaptive`,
-    /// 48 = 1.44 s). The same for every detector and sensor, so that the flights of one seed
-    /// stay comparable; 0 gives the flights without a hover.
+    /// the adaptive detector calibrates (calibration_frames + floor_frames of `adaptive`).
+    /// The same for every detector and sensor, so that the flights of one seed stay
+    /// comparable; 0 gives the flights without a hover.
     int hover_measurements = -1;
     /// The start-up hover's length in measurements (hover_measurements, or the adaptive
     /// detector's calibration when it is < 0).
