@@ -236,7 +236,7 @@ TEST(Crosstalk, TheComputedScheduleKeepsPhantomsUnderHalfAPercentOverTwentySeeds
     for (std::uint64_t seed = 1; seed <= 20; ++seed) {
         FlightOptions o;
         o.seed = seed;
-        o.max_time_s = 6.0;  // 1.44 s hover, then ~150 periods
+        o.max_time_s = 6.0;  // the start-up hover, then ~180 periods
         o.stop_on_crash = false;
         const auto computed = batdeck::sim::fly_setup(scene, o, setup("us-x4")).crosstalk;
         const auto all = batdeck::sim::fly_setup(scene, o, setup("us-x4:all")).crosstalk;
