@@ -34,14 +34,25 @@ py::array_t<std::int16_t> frames_of(const std::int16_t (&f)[F][680]) {
     return a;
 }
 
+template <std::size_t F>
+py::array_t<std::uint16_t> frames_of(const std::uint16_t (&f)[F][340]) {
+    py::array_t<std::uint16_t> a({static_cast<py::ssize_t>(F), py::ssize_t{340}});
+    std::uint16_t* p = a.mutable_data();
+    for (std::size_t k = 0; k < F; ++k) {
+        for (std::size_t j = 0; j < 340; ++j) { p[k * 340 + j] = f[k][j]; }
+    }
+    return a;
+}
+
+// The detection (`det`, the record's `detection` or `reference`) and setpoint of every record.
 template <class Rec, std::size_t N>
-void detection_columns(py::dict& d, const Rec (&recs)[N]) {
-    d["status"] = column(recs, [](const Rec& r) { return r.detection.status; });
-    d["target"] = column(recs, [](const Rec& r) { return r.detection.target; });
-    d["index"] = column(recs, [](const Rec& r) { return r.detection.index; });
-    d["refined_index_bits"] = column(recs, [](const Rec& r) { return r.detection.refined_index; });
-    d["distance_bits"] = column(recs, [](const Rec& r) { return r.detection.distance_m; });
-    d["amplitude_bits"] = column(recs, [](const Rec& r) { return r.detection.amplitude; });
+void detection_columns(py::dict& d, const Rec (&recs)[N], DetectionBits Rec::*det) {
+    d["status"] = column(recs, [det](const Rec& r) { return (r.*det).status; });
+    d["target"] = column(recs, [det](const Rec& r) { return (r.*det).target; });
+    d["index"] = column(recs, [det](const Rec& r) { return (r.*det).index; });
+    d["refined_index_bits"] = column(recs, [det](const Rec& r) { return (r.*det).refined_index; });
+    d["distance_bits"] = column(recs, [det](const Rec& r) { return (r.*det).distance_m; });
+    d["amplitude_bits"] = column(recs, [det](const Rec& r) { return (r.*det).amplitude; });
     d["forward_bits"] = column(recs, [](const Rec& r) { return r.setpoint.forward_mps; });
     d["lateral_bits"] = column(recs, [](const Rec& r) { return r.setpoint.lateral_mps; });
     d["yaw_bits"] = column(recs, [](const Rec& r) { return r.setpoint.yaw_rate_dps; });
@@ -60,7 +71,7 @@ PYBIND11_MODULE(_batdeck_golden, m) {
         d["length"] = column(inputs, [](const FrameInput& r) { return r.length; });
         d["reset"] = column(inputs, [](const FrameInput& r) { return r.reset; });
         d["dt_bits"] = column(inputs, [](const FrameInput& r) { return r.dt_bits; });
-        detection_columns(d, expected);
+        detection_columns(d, expected, &Expected::detection);
         return d;
     });
     m.def("adaptive", []() {
@@ -70,12 +81,21 @@ PYBIND11_MODULE(_batdeck_golden, m) {
         d["reset"] = column(adaptive_inputs, [](const AdaptiveInput& r) { return r.reset; });
         d["action"] = column(adaptive_inputs, [](const AdaptiveInput& r) { return r.action; });
         d["dt_bits"] = column(adaptive_inputs, [](const AdaptiveInput& r) { return r.dt_bits; });
-        detection_columns(d, adaptive_expected);
+        detection_columns(d, adaptive_expected, &AdaptiveExpected::detection);
         d["calibrated"] =
             column(adaptive_expected, [](const AdaptiveExpected& r) { return r.calibrated; });
         d["mask"] = column(adaptive_expected, [](const AdaptiveExpected& r) { return r.mask; });
         d["ringdown_end"] =
             column(adaptive_expected, [](const AdaptiveExpected& r) { return r.ringdown_end; });
+        return d;
+    });
+    m.def("amplitude", []() {
+        py::dict d;
+        d["frames"] = frames_of(amplitude_frames);
+        d["length"] = column(amplitude_inputs, [](const AmplitudeInput& r) { return r.length; });
+        d["reset"] = column(amplitude_inputs, [](const AmplitudeInput& r) { return r.reset; });
+        d["dt_bits"] = column(amplitude_inputs, [](const AmplitudeInput& r) { return r.dt_bits; });
+        detection_columns(d, amplitude_expected, &AmplitudeExpected::reference);
         return d;
     });
 }

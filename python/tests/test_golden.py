@@ -80,6 +80,30 @@ def test_reference_sequence_whole_recordings(golden):
     assert covered >= 60
 
 
+def test_amplitude_sequence(golden):
+    """The reference pipeline on on-sensor amplitudes (its amplitude kernel), frame by frame and
+    as whole recordings, with the controller: the committed bits of the amplitude sequence."""
+    g = golden.amplitude()
+    assert g["frames"].dtype == np.uint16 and g["frames"].shape[1] == 340
+    p = batdeck.ReferencePipeline()
+    c = batdeck.Controller(seed=golden.controller_seed)
+    for k in range(len(g["frames"])):
+        if g["reset"][k]:
+            p.reset()
+        d = p.process(g["frames"][k, : g["length"][k]])
+        check_detection(d, g, k)
+        check_setpoint(c.step(d, f32(g["dt_bits"][k])), g, k)
+    covered = 0
+    for idx in segments(g):
+        out = batdeck.ReferencePipeline().process_recording(g["frames"][idx])
+        assert np.array_equal(out.status, g["status"][idx])
+        assert np.array_equal(out.index, g["index"][idx])
+        assert np.array_equal(out.distance_m.view(np.uint32), g["distance_bits"][idx].astype(np.uint32))
+        assert np.array_equal(out.amplitude.view(np.uint32), g["amplitude_bits"][idx].astype(np.uint32))
+        covered += len(idx)
+    assert covered >= 80 and g["target"].sum() > 20
+
+
 def test_controller_over_the_whole_sequence(golden):
     g = golden.reference()
     dt = g["dt_bits"].astype(np.uint32).view(np.float32)
@@ -94,6 +118,7 @@ def test_controller_over_the_whole_sequence(golden):
 def test_adaptive_sequence_frame_by_frame(golden):
     g = golden.adaptive()
     p = batdeck.AdaptivePipeline()
+    defaults = batdeck.AdaptivePipeline()  # the C++ defaults, whatever they are
     c = batdeck.Controller(seed=golden.controller_seed)
     calibrated_at = None
     actions = set()
@@ -107,10 +132,8 @@ def test_adaptive_sequence_frame_by_frame(golden):
         elif action == 3:  # set_threshold
             p.set_threshold(7000.0)
         elif action == 4:  # defaults: PipelineSettings{}, then AdaptiveSettings{}
-            p.configure(threshold=6000.0, refine=False, f_op_hz=50000.0, odr_div=4,
-                        cic_correction=True, speed_of_sound_mps=343.0)
-            p.configure(peak_margin=1.4, cfar_factor=3.0, min_threshold=1500.0,
-                        calibration_frames=32, floor_frames=16, min_mask=10)
+            p.configure(**defaults.settings)
+            p.configure(**defaults.adaptive_settings)
         frame = g["frames"][k, : g["length"][k]]
         if action == 1:  # on-sensor amplitudes: the driver's integer magnitude
             frame = batdeck.magnitude(frame, kind="exact")
