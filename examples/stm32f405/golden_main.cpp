@@ -11,6 +11,7 @@
 //   qemu-system-arm -M netduinoplus2 -nographic -semihosting-config enable=on,target=native
 //       -kernel build/m4/examples/stm32f405/batdeck_m4_golden.elf
 
+#include <cstddef>
 #include <cstdint>
 #include <type_traits>
 
@@ -81,6 +82,52 @@ unsigned compare(std::uint32_t k, const golden::SetpointBits& got, const golden:
     return bad;
 }
 
+// The runners' own checks: the portable loop and a 2-byte aligned frame agree with process().
+unsigned agreement(const char* sequence, std::uint32_t k, bool portable, bool unaligned) {
+    unsigned bad = 0;
+    const auto check = [&](bool ok, const char* what) {
+        if (ok) { return; }
+        Line().str("MISMATCH ").str(sequence).str("frame ").u32(k).str(": ").str(what).print();
+        ++bad;
+    };
+    check(portable, "process_portable() differs");
+    check(unaligned, "2-byte aligned frame differs");
+    return bad;
+}
+
+// A stress run's mismatching frames (the kernels against the portable loops), reported.
+unsigned stress_failures(const char* what, std::uint32_t id, const golden::StressCounts& r) {
+    if (r.mismatches != 0) {
+        Line()
+            .str("MISMATCH ")
+            .str(what)
+            .u32(id)
+            .str(": ")
+            .u32(r.mismatches)
+            .str(" frames differ, the first at frame ")
+            .u32(r.first_mismatch)
+            .print();
+    }
+    return r.mismatches;
+}
+
+// The reference pipeline's amplitude kernel against its portable loop for one K_s. Not inlined:
+// one run at a time holds two pipelines and two frames (~2.8 kB of stack).
+template <std::size_t Ks>
+[[gnu::noinline]] unsigned amplitude_stress(std::uint32_t& frames) {
+    golden::AmplitudeStress<Ks> stress(Ks);
+    const golden::AmplitudeStressResult r = stress.run(600);
+    frames += r.frames;
+    return stress_failures("amplitude stress K_s ", Ks, r);
+}
+
+template <std::size_t... Ks>
+unsigned amplitude_stress_all(std::uint32_t& frames) {
+    unsigned failures = 0;
+    ((failures += amplitude_stress<Ks>(frames)), ...);  // in order, one after the other
+    return failures;
+}
+
 }  // namespace
 
 extern "C" int batdeck_image_main() {
@@ -120,14 +167,7 @@ extern "C" int batdeck_image_main() {
                 report("loop port/stale/dt/timestamp", k, r.outputs.loop.dt_s, e.loop.dt_s);
                 ++bad;
             }
-            if (!r.portable_agrees) {
-                Line().str("MISMATCH frame ").u32(k).str(": process_portable() differs").print();
-                ++bad;
-            }
-            if (!r.unaligned_agrees) {
-                Line().str("MISMATCH frame ").u32(k).str(": 2-byte aligned frame differs").print();
-                ++bad;
-            }
+            bad += agreement("", k, r.portable_agrees, r.unaligned_agrees);
             failures += bad;
             frames_ok += bad == 0 ? 1U : 0U;
         }
@@ -151,22 +191,7 @@ extern "C" int batdeck_image_main() {
                        e.ringdown_end);
                 ++bad;
             }
-            if (!r.portable_agrees) {
-                Line()
-                    .str("MISMATCH adaptive frame ")
-                    .u32(k)
-                    .str(": process_portable() differs")
-                    .print();
-                ++bad;
-            }
-            if (!r.unaligned_agrees) {
-                Line()
-                    .str("MISMATCH adaptive frame ")
-                    .u32(k)
-                    .str(": 2-byte aligned frame differs")
-                    .print();
-                ++bad;
-            }
+            bad += agreement("adaptive ", k, r.portable_agrees, r.unaligned_agrees);
             failures += bad;
             adaptive_ok += bad == 0 ? 1U : 0U;
         }
@@ -180,17 +205,7 @@ extern "C" int batdeck_image_main() {
         golden::AdaptiveStress stress(seed);  // ~4 kB: on the stack
         const golden::StressResult r = stress.run(700);
         stress_frames += r.frames;
-        if (r.mismatches != 0) {
-            Line()
-                .str("MISMATCH adaptive stress seed ")
-                .u32(static_cast<std::uint32_t>(seed))
-                .str(": ")
-                .u32(r.mismatches)
-                .str(" frames differ, the first at frame ")
-                .u32(r.first_mismatch)
-                .print();
-            failures += r.mismatches;
-        }
+        failures += stress_failures("adaptive stress seed ", static_cast<std::uint32_t>(seed), r);
     }
     unsigned amplitude_ok = 0;
     {
@@ -206,22 +221,7 @@ extern "C" int batdeck_image_main() {
                        e.reference_state);
                 ++bad;
             }
-            if (!r.portable_agrees) {
-                Line()
-                    .str("MISMATCH amplitude frame ")
-                    .u32(k)
-                    .str(": process_portable() differs")
-                    .print();
-                ++bad;
-            }
-            if (!r.unaligned_agrees) {
-                Line()
-                    .str("MISMATCH amplitude frame ")
-                    .u32(k)
-                    .str(": 2-byte aligned frame differs")
-                    .print();
-                ++bad;
-            }
+            bad += agreement("amplitude ", k, r.portable_agrees, r.unaligned_agrees);
             failures += bad;
             amplitude_ok += bad == 0 ? 1U : 0U;
         }
@@ -230,46 +230,7 @@ extern "C" int batdeck_image_main() {
     // against its portable loop on generated frames, for several K_s
     // (tests/golden/amplitude_stress.hpp; the host test suite runs the same frames).
     std::uint32_t amplitude_stress_frames = 0;
-    const auto amplitude_stress = [&](auto stress, std::uint32_t ks) {
-        const golden::AmplitudeStressResult r = stress->run(600);
-        amplitude_stress_frames += r.frames;
-        if (r.mismatches != 0) {
-            Line()
-                .str("MISMATCH amplitude stress K_s ")
-                .u32(ks)
-                .str(": ")
-                .u32(r.mismatches)
-                .str(" frames differ, the first at frame ")
-                .u32(r.first_mismatch)
-                .print();
-            failures += r.mismatches;
-        }
-    };
-    // one at a time: each holds two pipelines and two frames (~2.8 kB of stack)
-    {
-        golden::AmplitudeStress<3> s(3);
-        amplitude_stress(&s, 3);
-    }
-    {
-        golden::AmplitudeStress<5> s(5);
-        amplitude_stress(&s, 5);
-    }
-    {
-        golden::AmplitudeStress<7> s(7);
-        amplitude_stress(&s, 7);
-    }
-    {
-        golden::AmplitudeStress<1> s(1);
-        amplitude_stress(&s, 1);
-    }
-    {
-        golden::AmplitudeStress<2> s(2);
-        amplitude_stress(&s, 2);
-    }
-    {
-        golden::AmplitudeStress<8> s(8);
-        amplitude_stress(&s, 8);
-    }
+    failures += amplitude_stress_all<3, 5, 7, 1, 2, 8>(amplitude_stress_frames);
     const std::uint32_t* const low = batdeck::image::stack_low_water();
     Line()
         .str("stack used by the golden run: ")

@@ -19,35 +19,22 @@
 #include "adaptive_world.hpp"
 #include "batdeck/batdeck.hpp"
 #include "golden_run.hpp"
+#include "stress_run.hpp"
 
 namespace batdeck::golden {
 
-struct StressResult {
-    std::uint32_t frames = 0;
-    std::uint32_t mismatches = 0;
-    std::uint32_t first_mismatch = 0xFFFFFFFFU;
-    std::uint32_t targets = 0;     ///< detections (to see that the rule was exercised)
+struct StressResult : StressCounts {
     std::uint32_t calibrated = 0;  ///< frames processed with a calibrated ringdown
 };
 
-class AdaptiveStress {
-public:
-    explicit AdaptiveStress(std::uint64_t seed) noexcept : world_(seed), rng_(seed, 0x57E55ULL) {}
-    AdaptiveStress(const AdaptiveStress&) = delete;
-    AdaptiveStress& operator=(const AdaptiveStress&) = delete;
+class AdaptiveStress : public StressRun<AdaptiveStress, StressResult> {
+    friend StressRun<AdaptiveStress, StressResult>;
 
-    StressResult run(std::uint32_t frames) noexcept {
-        StressResult r;
-        for (std::uint32_t n = 0; n < frames; ++n) {
-            step(r);
-            ++r.frames;
-        }
-        return r;
-    }
+public:
+    explicit AdaptiveStress(std::uint64_t seed) noexcept
+        : StressRun(seed, 0x57E55ULL), world_(seed) {}
 
 private:
-    std::uint32_t below(std::uint32_t n) noexcept { return rng_() % n; }
-
     void configure_both(std::uint32_t which) noexcept {
         AdaptiveSettings a;
         PipelineSettings p;
@@ -114,9 +101,9 @@ private:
         if (kind < 8) {  // on-sensor amplitudes: kernels (aligned) vs portable loop (2-byte copy)
             const ExactMagnitude magnitude{};
             for (std::size_t k = 0; k < 340; ++k) { amplitudes_[k] = magnitude(frame_[k]); }
-            std::memcpy(misaligned_.values, amplitudes_.data(), sizeof misaligned_.values);
+            std::memcpy(misaligned_.samples, amplitudes_.data(), sizeof misaligned_.samples);
             a = kernel_.process(std::span<const std::uint16_t>(amplitudes_));
-            b = portable_.process(std::span<const std::uint16_t>(misaligned_.values, 340));
+            b = portable_.process(std::span<const std::uint16_t>(misaligned_.samples, 340));
         } else if (kind < 10) {  // rejected: all zero
             frame_.fill(IqSample{0, 0});
             a = kernel_.process(std::span<const IqSample>(frame_));
@@ -127,23 +114,15 @@ private:
         }
         r.targets += a.has_target() ? 1U : 0U;
         r.calibrated += kernel_.ringdown_calibrated() ? 1U : 0U;
-        if (!(bits(a) == bits(b)) || state_hash(kernel_) != state_hash(portable_)) {
-            if (r.mismatches == 0) { r.first_mismatch = r.frames; }
-            ++r.mismatches;
-        }
+        r.compare(bits(a) == bits(b) && state_hash(kernel_) == state_hash(portable_));
     }
 
     AdaptiveWorld world_;
-    control::Pcg32 rng_;
     adaptive_pipeline kernel_;
     adaptive_pipeline portable_;
-    alignas(4) std::array<IqSample, 340> frame_{};
-    alignas(4) std::array<std::uint16_t, 340> amplitudes_{};
-    struct alignas(4) Misaligned {
-        std::uint16_t pad;
-        std::uint16_t values[340];
-    };
-    Misaligned misaligned_{};
+    alignas(4) std::array<IqSample, frame_samples> frame_{};
+    alignas(4) std::array<std::uint16_t, frame_samples> amplitudes_{};
+    Misaligned<std::uint16_t> misaligned_{};
 };
 
 }  // namespace batdeck::golden

@@ -18,14 +18,11 @@
 
 #include "batdeck/batdeck.hpp"
 #include "golden_run.hpp"
+#include "stress_run.hpp"
 
 namespace batdeck::golden {
 
-struct AmplitudeStressResult {
-    std::uint32_t frames = 0;
-    std::uint32_t mismatches = 0;
-    std::uint32_t first_mismatch = 0xFFFFFFFFU;
-    std::uint32_t targets = 0;    ///< detections (to see that the rule was exercised)
+struct AmplitudeStressResult : StressCounts {
     std::uint32_t exact = 0;      ///< frames with a sample exactly at the threshold
     std::uint32_t clipped = 0;    ///< frames with an amplitude of 32768 or more
     std::uint32_t late = 0;       ///< detections in the last eight tracked samples
@@ -33,25 +30,17 @@ struct AmplitudeStressResult {
 };
 
 template <std::size_t Ks>
-class AmplitudeStress {
+class AmplitudeStress : public StressRun<AmplitudeStress<Ks>, AmplitudeStressResult> {
+    using Base = StressRun<AmplitudeStress<Ks>, AmplitudeStressResult>;
+    friend Base;
+
 public:
     using Pipeline = EchoPipeline<frame_samples, Ks>;
 
-    explicit AmplitudeStress(std::uint64_t seed) noexcept : rng_(seed, 0xA3B1ULL) {}
-    AmplitudeStress(const AmplitudeStress&) = delete;
-    AmplitudeStress& operator=(const AmplitudeStress&) = delete;
-
-    AmplitudeStressResult run(std::uint32_t frames) noexcept {
-        AmplitudeStressResult r;
-        for (std::uint32_t n = 0; n < frames; ++n) {
-            step(r);
-            ++r.frames;
-        }
-        return r;
-    }
+    explicit AmplitudeStress(std::uint64_t seed) noexcept : Base(seed, 0xA3B1ULL) {}
 
 private:
-    std::uint32_t below(std::uint32_t n) noexcept { return rng_() % n; }
+    using Base::below;
 
     /// A noisy floor around `floor` LSB (spread about a third of it), blanked start, an echo.
     void floor_frame(std::uint16_t* a) noexcept {
@@ -74,7 +63,7 @@ private:
         switch (below(8U)) {
             case 0:  // full range
                 for (std::size_t k = 0; k < frame_samples; ++k) {
-                    a[k] = static_cast<std::uint16_t>(rng_());
+                    a[k] = static_cast<std::uint16_t>(this->draw());
                 }
                 break;
             case 1:  // only the extremes
@@ -137,10 +126,7 @@ private:
         const auto x = kernel_.tracked_values();
         const auto y = portable_.tracked_values();
         for (std::size_t k = 0; k < x.size(); ++k) { same = same && x[k] == y[k]; }
-        if (!same) {
-            if (r.mismatches == 0) { r.first_mismatch = r.frames; }
-            ++r.mismatches;
-        }
+        r.compare(same);
         r.targets += d.target;
         r.late += d.target != 0U && d.index + 8U >= frame_samples ? 1U : 0U;
         r.unaligned += unaligned ? 1U : 0U;
@@ -148,14 +134,9 @@ private:
 
     Pipeline kernel_;
     Pipeline portable_;
-    control::Pcg32 rng_;
     std::uint32_t threshold_lsb_ = 6000;
     alignas(4) std::array<std::uint16_t, frame_samples> aligned_{};
-    struct alignas(4) Misaligned {
-        std::uint16_t pad;
-        std::uint16_t samples[frame_samples];
-    };
-    Misaligned misaligned_{};
+    Misaligned<std::uint16_t> misaligned_{};
 };
 
 }  // namespace batdeck::golden

@@ -29,6 +29,15 @@ inline constexpr std::size_t frame_samples = 340;
 inline constexpr std::uint64_t controller_seed = 0xBA7DEC4ULL;
 inline constexpr std::uint64_t clock_start_us = 1'000'000ULL;
 
+/// A frame at an address that is 2 but not 4 modulo 4 (the M4 kernels' fallback).
+template <class Sample>
+struct alignas(4) Misaligned {
+    std::uint16_t pad;
+    Sample samples[frame_samples];
+};
+static_assert(offsetof(Misaligned<IqSample>, samples) % 4 == 2);
+static_assert(offsetof(Misaligned<std::uint16_t>, samples) % 4 == 2);
+
 [[nodiscard]] inline DetectionBits bits(const Detection& d) noexcept {
     return DetectionBits{static_cast<std::uint8_t>(d.status),
                          static_cast<std::uint8_t>(d.target ? 1 : 0),
@@ -161,13 +170,7 @@ private:
     control::OaController loop_controller_;
     ReplayPort port_;
     alignas(4) std::array<IqSample, frame_samples> aligned_{};
-    // The same frame at an address that is 2 but not 4 modulo 4.
-    struct alignas(4) Misaligned {
-        std::uint16_t pad;
-        IqSample samples[frame_samples];
-    };
-    static_assert(offsetof(Misaligned, samples) % 4 == 2);
-    Misaligned unaligned_{};
+    Misaligned<IqSample> unaligned_{};  // the same frame, 2-byte aligned
     alignas(4) std::array<IqSample, frame_samples> loop_buffer_{};
     hal::SensingLoop<ReplayPort, reference_pipeline> loop_;
     bool started_ = false;
@@ -277,12 +280,7 @@ private:
     adaptive_pipeline unaligned_pipeline_;
     control::OaController controller_;
     alignas(4) std::array<IqSample, frame_samples> aligned_{};
-    struct alignas(4) Misaligned {
-        std::uint16_t pad;
-        IqSample samples[frame_samples];
-    };
-    static_assert(offsetof(Misaligned, samples) % 4 == 2);
-    Misaligned unaligned_{};
+    Misaligned<IqSample> unaligned_{};
     alignas(4) std::array<std::uint16_t, frame_samples> amplitudes_{};
 };
 
@@ -344,12 +342,7 @@ private:
     reference_pipeline unaligned_reference_;
     control::OaController controller_;
     alignas(4) std::array<std::uint16_t, frame_samples> aligned_{};
-    struct alignas(4) Misaligned {
-        std::uint16_t pad;
-        std::uint16_t samples[frame_samples];
-    };
-    static_assert(offsetof(Misaligned, samples) % 4 == 2);
-    Misaligned unaligned_{};
+    Misaligned<std::uint16_t> unaligned_{};
 };
 
 }  // namespace batdeck::golden
