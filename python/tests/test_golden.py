@@ -32,11 +32,11 @@ def check_setpoint(s, g, k):
     assert int(s.mode) == g["mode"][k], f"frame {k}: mode"
 
 
-def test_reference_sequence_frame_by_frame(golden):
-    g = golden.reference()
-    assert g["frames"].shape == (72, 340, 2)
+def check_frame_by_frame(g, seed):
+    """The reference pipeline and the controller frame by frame over a sequence (I/Q or
+    amplitudes), against its committed bits; returns the statuses seen."""
     p = batdeck.ReferencePipeline()
-    c = batdeck.Controller(seed=golden.controller_seed)
+    c = batdeck.Controller(seed=seed)
     statuses = set()
     for k in range(len(g["frames"])):
         if g["reset"][k]:
@@ -45,9 +45,7 @@ def test_reference_sequence_frame_by_frame(golden):
         check_detection(d, g, k)
         check_setpoint(c.step(d, f32(g["dt_bits"][k])), g, k)
         statuses.add(d.status)
-    # the sequence covers rejections of several kinds
-    assert {batdeck.FrameStatus.ok, batdeck.FrameStatus.wrong_length,
-            batdeck.FrameStatus.all_zero, batdeck.FrameStatus.saturated} <= statuses
+    return statuses
 
 
 def segments(g):
@@ -62,8 +60,9 @@ def segments(g):
             start = k
 
 
-def test_reference_sequence_whole_recordings(golden):
-    g = golden.reference()
+def check_whole_recordings(g):
+    """The reference pipeline's whole-recording call over each run of a sequence; returns the
+    frames covered."""
     p = batdeck.ReferencePipeline()
     covered = 0
     for idx in segments(g):
@@ -77,7 +76,20 @@ def test_reference_sequence_whole_recordings(golden):
             assert out[key].dtype == np.float32
             assert np.array_equal(out[key].view(np.uint32), g[col][idx].astype(np.uint32)), key
         covered += len(idx)
-    assert covered >= 60
+    return covered
+
+
+def test_reference_sequence_frame_by_frame(golden):
+    g = golden.reference()
+    assert g["frames"].shape == (72, 340, 2)
+    statuses = check_frame_by_frame(g, golden.controller_seed)
+    # the sequence covers rejections of several kinds
+    assert {batdeck.FrameStatus.ok, batdeck.FrameStatus.wrong_length,
+            batdeck.FrameStatus.all_zero, batdeck.FrameStatus.saturated} <= statuses
+
+
+def test_reference_sequence_whole_recordings(golden):
+    assert check_whole_recordings(golden.reference()) >= 60
 
 
 def test_amplitude_sequence(golden):
@@ -85,23 +97,8 @@ def test_amplitude_sequence(golden):
     as whole recordings, with the controller: the committed bits of the amplitude sequence."""
     g = golden.amplitude()
     assert g["frames"].dtype == np.uint16 and g["frames"].shape[1] == 340
-    p = batdeck.ReferencePipeline()
-    c = batdeck.Controller(seed=golden.controller_seed)
-    for k in range(len(g["frames"])):
-        if g["reset"][k]:
-            p.reset()
-        d = p.process(g["frames"][k, : g["length"][k]])
-        check_detection(d, g, k)
-        check_setpoint(c.step(d, f32(g["dt_bits"][k])), g, k)
-    covered = 0
-    for idx in segments(g):
-        out = batdeck.ReferencePipeline().process_recording(g["frames"][idx])
-        assert np.array_equal(out.status, g["status"][idx])
-        assert np.array_equal(out.index, g["index"][idx])
-        assert np.array_equal(out.distance_m.view(np.uint32), g["distance_bits"][idx].astype(np.uint32))
-        assert np.array_equal(out.amplitude.view(np.uint32), g["amplitude_bits"][idx].astype(np.uint32))
-        covered += len(idx)
-    assert covered >= 80 and g["target"].sum() > 20
+    check_frame_by_frame(g, golden.controller_seed)
+    assert check_whole_recordings(g) >= 80 and g["target"].sum() > 20
 
 
 def test_controller_over_the_whole_sequence(golden):
