@@ -60,28 +60,30 @@ void detection_columns(py::dict& d, const Rec (&recs)[N], DetectionBits Rec::*de
     d["mode"] = column(recs, [](const Rec& r) { return r.setpoint.mode; });
 }
 
+// A sequence: its frames, what each frame's input says (length, reset, time step) and its
+// committed detection (`det`) and setpoint.
+template <class Frames, class In, class Rec, std::size_t N>
+py::dict sequence(const Frames& f, const In (&inputs)[N], const Rec (&recs)[N],
+                  DetectionBits Rec::*det) {
+    py::dict d;
+    d["frames"] = frames_of(f);
+    d["length"] = column(inputs, [](const In& r) { return r.length; });
+    d["reset"] = column(inputs, [](const In& r) { return r.reset; });
+    d["dt_bits"] = column(inputs, [](const In& r) { return r.dt_bits; });
+    detection_columns(d, recs, det);
+    return d;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_batdeck_golden, m) {
     m.doc() = "test only: tests/golden/golden_vectors.hpp as numpy arrays";
     m.attr("controller_seed") = std::uint64_t{0xBA7DEC4ULL};
-    m.def("reference", []() {
-        py::dict d;
-        d["frames"] = frames_of(frames);
-        d["length"] = column(inputs, [](const FrameInput& r) { return r.length; });
-        d["reset"] = column(inputs, [](const FrameInput& r) { return r.reset; });
-        d["dt_bits"] = column(inputs, [](const FrameInput& r) { return r.dt_bits; });
-        detection_columns(d, expected, &Expected::detection);
-        return d;
-    });
+    m.def("reference", []() { return sequence(frames, inputs, expected, &Expected::detection); });
     m.def("adaptive", []() {
-        py::dict d;
-        d["frames"] = frames_of(adaptive_frames);
-        d["length"] = column(adaptive_inputs, [](const AdaptiveInput& r) { return r.length; });
-        d["reset"] = column(adaptive_inputs, [](const AdaptiveInput& r) { return r.reset; });
+        py::dict d = sequence(adaptive_frames, adaptive_inputs, adaptive_expected,
+                              &AdaptiveExpected::detection);
         d["action"] = column(adaptive_inputs, [](const AdaptiveInput& r) { return r.action; });
-        d["dt_bits"] = column(adaptive_inputs, [](const AdaptiveInput& r) { return r.dt_bits; });
-        detection_columns(d, adaptive_expected, &AdaptiveExpected::detection);
         d["calibrated"] =
             column(adaptive_expected, [](const AdaptiveExpected& r) { return r.calibrated; });
         d["mask"] = column(adaptive_expected, [](const AdaptiveExpected& r) { return r.mask; });
@@ -90,12 +92,7 @@ PYBIND11_MODULE(_batdeck_golden, m) {
         return d;
     });
     m.def("amplitude", []() {
-        py::dict d;
-        d["frames"] = frames_of(amplitude_frames);
-        d["length"] = column(amplitude_inputs, [](const AmplitudeInput& r) { return r.length; });
-        d["reset"] = column(amplitude_inputs, [](const AmplitudeInput& r) { return r.reset; });
-        d["dt_bits"] = column(amplitude_inputs, [](const AmplitudeInput& r) { return r.dt_bits; });
-        detection_columns(d, amplitude_expected, &AmplitudeExpected::reference);
-        return d;
+        return sequence(amplitude_frames, amplitude_inputs, amplitude_expected,
+                        &AmplitudeExpected::reference);
     });
 }
