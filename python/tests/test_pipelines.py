@@ -173,3 +173,35 @@ def test_amplitudes_and_magnitudes(recording):
     f = batdeck.RuntimePipeline().process_recording(mag)
     assert f.target.sum() > 100
     assert abs(float(mag[0, 5]) - float(np.hypot(*recording.frames[0, 5].astype(float)))) < 0.01
+
+
+def test_a_whole_recording_call_releases_the_gil(recording):
+    """With a switch interval far beyond the test, a thread hands the GIL over only where it
+    releases it: the main thread, waiting for the worker to start, can run again before the
+    worker's calls end only if process_recording releases the GIL while it runs."""
+    import sys
+    import threading
+
+    frames = np.ascontiguousarray(np.tile(recording.frames, (20, 1, 1)))
+    started = threading.Event()
+    state = {"finished": False}
+
+    def worker():
+        p = batdeck.AdaptivePipeline()
+        started.set()
+        for _ in range(40):
+            p.process_recording(frames)
+        state["finished"] = True
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1000.0)
+    try:
+        t = threading.Thread(target=worker)
+        t.start()
+        started.wait()
+        finished_when_woken = state["finished"]
+        t.join()
+    finally:
+        sys.setswitchinterval(interval)
+    assert state["finished"]
+    assert not finished_when_woken
