@@ -14,6 +14,7 @@
 #include <vector>
 
 #include <batdeck/core/iq_sample.hpp>
+#include <batdeck/core/status.hpp>
 #include <batdeck/core/units.hpp>
 #include <batdeck/host/parse_error.hpp>
 
@@ -62,6 +63,19 @@ inline batdeck::OdrDivider odr_divider(unsigned div) {
         throw py::value_error("odr_div must be 2, 4 or 8 (got " + std::to_string(div) + ")");
     }
     return d;
+}
+
+/// Refuses a refused setting with the C++ reason (ValueError).
+inline void check(batdeck::ConfigStatus s) {
+    if (s != batdeck::ConfigStatus::ok) { throw py::value_error(batdeck::to_string(s)); }
+}
+
+/// Refuses `a` unless it is 1-D with one value per frame: "WHAT needs one value per frame".
+inline void require_per_frame(const char* what, const py::array& a, py::ssize_t frames) {
+    if (a.ndim() != 1 || a.shape(0) != frames) {
+        throw py::value_error(std::string(what) + " needs one value per frame (" +
+                              std::to_string(frames) + "), a 1-D array");
+    }
 }
 
 /// Frames of one kind, C-contiguous (a view of the caller's array when it already is).

@@ -59,9 +59,7 @@ void apply(OaController& c, const py::kwargs& kw) {
             throw py::type_error("Controller: unknown setting '" + k + "'");
         }
     }
-    if (const auto status = c.configure(s); status != batdeck::ConfigStatus::ok) {
-        throw py::value_error(batdeck::to_string(status));
-    }
+    check(c.configure(s));
 }
 
 }  // namespace
@@ -139,20 +137,16 @@ void bind_controller(py::module_& m) {
             "run",
             [](OaController& c, const carray<std::uint8_t>& status, const carray<bool>& target,
                const carray<float>& distance_m, const py::object& dt) {
+                require_per_frame("run: status", status, status.size());
+                require_per_frame("run: target", target, status.size());
+                require_per_frame("run: distance_m", distance_m, status.size());
                 const auto n = static_cast<std::size_t>(status.size());
-                if (status.ndim() != 1 || static_cast<std::size_t>(target.size()) != n ||
-                    static_cast<std::size_t>(distance_m.size()) != n) {
-                    throw py::value_error("run: status, target and distance_m must be 1-D arrays "
-                                          "of one length");
-                }
                 carray<float> dts = py::isinstance<py::array>(dt)
                                         ? carray<float>::ensure(dt)
                                         : carray<float>(std::vector<py::ssize_t>{1});
                 const bool scalar = !py::isinstance<py::array>(dt);
                 if (scalar) { *dts.mutable_data() = dt.cast<float>(); }
-                if (!scalar && static_cast<std::size_t>(dts.size()) != n) {
-                    throw py::value_error("run: dt_s must be a number or one value per frame");
-                }
+                if (!scalar) { require_per_frame("run: dt_s (or one number)", dts, status.size()); }
                 std::vector<float> forward(n);
                 std::vector<float> yaw(n);
                 std::vector<std::uint8_t> mode(n);

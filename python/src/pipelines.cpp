@@ -73,10 +73,6 @@ struct AdaptiveArgs {
     }
 };
 
-void check(batdeck::ConfigStatus s) {
-    if (s != batdeck::ConfigStatus::ok) { throw py::value_error(batdeck::to_string(s)); }
-}
-
 // The sensing loop's clock over a recording's timestamps, as host::ReplayPort and
 // hal::SensorChannel keep it: whole microseconds since the first frame (rounded, never below 0);
 // a frame that repeats the previous frame's timestamp is stale; the controller's time step is the
@@ -85,9 +81,7 @@ class LoopClock {
 public:
     LoopClock(const std::optional<carray<double>>& t_s, std::size_t frames, double period_s) {
         if (!t_s) { return; }
-        if (t_s->ndim() != 1 || static_cast<std::size_t>(t_s->shape(0)) != frames) {
-            throw py::value_error("process_recording: t_s needs one timestamp per frame");
-        }
+        require_per_frame("process_recording: t_s", *t_s, static_cast<py::ssize_t>(frames));
         require_within("period_s", period_s, 0.001, 10.0, " s");
         const auto period_ms = static_cast<std::uint16_t>(std::lround(period_s * 1000.0));
         const double* t = t_s->data();

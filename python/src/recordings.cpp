@@ -283,9 +283,7 @@ public:
     void write_recording(const carray<double>& t_s, const py::array& frames,
                          const std::optional<py::dict>& truth) {
         const Samples kind = kind_of(frames, 2, "write_recording");
-        if (t_s.ndim() != 1 || t_s.shape(0) != frames.shape(0)) {
-            throw py::value_error("write_recording: one timestamp per frame");
-        }
+        require_per_frame("write_recording: t_s", t_s, frames.shape(0));
         check_kind(kind);
         check_truth(truth);
         const auto count = static_cast<std::size_t>(frames.shape(0));

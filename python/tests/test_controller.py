@@ -44,5 +44,5 @@ def test_run_equals_steps(bundled_log):
         assert np.float32(s.yaw_rate_dps) == run.yaw_rate_dps[k]
         assert int(s.mode) == run.mode[k]
     assert run.forward_mps.max() > 1.0
-    with pytest.raises(ValueError, match="one length"):
+    with pytest.raises(ValueError, match="target needs one value per frame"):
         c.run(out.status, out.target[:5], out.distance_m, 0.03)

@@ -100,7 +100,7 @@ def test_a_stale_frame_touches_no_state(recording):
 
 def test_timestamps_are_checked(recording):
     p = batdeck.ReferencePipeline()
-    with pytest.raises(ValueError, match="one timestamp per frame"):
+    with pytest.raises(ValueError, match="t_s needs one value per frame"):
         p.process_recording(recording.frames, t_s=recording.t_s[:-1])
     t = recording.t_s.copy()
     t[3] = np.nan
