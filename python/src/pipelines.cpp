@@ -128,8 +128,9 @@ struct Outputs {
     std::vector<float> refined_index;
     std::vector<float> distance_m;
     std::vector<float> amplitude;
-    std::vector<float> filtered;   // frames x N, when kept
-    std::vector<float> threshold;  // frames x N, when kept
+    std::vector<float> filtered;              // frames x N, when kept
+    std::vector<float> threshold;             // frames x N, when kept
+    std::vector<std::uint8_t> adaptive_rule;  // the adaptive detector's rule decided the frame
 
     void reserve(std::size_t frames, std::size_t values) {
         status.reserve(frames);
@@ -239,6 +240,9 @@ public:
             py::gil_scoped_release release;
             out.reserve(count, keep_filtered ? count * samples() : 0);
             for (std::size_t f = 0; f < count; ++f) {
+                if constexpr (requires { p_.calibrated(); }) {
+                    out.adaptive_rule.push_back(p_.calibrated() ? 1U : 0U);
+                }
                 // the sensing loop passes no stale frame (a repeated timestamp) to the pipeline
                 const Detection d = clock.stale(f)
                                         ? Detection::rejected(batdeck::FrameStatus::missing)
@@ -254,6 +258,10 @@ public:
             }
         }
         py::dict r = out.to_dict(count, samples(), keep_filtered);
+        if constexpr (requires { p_.calibrated(); }) {
+            r["adaptive_rule"] =
+                to_numpy_bool(std::move(out.adaptive_rule), {static_cast<py::ssize_t>(count)});
+        }
         if (clock.timed()) {
             r["stale"] = to_numpy_bool(clock.stale_flags(), {static_cast<py::ssize_t>(count)});
             r["dt_s"] = to_numpy(clock.dt_s(), {static_cast<py::ssize_t>(count)});
@@ -321,7 +329,9 @@ constexpr const char* recording_doc =
     "microseconds) is stale and not processed (status missing, as the loop reports it), and the "
     "result also holds stale (bool) and dt_s (float32: the time step the loop gives the "
     "controller, period_s rounded to whole ms for the first frame), so that Controller.run(status, "
-    "target, distance_m, dt_s) repeats batdeck-replay's setpoints.";
+    "target, distance_m, dt_s) repeats batdeck-replay's setpoints. The adaptive pipeline also "
+    "gives adaptive_rule (bool): its own rule decided the frame (else the reference rule, while "
+    "it calibrates), batdeck-replay's detector column.";
 
 template <class P, class Class>
 void common_methods(Class& c) {

@@ -75,6 +75,9 @@ def test_replay_tool_reports_what_the_module_computes(recording, bundled_log, pi
         assert row["v_mps"] == f"{ctl.forward_mps[k]:.3f}", k
         assert row["yaw_dps"] == f"{ctl.yaw_rate_dps[k]:.2f}", k
         assert row["mode"] == modes[ctl.mode[k]], k
+        rule = ("adaptive" if out.adaptive_rule[k] else "calibrating") if "adaptive_rule" in out \
+            else "fixed"
+        assert row["detector"] == rule, k
 
 
 def test_a_stale_frame_touches_no_state(recording):
