@@ -73,10 +73,6 @@ struct AdaptiveArgs {
     }
 };
 
-void check(batdeck::ConfigStatus s) {
-    if (s != batdeck::ConfigStatus::ok) { throw py::value_error(batdeck::to_string(s)); }
-}
-
 // The sensing loop's clock over a recording's timestamps, as host::ReplayPort and
 // hal::SensorChannel keep it: whole microseconds since the first frame (rounded, never below 0);
 // a frame that repeats the previous frame's timestamp is stale; the controller's time step is the
@@ -85,9 +81,7 @@ class LoopClock {
 public:
     LoopClock(const std::optional<carray<double>>& t_s, std::size_t frames, double period_s) {
         if (!t_s) { return; }
-        if (t_s->ndim() != 1 || static_cast<std::size_t>(t_s->shape(0)) != frames) {
-            throw py::value_error("process_recording: t_s needs one timestamp per frame");
-        }
+        require_per_frame("process_recording: t_s", *t_s, static_cast<py::ssize_t>(frames));
         require_within("period_s", period_s, 0.001, 10.0, " s");
         const auto period_ms = static_cast<std::uint16_t>(std::lround(period_s * 1000.0));
         const double* t = t_s->data();
@@ -134,8 +128,9 @@ struct Outputs {
     std::vector<float> refined_index;
     std::vector<float> distance_m;
     std::vector<float> amplitude;
-    std::vector<float> filtered;   // frames x N, when kept
-    std::vector<float> threshold;  // frames x N, when kept
+    std::vector<float> filtered;              // frames x N, when kept
+    std::vector<float> threshold;             // frames x N, when kept
+    std::vector<std::uint8_t> adaptive_rule;  // the adaptive detector's rule decided the frame
 
     void reserve(std::size_t frames, std::size_t values) {
         status.reserve(frames);
@@ -245,6 +240,9 @@ public:
             py::gil_scoped_release release;
             out.reserve(count, keep_filtered ? count * samples() : 0);
             for (std::size_t f = 0; f < count; ++f) {
+                if constexpr (requires { p_.calibrated(); }) {
+                    out.adaptive_rule.push_back(p_.calibrated() ? 1U : 0U);
+                }
                 // the sensing loop passes no stale frame (a repeated timestamp) to the pipeline
                 const Detection d = clock.stale(f)
                                         ? Detection::rejected(batdeck::FrameStatus::missing)
@@ -260,6 +258,10 @@ public:
             }
         }
         py::dict r = out.to_dict(count, samples(), keep_filtered);
+        if constexpr (requires { p_.calibrated(); }) {
+            r["adaptive_rule"] =
+                to_numpy_bool(std::move(out.adaptive_rule), {static_cast<py::ssize_t>(count)});
+        }
         if (clock.timed()) {
             r["stale"] = to_numpy_bool(clock.stale_flags(), {static_cast<py::ssize_t>(count)});
             r["dt_s"] = to_numpy(clock.dt_s(), {static_cast<py::ssize_t>(count)});
@@ -327,7 +329,9 @@ constexpr const char* recording_doc =
     "microseconds) is stale and not processed (status missing, as the loop reports it), and the "
     "result also holds stale (bool) and dt_s (float32: the time step the loop gives the "
     "controller, period_s rounded to whole ms for the first frame), so that Controller.run(status, "
-    "target, distance_m, dt_s) repeats batdeck-replay's setpoints.";
+    "target, distance_m, dt_s) repeats batdeck-replay's setpoints. The adaptive pipeline also "
+    "gives adaptive_rule (bool): its own rule decided the frame (else the reference rule, while "
+    "it calibrates), batdeck-replay's detector column.";
 
 template <class P, class Class>
 void common_methods(Class& c) {

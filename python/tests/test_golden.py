@@ -32,11 +32,11 @@ def check_setpoint(s, g, k):
     assert int(s.mode) == g["mode"][k], f"frame {k}: mode"
 
 
-def test_reference_sequence_frame_by_frame(golden):
-    g = golden.reference()
-    assert g["frames"].shape == (72, 340, 2)
+def check_frame_by_frame(g, seed):
+    """The reference pipeline and the controller frame by frame over a sequence (I/Q or
+    amplitudes), against its committed bits; returns the statuses seen."""
     p = batdeck.ReferencePipeline()
-    c = batdeck.Controller(seed=golden.controller_seed)
+    c = batdeck.Controller(seed=seed)
     statuses = set()
     for k in range(len(g["frames"])):
         if g["reset"][k]:
@@ -45,9 +45,7 @@ def test_reference_sequence_frame_by_frame(golden):
         check_detection(d, g, k)
         check_setpoint(c.step(d, f32(g["dt_bits"][k])), g, k)
         statuses.add(d.status)
-    # the sequence covers rejections of several kinds
-    assert {batdeck.FrameStatus.ok, batdeck.FrameStatus.wrong_length,
-            batdeck.FrameStatus.all_zero, batdeck.FrameStatus.saturated} <= statuses
+    return statuses
 
 
 def segments(g):
@@ -62,8 +60,9 @@ def segments(g):
             start = k
 
 
-def test_reference_sequence_whole_recordings(golden):
-    g = golden.reference()
+def check_whole_recordings(g):
+    """The reference pipeline's whole-recording call over each run of a sequence; returns the
+    frames covered."""
     p = batdeck.ReferencePipeline()
     covered = 0
     for idx in segments(g):
@@ -77,7 +76,29 @@ def test_reference_sequence_whole_recordings(golden):
             assert out[key].dtype == np.float32
             assert np.array_equal(out[key].view(np.uint32), g[col][idx].astype(np.uint32)), key
         covered += len(idx)
-    assert covered >= 60
+    return covered
+
+
+def test_reference_sequence_frame_by_frame(golden):
+    g = golden.reference()
+    assert g["frames"].shape == (72, 340, 2)
+    statuses = check_frame_by_frame(g, golden.controller_seed)
+    # the sequence covers rejections of several kinds
+    assert {batdeck.FrameStatus.ok, batdeck.FrameStatus.wrong_length,
+            batdeck.FrameStatus.all_zero, batdeck.FrameStatus.saturated} <= statuses
+
+
+def test_reference_sequence_whole_recordings(golden):
+    assert check_whole_recordings(golden.reference()) >= 60
+
+
+def test_amplitude_sequence(golden):
+    """The reference pipeline on on-sensor amplitudes (its amplitude kernel), frame by frame and
+    as whole recordings, with the controller: the committed bits of the amplitude sequence."""
+    g = golden.amplitude()
+    assert g["frames"].dtype == np.uint16 and g["frames"].shape[1] == 340
+    check_frame_by_frame(g, golden.controller_seed)
+    assert check_whole_recordings(g) >= 80 and g["target"].sum() > 20
 
 
 def test_controller_over_the_whole_sequence(golden):
@@ -94,6 +115,7 @@ def test_controller_over_the_whole_sequence(golden):
 def test_adaptive_sequence_frame_by_frame(golden):
     g = golden.adaptive()
     p = batdeck.AdaptivePipeline()
+    defaults = batdeck.AdaptivePipeline()  # the C++ defaults, whatever they are
     c = batdeck.Controller(seed=golden.controller_seed)
     calibrated_at = None
     actions = set()
@@ -107,10 +129,8 @@ def test_adaptive_sequence_frame_by_frame(golden):
         elif action == 3:  # set_threshold
             p.set_threshold(7000.0)
         elif action == 4:  # defaults: PipelineSettings{}, then AdaptiveSettings{}
-            p.configure(threshold=6000.0, refine=False, f_op_hz=50000.0, odr_div=4,
-                        cic_correction=True, speed_of_sound_mps=343.0)
-            p.configure(peak_margin=1.4, cfar_factor=3.0, min_threshold=1500.0,
-                        calibration_frames=32, floor_frames=16, min_mask=10)
+            p.configure(**defaults.settings)
+            p.configure(**defaults.adaptive_settings)
         frame = g["frames"][k, : g["length"][k]]
         if action == 1:  # on-sensor amplitudes: the driver's integer magnitude
             frame = batdeck.magnitude(frame, kind="exact")
