@@ -429,8 +429,8 @@ unsigned harsh_costs(std::uint32_t& worst_stack) {
 // Issue 13: four ICU-30201s (SensorArray, one pipeline each, the cross-talk gates), the
 // Multi-ranger's four ToF ranges, the obstacle picture and the direction-aware controller in one
 // 30 ms period. `all_together` makes every sensor measure in the period: the worst case of any
-// schedule (on one f_op the computed schedule fires one sensor per period, the forward one in every
-// other; measured too). The
+// schedule (on one f_op the computed schedule fires one sensor per period, the forward one in two of
+// three; measured too). The
 // port hands each sensor its frame of the period (a memcpy standing in for the SPI DMA).
 struct SpatialPort {
     const IqSample* next = nullptr;
@@ -530,7 +530,7 @@ unsigned spatial_reference_costs() {
     SpatialDeck<batdeck::reference_pipeline> computed;
     if (!all.start(batdeck::hal::ScheduleMode::all_together) ||
         !computed.start(batdeck::hal::ScheduleMode::groups) ||
-        all.array.schedule().slot_count() != 1 || computed.array.schedule().slot_count() != 6) {
+        all.array.schedule().slot_count() != 1 || computed.array.schedule().slot_count() != 9) {
         Line().str("MISMATCH: the spatial deck did not start").print();
         return 1;
     }

@@ -60,33 +60,47 @@ TEST(FiringSchedule, TheBackLobeDecidesWhetherOppositeSensorsShare) {
     ASSERT_EQ(sch.configure(x4, 4, ScheduleSettings{}), ScheduleStatus::ok);
     EXPECT_TRUE(sch.hear(0, 2));
     EXPECT_TRUE(sch.hear(1, 3));
-    // the forward sensor between each two others: front, left, front, back, front, right
-    ASSERT_EQ(sch.slot_count(), 6U);
-    const unsigned order[6] = {0b0001U, 0b0010U, 0b0001U, 0b0100U, 0b0001U, 0b1000U};
-    for (std::size_t k = 0; k < 6; ++k) {
+    // the forward sensor twice before each other: front, front, left, front, front, back, ...
+    ASSERT_EQ(sch.slot_count(), 9U);
+    const unsigned order[9] = {0b0001U, 0b0001U, 0b0010U, 0b0001U, 0b0001U,
+                               0b0100U, 0b0001U, 0b0001U, 0b1000U};
+    for (std::size_t k = 0; k < 9; ++k) {
         EXPECT_EQ(sch.slot(k).transmit, order[k]) << k;
         EXPECT_FALSE(sch.slot(k).shared());
     }
-    EXPECT_EQ(sch.revisit_slots(0), 2U);
-    EXPECT_EQ(sch.revisit_slots(2), 6U);
+    EXPECT_EQ(sch.revisit_slots(0), 2U);  // the worst gap: across the other sensor's slot
+    EXPECT_EQ(sch.revisit_slots(2), 9U);
     expect_valid_groups(sch);
+    // every other slot
+    ScheduleSettings once;
+    once.forward_repeat = 1;
+    ASSERT_EQ(sch.configure(x4, 4, once), ScheduleStatus::ok);
+    ASSERT_EQ(sch.slot_count(), 6U);
+    EXPECT_EQ(sch.slot(2).transmit, 0b0001U);
+    EXPECT_EQ(sch.slot(3).transmit, 0b0100U);
+    EXPECT_EQ(sch.revisit_slots(0), 2U);
+    EXPECT_EQ(sch.revisit_slots(3), 6U);
     // without the interleave: plain one sensor per slot
     ScheduleSettings plain;
-    plain.forward_every_other = false;
+    plain.forward_repeat = 0;
     ASSERT_EQ(sch.configure(x4, 4, plain), ScheduleStatus::ok);
     ASSERT_EQ(sch.slot_count(), 4U);
     EXPECT_EQ(sch.revisit_slots(0), 4U);
+    ScheduleSettings too_many;
+    too_many.forward_repeat = 4;
+    EXPECT_EQ(sch.configure(x4, 4, too_many), ScheduleStatus::bad_settings);
     // the sensor closest to forward leads, whatever its index
     const SensorMount turned[3] = {{90.0F, 0.0F, 0.02F, 50000.0F},
                                    {-10.0F, 0.02F, 0.0F, 50000.0F},
                                    {-90.0F, 0.0F, -0.02F, 50000.0F}};
     FiringSchedule<3> three;
     ASSERT_EQ(three.configure(turned, 3, ScheduleSettings{}), ScheduleStatus::ok);
-    ASSERT_EQ(three.slot_count(), 4U);
+    ASSERT_EQ(three.slot_count(), 6U);
     EXPECT_EQ(three.slot(0).transmit, 0b010U);
-    EXPECT_EQ(three.slot(2).transmit, 0b010U);
+    EXPECT_EQ(three.slot(1).transmit, 0b010U);
+    EXPECT_EQ(three.slot(2).transmit, 0b001U);
     EXPECT_EQ(three.revisit_slots(1), 2U);
-    EXPECT_EQ(three.revisit_slots(0), 4U);
+    EXPECT_EQ(three.revisit_slots(0), 6U);
     expect_valid_groups(three);
     ASSERT_EQ(sch.configure(x4, 4, ScheduleSettings{}), ScheduleStatus::ok);
     // exactly at the isolation it isolates

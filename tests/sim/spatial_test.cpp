@@ -187,8 +187,8 @@ TEST(SpatialFlight, FourSensorsFlyWithTheComputedSchedule) {
     o.seed = 5;
     o.max_time_s = 15.0;
     const batdeck::sim::SpatialResult r = batdeck::sim::fly_setup(scene, o, setup("us-x4"));
-    // the horn's back lobe does not isolate: one sensor per slot, the front one in every other
-    EXPECT_EQ(r.slots, 6U);
+    // the horn's back lobe does not isolate: one sensor per slot, the front one in two of three
+    EXPECT_EQ(r.slots, 9U);
     EXPECT_GT(r.crosstalk.measurements, 300U);  // 1 sensor x 450 periods after the hover
     EXPECT_EQ(r.crosstalk.exposed, 0U);
     EXPECT_EQ(r.crosstalk.phantoms, 0U);

@@ -335,8 +335,8 @@ void check_spatial() {
                                                  {180.0F, -0.02F, 0.0F, 50000.0F},
                                                  {-90.0F, 0.0F, -0.02F, 50000.0F}};
     CHECK(rig.app.start(x4, 4, true, batdeck_cf::paper_measurement()) == PortStatus::ok);
-    // one f_op, back lobes that do not isolate: one sensor per slot, the front one in every other
-    CHECK(rig.app.array().schedule().slot_count() == 6);
+    // one f_op, back lobes that do not isolate: one sensor per slot, the front one in two of three
+    CHECK(rig.app.array().schedule().slot_count() == 9);
     CHECK(rig.app.picture().source_count() == 8);
     batdeck_cf::SpatialOutput<4> o = rig.tick();
     CHECK(!o.send && o.state == FlightState::idle && o.step.count == 1);

@@ -18,8 +18,8 @@
 /// Modes:
 ///  - groups:       firing groups by greedy colouring of that graph: sensors that hear each
 ///                  other never share a slot, the others fire together (fewer slots, every
-///                  sensor measures more often); the forward sensor's group between each two
-///                  others (it revisits every other period, however many sensors there are);
+///                  sensor measures more often); the forward sensor's group repeated before
+///                  each other group (`forward_repeat`: two periods of every three);
 ///  - round_robin:  one sensor per slot;
 ///  - pitch_catch:  one sensor transmits per slot and every other sensor listens in sync
 ///                  (SonicLib's triggered receive-only mode): bistatic echoes for free;
@@ -77,9 +77,12 @@ struct ScheduleSettings {
     /// = 34 dB. A back lobe at least this far down isolates back-to-back sensors; a stronger
     /// one does not.
     float isolation_db = 34.0F;
-    /// groups: the sensor that looks closest to forward gets every other slot when it cannot
-    /// share one (the paper's forward rules stop on its range; the others only choose the turn).
-    bool forward_every_other = true;
+    /// groups: when more than two groups take turns, the group of the sensor that looks
+    /// closest to forward fires this many times before each other group (0: plain turns; 2:
+    /// two slots of every three). The paper's forward rules stop on its range and the
+    /// pipeline's slow-time EMA rises over a few of its frames, so its revisit is the detection
+    /// delay; the others only choose the turn. At most 3.
+    std::uint8_t forward_repeat = 2;
 };
 
 /// Why FiringSchedule::configure() refused.
@@ -87,7 +90,8 @@ enum class ScheduleStatus : std::uint8_t {
     ok,
     bad_count,     ///< 0 sensors or more than the array holds
     bad_mount,     ///< a yaw, position or f_op is not finite (or f_op not positive)
-    bad_settings,  ///< beam width, guard, band or lobe levels not finite or negative, or the width 0
+    bad_settings,  ///< beam width, guard, band or lobe levels not finite or negative, the width
+                   ///< 0, or forward_repeat above 3
 };
 
 /// Text of a status, for messages.
@@ -154,7 +158,8 @@ public:
         if (!(s.beam_width_deg > 0.0F && finite(s.beam_width_deg) &&
               s.side_lobe_guard_deg >= 0.0F && finite(s.side_lobe_guard_deg) &&
               s.receive_band_hz >= 0.0F && finite(s.receive_band_hz) && s.back_lobe_db >= 0.0F &&
-              finite(s.back_lobe_db) && s.isolation_db >= 0.0F && finite(s.isolation_db))) {
+              finite(s.back_lobe_db) && s.isolation_db >= 0.0F && finite(s.isolation_db) &&
+              s.forward_repeat <= 3)) {
             return ScheduleStatus::bad_settings;
         }
         for (std::size_t i = 0; i < count; ++i) {
@@ -185,16 +190,21 @@ public:
     [[nodiscard]] constexpr std::size_t sensor_count() const noexcept { return count_; }
     /// Slots in one cycle.
     [[nodiscard]] constexpr std::size_t slot_count() const noexcept { return slot_count_; }
-    /// Slot `k` of the cycle (an empty slot past the end; at most 2N slots).
+    /// Slot `k` of the cycle (an empty slot past the end; at most 4N slots).
     [[nodiscard]] constexpr FiringSlot slot(std::size_t k) const noexcept {
         return k < slot_count_ ? slots_[k] : FiringSlot{};
     }
-    /// Slots per cycle divided by the slots in which sensor `i` measures, rounded up: its
-    /// revisit time in periods (0 when it never measures).
+    /// The longest run of periods from one measurement of sensor `i` to its next, round the
+    /// cycle: its worst revisit time in periods (0 when it never measures).
     [[nodiscard]] constexpr std::size_t revisit_slots(std::size_t i) const noexcept {
-        std::size_t n = 0;
-        for (std::size_t k = 0; k < slot_count_; ++k) { n += slots_[k].measures(i) ? 1U : 0U; }
-        return n == 0 ? 0 : (slot_count_ + n - 1) / n;
+        std::size_t worst = 0;
+        for (std::size_t k = 0; k < slot_count_; ++k) {
+            if (!slots_[k].measures(i)) { continue; }
+            std::size_t gap = 1;
+            while (gap < slot_count_ && !slots_[(k + gap) % slot_count_].measures(i)) { ++gap; }
+            worst = gap > worst ? gap : worst;
+        }
+        return worst;
     }
     /// Sensors i and j can hear each other's pings.
     [[nodiscard]] constexpr bool hear(std::size_t i, std::size_t j) const noexcept {
@@ -263,12 +273,13 @@ private:
                     if (k == slot_count_) { slots_[slot_count_++] = FiringSlot{}; }
                     slots_[k].transmit = static_cast<std::uint8_t>(slots_[k].transmit | (1U << i));
                 }
-                if (settings_.forward_every_other && slot_count_ > 2) { interleave_forward(); }
+                if (settings_.forward_repeat > 0 && slot_count_ > 2) { interleave_forward(); }
                 break;
         }
     }
 
-    // The group of the sensor looking closest to forward between each two other groups.
+    // The group of the sensor looking closest to forward `forward_repeat` times before each
+    // other group.
     constexpr void interleave_forward() noexcept {
         std::size_t lead = 0;
         for (std::size_t i = 1; i < count_; ++i) {
@@ -286,13 +297,15 @@ private:
         slot_count_ = 0;
         for (std::size_t k = 0; k < n; ++k) {
             if (k == home) { continue; }
-            slots_[slot_count_++] = groups[home];
+            for (std::uint8_t r = 0; r < settings_.forward_repeat; ++r) {
+                slots_[slot_count_++] = groups[home];
+            }
             slots_[slot_count_++] = groups[k];
         }
     }
 
     ScheduleSettings settings_{};
-    FiringSlot slots_[2 * N]{};
+    FiringSlot slots_[4 * N]{};
     float yaw_[N]{};
     std::uint8_t hears_[N]{};
     std::size_t count_ = 0;
