@@ -149,8 +149,7 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         set(_bin "${CMAKE_CURRENT_BINARY_DIR}")
         # explore: the header of results.csv, the table on stdout, the pictures
         batdeck_tool_test(sim.explore_small batdeck-sim LABEL sim
-            ARGS explore --flights 2 --sensor both --detector both --seed 3 --max-time 20
-                 --out ${_sim_out}
+            ARGS explore --flights 2 --sensor both --seed 3 --max-time 20 --out ${_sim_out}
             STDOUT "Random exploration, ultrasound.*Time / distance until crash"
             STDERR "wrote .*results.csv")
         # a recording of a simulated flight goes through batdeck-replay
@@ -225,11 +224,18 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         batdeck_tool_test(sim.help_shows_numbers batdeck-sim LABEL sim ARGS explore --help
             STDOUT "--flights INT:INT in \\[1 - 100000\\]=10.*calibration, [1-9][0-9]*; 0: none")
         # a '|' inside a Markdown table cell is escaped (\|), so it does not split the cell
-        batdeck_tool_test(sim.report_escapes_table_cells ${CMAKE_COMMAND} LABEL sim
-            ARGS -E cat ${_sim_out}/report.md
-            STDOUT "\n\\| mean \\\\\\|reported - true\\\\\\| of the right detections \\| [0-9.]+ cm \\| [0-9.]+ cm \\|\n")
-        set_tests_properties(sim.report_escapes_table_cells PROPERTIES
-                             FIXTURES_REQUIRED sim_explore_small)
+        # (one short flight with each detector: the comparison table holds such a cell)
+        set(_sim_both "${_bin}/sim-both-out")
+        batdeck_tool_test(sim.report_escapes_table_cells batdeck-sim LABEL sim
+            ARGS explore --flights 1 --sensor us --detector both --seed 3 --max-time 5
+                 --no-pictures --out ${_sim_both}
+            STDERR "wrote .*report.md")
+        batdeck_tool_test(sim.report_escapes_table_cells_check ${CMAKE_COMMAND} LABEL sim
+            ARGS -E cat ${_sim_both}/report.md
+            STDOUT "\n\\| mean \\\\\\|reported - true\\\\\\| of the right detections \\| [^|\n]+ \\| [^|\n]+ \\|\n")
+        set_tests_properties(sim.report_escapes_table_cells PROPERTIES FIXTURES_SETUP sim_both)
+        set_tests_properties(sim.report_escapes_table_cells_check PROPERTIES
+                             FIXTURES_REQUIRED sim_both)
     endif()
 endif()
 
