@@ -8,13 +8,18 @@
 ///  - their beams overlap: a ping of one reflects off an obstacle both beams see and reaches
 ///    the other as if it were its own echo (axes no farther apart than the beam width plus a guard for
 ///    the side lobes), or
-///  - one lies inside the other's beam (a direct path across the deck), and
-///  - their operating frequencies are closer than the receive band (sensors far apart in f_op
-///    do not demodulate each other's pings).
+///  - one lies inside the other's beam (a direct path across the deck), or
+///  - the horn's back lobe does not isolate them: an obstacle in the other's beam, behind this
+///    sensor, returns the other's ping into this sensor's back lobe; a close wall's echo is so
+///    strong that the back lobe must be `isolation_db` down for it to stay under the threshold
+///    (otherwise back-to-back sensors hear each other too),
+///  and their operating frequencies are closer than the receive band (sensors far apart in f_op
+///  do not demodulate each other's pings).
 /// Modes:
 ///  - groups:       firing groups by greedy colouring of that graph: sensors that hear each
 ///                  other never share a slot, the others fire together (fewer slots, every
-///                  sensor measures more often);
+///                  sensor measures more often); the forward sensor's group between each two
+///                  others (it revisits every other period, however many sensors there are);
 ///  - round_robin:  one sensor per slot;
 ///  - pitch_catch:  one sensor transmits per slot and every other sensor listens in sync
 ///                  (SonicLib's triggered receive-only mode): bistatic echoes for free;
@@ -63,6 +68,18 @@ struct ScheduleSettings {
     /// (90° with the defaults: sensors 90° apart still hear each other's reflections).
     float side_lobe_guard_deg = 35.0F;
     float receive_band_hz = 6000.0F;  ///< PMUT bandwidth: farther apart in f_op: deaf
+    /// The horn's front-to-back ratio: how much weaker a sensor receives from straight behind
+    /// than on its axis, dB (one way).
+    float back_lobe_db = 25.0F;
+    /// How far down a foreign echo must arrive for it never to cross the detection threshold:
+    /// a wall 0.3 m away on the other's axis echoes ~120,000 LSB (A_ref 36,000 at 1 m), the
+    /// threshold (6000) less the motor noise's peaks leaves ~2500: 20 log10(120000 / 2500)
+    /// = 34 dB. A back lobe at least this far down isolates back-to-back sensors; a stronger
+    /// one does not.
+    float isolation_db = 34.0F;
+    /// groups: the sensor that looks closest to forward gets every other slot when it cannot
+    /// share one (the paper's forward rules stop on its range; the others only choose the turn).
+    bool forward_every_other = true;
 };
 
 /// Why FiringSchedule::configure() refused.
@@ -70,7 +87,7 @@ enum class ScheduleStatus : std::uint8_t {
     ok,
     bad_count,     ///< 0 sensors or more than the array holds
     bad_mount,     ///< a yaw, position or f_op is not finite (or f_op not positive)
-    bad_settings,  ///< beam width or guard not finite, negative, or the width 0
+    bad_settings,  ///< beam width, guard, band or lobe levels not finite or negative, or the width 0
 };
 
 /// Text of a status, for messages.
@@ -81,7 +98,8 @@ enum class ScheduleStatus : std::uint8_t {
         case ScheduleStatus::bad_mount:
             return "mount yaw and position must be finite and f_op positive";
         case ScheduleStatus::bad_settings:
-            return "beam width must be positive and the guard and band finite and >= 0";
+            return "beam width must be positive and the guard, band, back lobe and isolation "
+                   "finite and >= 0";
     }
     return "unknown";
 }
@@ -135,7 +153,8 @@ public:
         if (count == 0 || count > N) { return ScheduleStatus::bad_count; }
         if (!(s.beam_width_deg > 0.0F && finite(s.beam_width_deg) &&
               s.side_lobe_guard_deg >= 0.0F && finite(s.side_lobe_guard_deg) &&
-              s.receive_band_hz >= 0.0F && finite(s.receive_band_hz))) {
+              s.receive_band_hz >= 0.0F && finite(s.receive_band_hz) && s.back_lobe_db >= 0.0F &&
+              finite(s.back_lobe_db) && s.isolation_db >= 0.0F && finite(s.isolation_db))) {
             return ScheduleStatus::bad_settings;
         }
         for (std::size_t i = 0; i < count; ++i) {
@@ -147,6 +166,7 @@ public:
         }
         count_ = count;
         settings_ = s;
+        for (std::size_t i = 0; i < count; ++i) { yaw_[i] = mounts[i].yaw_deg; }
         for (std::size_t i = 0; i < N; ++i) { hears_[i] = 0; }
         for (std::size_t i = 0; i < count; ++i) {
             for (std::size_t j = i + 1; j < count; ++j) {
@@ -165,9 +185,16 @@ public:
     [[nodiscard]] constexpr std::size_t sensor_count() const noexcept { return count_; }
     /// Slots in one cycle.
     [[nodiscard]] constexpr std::size_t slot_count() const noexcept { return slot_count_; }
-    /// Slot `k` of the cycle (an empty slot past the end).
+    /// Slot `k` of the cycle (an empty slot past the end; at most 2N slots).
     [[nodiscard]] constexpr FiringSlot slot(std::size_t k) const noexcept {
         return k < slot_count_ ? slots_[k] : FiringSlot{};
+    }
+    /// Slots per cycle divided by the slots in which sensor `i` measures, rounded up: its
+    /// revisit time in periods (0 when it never measures).
+    [[nodiscard]] constexpr std::size_t revisit_slots(std::size_t i) const noexcept {
+        std::size_t n = 0;
+        for (std::size_t k = 0; k < slot_count_; ++k) { n += slots_[k].measures(i) ? 1U : 0U; }
+        return n == 0 ? 0 : (slot_count_ + n - 1) / n;
     }
     /// Sensors i and j can hear each other's pings.
     [[nodiscard]] constexpr bool hear(std::size_t i, std::size_t j) const noexcept {
@@ -187,11 +214,14 @@ public:
     [[nodiscard]] constexpr std::size_t next_slot() const noexcept { return next_; }
 
 private:
-    // Overlapping beams, or one sensor inside the other's beam, at frequencies both receive.
+    // Overlapping beams, one sensor inside the other's beam, or a back lobe too strong to
+    // isolate them, at frequencies both receive.
     [[nodiscard]] static bool hear(const SensorMount& a, const SensorMount& b,
                                    const ScheduleSettings& s) noexcept {
         const float df = a.f_op_hz > b.f_op_hz ? a.f_op_hz - b.f_op_hz : b.f_op_hz - a.f_op_hz;
         if (df > s.receive_band_hz) { return false; }
+        // every direction off the axis receives at least as well as straight behind
+        if (s.back_lobe_db < s.isolation_db) { return true; }
         const float reach_deg = s.beam_width_deg + s.side_lobe_guard_deg;
         if (heading_difference_deg(a.yaw_deg, b.yaw_deg) <= reach_deg) { return true; }
         // direct path: the other sensor within half the reach of an axis
@@ -233,12 +263,37 @@ private:
                     if (k == slot_count_) { slots_[slot_count_++] = FiringSlot{}; }
                     slots_[k].transmit = static_cast<std::uint8_t>(slots_[k].transmit | (1U << i));
                 }
+                if (settings_.forward_every_other && slot_count_ > 2) { interleave_forward(); }
                 break;
         }
     }
 
+    // The group of the sensor looking closest to forward between each two other groups.
+    constexpr void interleave_forward() noexcept {
+        std::size_t lead = 0;
+        for (std::size_t i = 1; i < count_; ++i) {
+            if (heading_difference_deg(yaw_[i], 0.0F) < heading_difference_deg(yaw_[lead], 0.0F)) {
+                lead = i;
+            }
+        }
+        FiringSlot groups[N]{};
+        const std::size_t n = slot_count_;
+        std::size_t home = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+            groups[k] = slots_[k];
+            if (slots_[k].transmits(lead)) { home = k; }
+        }
+        slot_count_ = 0;
+        for (std::size_t k = 0; k < n; ++k) {
+            if (k == home) { continue; }
+            slots_[slot_count_++] = groups[home];
+            slots_[slot_count_++] = groups[k];
+        }
+    }
+
     ScheduleSettings settings_{};
-    FiringSlot slots_[N]{};
+    FiringSlot slots_[2 * N]{};
+    float yaw_[N]{};
     std::uint8_t hears_[N]{};
     std::size_t count_ = 0;
     std::size_t slot_count_ = 0;
