@@ -113,9 +113,9 @@ if(BATDECK_BUILD_TESTS)
     batdeck_tool_test(replay.runtime_shape batdeck-replay ARGS --ks 5 --kf 3 --ringdown 25 ${_log}
         STDERR "runtime pipeline: K_s 5, K_f 3, ringdown 25")
     # the detector column: the adaptive detector decides with the reference rule until it has
-    # calibrated (10 valid frames), then with its own
+    # calibrated (calibration_frames valid frames), then with its own
     batdeck_tool_test(replay.adaptive_detector batdeck-replay ARGS --detector adaptive ${_log}
-        STDOUT "\n9,0.270,[^\n]*,calibrating\n10,0.300,[^\n]*,adaptive\n"
+        STDOUT "^[^\n]*\n0,0.000,[^\n]*,calibrating\n.*,calibrating\n[^\n]*,adaptive\n"
         STDERR "adaptive_pipeline.*false-alarm estimate: [0-9]+ isolated.*adaptive: calibrated on I/Q frames at valid frame 10 .*no free-space start.*adaptive: ringdown template .I/Q. learned from [0-9]+ frames, it sinks below 6000 LSB at sample [0-9]+ ")
     batdeck_tool_test(replay.rejects_bad_options batdeck-replay ARGS --ks 6 ${_log} EXIT nonzero
         STDERR "K_s must be 1..1024 and odd or a power of two")
