@@ -274,8 +274,8 @@ void apply(batdeck::adaptive_pipeline& p, const batdeck::golden::AdaptiveInput& 
     switch (static_cast<AdaptiveAction>(in.action)) {
         case AdaptiveAction::reconfigure: {
             batdeck::AdaptiveSettings a;
-            a.peak_margin = 1.6F;
-            a.cfar_factor = 2.5F;
+            a.peak_spreads = 1.6F;
+            a.cfar_spreads = 2.5F;
             a.min_threshold = 2500.0F;
             (void)p.configure(a);
             break;

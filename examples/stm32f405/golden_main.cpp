@@ -206,6 +206,12 @@ extern "C" int batdeck_image_main() {
                        e.reference_state);
                 ++bad;
             }
+            bad += compare(k, r.outputs.adaptive, e.adaptive, "amplitude adaptive");
+            if (r.outputs.adaptive_state != e.adaptive_state) {
+                report("amplitude adaptive state hash", k, r.outputs.adaptive_state,
+                       e.adaptive_state);
+                ++bad;
+            }
             if (!r.portable_agrees) {
                 Line()
                     .str("MISMATCH amplitude frame ")

@@ -55,20 +55,20 @@ struct CommonArgs {
 };
 
 struct AdaptiveArgs {
-    std::optional<float> peak_margin;
-    std::optional<float> cfar_factor;
+    std::optional<float> peak_spreads;
+    std::optional<float> cfar_spreads;
     std::optional<float> min_threshold;
     std::optional<std::uint16_t> calibration_frames;
     std::optional<std::uint8_t> floor_frames;
     std::optional<std::uint16_t> min_mask;
 
     [[nodiscard]] bool any() const {
-        return peak_margin || cfar_factor || min_threshold || calibration_frames || floor_frames ||
-               min_mask;
+        return peak_spreads || cfar_spreads || min_threshold || calibration_frames ||
+               floor_frames || min_mask;
     }
     [[nodiscard]] batdeck::AdaptiveSettings applied(batdeck::AdaptiveSettings a) const {
-        if (peak_margin) { a.peak_margin = *peak_margin; }
-        if (cfar_factor) { a.cfar_factor = *cfar_factor; }
+        if (peak_spreads) { a.peak_spreads = *peak_spreads; }
+        if (cfar_spreads) { a.cfar_spreads = *cfar_spreads; }
         if (min_threshold) { a.min_threshold = *min_threshold; }
         if (calibration_frames) { a.calibration_frames = *calibration_frames; }
         if (floor_frames) { a.floor_frames = *floor_frames; }
@@ -256,7 +256,7 @@ CommonArgs common_args(std::optional<float> threshold, std::optional<bool> refin
     py::arg("f_op_hz") = py::none(), py::arg("odr_div") = py::none(),                              \
     py::arg("cic_correction") = py::none(), py::arg("speed_of_sound_mps") = py::none()
 #define BATDECK_ADAPTIVE_KWARGS                                                                    \
-    py::arg("peak_margin") = py::none(), py::arg("cfar_factor") = py::none(),                      \
+    py::arg("peak_spreads") = py::none(), py::arg("cfar_spreads") = py::none(),                    \
     py::arg("min_threshold") = py::none(), py::arg("calibration_frames") = py::none(),             \
     py::arg("floor_frames") = py::none(), py::arg("min_mask") = py::none()
 
@@ -417,15 +417,15 @@ void bind_pipelines(py::module_& m) {
     ada.def(py::init([ada_configure](std::optional<float> threshold, std::optional<bool> refine,
                                      std::optional<float> f_op_hz, std::optional<unsigned> odr_div,
                                      std::optional<bool> cic, std::optional<float> c,
-                                     std::optional<float> peak_margin,
-                                     std::optional<float> cfar_factor,
+                                     std::optional<float> peak_spreads,
+                                     std::optional<float> cfar_spreads,
                                      std::optional<float> min_threshold,
                                      std::optional<std::uint16_t> calibration_frames,
                                      std::optional<std::uint8_t> floor_frames,
                                      std::optional<std::uint16_t> min_mask) {
                 auto p = std::make_unique<Pipeline<Ada>>();
                 ada_configure(*p, common_args(threshold, refine, f_op_hz, odr_div, cic, c),
-                              AdaptiveArgs{peak_margin, cfar_factor, min_threshold,
+                              AdaptiveArgs{peak_spreads, cfar_spreads, min_threshold,
                                            calibration_frames, floor_frames, min_mask});
                 return p;
             }),
@@ -435,12 +435,12 @@ void bind_pipelines(py::module_& m) {
             [ada_configure](
                 Pipeline<Ada>& p, std::optional<float> threshold, std::optional<bool> refine,
                 std::optional<float> f_op_hz, std::optional<unsigned> odr_div,
-                std::optional<bool> cic, std::optional<float> c, std::optional<float> peak_margin,
-                std::optional<float> cfar_factor, std::optional<float> min_threshold,
+                std::optional<bool> cic, std::optional<float> c, std::optional<float> peak_spreads,
+                std::optional<float> cfar_spreads, std::optional<float> min_threshold,
                 std::optional<std::uint16_t> calibration_frames,
                 std::optional<std::uint8_t> floor_frames, std::optional<std::uint16_t> min_mask) {
                 ada_configure(p, common_args(threshold, refine, f_op_hz, odr_div, cic, c),
-                              AdaptiveArgs{peak_margin, cfar_factor, min_threshold,
+                              AdaptiveArgs{peak_spreads, cfar_spreads, min_threshold,
                                            calibration_frames, floor_frames, min_mask});
             },
             BATDECK_COMMON_KWARGS, BATDECK_ADAPTIVE_KWARGS,
@@ -466,8 +466,8 @@ void bind_pipelines(py::module_& m) {
             [](const Pipeline<Ada>& p) {
                 const batdeck::AdaptiveSettings& a = p.get().adaptive_settings();
                 py::dict d;
-                d["peak_margin"] = a.peak_margin;
-                d["cfar_factor"] = a.cfar_factor;
+                d["peak_spreads"] = a.peak_spreads;
+                d["cfar_spreads"] = a.cfar_spreads;
                 d["min_threshold"] = a.min_threshold;
                 d["calibration_frames"] = a.calibration_frames;
                 d["floor_frames"] = a.floor_frames;

@@ -103,13 +103,13 @@ def test_adaptive_sequence_frame_by_frame(golden):
         action = int(g["action"][k])
         actions.add(action)
         if action == 2:  # reconfigure
-            p.configure(peak_margin=1.6, cfar_factor=2.5, min_threshold=2500.0)
+            p.configure(peak_spreads=1.6, cfar_spreads=2.5, min_threshold=2500.0)
         elif action == 3:  # set_threshold
             p.set_threshold(7000.0)
         elif action == 4:  # defaults: PipelineSettings{}, then AdaptiveSettings{}
             p.configure(threshold=6000.0, refine=False, f_op_hz=50000.0, odr_div=4,
                         cic_correction=True, speed_of_sound_mps=343.0)
-            p.configure(peak_margin=1.4, cfar_factor=3.0, min_threshold=1500.0,
+            p.configure(peak_spreads=1.4, cfar_spreads=3.0, min_threshold=1500.0,
                         calibration_frames=32, floor_frames=16, min_mask=10)
         frame = g["frames"][k, : g["length"][k]]
         if action == 1:  # on-sensor amplitudes: the driver's integer magnitude

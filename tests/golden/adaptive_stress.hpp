@@ -54,20 +54,20 @@ private:
         switch (which) {
             case 0: break;  // defaults
             case 1:
-                a.peak_margin = 1.0F;  // the lowest margin and threshold
+                a.peak_spreads = 0.0F;  // the lowest margins and threshold
                 a.min_threshold = 0.25F;
-                a.cfar_factor = 1.0F;
+                a.cfar_spreads = 0.0F;
                 a.floor_frames = 1;
                 break;
             case 2:
-                a.peak_margin = 64.0F;  // every band threshold saturates
-                a.cfar_factor = 64.0F;
+                a.peak_spreads = 64.0F;  // every band threshold saturates
+                a.cfar_spreads = 64.0F;
                 a.min_threshold = 30000.0F;
                 p.threshold = 32000.0F;
                 break;
             default:
-                a.peak_margin = 1.25F;
-                a.cfar_factor = 2.0F;
+                a.peak_spreads = 1.25F;
+                a.cfar_spreads = 2.0F;
                 a.min_threshold = 900.0F;
                 a.floor_frames = 3;
                 a.calibration_frames = 5;

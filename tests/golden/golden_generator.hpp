@@ -655,7 +655,8 @@ inline std::string render_header(const GoldenSequence& seq) {
         s += buf;
     }
     s += "};\n\n";
-    s += "/// {reference detection, setpoint, reference filter state hash} per frame.\n";
+    s += "/// {reference detection, setpoint, reference filter state hash, adaptive detection,\n";
+    s += "/// adaptive state hash} per frame.\n";
     s += "inline constexpr AmplitudeExpected amplitude_expected[amplitude_frame_count] = {\n";
     for (std::size_t k = 0; k < seq.amplitude_expected.size(); ++k) {
         const AmplitudeExpected& e = seq.amplitude_expected[k];
@@ -665,7 +666,10 @@ inline std::string render_header(const GoldenSequence& seq) {
         s += ",\n     ";
         s += render(e.setpoint);
         char buf[32];
-        std::snprintf(buf, sizeof buf, ", 0x%08X},\n", unsigned{e.reference_state});
+        std::snprintf(buf, sizeof buf, ", 0x%08X,\n     ", unsigned{e.reference_state});
+        s += buf;
+        s += render(e.adaptive);
+        std::snprintf(buf, sizeof buf, ", 0x%08X},\n", unsigned{e.adaptive_state});
         s += buf;
     }
     s += "};\n\n}  // namespace batdeck::golden\n// clang-format on\n";

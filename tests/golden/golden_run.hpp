@@ -174,7 +174,8 @@ private:
 };
 
 /// FNV-1a over everything the adaptive pipeline keeps between frames: filter state, ringdown
-/// template, its frame count and its half, band peaks, their frame counts and the next half.
+/// template, its frame count and its half, band peaks, their frame counts and the next half,
+/// the learned levels.
 [[nodiscard]] inline std::uint32_t state_hash(const adaptive_pipeline& p) noexcept {
     std::uint32_t h = 2166136261U;
     const auto add16 = [&h](std::uint32_t v) noexcept {
@@ -192,6 +193,9 @@ private:
         add16(p.noise_peaks().frames(b));
     }
     add16(p.noise_peaks().phase());
+    // the learned level L and spread S (Mag16 half-LSB steps: x 2 is exact)
+    add16(static_cast<std::uint32_t>(p.noise_level() * 2.0F));
+    add16(static_cast<std::uint32_t>(p.noise_spread() * 2.0F));
     return h;
 }
 
@@ -257,8 +261,8 @@ private:
         switch (a) {
             case AdaptiveAction::reconfigure: {
                 AdaptiveSettings s;
-                s.peak_margin = 1.6F;
-                s.cfar_factor = 2.5F;
+                s.peak_spreads = 1.6F;
+                s.cfar_spreads = 2.5F;
                 s.min_threshold = 2500.0F;
                 (void)p.configure(s);
                 break;
@@ -319,6 +323,8 @@ public:
             reference_.reset();
             portable_.reset();
             unaligned_reference_.reset();
+            adaptive_.reset();
+            unaligned_adaptive_.reset();
         }
         const std::span<const std::uint16_t> frame(aligned_.data(), in.length);
         const Detection d = reference_.process(frame);
@@ -326,6 +332,13 @@ public:
         const Detection u = unaligned_reference_.process(
             std::span<const std::uint16_t>(unaligned_.samples, in.length));
         const control::Setpoint sp = controller_(d, std::bit_cast<float>(in.dt_bits));
+        // The adaptive pipeline calibrates on these frames (a wall in view from the first):
+        // its kernels on the aligned frame, its portable loops on the 2-byte aligned copy.
+        const Detection a = adaptive_.process(frame);
+        const Detection au = unaligned_adaptive_.process(
+            std::span<const std::uint16_t>(unaligned_.samples, in.length));
+        r.outputs.adaptive = bits(a);
+        r.outputs.adaptive_state = state_hash(adaptive_);
 
         const std::uint32_t hash = filter_hash(reference_.tracked_values());
         r.outputs.reference = bits(d);
@@ -334,7 +347,9 @@ public:
         r.portable_agrees =
             bits(p) == r.outputs.reference && filter_hash(portable_.tracked_values()) == hash;
         r.unaligned_agrees = bits(u) == r.outputs.reference &&
-                             filter_hash(unaligned_reference_.tracked_values()) == hash;
+                             filter_hash(unaligned_reference_.tracked_values()) == hash &&
+                             bits(au) == r.outputs.adaptive &&
+                             state_hash(unaligned_adaptive_) == r.outputs.adaptive_state;
         return r;
     }
 
@@ -342,6 +357,8 @@ private:
     reference_pipeline reference_;
     reference_pipeline portable_;
     reference_pipeline unaligned_reference_;
+    adaptive_pipeline adaptive_;
+    adaptive_pipeline unaligned_adaptive_;
     control::OaController controller_;
     alignas(4) std::array<std::uint16_t, frame_samples> aligned_{};
     struct alignas(4) Misaligned {

@@ -169,6 +169,10 @@ TEST(Golden, AmplitudeHostRecomputesEveryOutputBitForBit) {
             << "amplitude frame " << k << ": got " << describe(r.outputs.setpoint) << ", committed "
             << describe(e.setpoint);
         EXPECT_EQ(r.outputs.reference_state, e.reference_state) << "amplitude frame " << k;
+        EXPECT_EQ(r.outputs.adaptive, e.adaptive)
+            << "amplitude frame " << k << ": adaptive got " << describe(r.outputs.adaptive)
+            << ", committed " << describe(e.adaptive);
+        EXPECT_EQ(r.outputs.adaptive_state, e.adaptive_state) << "amplitude frame " << k;
         EXPECT_TRUE(r.portable_agrees) << "amplitude frame " << k << ": process_portable() differs";
         EXPECT_TRUE(r.unaligned_agrees)
             << "amplitude frame " << k << ": a 2-byte aligned frame differs";

@@ -118,6 +118,8 @@ struct AmplitudeExpected {
     DetectionBits reference;        ///< reference_pipeline::process(amplitudes)
     SetpointBits setpoint;          ///< OaController fed the reference detections
     std::uint32_t reference_state;  ///< FNV-1a of the reference pipeline's filter state
+    DetectionBits adaptive;         ///< adaptive_pipeline::process(amplitudes), same frames
+    std::uint32_t adaptive_state;   ///< state_hash of the adaptive pipeline (golden_run.hpp)
     friend constexpr bool operator==(const AmplitudeExpected&, const AmplitudeExpected&) = default;
 };
 

@@ -73,7 +73,8 @@ TEST(AdaptiveCalibration, EveryBandIsCalibratedWhenTheHoverEnds) {
 TEST(AdaptiveCalibration, CloseObstacleDetectedInTheFirstFramesAfterTheHover) {
     // 0.20 .. 0.30 m is sample 19 .. 26 at N = 4 (CIC delay 4): inside or at the edge of the
     // paper's 20-sample mask, under the 40-sample ringdown. A 12k AU echo: the K_s = 3 filter
-    // reaches 19/27 of it (8.4k AU) in the third frame, above the settled window thresholds.
+    // reaches 19/27 of it (8.4k AU) in the third frame and 211/243 (10.4k AU) in the fifth
+    // (n = 4), above the settled window thresholds (band peak + 1.5 noise spreads).
     const batdeck::SampleGeometry g;
     for (const float d_m : {0.20F, 0.25F, 0.30F}) {
         const int k = static_cast<int>(std::lround(g.index_at(d_m)));
@@ -101,7 +102,7 @@ TEST(AdaptiveCalibration, CloseObstacleDetectedInTheFirstFramesAfterTheHover) {
             }
         }
         EXPECT_GE(first_hit, 0) << d_m << " m";
-        EXPECT_LE(first_hit, 3) << d_m << " m";
+        EXPECT_LE(first_hit, 4) << d_m << " m";
         EXPECT_GE(hits, frames - 4) << d_m << " m";
     }
 }

@@ -250,7 +250,7 @@ TEST(AdaptivePipeline, StateFitsTheBudget) {
 TEST(AdaptivePipeline, SettingsAreValidated) {
     batdeck::adaptive_pipeline p;
     batdeck::AdaptiveSettings a;
-    a.peak_margin = 0.5F;
+    a.peak_spreads = -0.5F;
     EXPECT_EQ(p.configure(a), batdeck::ConfigStatus::bad_threshold);
     a = {};
     a.min_threshold = std::nanf("");

@@ -20,22 +20,36 @@ using batdeck_test::SeedRates;
 constexpr int seeds = 20;
 constexpr int frames = 110;  // 100 measured frames from frame 10 on
 
-// The bounds, on the worst seed. Issue 11's targets are >= 98 % on the wall at echo/floor >=
-// 2.5, >= 85 % at 1.9-2.0 and <= 1 % false alarms; the circular horn at 2 m meets them, the
-// other rows are pinned at this revision's measured floors (docs/detectors.md) so that a
-// regression fails.
+// The bounds, on the worst seed, per detector: adaptive_pipeline (K_s = 3, for flight) and
+// adaptive_static_pipeline (K_s = 8, a sensor on a stand or a hovering drone). Issue 11's targets
+// are >= 98 % on the wall at echo/floor >= 2.5, >= 85 % at 1.9-2.0 and <= 1 % false alarms.
+// K_s = 8 meets them at 3.3 and 2.5, K_s = 3 at 3.3. The rows that miss a target are pinned at
+// this revision's measured figures (docs/detectors.md, with the bound that no detector of these
+// frames beats: the worst seeds of the horizontal horn show no echo above the noise even
+// averaged over all 110 frames), so that a regression fails.
+struct Bounds {
+    double min_detection;  // worst seed
+    double min_mean_detection;
+    double max_false_alarm;  // worst seed
+};
+
 struct Case {
     const char* name;
     RealSensorProfile (*profile)();
     float wall_m;
-    double min_detection;    // worst seed
-    double max_false_alarm;  // worst seed
-    double min_mean_detection;
+    Bounds flight;  // adaptive_pipeline
+    Bounds stand;   // adaptive_static_pipeline
 };
 
 RealSensorProfile at_rate(RealSensorProfile p, float hz) {
     p.frame_rate_hz = hz;
     return p;
+}
+
+void expect_within(const SeedRates& r, const Bounds& b, const char* what) {
+    EXPECT_GE(r.detection.worst, b.min_detection) << what;
+    EXPECT_GE(r.detection.mean, b.min_mean_detection) << what;
+    EXPECT_LE(r.false_alarm.worst, b.max_false_alarm) << what;
 }
 
 class AdaptiveRealProfile : public ::testing::TestWithParam<std::tuple<Case, float>> {};
@@ -44,31 +58,33 @@ TEST_P(AdaptiveRealProfile, DetectsTheWallFromFrameTenWithFewFalseAlarms) {
     const auto [cs, hz] = GetParam();
     const Condition c{at_rate(cs.profile(), hz), StandScene{cs.wall_m}};
     const SeedRates a = measure_seeds<batdeck::adaptive_pipeline>(c, seeds, frames);
+    const SeedRates s = measure_seeds<batdeck::adaptive_static_pipeline>(c, seeds, frames);
     const SeedRates f = measure_seeds<batdeck::reference_pipeline>(c, seeds, frames);
     char what[96];
-    std::snprintf(what, sizeof what, "%s %.1f Hz adaptive", cs.name, static_cast<double>(hz));
+    std::snprintf(what, sizeof what, "%s %.1f Hz adaptive K_s=3", cs.name, static_cast<double>(hz));
     print_rates(what, a);
+    expect_within(a, cs.flight, what);
+    std::snprintf(what, sizeof what, "%s %.1f Hz adaptive K_s=8", cs.name, static_cast<double>(hz));
+    print_rates(what, s);
+    expect_within(s, cs.stand, what);
     std::snprintf(what, sizeof what, "%s %.1f Hz fixed", cs.name, static_cast<double>(hz));
     print_rates(what, f);
-    EXPECT_GE(a.detection.worst, cs.min_detection) << cs.name;
-    EXPECT_GE(a.detection.mean, cs.min_mean_detection) << cs.name;
-    EXPECT_LE(a.false_alarm.worst, cs.max_false_alarm) << cs.name;
     // The fixed chain fails here: its first detection is a noise peak ahead of the wall.
     EXPECT_LT(f.detection.mean, 0.5) << cs.name;
     EXPECT_GT(f.false_alarm.mean, 0.5) << cs.name;
 }
 
+// clang-format off
 INSTANTIATE_TEST_SUITE_P(
     Table, AdaptiveRealProfile,
     ::testing::Combine(
-        ::testing::Values(Case{"circular 2.0 m (3.3)", &RealSensorProfile::circular_horn_2m, 2.0F,
-                               0.98, 0.01, 0.98},
-                          Case{"circular 2.5 m (2.5)", &RealSensorProfile::circular_horn_2_5m, 2.5F,
-                               0.70, 0.05, 0.80},
-                          Case{"horizontal 2.0 m (2.0)", &RealSensorProfile::horizontal_horn_2m,
-                               2.0F, 0.05, 0.03, 0.15},
-                          Case{"horizontal 2.5 m (1.9)", &RealSensorProfile::horizontal_horn_2_5m,
-                               2.5F, 0.0, 0.15, 0.08}),
+        ::testing::Values(
+            //   row                      profile                                  wall   K_s = 3 {worst, mean, ahead}  K_s = 8
+            Case{"circular 2.0 m (3.3)",   &RealSensorProfile::circular_horn_2m,     2.0F, {0.98, 0.99, 0.01}, {0.98, 0.99, 0.01}},
+            Case{"circular 2.5 m (2.5)",   &RealSensorProfile::circular_horn_2_5m,   2.5F, {0.80, 0.90, 0.05}, {0.98, 0.99, 0.01}},
+            Case{"horizontal 2.0 m (2.0)", &RealSensorProfile::horizontal_horn_2m,   2.0F, {0.04, 0.38, 0.06}, {0.0, 0.40, 0.01}},
+            Case{"horizontal 2.5 m (1.9)", &RealSensorProfile::horizontal_horn_2_5m, 2.5F, {0.06, 0.17, 0.09}, {0.0, 0.24, 0.10}}),
         ::testing::Values(4.8F, 33.0F)));
+// clang-format on
 
 }  // namespace

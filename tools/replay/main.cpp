@@ -499,17 +499,17 @@ int main(int argc, char** argv) {
                    "threshold that follows the noise (reference shape only)")
         ->check(CLI::IsMember({"fixed", "adaptive"}))
         ->capture_default_str();
-    app.add_option("--level-margin", opt.adaptive.level_margin,
-                   "adaptive: threshold over the robust noise level of the frame")
-        ->check(CLI::Range(1.0F, 64.0F))
+    app.add_option("--level-spreads", opt.adaptive.level_spreads,
+                   "adaptive: threshold in noise spreads over the frame's robust typical value")
+        ->check(CLI::Range(0.0F, 64.0F))
         ->capture_default_str();
-    app.add_option("--peak-margin", opt.adaptive.peak_margin,
-                   "adaptive: threshold over the tracked noise peak of each band")
-        ->check(CLI::Range(1.0F, 64.0F))
+    app.add_option("--peak-spreads", opt.adaptive.peak_spreads,
+                   "adaptive: threshold in noise spreads over the tracked noise peak of each band")
+        ->check(CLI::Range(0.0F, 64.0F))
         ->capture_default_str();
-    app.add_option("--cfar-factor", opt.adaptive.cfar_factor,
-                   "adaptive: threshold over the mean of the 16 leading cells")
-        ->check(CLI::Range(1.0F, 64.0F))
+    app.add_option("--cfar-spreads", opt.adaptive.cfar_spreads,
+                   "adaptive: threshold in noise spreads over the mean of the 16 leading cells")
+        ->check(CLI::Range(0.0F, 64.0F))
         ->capture_default_str();
     app.add_option("--min-threshold", opt.adaptive.min_threshold,
                    "adaptive: lowest threshold in LSB")

@@ -12,7 +12,8 @@
 ///  2. slow-time EMA (K_s) over every sample, 16-bit state as in the reference chain;
 ///  3. every 8-sample band's maximum of the filtered frame;
 ///  4. first peak: the first sample i that lies above its threshold
-///        T(i) = max(min_threshold, level_margin x L, peak_margin x band peak, cfar),
+///        T(i) = max(min_threshold, L + k_L S, band peak + k_P S, CFAR mean + k_C S),
+///     L the noise level and S its spread (below),
 ///     and for which the mean of y[i .. i + 7] and y[i + 4] lie above T(i) too (fast-time
 ///     confirmation);
 ///  5. learning (below); until frame `calibration_frames` the result is the reference rule's
@@ -24,7 +25,10 @@
 ///    The noise is nearly stationary along range, an echo (9-13 samples) fills at most 2-3
 ///    bands, and clipped it moves the statistic by a few per cent. L is the mean of the first 8
 ///    frames' statistics, then an EMA (rise 1/4, fall 1/16 per frame), so it is usable after a
-///    few frames at any frame rate.
+///    few frames at any frame rate. S, the spread, is learned the same way from the mean
+///    distance of the clipped band maxima from m. Every term of the threshold is a number of
+///    spreads above its level: the slow-time filter shrinks the noise's spread, not its mean,
+///    so a margin in spreads holds at any K_s where a ratio to L would not (docs/detectors.md).
 ///  - The band peaks (the tracked typical maximum of each band, BandPeakTracker) learn only from
 ///    bands that end 4 samples before the first detection (first-peak logic makes them
 ///    target-free), and only once calibrated; they raise the threshold where a band is noisier
@@ -57,7 +61,7 @@
 /// The first-peak search is the same code on both: a band is searched only when its maximum lies
 /// above its threshold before the CFAR term. bench/m4/README.md has the counts.
 ///
-/// State: N x 2 B (EMA) + W x 4 B (template) + 6 B per band + the level and settings.
+/// State: N x 2 B (EMA) + W x 4 B (template) + 6 B per band + the levels and settings.
 
 #include <array>
 #include <bit>
@@ -86,20 +90,24 @@ namespace batdeck {
 
 /// The adaptive detector's own settings (the rest is PipelineSettings).
 struct AdaptiveSettings {
-    float level_margin = 1.15F;     ///< threshold >= 1.15 x the noise level L (robust over range)
-    float peak_margin = 1.15F;      ///< threshold >= 1.15 x the band's tracked noise peak
-    float cfar_factor = 1.3F;       ///< threshold >= 1.3 x mean of the leading reference cells
+    // The thresholds are numbers of noise spreads S above a level (L, S: the typical band
+    // maximum and its spread, robust over range), so that they scale with the noise left after
+    // the slow-time filter: the same settings hold at K_s = 3 and K_s = 8 (docs/detectors.md).
+    float level_spreads = 0.9F;     ///< threshold >= L + 0.9 S (robust over range)
+    float peak_spreads = 2.5F;      ///< threshold >= the band's tracked noise peak + 2.5 S
+    float cfar_spreads = 1.35F;     ///< threshold >= mean of the leading reference cells + 1.35 S
     float min_threshold = 1500.0F;  ///< LSB; the threshold never goes below
     std::uint16_t calibration_frames = 10;  ///< valid frames before the adaptive rule is used
     std::uint8_t floor_frames = 4;  ///< band updates before a band's peak is trusted; the last
                                     ///< floor_frames calibration frames learn the I/Q window
     std::uint16_t min_mask = 10;    ///< samples never detected: transmit (8 at N = 4) + damping
 
-    /// ok, or why not: bad_threshold (a factor outside 1 to 64, the minimum not in 0 to full scale)
+    /// ok, or why not: bad_threshold (a spread count outside 0 to 64, the minimum not in 0 to full
+    /// scale)
     /// or bad_timing (floor_frames 0, or not fewer than calibration_frames).
     [[nodiscard]] constexpr ConfigStatus validate() const noexcept {
-        const auto factor_ok = [](float f) { return f >= 1.0F && f <= 64.0F; };  // NaN fails
-        if (!factor_ok(level_margin) || !factor_ok(peak_margin) || !factor_ok(cfar_factor)) {
+        const auto spreads_ok = [](float f) { return f >= 0.0F && f <= 64.0F; };  // NaN fails
+        if (!spreads_ok(level_spreads) || !spreads_ok(peak_spreads) || !spreads_ok(cfar_spreads)) {
             return ConfigStatus::bad_threshold;
         }
         if (!(min_threshold > 0.0F && min_threshold < mag16_full_scale)) {
@@ -194,6 +202,9 @@ public:
         valid_frames_ = 0;
         amplitude_frames_ = 0;
         level_ = 0;
+        spread_ = 0;
+        cfar_offset_ = 0;
+        peak_offset_ = 0;
         level_threshold_ = fixed_threshold_;
     }
 
@@ -276,7 +287,10 @@ public:
     [[nodiscard]] std::uint16_t amplitude_frames() const noexcept { return amplitude_frames_; }
     /// The noise level L (LSB): the robust typical band maximum beyond the window.
     [[nodiscard]] float noise_level() const noexcept { return from_mag16(level_); }
-    /// The level term of the threshold (LSB): max(min_threshold, level_margin x L).
+    /// The noise spread S (LSB): the robust mean distance of the band maxima from their mean;
+    /// every threshold term is a number of spreads above its level.
+    [[nodiscard]] float noise_spread() const noexcept { return from_mag16(spread_); }
+    /// The level term of the threshold (LSB): max(min_threshold, L + level_spreads x S).
     [[nodiscard]] float level_threshold() const noexcept { return from_mag16(level_threshold_); }
 
     /// The ringdown has been learned.
@@ -295,7 +309,8 @@ public:
     [[nodiscard]] float threshold(std::size_t i) const noexcept {
         if (!calibrated() || i >= N) { return from_mag16(fixed_threshold_); }
         const std::uint32_t tb = band_threshold(i / B);
-        const std::uint32_t c = (cfar_mean_at(i) * cfar_q8_) >> 8U;
+        const std::uint32_t m = cfar_mean_at(i);
+        const std::uint32_t c = m != 0 ? m + cfar_offset_ : 0U;
         const std::uint32_t t = c > tb ? c : tb;
         return from_mag16(static_cast<Mag16>(t < mag16_max ? t : mag16_max));
     }
@@ -340,26 +355,31 @@ private:
         adaptive_ = a;
         fixed_threshold_ = threshold_as<Mag16>(s.threshold);
         min_threshold_ = threshold_as<Mag16>(a.min_threshold);
-        level_q8_ = q8(a.level_margin);
-        peak_margin_q8_ = q8(a.peak_margin);
-        cfar_q8_ = q8(a.cfar_factor);
+        level_q8_ = q8(a.level_spreads);
+        peak_q8_ = q8(a.peak_spreads);
+        cfar_q8_ = q8(a.cfar_spreads);
         if (adaptive_.min_mask >= N) { adaptive_.min_mask = static_cast<std::uint16_t>(R); }
         // Each band's peak term (0 until the band is trusted: then the level term rules).
-        floor_.set_rule(
-            PeakThresholdRule{peak_margin_q8_, min_threshold_, 0, adaptive_.floor_frames});
-        level_threshold_ = valid_frames_ == 0 ? fixed_threshold_ : level_rule(level_);
+        floor_.set_rule(PeakThresholdRule{256U, min_threshold_, 0, adaptive_.floor_frames});
+        if (valid_frames_ == 0) {
+            level_threshold_ = fixed_threshold_;
+        } else {
+            derive_thresholds();
+        }
     }
 
-    // The level term for the level L (Mag16): max(min_threshold, level_margin x L).
-    [[nodiscard]] Mag16 level_rule(std::uint32_t level) const noexcept {
-        std::uint32_t t = (level * level_q8_) >> 8U;
+    // The level term (Mag16): max(min_threshold, L + level_spreads x S).
+    [[nodiscard]] Mag16 level_rule(std::uint32_t level, std::uint32_t spread) const noexcept {
+        std::uint32_t t = level + ((spread * level_q8_) >> 8U);
         t = t > min_threshold_ ? t : min_threshold_;
         return static_cast<Mag16>(t < mag16_max ? t : mag16_max);
     }
 
     // Band b's threshold before the CFAR term, once calibrated.
     [[nodiscard]] std::uint32_t band_threshold(std::size_t b) const noexcept {
-        const std::uint32_t tb = floor_.threshold(b);
+        std::uint32_t tb = floor_.threshold(b);
+        tb = tb != 0 ? tb + peak_offset_ : 0U;
+        tb = tb < mag16_max ? tb : mag16_max;
         return tb > level_threshold_ ? tb : level_threshold_;
     }
 
@@ -465,7 +485,7 @@ private:
             // The first band that reaches above the level term (inside the window: above its
             // own threshold, the ringdown's) ends the learning, detected or not: an echo that
             // is missed is not learned as noise (a band term learned from values up to the
-            // level term never exceeds peak_margin x the level term).
+            // level term never exceeds the level term + peak_spreads x S).
             const std::uint32_t gate = b < W / B ? band_threshold(b) : level_threshold_;
             if (m > gate && over_band_ == Tracker::bands) {
                 over_band_ = static_cast<std::uint16_t>(b);
@@ -503,7 +523,7 @@ private:
                     }
                 }
                 summed = i;
-                const std::uint32_t by_cfar = ((sum / cfar_cells) * cfar_q8_) >> 8U;
+                const std::uint32_t by_cfar = sum / cfar_cells + cfar_offset_;
                 if (v <= by_cfar) { continue; }
                 t = by_cfar > t ? by_cfar : t;
             }
@@ -556,44 +576,59 @@ private:
         return sum / cfar_cells;
     }
 
-    // The frame's level statistic: the mean of the band maxima over [level_from_band,
-    // level_to_band), each clipped at `clip`.
-    [[nodiscard]] static std::uint32_t clipped_mean(const std::uint32_t* maxima,
-                                                    std::uint32_t clip) noexcept {
-        std::uint32_t sum = 0;
-        for (std::size_t b = level_from_band; b < level_to_band; ++b) {
-            const std::uint32_t m = max_of(maxima, b);
-            sum += m < clip ? m : clip;
-        }
+    // The frame's level statistics, robust over range, from the band maxima over
+    // [level_from_band, level_to_band): their mean m, then their mean with each clipped at
+    // 1.25 m (an echo of a few bands moves m, and far less the clipped mean), and the mean
+    // distance of the clipped maxima from m (their spread).
+    struct FrameLevel {
+        std::uint32_t level;
+        std::uint32_t spread;
+    };
+    [[nodiscard]] static FrameLevel frame_level(const std::uint32_t* maxima) noexcept {
         constexpr auto n = static_cast<std::uint32_t>(level_to_band - level_from_band);
-        return (sum + n / 2U) / n;
-    }
-
-    // The frame's level statistic, robust over range: the mean m of the band maxima over
-    // [level_from_band, level_to_band), then their mean with each clipped at 1.25 m (an echo of
-    // a few bands moves m, and far less the clipped mean).
-    [[nodiscard]] static std::uint32_t frame_level(const std::uint32_t* maxima) noexcept {
-        const std::uint32_t m = clipped_mean(maxima, 0xFFFFU);
-        return clipped_mean(maxima, m + (m >> 2U));
-    }
-
-    // The noise level L: the mean of the first 8 learning frames' statistics, then an EMA that
-    // rises by 1/4 and falls by 1/16 of the difference per frame.
-    void learn_level(std::uint32_t s) noexcept {
-        if (valid_frames_ == 0) {
-            level_ = static_cast<Mag16>(s);
-        } else {
-            const std::int32_t d = static_cast<std::int32_t>(s) - std::int32_t{level_};
-            std::int32_t step;
-            if (valid_frames_ < 8) {
-                const std::int32_t k = std::int32_t{valid_frames_} + 1;  // the mean of k frames
-                step = d >= 0 ? (d + k / 2) / k : -((-d + k / 2) / k);
-            } else {
-                step = d > 0 ? round_div<4>(d) : round_div<16>(d);
-            }
-            level_ = static_cast<Mag16>(std::int32_t{level_} + step);
+        std::uint32_t sum = 0;
+        for (std::size_t b = level_from_band; b < level_to_band; ++b) { sum += max_of(maxima, b); }
+        const std::uint32_t m = (sum + n / 2U) / n;
+        const std::uint32_t clip = m + (m >> 2U);
+        std::uint32_t clipped = 0;
+        std::uint32_t distance = 0;
+        for (std::size_t b = level_from_band; b < level_to_band; ++b) {
+            std::uint32_t v = max_of(maxima, b);
+            v = v < clip ? v : clip;
+            clipped += v;
+            distance += v > m ? v - m : m - v;
         }
-        level_threshold_ = level_rule(level_);
+        return {(clipped + n / 2U) / n, (distance + n / 2U) / n};
+    }
+
+    // The noise level L and spread S: the mean of the first 8 learning frames' statistics, then
+    // an EMA that rises by 1/4 and falls by 1/16 of the difference per frame.
+    void learn_level(const FrameLevel& f) noexcept {
+        level_ = learned(level_, f.level);
+        spread_ = learned(spread_, f.spread);
+        derive_thresholds();
+    }
+
+    // The threshold terms from L and S: the level term and the offsets of the band and CFAR
+    // terms, each a number of spreads.
+    void derive_thresholds() noexcept {
+        const std::uint32_t spread = spread_;
+        cfar_offset_ = (spread * cfar_q8_) >> 8U;
+        peak_offset_ = (spread * peak_q8_) >> 8U;
+        level_threshold_ = level_rule(level_, spread);
+    }
+
+    [[nodiscard]] Mag16 learned(Mag16 old, std::uint32_t s) const noexcept {
+        if (valid_frames_ == 0) { return static_cast<Mag16>(s); }
+        const std::int32_t d = static_cast<std::int32_t>(s) - std::int32_t{old};
+        std::int32_t step;
+        if (valid_frames_ < 8) {
+            const std::int32_t k = std::int32_t{valid_frames_} + 1;  // the mean of k frames
+            step = d >= 0 ? (d + k / 2) / k : -((-d + k / 2) / k);
+        } else {
+            step = d > 0 ? round_div<4>(d) : round_div<16>(d);
+        }
+        return static_cast<Mag16>(std::int32_t{old} + step);
     }
 
     // Learning after the first peak `first` of a valid frame (its band maxima `maxima`).
@@ -601,12 +636,12 @@ private:
     // afterwards the level, and one half of the bands per frame, each only when it ends
     // cfar_guard samples before the first detection.
     bool learn(std::size_t first, const std::uint32_t* maxima) noexcept {
-        const std::uint32_t s = frame_level(maxima);
+        const FrameLevel f = frame_level(maxima);
         // A frame whose level lies below half of L broke the model (the whole received signal
         // faded): it must not lower any threshold, so nothing learns from it.
-        if (valid_frames_ != 0 && s < (std::uint32_t{level_} >> 1U)) { return false; }
+        if (valid_frames_ != 0 && f.level < (std::uint32_t{level_} >> 1U)) { return false; }
         const bool calibrating = !calibrated();
-        learn_level(s);
+        learn_level(f);
         if (calibrating) {
             floor_.update(ema_.values(), W, maxima);
         } else {
@@ -625,14 +660,17 @@ private:
     SlowTimeEma<Mag16, N, Ks> ema_{};
     RingdownTemplate<W> ringdown_{};
     Tracker floor_{};
-    std::uint32_t level_q8_ = 294;
-    std::uint32_t peak_margin_q8_ = 294;
-    std::uint32_t cfar_q8_ = 333;
+    std::uint32_t level_q8_ = 230;  // Q8 spreads (AdaptiveSettings' defaults)
+    std::uint32_t peak_q8_ = 640;
+    std::uint32_t cfar_q8_ = 346;
     Mag16 fixed_threshold_ = 12000;
     Mag16 min_threshold_ = 3000;
     Mag16 threshold_at_ = 12000;
     Mag16 level_ = 0;                // the noise level L
-    Mag16 level_threshold_ = 12000;  // max(min_threshold, level_margin x L)
+    Mag16 spread_ = 0;               // the noise spread S
+    std::uint32_t cfar_offset_ = 0;  // cfar_spreads x S
+    std::uint32_t peak_offset_ = 0;  // peak_spreads x S
+    Mag16 level_threshold_ = 12000;  // max(min_threshold, L + level_spreads x S)
     std::uint16_t valid_frames_ = 0;
     std::uint16_t amplitude_frames_ = 0;
     std::uint16_t over_band_ = 0;  // the latest search's first band above its learning gate
@@ -640,7 +678,12 @@ private:
 };
 
 /// The reference chain with self-calibration: N = 340, K_s = 3, a 64-sample ringdown
-/// template, 8-sample noise bands.
+/// template, 8-sample noise bands. For a moving drone (the paper's K_s).
 using adaptive_pipeline = AdaptiveEchoPipeline<340, 3, paper_ringdown_samples, 64, 8>;
+
+/// The same with K_s = 8: for a sensor on a stand or a hovering drone. The longer slow-time
+/// filter leaves less noise (weak echoes of real horns are found: docs/detectors.md) and lags
+/// a moving echo by about 8 frames.
+using adaptive_static_pipeline = AdaptiveEchoPipeline<340, 8, paper_ringdown_samples, 64, 8>;
 
 }  // namespace batdeck
