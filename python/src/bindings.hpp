@@ -8,11 +8,14 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <span>
 #include <string>
 #include <vector>
 
 #include <batdeck/core/iq_sample.hpp>
+#include <batdeck/core/status.hpp>
+#include <batdeck/core/units.hpp>
 #include <batdeck/host/parse_error.hpp>
 
 namespace batdeck_python {
@@ -27,6 +30,53 @@ void bind_sim(py::module_& m);
 /// Raises batdeck.ParseError (a ValueError) with the `file:line:column: reason` text and the
 /// fields as attributes. Needs the GIL.
 [[noreturn]] void raise_parse_error(const batdeck::host::ParseError& e);
+
+/// Refuses `value` outside lo .. hi with "NAME must be within LO .. HI UNIT (got VALUE)" (a NaN
+/// is outside too).
+template <class T>
+void require_within(const char* name, T value, T lo, T hi, const char* unit = "") {
+    if (!(value >= lo && value <= hi)) {
+        throw py::value_error(std::string(name) + " must be within " +
+                              py::str(py::cast(lo)).cast<std::string>() + " .. " +
+                              py::str(py::cast(hi)).cast<std::string>() + unit + " (got " +
+                              py::str(py::cast(value)).cast<std::string>() + ")");
+    }
+}
+
+/// The position of `value` in `choices`; else raises "NAME must be A, B or C (got 'VALUE')".
+inline std::size_t require_one_of(const char* name, const std::string& value,
+                                  std::initializer_list<const char*> choices) {
+    std::size_t k = 0;
+    std::string list;
+    for (const char* c : choices) {
+        if (value == c) { return k; }
+        list += (k == 0 ? "" : k + 1 == choices.size() ? " or " : ", ") + std::string(c);
+        ++k;
+    }
+    throw py::value_error(std::string(name) + " must be " + list + " (got '" + value + "')");
+}
+
+/// The ODR divider of 2, 4 or 8; else raises ValueError.
+inline batdeck::OdrDivider odr_divider(unsigned div) {
+    batdeck::OdrDivider d{};
+    if (!batdeck::odr_divider_from(div, d)) {
+        throw py::value_error("odr_div must be 2, 4 or 8 (got " + std::to_string(div) + ")");
+    }
+    return d;
+}
+
+/// Refuses a refused setting with the C++ reason (ValueError).
+inline void check(batdeck::ConfigStatus s) {
+    if (s != batdeck::ConfigStatus::ok) { throw py::value_error(batdeck::to_string(s)); }
+}
+
+/// Refuses `a` unless it is 1-D with one value per frame: "WHAT needs one value per frame".
+inline void require_per_frame(const char* what, const py::array& a, py::ssize_t frames) {
+    if (a.ndim() != 1 || a.shape(0) != frames) {
+        throw py::value_error(std::string(what) + " needs one value per frame (" +
+                              std::to_string(frames) + "), a 1-D array");
+    }
+}
 
 /// Frames of one kind, C-contiguous (a view of the caller's array when it already is).
 template <class T>
