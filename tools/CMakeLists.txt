@@ -176,6 +176,10 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
             STDERR "glass wall at 1.50 m, 30 deg, 25 frames.*truth: .*real-stand.truth.csv")
         batdeck_tool_test(sim.replay_real_amp batdeck-replay LABEL sim
             ARGS --format amp ${_real_csv} STDERR "frames 25 over")
+        # the adaptive detectors calibrate on amplitudes with the wall in view from frame 0
+        batdeck_tool_test(sim.replay_real_amp_adaptive batdeck-replay LABEL sim
+            ARGS --format amp --detector adaptive-static ${_real_csv}
+            STDERR "adaptive_static_pipeline .*adaptive: calibrated on amplitude frames at valid frame 10 ")
         batdeck_tool_test(sim.record_real_flight batdeck-sim LABEL sim
             ARGS record --profile real --flight --frames 20 --rate 10 --seed 3
                  --log ${_bin}/real-flight.log
@@ -186,7 +190,8 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         set_tests_properties(sim.record_real_log PROPERTIES FIXTURES_SETUP sim_real_log)
         set_tests_properties(sim.replay_real_log PROPERTIES FIXTURES_REQUIRED sim_real_log)
         set_tests_properties(sim.record_real_amp PROPERTIES FIXTURES_SETUP sim_real_amp)
-        set_tests_properties(sim.replay_real_amp PROPERTIES FIXTURES_REQUIRED sim_real_amp)
+        set_tests_properties(sim.replay_real_amp sim.replay_real_amp_adaptive
+            PROPERTIES FIXTURES_REQUIRED sim_real_amp)
         set_tests_properties(sim.record_then_replay PROPERTIES FIXTURES_SETUP sim_recording)
         set_tests_properties(sim.replay_of_recording PROPERTIES FIXTURES_REQUIRED sim_recording)
         # the bundled office scene file is the built-in office

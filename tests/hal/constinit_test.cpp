@@ -49,6 +49,8 @@ using Channel = batdeck::hal::SensorChannel<ConstPort, batdeck::reference_pipeli
 constinit batdeck::reference_pipeline pipeline;
 constinit batdeck::reference_float_pipeline float_pipeline;
 constinit batdeck::EchoPipeline<340, 3, 20, 3, batdeck::ExactMagnitude> box_pipeline;
+constinit batdeck::adaptive_pipeline adaptive;
+constinit batdeck::adaptive_static_pipeline adaptive_static;
 constinit batdeck::control::OaController controller{7};
 constinit ConstPort port;
 constinit std::array<IqSample, 340> buffer{};
@@ -72,6 +74,10 @@ TEST(Constinit, ObjectsStartInTheirConstructedState) {
     EXPECT_EQ(pipeline.settings().threshold, batdeck::paper_threshold);
     EXPECT_EQ(float_pipeline.settings().threshold, batdeck::paper_threshold);
     EXPECT_EQ(box_pipeline.shape().kf, 3U);
+    EXPECT_FALSE(adaptive.calibrated());
+    EXPECT_EQ(adaptive.adaptive_settings().level_spreads,
+              batdeck::AdaptiveSettings{}.level_spreads);
+    EXPECT_EQ(adaptive_static.threshold(100), batdeck::paper_threshold);
     EXPECT_EQ(controller.mode(), batdeck::control::OaMode::failsafe);
     EXPECT_FALSE(loop.configured());
     EXPECT_FALSE(multi.configured());

@@ -402,10 +402,11 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
             fmt::print(
                 stderr,
                 "  adaptive: calibrated on {} at valid frame {} (of {}), no free-space start: "
-                "noise level {:.0f} LSB, level threshold {:.0f} LSB; detections from "
-                "sample {}; {} of {} bands with a learned noise peak\n",
+                "noise level {:.0f} LSB, spread {:.0f} LSB, level threshold {:.0f} LSB; "
+                "detections from sample {}; {} of {} bands with a learned noise peak\n",
                 on, pipeline.adaptive_settings().calibration_frames, valid,
                 static_cast<double>(pipeline.noise_level()),
+                static_cast<double>(pipeline.noise_spread()),
                 static_cast<double>(pipeline.level_threshold()), pipeline.mask(), calibrated,
                 peaks.bands);
             if (pipeline.ringdown_calibrated()) {
@@ -508,8 +509,9 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--detector", opt.detector,
                    "fixed: the paper's constant threshold; adaptive: learned ringdown and a "
-                   "threshold that follows the noise (reference shape only)")
-        ->check(CLI::IsMember({"fixed", "adaptive"}))
+                   "threshold that follows the noise (reference shape only); adaptive-static: "
+                   "the same with K_s 8, for a sensor on a stand or a hovering drone")
+        ->check(CLI::IsMember({"fixed", "adaptive", "adaptive-static"}))
         ->capture_default_str();
     app.add_option("--level-spreads", opt.adaptive.level_spreads,
                    "adaptive: threshold in noise spreads over the frame's robust typical value")
@@ -641,22 +643,30 @@ int main(int argc, char** argv) {
     const bool iq = config.format == batdeck::hal::SampleFormat::iq;
     const bool reference = shape.samples == 340 && shape.ringdown == 20 && shape.ks == 3 &&
                            shape.kf == 1 && shape.magnitude == batdeck::host::MagnitudeKind::sqrtf;
-    if (opt.detector == "adaptive") {
+    if (opt.detector == "adaptive" || opt.detector == "adaptive-static") {
         if (!reference) {
-            fmt::print(stderr, "batdeck-replay: --detector adaptive runs the reference shape only "
-                               "(340 samples, K_s 3, K_f 1, ringdown 20, sqrtf magnitude)\n");
+            fmt::print(stderr, "batdeck-replay: --detector {} runs the reference shape only "
+                               "(340 samples, K_s 3, K_f 1, ringdown 20, sqrtf magnitude; "
+                               "adaptive-static brings its own K_s of 8)\n",
+                       opt.detector);
             return 1;
+        }
+        const auto run = [&]<class Adaptive>(Adaptive& pipeline, const std::string& name) {
+            if (pipeline.configure(opt.adaptive) != batdeck::ConfigStatus::ok) {
+                fmt::print(stderr, "batdeck-replay: invalid adaptive settings\n");
+                return 1;
+            }
+            return iq ? replay<Adaptive, batdeck::IqSample>(reader, pipeline, config, settings, opt,
+                                                            name)
+                      : replay<Adaptive, std::uint16_t>(reader, pipeline, config, settings, opt,
+                                                        name);
+        };
+        if (opt.detector == "adaptive-static") {
+            batdeck::adaptive_static_pipeline pipeline;
+            return run(pipeline, "adaptive_static_pipeline (K_s 8: a stand or a hover)");
         }
         batdeck::adaptive_pipeline pipeline;
-        if (pipeline.configure(opt.adaptive) != batdeck::ConfigStatus::ok) {
-            fmt::print(stderr, "batdeck-replay: invalid adaptive settings\n");
-            return 1;
-        }
-        const std::string name = "adaptive_pipeline (learned ringdown, noise-following threshold)";
-        return iq ? replay<batdeck::adaptive_pipeline, batdeck::IqSample>(reader, pipeline, config,
-                                                                          settings, opt, name)
-                  : replay<batdeck::adaptive_pipeline, std::uint16_t>(reader, pipeline, config,
-                                                                      settings, opt, name);
+        return run(pipeline, "adaptive_pipeline (learned ringdown, noise-following threshold)");
     }
     if (reference) {
         batdeck::reference_pipeline pipeline;

@@ -157,7 +157,8 @@ public:
     /// One past the last band of the noise level.
     static constexpr std::size_t level_to_band = N / B;
 
-    AdaptiveEchoPipeline() noexcept { apply(PipelineSettings{}, AdaptiveSettings{}); }
+    /// constexpr: a namespace-scope pipeline is constinit-able (no global constructor).
+    constexpr AdaptiveEchoPipeline() noexcept { apply(PipelineSettings{}, AdaptiveSettings{}); }
 
     /// N.
     [[nodiscard]] static constexpr std::size_t sample_count() noexcept { return N; }
@@ -350,7 +351,7 @@ private:
         return static_cast<std::uint16_t>(adaptive_.calibration_frames - adaptive_.floor_frames);
     }
 
-    void apply(const PipelineSettings& s, const AdaptiveSettings& a) noexcept {
+    constexpr void apply(const PipelineSettings& s, const AdaptiveSettings& a) noexcept {
         settings_ = s;
         adaptive_ = a;
         fixed_threshold_ = threshold_as<Mag16>(s.threshold);
@@ -369,7 +370,8 @@ private:
     }
 
     // The level term (Mag16): max(min_threshold, L + level_spreads x S).
-    [[nodiscard]] Mag16 level_rule(std::uint32_t level, std::uint32_t spread) const noexcept {
+    [[nodiscard]] constexpr Mag16 level_rule(std::uint32_t level,
+                                             std::uint32_t spread) const noexcept {
         std::uint32_t t = level + ((spread * level_q8_) >> 8U);
         t = t > min_threshold_ ? t : min_threshold_;
         return static_cast<Mag16>(t < mag16_max ? t : mag16_max);
@@ -611,7 +613,7 @@ private:
 
     // The threshold terms from L and S: the level term and the offsets of the band and CFAR
     // terms, each a number of spreads.
-    void derive_thresholds() noexcept {
+    constexpr void derive_thresholds() noexcept {
         const std::uint32_t spread = spread_;
         cfar_offset_ = (spread * cfar_q8_) >> 8U;
         peak_offset_ = (spread * peak_q8_) >> 8U;
