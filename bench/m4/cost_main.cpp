@@ -20,7 +20,8 @@
 #include <span>
 
 #include "batdeck/batdeck.hpp"
-#include "batdeck/dsp/kernel_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/adaptive_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/bands_cortex_m4.hpp"
 #include "batdeck/profile/cortex_m4.hpp"
 #include "golden/adaptive_world.hpp"
 #include "golden/golden_vectors.hpp"

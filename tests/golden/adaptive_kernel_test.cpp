@@ -8,7 +8,8 @@
 
 #include <array>
 #include <batdeck/batdeck.hpp>
-#include <batdeck/dsp/kernel_cortex_m4.hpp>
+#include <batdeck/dsp/kernels/adaptive_cortex_m4.hpp>
+#include <batdeck/dsp/kernels/bands_cortex_m4.hpp>
 #include <batdeck/profile/cortex_m4.hpp>
 #include <cstdint>
 #include <random>

@@ -10,7 +10,8 @@
 #include <algorithm>
 #include <array>
 #include <batdeck/batdeck.hpp>
-#include <batdeck/dsp/kernel_cortex_m4.hpp>
+#include <batdeck/dsp/kernels/adaptive_cortex_m4.hpp>
+#include <batdeck/dsp/kernels/bands_cortex_m4.hpp>
 #include <cstdint>
 #include <cstring>
 #include <random>

@@ -54,7 +54,7 @@
 /// window (one half of it per frame, K_t = 8: the same time constant per frame pair), the
 /// bands one half per frame (rise 1/2, fall 1/16), each only before the first detection.
 ///
-/// Cost: `process()` runs the kernels of dsp/kernel_cortex_m4.hpp for the magnitude, the EMA, the
+/// Cost: `process()` runs the kernels of dsp/kernels/ (adaptive_ and bands_cortex_m4.hpp) for the magnitude, the EMA, the
 /// band maxima and the band update when the frame is 4-byte aligned (declare it alignas(4)) and
 /// the shape is the reference one (K_s odd or a power of two, N a multiple of 4 up to 512, W a
 /// multiple of 8); `process_portable()` is the specification: the portable loops, the same bits.
@@ -77,7 +77,8 @@
 #include "batdeck/dsp/ema.hpp"
 #include "batdeck/dsp/first_peak.hpp"
 #include "batdeck/dsp/frame_checks.hpp"
-#include "batdeck/dsp/kernel_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/adaptive_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/bands_cortex_m4.hpp"
 #include "batdeck/dsp/magnitude.hpp"
 #include "batdeck/dsp/noise_floor.hpp"
 #include "batdeck/dsp/pipeline_settings.hpp"

@@ -14,7 +14,7 @@
 ///
 /// The tracker also keeps each band's detector threshold as a `PeakThresholdRule` derives it from
 /// the band's peak, current after every update (the adaptive pipeline's prefilter reads it). On
-/// the Cortex-M4 the update runs two bands per step on packed halfwords (kernel_cortex_m4.hpp),
+/// the Cortex-M4 the update runs two bands per step on packed halfwords (dsp/kernels/bands_cortex_m4.hpp),
 /// with the same results.
 ///
 /// `update_alternate` is the amortised form the adaptive pipeline uses after its start-up: one
@@ -28,7 +28,7 @@
 #include <type_traits>
 
 #include "batdeck/core/fixed.hpp"
-#include "batdeck/dsp/kernel_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/bands_cortex_m4.hpp"
 
 namespace batdeck {
 

@@ -21,7 +21,7 @@
 
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/core/iq_sample.hpp"
-#include "batdeck/dsp/kernel_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/adaptive_cortex_m4.hpp"
 #include "batdeck/profile/arch.hpp"
 
 namespace batdeck {

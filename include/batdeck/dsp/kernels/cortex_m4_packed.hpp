@@ -2,7 +2,7 @@
 #pragma once
 /// \file
 /// The packed-halfword arithmetic the Cortex-M4 kernels share (dsp/kernels/reference_cortex_m4.hpp,
-/// dsp/kernel_cortex_m4.hpp): the division-free rounding of the slow-time EMA on a state word of
+/// dsp/kernels/adaptive_cortex_m4.hpp): the division-free rounding of the slow-time EMA on a state word of
 /// two Mag16 samples, word loads and stores, and the alignment the word loops need. Built from the
 /// helpers of profile/cortex_m4.hpp, so it computes the same bits on every machine.
 
