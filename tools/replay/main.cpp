@@ -645,9 +645,10 @@ int main(int argc, char** argv) {
                            shape.kf == 1 && shape.magnitude == batdeck::host::MagnitudeKind::sqrtf;
     if (opt.detector == "adaptive" || opt.detector == "adaptive-static") {
         if (!reference) {
-            fmt::print(stderr, "batdeck-replay: --detector {} runs the reference shape only "
-                               "(340 samples, K_s 3, K_f 1, ringdown 20, sqrtf magnitude; "
-                               "adaptive-static brings its own K_s of 8)\n",
+            fmt::print(stderr,
+                       "batdeck-replay: --detector {} runs the reference shape only "
+                       "(340 samples, K_s 3, K_f 1, ringdown 20, sqrtf magnitude; "
+                       "adaptive-static brings its own K_s of 8)\n",
                        opt.detector);
             return 1;
         }
