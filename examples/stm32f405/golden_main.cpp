@@ -221,6 +221,12 @@ extern "C" int batdeck_image_main() {
                        e.reference_state);
                 ++bad;
             }
+            bad += compare(k, r.outputs.adaptive, e.adaptive, "amplitude adaptive");
+            if (r.outputs.adaptive_state != e.adaptive_state) {
+                report("amplitude adaptive state hash", k, r.outputs.adaptive_state,
+                       e.adaptive_state);
+                ++bad;
+            }
             bad += agreement("amplitude ", k, r.portable_agrees, r.unaligned_agrees);
             failures += bad;
             amplitude_ok += bad == 0 ? 1U : 0U;
