@@ -72,6 +72,13 @@ function(batdeck_docs_finish BATDECK_DOCS_SOURCE_DIR BATDECK_DOCS_BINARY_DIR
     if(python_deps)
         add_dependencies(batdeck_docs ${python_deps})
     endif()
+    # the test command builds the reference with warnings as errors: an undocumented public
+    # name (C++ header or Python module) fails it
+    if(BATDECK_BUILD_TESTS)
+        add_test(NAME docs.api_reference COMMAND ${run} ${script}
+                 WORKING_DIRECTORY "${BATDECK_DOCS_BINARY_DIR}")
+        set_tests_properties(docs.api_reference PROPERTIES LABELS docs TIMEOUT 300)
+    endif()
 endfunction()
 cmake_language(EVAL CODE "cmake_language(DEFER DIRECTORY [[${PROJECT_SOURCE_DIR}]]
     CALL batdeck_docs_finish [[${CMAKE_CURRENT_SOURCE_DIR}]] [[${CMAKE_CURRENT_BINARY_DIR}]]
