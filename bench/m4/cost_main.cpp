@@ -20,7 +20,8 @@
 #include <span>
 
 #include "batdeck/batdeck.hpp"
-#include "batdeck/dsp/kernel_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/adaptive_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/bands_cortex_m4.hpp"
 #include "batdeck/profile/cortex_m4.hpp"
 #include "golden/adaptive_world.hpp"
 #include "golden/golden_vectors.hpp"
@@ -287,8 +288,8 @@ void apply(batdeck::adaptive_pipeline& p, const batdeck::golden::AdaptiveInput& 
     switch (static_cast<AdaptiveAction>(in.action)) {
         case AdaptiveAction::reconfigure: {
             batdeck::AdaptiveSettings a;
-            a.peak_margin = 1.6F;
-            a.cfar_factor = 2.5F;
+            a.peak_spreads = 1.6F;
+            a.cfar_spreads = 2.5F;
             a.min_threshold = 2500.0F;
             (void)p.configure(a);
             break;

@@ -125,7 +125,7 @@ def test_adaptive_sequence_frame_by_frame(golden):
         action = int(g["action"][k])
         actions.add(action)
         if action == 2:  # reconfigure
-            p.configure(peak_margin=1.6, cfar_factor=2.5, min_threshold=2500.0)
+            p.configure(peak_spreads=1.6, cfar_spreads=2.5, min_threshold=2500.0)
         elif action == 3:  # set_threshold
             p.set_threshold(7000.0)
         elif action == 4:  # defaults: PipelineSettings{}, then AdaptiveSettings{}
