@@ -165,9 +165,11 @@ public:
     [[nodiscard]] static constexpr std::size_t sample_count() noexcept { return N; }
     /// R.
     [[nodiscard]] static constexpr std::size_t ringdown_samples() noexcept { return R; }
+    /// The shape as a PipelineShape (N, R, K_s; K_f = 1 and the sqrtf magnitude).
     [[nodiscard]] static constexpr PipelineShape shape() noexcept {
         return {N, R, static_cast<std::uint32_t>(Ks), 1, MagnitudeKind::sqrtf};
     }
+    /// Largest threshold the 16-bit state can exceed, LSB.
     static constexpr float full_scale = mag16_full_scale;
 
     /// Applies new pipeline settings; on error keeps the previous ones and says why.
