@@ -21,6 +21,7 @@ from . import _batdeck
 from ._batdeck import __version__  # noqa: F401  (include/batdeck/version.hpp's release)
 from ._batdeck import (  # noqa: F401  (the public API)
     AdaptivePipeline,
+    AdaptiveStaticPipeline,
     Controller,
     Detection,
     FrameStatus,
@@ -38,6 +39,7 @@ from ._batdeck import (  # noqa: F401  (the public API)
 
 __all__ = [
     "AdaptivePipeline",
+    "AdaptiveStaticPipeline",
     "Controller",
     "Detection",
     "FrameStatus",
@@ -81,7 +83,7 @@ def _results(method):
     return wrapped
 
 
-for _cls in (ReferencePipeline, AdaptivePipeline, RuntimePipeline):
+for _cls in (ReferencePipeline, AdaptivePipeline, AdaptiveStaticPipeline, RuntimePipeline):
     _cls.process_recording = _results(_cls.process_recording)
 Controller.run = _results(Controller.run)
 

@@ -51,6 +51,7 @@ struct CommonArgs {
 };
 
 struct AdaptiveArgs {
+    std::optional<float> level_spreads;
     std::optional<float> peak_spreads;
     std::optional<float> cfar_spreads;
     std::optional<float> min_threshold;
@@ -59,10 +60,11 @@ struct AdaptiveArgs {
     std::optional<std::uint16_t> min_mask;
 
     [[nodiscard]] bool any() const {
-        return peak_spreads || cfar_spreads || min_threshold || calibration_frames ||
-               floor_frames || min_mask;
+        return level_spreads || peak_spreads || cfar_spreads || min_threshold ||
+               calibration_frames || floor_frames || min_mask;
     }
     [[nodiscard]] batdeck::AdaptiveSettings applied(batdeck::AdaptiveSettings a) const {
+        if (level_spreads) { a.level_spreads = *level_spreads; }
         if (peak_spreads) { a.peak_spreads = *peak_spreads; }
         if (cfar_spreads) { a.cfar_spreads = *cfar_spreads; }
         if (min_threshold) { a.min_threshold = *min_threshold; }
@@ -309,9 +311,10 @@ CommonArgs common_args(std::optional<float> threshold, std::optional<bool> refin
     py::arg("f_op_hz") = py::none(), py::arg("odr_div") = py::none(),                              \
     py::arg("cic_correction") = py::none(), py::arg("speed_of_sound_mps") = py::none()
 #define BATDECK_ADAPTIVE_KWARGS                                                                    \
-    py::arg("peak_spreads") = py::none(), py::arg("cfar_spreads") = py::none(),                    \
-    py::arg("min_threshold") = py::none(), py::arg("calibration_frames") = py::none(),             \
-    py::arg("floor_frames") = py::none(), py::arg("min_mask") = py::none()
+    py::arg("level_spreads") = py::none(), py::arg("peak_spreads") = py::none(),                   \
+    py::arg("cfar_spreads") = py::none(), py::arg("min_threshold") = py::none(),                   \
+    py::arg("calibration_frames") = py::none(), py::arg("floor_frames") = py::none(),              \
+    py::arg("min_mask") = py::none()
 
 constexpr const char* process_doc =
     "Processes one frame: (N, 2) int16 (q, i) pairs, (N,) uint16 on-sensor amplitudes or (N,) "
@@ -394,6 +397,79 @@ void common_methods(Class& c) {
 
 }  // namespace
 
+// An adaptive detector (adaptive_pipeline, adaptive_static_pipeline): one binding for each shape.
+template <class Ada>
+void bind_adaptive(py::module_& m, const char* name, const char* doc) {
+    py::class_<Pipeline<Ada>> ada(m, name, doc);
+    const auto ada_configure = [](Pipeline<Ada>& p, const CommonArgs& c, const AdaptiveArgs& a) {
+        p.configure(c);
+        if (a.any()) { check(p.get().configure(a.applied(p.get().adaptive_settings()))); }
+    };
+    ada.def(py::init([ada_configure](
+                         std::optional<float> threshold, std::optional<bool> refine,
+                         std::optional<float> f_op_hz, std::optional<unsigned> odr_div,
+                         std::optional<bool> cic, std::optional<float> c,
+                         std::optional<float> level_spreads, std::optional<float> peak_spreads,
+                         std::optional<float> cfar_spreads, std::optional<float> min_threshold,
+                         std::optional<std::uint16_t> calibration_frames,
+                         std::optional<std::uint8_t> floor_frames,
+                         std::optional<std::uint16_t> min_mask) {
+                auto p = std::make_unique<Pipeline<Ada>>();
+                ada_configure(*p, common_args(threshold, refine, f_op_hz, odr_div, cic, c),
+                              AdaptiveArgs{level_spreads, peak_spreads, cfar_spreads, min_threshold,
+                                           calibration_frames, floor_frames, min_mask});
+                return p;
+            }),
+            BATDECK_COMMON_KWARGS, BATDECK_ADAPTIVE_KWARGS)
+        .def(
+            "configure",
+            [ada_configure](
+                Pipeline<Ada>& p, std::optional<float> threshold, std::optional<bool> refine,
+                std::optional<float> f_op_hz, std::optional<unsigned> odr_div,
+                std::optional<bool> cic, std::optional<float> c, std::optional<float> level_spreads,
+                std::optional<float> peak_spreads, std::optional<float> cfar_spreads,
+                std::optional<float> min_threshold, std::optional<std::uint16_t> calibration_frames,
+                std::optional<std::uint8_t> floor_frames, std::optional<std::uint16_t> min_mask) {
+                ada_configure(p, common_args(threshold, refine, f_op_hz, odr_div, cic, c),
+                              AdaptiveArgs{level_spreads, peak_spreads, cfar_spreads, min_threshold,
+                                           calibration_frames, floor_frames, min_mask});
+            },
+            BATDECK_COMMON_KWARGS, BATDECK_ADAPTIVE_KWARGS,
+            "Changes the given settings (the pipeline's, then the detector's, as two configure "
+            "calls in C++); refused ones raise ValueError.")
+        .def_property_readonly(
+            "ringdown_calibrated",
+            [](const Pipeline<Ada>& p) { return p.get().ringdown_calibrated(); },
+            "The ringdown template has learned from its calibration frames.")
+        .def_property_readonly(
+            "ringdown_end", [](const Pipeline<Ada>& p) { return p.get().ringdown_end(); },
+            "Sample where the learned ringdown sinks below the threshold (R until calibrated).")
+        .def_property_readonly(
+            "mask", [](const Pipeline<Ada>& p) { return p.get().mask(); },
+            "First sample that can be detected: min_mask once calibrated, R before.")
+        .def(
+            "band_calibrated",
+            [](const Pipeline<Ada>& p, std::size_t i) { return p.get().band_calibrated(i); },
+            py::arg("sample"),
+            "The noise band of this sample has learned from floor_frames target-free frames.")
+        .def_property_readonly(
+            "adaptive_settings",
+            [](const Pipeline<Ada>& p) {
+                const batdeck::AdaptiveSettings& a = p.get().adaptive_settings();
+                py::dict d;
+                d["level_spreads"] = a.level_spreads;
+                d["peak_spreads"] = a.peak_spreads;
+                d["cfar_spreads"] = a.cfar_spreads;
+                d["min_threshold"] = a.min_threshold;
+                d["calibration_frames"] = a.calibration_frames;
+                d["floor_frames"] = a.floor_frames;
+                d["min_mask"] = a.min_mask;
+                return d;
+            },
+            "The adaptive detector's own settings as a dict.");
+    common_methods<Ada>(ada);
+}
+
 void bind_pipelines(py::module_& m) {
     py::enum_<batdeck::FrameStatus>(m, "FrameStatus", "Why a frame was rejected (ok: processed).")
         .value("ok", batdeck::FrameStatus::ok)
@@ -467,77 +543,15 @@ void bind_pipelines(py::module_& m) {
             "ringdown .. N-1 after the latest frame.");
     common_methods<Ref>(ref);
 
-    using Ada = batdeck::adaptive_pipeline;
-    py::class_<Pipeline<Ada>> ada(
+    bind_adaptive<batdeck::adaptive_pipeline>(
         m, "AdaptivePipeline",
-        "The self-calibrating detector, batdeck::adaptive_pipeline: learned ringdown, a threshold "
-        "that follows the noise, the reference rule until calibrated.");
-    const auto ada_configure = [](Pipeline<Ada>& p, const CommonArgs& c, const AdaptiveArgs& a) {
-        p.configure(c);
-        if (a.any()) { check(p.get().configure(a.applied(p.get().adaptive_settings()))); }
-    };
-    ada.def(py::init([ada_configure](std::optional<float> threshold, std::optional<bool> refine,
-                                     std::optional<float> f_op_hz, std::optional<unsigned> odr_div,
-                                     std::optional<bool> cic, std::optional<float> c,
-                                     std::optional<float> peak_spreads,
-                                     std::optional<float> cfar_spreads,
-                                     std::optional<float> min_threshold,
-                                     std::optional<std::uint16_t> calibration_frames,
-                                     std::optional<std::uint8_t> floor_frames,
-                                     std::optional<std::uint16_t> min_mask) {
-                auto p = std::make_unique<Pipeline<Ada>>();
-                ada_configure(*p, common_args(threshold, refine, f_op_hz, odr_div, cic, c),
-                              AdaptiveArgs{peak_spreads, cfar_spreads, min_threshold,
-                                           calibration_frames, floor_frames, min_mask});
-                return p;
-            }),
-            BATDECK_COMMON_KWARGS, BATDECK_ADAPTIVE_KWARGS)
-        .def(
-            "configure",
-            [ada_configure](
-                Pipeline<Ada>& p, std::optional<float> threshold, std::optional<bool> refine,
-                std::optional<float> f_op_hz, std::optional<unsigned> odr_div,
-                std::optional<bool> cic, std::optional<float> c, std::optional<float> peak_spreads,
-                std::optional<float> cfar_spreads, std::optional<float> min_threshold,
-                std::optional<std::uint16_t> calibration_frames,
-                std::optional<std::uint8_t> floor_frames, std::optional<std::uint16_t> min_mask) {
-                ada_configure(p, common_args(threshold, refine, f_op_hz, odr_div, cic, c),
-                              AdaptiveArgs{peak_spreads, cfar_spreads, min_threshold,
-                                           calibration_frames, floor_frames, min_mask});
-            },
-            BATDECK_COMMON_KWARGS, BATDECK_ADAPTIVE_KWARGS,
-            "Changes the given settings (the pipeline's, then the detector's, as two configure "
-            "calls in C++); refused ones raise ValueError.")
-        .def_property_readonly(
-            "ringdown_calibrated",
-            [](const Pipeline<Ada>& p) { return p.get().ringdown_calibrated(); },
-            "The ringdown template has learned from its calibration frames.")
-        .def_property_readonly(
-            "ringdown_end", [](const Pipeline<Ada>& p) { return p.get().ringdown_end(); },
-            "Sample where the learned ringdown sinks below the threshold (R until calibrated).")
-        .def_property_readonly(
-            "mask", [](const Pipeline<Ada>& p) { return p.get().mask(); },
-            "First sample that can be detected: min_mask once calibrated, R before.")
-        .def(
-            "band_calibrated",
-            [](const Pipeline<Ada>& p, std::size_t i) { return p.get().band_calibrated(i); },
-            py::arg("sample"),
-            "The noise band of this sample has learned from floor_frames target-free frames.")
-        .def_property_readonly(
-            "adaptive_settings",
-            [](const Pipeline<Ada>& p) {
-                const batdeck::AdaptiveSettings& a = p.get().adaptive_settings();
-                py::dict d;
-                d["peak_spreads"] = a.peak_spreads;
-                d["cfar_spreads"] = a.cfar_spreads;
-                d["min_threshold"] = a.min_threshold;
-                d["calibration_frames"] = a.calibration_frames;
-                d["floor_frames"] = a.floor_frames;
-                d["min_mask"] = a.min_mask;
-                return d;
-            },
-            "The adaptive detector's own settings as a dict.");
-    common_methods<Ada>(ada);
+        "The self-calibrating detector, batdeck::adaptive_pipeline (K_s 3, for flight): learned "
+        "ringdown, a threshold in noise spreads that follows the noise, the reference rule until "
+        "calibrated.");
+    bind_adaptive<batdeck::adaptive_static_pipeline>(
+        m, "AdaptiveStaticPipeline",
+        "batdeck::adaptive_static_pipeline: the self-calibrating detector with K_s 8, for a sensor "
+        "on a stand or a hovering drone (finds weaker echoes, lags a moving one by ~8 frames).");
 
     using Dyn = batdeck::host::DynamicEchoPipeline;
     py::class_<Pipeline<Dyn>> dyn(

@@ -208,3 +208,21 @@ def test_a_whole_recording_call_releases_the_gil(recording):
         sys.setswitchinterval(interval)
     assert state["finished"]
     assert not finished_when_woken
+
+
+def test_adaptive_static_pipeline_is_the_k_s_8_detector():
+    # The same frames through both adaptive shapes: K_s 8 filters more, so its filtered
+    # values differ from K_s 3's once the filter has seen more than one frame; its settings
+    # take the spread keywords like AdaptivePipeline's.
+    rng = np.random.default_rng(5)
+    frames = rng.integers(2000, 9000, size=(12, 340), dtype=np.uint16)
+    fast = batdeck.AdaptivePipeline()
+    slow = batdeck.AdaptiveStaticPipeline(level_spreads=1.2, peak_spreads=2.0)
+    assert slow.adaptive_settings["level_spreads"] == pytest.approx(1.2)
+    assert slow.adaptive_settings["peak_spreads"] == pytest.approx(2.0)
+    a = fast.process_recording(frames)
+    b = slow.process_recording(frames)
+    assert len(a["status"]) == len(b["status"]) == 12
+    assert not np.array_equal(fast.filtered(), slow.filtered())
+    with pytest.raises(ValueError):
+        batdeck.AdaptiveStaticPipeline(level_spreads=-1.0)
