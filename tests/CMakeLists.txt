@@ -61,9 +61,11 @@ if(BATDECK_TEST_SOURCES)
         "BATDECK_TEST_SOURCE_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\"")
     batdeck_set_warnings(batdeck_tests)
     batdeck_set_sanitizers(batdeck_tests)
+    # 900 s: the 20-seed rate tests take 10-20 s in Release and ~40x that under ASan + UBSan
+    # (Debug); a hang still ends at the limit
     gtest_discover_tests(batdeck_tests
         DISCOVERY_TIMEOUT 60
-        PROPERTIES LABELS unit TIMEOUT 300)
+        PROPERTIES LABELS unit TIMEOUT 900)
 else()
     message(STATUS "batdeck: no tests/**/*_test.cpp yet, batdeck_tests skipped")
 endif()
