@@ -117,6 +117,10 @@ if(BATDECK_BUILD_TESTS)
     batdeck_tool_test(replay.adaptive_detector batdeck-replay ARGS --detector adaptive ${_log}
         STDOUT "^[^\n]*\n0,0.000,[^\n]*,calibrating\n.*,calibrating\n[^\n]*,adaptive\n"
         STDERR "adaptive_pipeline.*false-alarm estimate: [0-9]+ isolated.*adaptive: calibrated on I/Q frames at valid frame 10 .*no free-space start.*adaptive: ringdown template .I/Q. learned from [0-9]+ frames, it sinks below 6000 LSB at sample [0-9]+ ")
+    # an adaptive option with the fixed detector is refused, not silently ignored
+    batdeck_tool_test(replay.adaptive_option_needs_adaptive_detector batdeck-replay
+        ARGS --level-spreads 2 ${_log} EXIT nonzero
+        STDERR "--level-spreads sets the adaptive detector; add --detector adaptive")
     batdeck_tool_test(replay.rejects_bad_options batdeck-replay ARGS --ks 6 ${_log} EXIT nonzero
         STDERR "K_s must be 1..1024 and odd or a power of two")
     batdeck_tool_test(replay.missing_file batdeck-replay

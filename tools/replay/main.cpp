@@ -549,6 +549,20 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0, 339))
         ->capture_default_str();
     CLI11_PARSE(app, argc, argv);
+    // An adaptive detector's option with the fixed detector would change nothing: refuse it.
+    if (opt.detector == "fixed") {
+        for (const char* o :
+             {"--level-spreads", "--peak-spreads", "--cfar-spreads", "--min-threshold",
+              "--calibration-frames", "--floor-frames", "--min-mask"}) {
+            if (app.count(o) != 0) {
+                fmt::print(stderr,
+                           "batdeck-replay: {} sets the adaptive detector; add --detector "
+                           "adaptive or adaptive-static\n",
+                           o);
+                return 2;
+            }
+        }
+    }
 
     // "-": standard input, read whole (it is sniffed, then read)
     std::istringstream stdin_text;
