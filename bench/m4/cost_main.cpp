@@ -20,8 +20,8 @@
 #include <span>
 
 #include "batdeck/batdeck.hpp"
-#include "batdeck/dsp/kernels/adaptive_cortex_m4.hpp"
-#include "batdeck/dsp/kernels/bands_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/packed_adaptive.hpp"
+#include "batdeck/dsp/kernels/packed_bands.hpp"
 #include "batdeck/profile/cortex_m4.hpp"
 #include "golden/adaptive_world.hpp"
 #include "golden/golden_vectors.hpp"
@@ -96,7 +96,7 @@ constexpr const char* region_names[region_end] = {
     "magnitude: SqrtfMagnitude + to_mag16 (portable)",
     "magnitude: SMUAD + VSQRT + VCVT.U16 #1 (m4::mag16_pair)",
     "EMA: SlowTimeEma<Mag16,320,3>::update (portable)",
-    "EMA: packed SMMLAR/SMMULR (kernel_cortex_m4 ema_pair)",
+    "EMA: packed SMMLAR/SMMULR (packed ema_pair)",
     "ranging: FirstPeakRanger + crossing_detection",
     "controller step: OaController",
     "pipeline: reference_pipeline::process (M4 kernel)",
@@ -201,7 +201,7 @@ __attribute__((noinline)) void ema_m4(Mag16* state, const Mag16* x) {
     for (std::size_t j = 0; j < T; j += 2) {
         std::uint32_t yy;
         std::memcpy(&yy, state + j, sizeof yy);
-        yy = batdeck::kernel_cortex_m4::kdetail::ema_pair<3>(yy, x[j], x[j + 1]);
+        yy = batdeck::packed::kdetail::ema_pair<3>(yy, x[j], x[j + 1]);
         std::memcpy(state + j, &yy, sizeof yy);
     }
 }
@@ -257,7 +257,7 @@ struct AdaptiveState {
 // maxima with the prefilter, the template's EMA, the band update (a frame with nothing detected
 // takes all of them).
 void adaptive_components(AdaptiveState& st, std::span<const IqSample> frame) {
-    namespace k4 = batdeck::kernel_cortex_m4;
+    namespace k4 = batdeck::packed;
     std::memcpy(st.filtered.data(), st.alone.filtered_values().data(), sizeof st.filtered);
     st.ringdown = st.alone.ringdown_template();
     st.bands = st.alone.noise_peaks();
@@ -639,7 +639,7 @@ extern "C" int batdeck_image_main() {
 
     State st;  // constructed here: firmware runs no global constructors
     unsigned mismatches = 0;
-    if (!batdeck::kernel_cortex_m4::aligned(st.frame.data(), st.kernel.tracked_values().data())) {
+    if (!batdeck::packed::aligned(st.frame.data(), st.kernel.tracked_values().data())) {
         // the kernel would take its one-sample fallback: same bits, twice the instructions
         Line().str("MISMATCH: reference_pipeline state is not word-aligned").print();
         ++mismatches;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: Apache-2.0
-// The reference chain's amplitude kernel (kernels/reference_cortex_m4.hpp `amplitude_ema`, its C++
+// The reference chain's amplitude kernel (kernels/packed_reference.hpp `amplitude_ema`, its C++
 // form with the portable helpers) against first principles: to_mag16 of an integer amplitude
 // (2 a saturated at 65535), y + floor((x - y) / K_s + 1/2), the first value above the threshold;
 // on random and corner frames (0, 65535, 32768 and up, samples exactly at the threshold and one
@@ -18,14 +18,14 @@
 #include <vector>
 
 #include "batdeck/batdeck.hpp"
+#include "batdeck/dsp/kernels/packed_reference.hpp"
 #include "batdeck/dsp/kernels/reference.hpp"
-#include "batdeck/dsp/kernels/reference_cortex_m4.hpp"
 #include "golden/amplitude_stress.hpp"
 
 namespace {
 
 using batdeck::Mag16;
-namespace k4 = batdeck::kernel_cortex_m4;
+namespace k4 = batdeck::packed;
 constexpr std::size_t none = static_cast<std::size_t>(-1);
 
 std::int64_t round_half_up(std::int64_t d, std::int64_t k) {

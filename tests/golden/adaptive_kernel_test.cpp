@@ -8,8 +8,8 @@
 
 #include <array>
 #include <batdeck/batdeck.hpp>
-#include <batdeck/dsp/kernels/adaptive_cortex_m4.hpp>
-#include <batdeck/dsp/kernels/bands_cortex_m4.hpp>
+#include <batdeck/dsp/kernels/packed_adaptive.hpp>
+#include <batdeck/dsp/kernels/packed_bands.hpp>
 #include <batdeck/profile/cortex_m4.hpp>
 #include <cstdint>
 #include <random>
@@ -23,7 +23,7 @@ namespace {
 using batdeck::IqSample;
 using batdeck::Mag16;
 namespace m4 = batdeck::m4;
-namespace k4 = batdeck::kernel_cortex_m4;
+namespace k4 = batdeck::packed;
 
 std::int32_t lo(std::uint32_t w) { return static_cast<std::int16_t>(w & 0xFFFFU); }
 std::int32_t hi(std::uint32_t w) { return static_cast<std::int16_t>(w >> 16U); }

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: Apache-2.0
 // The Cortex-M4 profile and kernel on the host: the portable forms of the DSP helpers equal
-// batdeck's reference formulas, and kernel_cortex_m4 (built from them) computes exactly what the
+// batdeck's reference formulas, and packed (built from them) computes exactly what the
 // portable loop of EchoPipeline computes. On the emulated M4 the golden image checks the
 // instruction forms against the same committed outputs.
 
@@ -11,8 +11,8 @@
 
 #include <array>
 #include <batdeck/batdeck.hpp>
-#include <batdeck/dsp/kernels/adaptive_cortex_m4.hpp>
-#include <batdeck/dsp/kernels/bands_cortex_m4.hpp>
+#include <batdeck/dsp/kernels/packed_adaptive.hpp>
+#include <batdeck/dsp/kernels/packed_bands.hpp>
 #include <batdeck/profile/cortex_m4.hpp>
 #include <batdeck/profile/profile.hpp>
 #include <cstdint>
@@ -29,7 +29,7 @@ namespace {
 using batdeck::IqSample;
 using batdeck::Mag16;
 namespace m4 = batdeck::m4;
-namespace k4 = batdeck::kernel_cortex_m4;
+namespace k4 = batdeck::packed;
 
 std::uint32_t word(IqSample s) {
     return static_cast<std::uint16_t>(s.q) | (std::uint32_t{static_cast<std::uint16_t>(s.i)} << 16);
@@ -61,12 +61,9 @@ TEST(CortexM4Profile, SmuadIsTheSquaredMagnitude) {
 
 TEST(CortexM4Profile, SmmulrRoundsLikeRoundDivOnEveryEmaDifference) {
     for (std::int32_t d = -65535; d <= 65535; ++d) {
-        ASSERT_EQ(batdeck::kernel_cortex_m4::kdetail::round_div<3>(d), batdeck::round_div<3>(d))
-            << d;
-        ASSERT_EQ(batdeck::kernel_cortex_m4::kdetail::round_div<5>(d), batdeck::round_div<5>(d))
-            << d;
-        ASSERT_EQ(batdeck::kernel_cortex_m4::kdetail::round_div<4>(d), batdeck::round_div<4>(d))
-            << d;
+        ASSERT_EQ(batdeck::packed::kdetail::round_div<3>(d), batdeck::round_div<3>(d)) << d;
+        ASSERT_EQ(batdeck::packed::kdetail::round_div<5>(d), batdeck::round_div<5>(d)) << d;
+        ASSERT_EQ(batdeck::packed::kdetail::round_div<4>(d), batdeck::round_div<4>(d)) << d;
         ASSERT_EQ(m4::smmlar(d, k4::kdetail::multiplier<3>, 1000), 1000 + batdeck::round_div<3>(d));
     }
     // (-2^31)^2 = 2^62: the rounded high word is 2^30

@@ -10,8 +10,8 @@
 #include <algorithm>
 #include <array>
 #include <batdeck/batdeck.hpp>
-#include <batdeck/dsp/kernels/adaptive_cortex_m4.hpp>
-#include <batdeck/dsp/kernels/bands_cortex_m4.hpp>
+#include <batdeck/dsp/kernels/packed_adaptive.hpp>
+#include <batdeck/dsp/kernels/packed_bands.hpp>
 #include <cstdint>
 #include <cstring>
 #include <random>
@@ -21,7 +21,7 @@ namespace {
 
 using batdeck::IqSample;
 using batdeck::Mag16;
-namespace k4 = batdeck::kernel_cortex_m4;
+namespace k4 = batdeck::packed;
 
 std::uint32_t pack(std::int32_t l, std::int32_t h) {
     return (static_cast<std::uint32_t>(l) & 0xFFFFU) | (static_cast<std::uint32_t>(h) << 16U);

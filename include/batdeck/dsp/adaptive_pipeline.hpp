@@ -54,7 +54,7 @@
 /// window (one half of it per frame, K_t = 8: the same time constant per frame pair), the
 /// bands one half per frame (rise 1/2, fall 1/16), each only before the first detection.
 ///
-/// Cost: `process()` runs the kernels of dsp/kernels/ (adaptive_ and bands_cortex_m4.hpp) for the magnitude, the EMA, the
+/// Cost: `process()` runs the kernels of dsp/kernels/ (adaptive_ and packed_bands.hpp) for the magnitude, the EMA, the
 /// band maxima and the band update when the frame is 4-byte aligned (declare it alignas(4)) and
 /// the shape is the reference one (K_s odd or a power of two, N a multiple of 4 up to 512, W a
 /// multiple of 8); `process_portable()` is the specification: the portable loops, the same bits.
@@ -77,8 +77,8 @@
 #include "batdeck/dsp/ema.hpp"
 #include "batdeck/dsp/first_peak.hpp"
 #include "batdeck/dsp/frame_checks.hpp"
-#include "batdeck/dsp/kernels/adaptive_cortex_m4.hpp"
-#include "batdeck/dsp/kernels/bands_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/packed_adaptive.hpp"
+#include "batdeck/dsp/kernels/packed_bands.hpp"
 #include "batdeck/dsp/magnitude.hpp"
 #include "batdeck/dsp/noise_floor.hpp"
 #include "batdeck/dsp/pipeline_settings.hpp"
@@ -222,7 +222,7 @@ public:
         if constexpr (kernel_shape) {
             // The kernels need a 4-byte aligned frame (declare it alignas(4)); otherwise the
             // portable loops run.
-            if (kernel_cortex_m4::aligned(frame.data(), ema_.data())) {
+            if (packed::aligned(frame.data(), ema_.data())) {
                 kernel_filter(frame.data());
                 (void)floor_.prefilter(ema_.values(), maxima);
                 return finish(frame, maxima);
@@ -253,13 +253,11 @@ public:
             // One UQADD16 per pair (a + a saturates at 65535: to_mag16), the EMA, the band
             // maxima. The first frame after the I/Q calibration (which re-seeds the window) and
             // a buffer without alignas(4) take the portable loops.
-            if (!reseed_window_ && kernel_cortex_m4::aligned4(amplitudes.data(), ema_.data())) {
+            if (!reseed_window_ && packed::aligned4(amplitudes.data(), ema_.data())) {
                 if (ema_.seeded()) {
-                    kernel_cortex_m4::amplitude_ema_groups<Ks, groups>(amplitudes.data(),
-                                                                       ema_.data());
+                    packed::amplitude_ema_groups<Ks, groups>(amplitudes.data(), ema_.data());
                 } else {
-                    kernel_cortex_m4::amplitude_ema_groups<Ks, groups, true>(amplitudes.data(),
-                                                                             ema_.data());
+                    packed::amplitude_ema_groups<Ks, groups, true>(amplitudes.data(), ema_.data());
                 }
                 ema_.end_frame();
                 (void)floor_.prefilter(ema_.values(), maxima);
@@ -344,7 +342,7 @@ private:
     // Shapes the kernels take: groups of four samples, bands of 8 that the packed band kernels
     // take (BandPeakTracker::packed), a template window of whole bands.
     static constexpr bool kernel_shape =
-        kernel_cortex_m4::supports_ks<Ks> && Tracker::packed && (N % 4) == 0 && (W % B) == 0;
+        packed::supports_ks<Ks> && Tracker::packed && (N % 4) == 0 && (W % B) == 0;
 
     static constexpr std::uint32_t q8(float f) noexcept {
         return static_cast<std::uint32_t>(f * 256.0F + 0.5F);
@@ -449,17 +447,17 @@ private:
             Mag16* const y = ema_.data();
             constexpr std::size_t wg = W / 4;
             if (!ema_.seeded()) {  // the first frame after a reset: y = x
-                kernel_cortex_m4::sqrtf_ema_groups<Ks, groups, true>(frame, y);
+                packed::sqrtf_ema_groups<Ks, groups, true>(frame, y);
             } else if (ringdown_calibrated()) {
                 const IqSample* const t = ringdown_.values().data();
                 if (reseed_window_) {  // the first frame after the switch: y = x in the window
-                    kernel_cortex_m4::residual_ema_groups<Ks, wg, true>(frame, t, y);
+                    packed::residual_ema_groups<Ks, wg, true>(frame, t, y);
                 } else {
-                    kernel_cortex_m4::residual_ema_groups<Ks, wg>(frame, t, y);
+                    packed::residual_ema_groups<Ks, wg>(frame, t, y);
                 }
-                kernel_cortex_m4::sqrtf_ema_groups<Ks, groups - wg>(frame + W, y + W);
+                packed::sqrtf_ema_groups<Ks, groups - wg>(frame + W, y + W);
             } else {
-                kernel_cortex_m4::sqrtf_ema_groups<Ks, groups>(frame, y);
+                packed::sqrtf_ema_groups<Ks, groups>(frame, y);
             }
             ema_.end_frame();
             reseed_window_ = false;
@@ -520,7 +518,7 @@ private:
             if (i >= full) {
                 static_assert(cfar_cells == 16, "sum16 adds 16 cells");
                 if (summed == 0) {
-                    sum = kernel_cortex_m4::sum16(y + (i - cfar_guard - cfar_cells));
+                    sum = packed::sum16(y + (i - cfar_guard - cfar_cells));
                 } else {
                     for (; summed < i; ++summed) {  // slide from the previous sample
                         sum += std::uint32_t{y[summed - cfar_guard]} -

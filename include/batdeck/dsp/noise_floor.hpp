@@ -14,7 +14,7 @@
 ///
 /// The tracker also keeps each band's detector threshold as a `PeakThresholdRule` derives it from
 /// the band's peak, current after every update (the adaptive pipeline's prefilter reads it). On
-/// the Cortex-M4 the update runs two bands per step on packed halfwords (dsp/kernels/bands_cortex_m4.hpp),
+/// the Cortex-M4 the update runs two bands per step on packed halfwords (dsp/kernels/packed_bands.hpp),
 /// with the same results.
 ///
 /// `update_alternate` is the amortised form the adaptive pipeline uses after its start-up: one
@@ -28,7 +28,7 @@
 #include <type_traits>
 
 #include "batdeck/core/fixed.hpp"
-#include "batdeck/dsp/kernels/bands_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/packed_bands.hpp"
 
 namespace batdeck {
 
@@ -113,10 +113,9 @@ public:
     /// The rule of `threshold()`; recomputes every band's threshold.
     constexpr void set_rule(const PeakThresholdRule& rule) noexcept {
         rule_ = rule;
-        packed_rule_ =
-            kernel_cortex_m4::BandRule{rule.margin_q8, std::uint32_t{rule.min} * 0x00010001U,
-                                       std::uint32_t{rule.fixed} * 0x00010001U,
-                                       std::uint32_t{rule.floor_frames} * 0x00010001U};
+        packed_rule_ = packed::BandRule{rule.margin_q8, std::uint32_t{rule.min} * 0x00010001U,
+                                        std::uint32_t{rule.fixed} * 0x00010001U,
+                                        std::uint32_t{rule.floor_frames} * 0x00010001U};
         refresh(0, bands);
     }
     /// The rule the thresholds come from.
@@ -132,7 +131,7 @@ public:
     static constexpr std::size_t pair_words = (bands + 1) / 2;
     /// True when `prefilter` and the update from its maxima take the packed path: B = 8, at most
     /// 32 pairs of bands, and whole pairs but for a last band of four values.
-    static constexpr bool packed = kernel_cortex_m4::supports_band_pairs<B> && pair_words <= 32 &&
+    static constexpr bool packed = packed::supports_band_pairs<B> && pair_words <= 32 &&
                                    (N / B) % 2 == 0 && (N % B == 0 || N % B == B / 2);
 
     /// The first step of a first-peak search against the thresholds (`packed` trackers,
@@ -143,8 +142,8 @@ public:
     std::uint32_t prefilter(std::span<const Mag16, N> filtered,
                             std::uint32_t* maxima) const noexcept requires packed {
         constexpr bool half = N % B == B / 2;
-        return kernel_cortex_m4::band_maxima(filtered.data(), thresholds(), maxima, (N / B) / 2,
-                                             half && (N / B) % 2 == 0);
+        return packed::band_maxima(filtered.data(), thresholds(), maxima, (N / B) / 2,
+                                   half && (N / B) % 2 == 0);
     }
 
     /// `update(filtered, clear_until)` with the maxima of `prefilter` over the same values
@@ -171,8 +170,7 @@ public:
                 const std::size_t whole = count == bands && N % B != 0 ? count - 1 : count;
                 const std::size_t pairs = whole / 2;
                 const bool last = half && count == bands;
-                kernel_cortex_m4::band_pairs<padded>(maxima, words_.data(), pairs, last,
-                                                     packed_rule_);
+                packed::band_pairs<padded>(maxima, words_.data(), pairs, last, packed_rule_);
                 b = 2 * pairs + (last ? 1U : 0U);
             }
         }
@@ -215,8 +213,8 @@ public:
                 const std::size_t whole = to == bands && N % B != 0 ? to - 1 : to;
                 const std::size_t pairs = (whole - from) / 2;
                 const bool last = half && to == bands;
-                kernel_cortex_m4::band_pairs<padded, true>(maxima + from / 2, words_.data() + from,
-                                                           pairs, last, packed_rule_);
+                packed::band_pairs<padded, true>(maxima + from / 2, words_.data() + from, pairs,
+                                                 last, packed_rule_);
                 b = from + 2 * pairs + (last ? 1U : 0U);
             }
         }
@@ -302,7 +300,7 @@ private:
 
     alignas(4) std::array<std::uint16_t, 3 * padded> words_{};
     PeakThresholdRule rule_{};
-    kernel_cortex_m4::BandRule packed_rule_{256U, 0U, 0xFFFFFFFFU, 0x00010001U};  // rule_, packed
+    packed::BandRule packed_rule_{256U, 0U, 0xFFFFFFFFU, 0x00010001U};  // rule_, packed
     // Bands that may not have been updated yet: [unseeded_from_, unseeded_to_) (every other band
     // has a frame count of at least 1).
     std::uint16_t unseeded_from_ = 0;

@@ -21,7 +21,7 @@
 
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/core/iq_sample.hpp"
-#include "batdeck/dsp/kernels/adaptive_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/packed_adaptive.hpp"
 #include "batdeck/profile/arch.hpp"
 
 namespace batdeck {
@@ -67,11 +67,11 @@ public:
         const std::size_t to_half = second ? W : half;
         const std::size_t to = frame.size() < to_half ? frame.size() : to_half;
         if (from < to) {
-            if constexpr (kernel_cortex_m4::supports_template_kt<Kt / 2>) {
+            if constexpr (packed::supports_template_kt<Kt / 2>) {
                 if (!std::is_constant_evaluated() &&
-                    kernel_cortex_m4::aligned4(frame.data(), template_.data())) {
-                    kernel_cortex_m4::template_ema<Kt / 2>(frame.data() + from,
-                                                           template_.data() + from, to - from);
+                    packed::aligned4(frame.data(), template_.data())) {
+                    packed::template_ema<Kt / 2>(frame.data() + from, template_.data() + from,
+                                                 to - from);
                     if (frames_ < 0xFFFFU) { ++frames_; }
                     return;
                 }
@@ -139,12 +139,11 @@ private:
     template <std::size_t K>
     constexpr void learn_with(std::span<const IqSample> frame) noexcept {
         const std::size_t n = frame.size() < W ? frame.size() : W;
-        if constexpr (kernel_cortex_m4::supports_template_kt<K>) {
+        if constexpr (packed::supports_template_kt<K>) {
             // Both components of a sample in one word (SHSUB16/SHADD16/SADD16 on the M4): the
             // same values as the loop below.
-            if (!std::is_constant_evaluated() &&
-                kernel_cortex_m4::aligned4(frame.data(), template_.data())) {
-                kernel_cortex_m4::template_ema<K>(frame.data(), template_.data(), n);
+            if (!std::is_constant_evaluated() && packed::aligned4(frame.data(), template_.data())) {
+                packed::template_ema<K>(frame.data(), template_.data(), n);
                 return;
             }
         }

@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// \file
-/// The packed-halfword arithmetic the Cortex-M4 kernels share (dsp/kernels/reference_cortex_m4.hpp,
-/// dsp/kernels/adaptive_cortex_m4.hpp): the division-free rounding of the slow-time EMA on a state word of
-/// two Mag16 samples, word loads and stores, and the alignment the word loops need. Built from the
-/// helpers of profile/cortex_m4.hpp, so it computes the same bits on every machine.
+/// The portable packed-arithmetic layer (namespace `batdeck::packed`) that the algorithm headers
+/// call: kernels on words of two Mag16 halfwords (dsp/kernels/packed_reference.hpp,
+/// packed_adaptive.hpp, packed_bands.hpp) and what they share here: the division-free rounding of
+/// the slow-time EMA on a packed state word, word loads and stores, and the alignment the word
+/// loops need. Every kernel is C++ built from the helpers of profile/cortex_m4.hpp (Cortex-M4 DSP
+/// instructions where the machine has them, their exact C++ models elsewhere), with hand-scheduled
+/// assembly bodies only under BATDECK_M4_ASM; so each computes the same bits on every machine.
 
 #include <cstddef>
 #include <cstdint>
@@ -14,7 +17,7 @@
 #include "batdeck/core/iq_sample.hpp"
 #include "batdeck/profile/cortex_m4.hpp"
 
-namespace batdeck::kernel_cortex_m4 {
+namespace batdeck::packed {
 
 template <std::size_t Ks>
 inline constexpr bool supports_ks = Ks >= 1 && Ks <= 1024 &&
@@ -98,4 +101,4 @@ BATDECK_M4_ALWAYS_INLINE inline void store_u32(void* p, std::uint32_t w) noexcep
 
 }  // namespace kdetail
 
-}  // namespace batdeck::kernel_cortex_m4
+}  // namespace batdeck::packed

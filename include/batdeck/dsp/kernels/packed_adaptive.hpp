@@ -2,11 +2,11 @@
 #pragma once
 /// \file
 /// Cortex-M4F kernels of `AdaptiveEchoPipeline` (dsp/adaptive_pipeline.hpp), magnitudes and
-/// filters, with the contract of the reference kernels (reference_cortex_m4.hpp, whose |iq| body
+/// filters, with the contract of the reference kernels (packed_reference.hpp, whose |iq| body
 /// and packed EMA they share): the magnitude and EMA loops without the threshold test (|iq|,
 /// |iq - template| with VMUL + VMLA for the ringdown window, on-sensor amplitudes with UQADD16),
 /// the CFAR sum, and the ringdown template's EMA (K_t = 16 over the window, K_t = 8 over its
-/// alternating halves). The band kernels are in bands_cortex_m4.hpp. These loops run on every
+/// alternating halves). The band kernels are in packed_bands.hpp. These loops run on every
 /// machine (the adaptive pipeline's `process()` uses them on the host as well), so the host test
 /// suite and the golden vectors cover their formulas; the hand-scheduled assembly they use on the
 /// M4 is checked by the golden image under QEMU, on the committed frames and on generated ones.
@@ -18,10 +18,10 @@
 
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/core/iq_sample.hpp"
-#include "batdeck/dsp/kernels/cortex_m4_packed.hpp"
-#include "batdeck/dsp/kernels/reference_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/packed.hpp"
+#include "batdeck/dsp/kernels/packed_reference.hpp"
 #include "batdeck/profile/cortex_m4.hpp"
-namespace batdeck::kernel_cortex_m4 {
+namespace batdeck::packed {
 
 // ---------------------------------------------------------------------------------------------
 // Kernels of the adaptive pipeline (dsp/adaptive_pipeline.hpp): the magnitudes and the EMA without
@@ -112,7 +112,7 @@ residual_mags(const IqSample* p, const IqSample* t, std::uint32_t& x1) noexcept 
 /// the reference kernel's body without the test, 36 instructions per four samples.
 template <std::size_t Ks, std::size_t Groups, bool Seed = false>
 inline void sqrtf_ema_groups(const IqSample* frame, Mag16* state) noexcept {
-    static_assert(supports_ks<Ks>, "kernel_cortex_m4: K_s must be odd or a power of two");
+    static_assert(supports_ks<Ks>, "packed kernels: K_s must be odd or a power of two");
     const IqSample* p = kdetail::assume_aligned4(frame);
     Mag16* s = kdetail::assume_aligned4(state);
     std::size_t j = 0;
@@ -166,7 +166,7 @@ inline void sqrtf_ema_groups(const IqSample* frame, Mag16* state) noexcept {
 template <std::size_t Ks, std::size_t Groups, bool Seed = false>
 inline void residual_ema_groups(const IqSample* frame, const IqSample* tmpl,
                                 Mag16* state) noexcept {
-    static_assert(supports_ks<Ks>, "kernel_cortex_m4: K_s must be odd or a power of two");
+    static_assert(supports_ks<Ks>, "packed kernels: K_s must be odd or a power of two");
     const IqSample* p = kdetail::assume_aligned4(frame);
     const IqSample* t = kdetail::assume_aligned4(tmpl);
     Mag16* s = kdetail::assume_aligned4(state);
@@ -200,7 +200,7 @@ inline void residual_ema_groups(const IqSample* frame, const IqSample* tmpl,
 /// at 65535 is `to_mag16` of an integer amplitude).
 template <std::size_t Ks, std::size_t Groups, bool Seed = false>
 inline void amplitude_ema_groups(const std::uint16_t* amplitudes, Mag16* state) noexcept {
-    static_assert(supports_ks<Ks>, "kernel_cortex_m4: K_s must be odd or a power of two");
+    static_assert(supports_ks<Ks>, "packed kernels: K_s must be odd or a power of two");
     const std::uint16_t* a = kdetail::assume_aligned4(amplitudes);
     Mag16* s = kdetail::assume_aligned4(state);
     for (std::size_t j = 0; j < 2 * Groups; ++j, a += 2, s += 2) {  // pairs of samples
@@ -244,7 +244,7 @@ inline constexpr bool
 template <std::size_t Kt>
 BATDECK_M4_ALWAYS_INLINE inline void template_ema(const IqSample* frame, IqSample* tmpl,
                                                   std::size_t n) noexcept {
-    static_assert(supports_template_kt<Kt>, "kernel_cortex_m4: K_t must be a power of two >= 4");
+    static_assert(supports_template_kt<Kt>, "packed kernels: K_t must be a power of two >= 4");
     constexpr unsigned halvings = batdeck::detail::log2_exact(static_cast<std::uint32_t>(Kt)) - 2U;
     constexpr std::uint32_t bias = static_cast<std::uint32_t>(Kt / 4) * 0x00010001U;
     const IqSample* p = kdetail::assume_aligned4(frame);
@@ -321,4 +321,4 @@ BATDECK_M4_ALWAYS_INLINE inline void template_ema(const IqSample* frame, IqSampl
     }
 }
 
-}  // namespace batdeck::kernel_cortex_m4
+}  // namespace batdeck::packed

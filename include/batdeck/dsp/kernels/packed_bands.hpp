@@ -12,11 +12,11 @@
 #include <cstdint>
 
 #include "batdeck/core/fixed.hpp"
-#include "batdeck/dsp/kernels/cortex_m4_packed.hpp"
-#include "batdeck/dsp/kernels/reference_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/packed.hpp"
+#include "batdeck/dsp/kernels/packed_reference.hpp"
 #include "batdeck/profile/cortex_m4.hpp"
 
-namespace batdeck::kernel_cortex_m4 {
+namespace batdeck::packed {
 
 /// The threshold rule of `BandPeakTracker` (PeakThresholdRule) with its halfword values in both
 /// halves, as `band_pairs` uses them.
@@ -312,4 +312,4 @@ BATDECK_M4_ALWAYS_INLINE inline void band_pairs(const std::uint32_t* maxima, std
 #endif
 }
 
-}  // namespace batdeck::kernel_cortex_m4
+}  // namespace batdeck::packed

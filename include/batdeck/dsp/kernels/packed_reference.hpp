@@ -43,10 +43,10 @@
 
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/core/iq_sample.hpp"
-#include "batdeck/dsp/kernels/cortex_m4_packed.hpp"
+#include "batdeck/dsp/kernels/packed.hpp"
 #include "batdeck/profile/cortex_m4.hpp"
 
-namespace batdeck::kernel_cortex_m4 {
+namespace batdeck::packed {
 
 namespace kdetail {
 
@@ -217,10 +217,10 @@ seeded_loop4(const IqSample* p, Mag16* s, std::size_t steps, Mag16 threshold) no
 template <std::size_t Ks, std::size_t Count>
 inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
                              Mag16 threshold) noexcept {
-    static_assert(supports_ks<Ks>, "kernel_cortex_m4: K_s must be odd or a power of two");
+    static_assert(supports_ks<Ks>, "packed kernels: K_s must be odd or a power of two");
     static_assert(std::endian::native == std::endian::little,
-                  "kernel_cortex_m4: packed I/Q words assume a little-endian machine");
-    static_assert(Count >= 1, "kernel_cortex_m4: empty frame");
+                  "packed kernels: packed I/Q words assume a little-endian machine");
+    static_assert(Count >= 1, "packed kernels: empty frame");
     if (!seeded || !aligned(frame, state)) {
         return kdetail::generic<Ks, Count>(frame, state, seeded, threshold);
     }
@@ -393,10 +393,10 @@ BATDECK_M4_ALWAYS_INLINE inline void amplitude_blocks(const std::uint16_t* p, Ma
 template <std::size_t Ks, std::size_t Count>
 inline std::size_t amplitude_ema(const std::uint16_t* amplitudes, Mag16* state, bool seeded,
                                  Mag16 threshold) noexcept {
-    static_assert(supports_ks<Ks>, "kernel_cortex_m4: K_s must be odd or a power of two");
+    static_assert(supports_ks<Ks>, "packed kernels: K_s must be odd or a power of two");
     static_assert(std::endian::native == std::endian::little,
-                  "kernel_cortex_m4: packed amplitude words assume a little-endian machine");
-    static_assert(Count >= 1, "kernel_cortex_m4: empty frame");
+                  "packed kernels: packed amplitude words assume a little-endian machine");
+    static_assert(Count >= 1, "packed kernels: empty frame");
     if (!seeded || !aligned4(amplitudes, state)) {
         return kdetail::generic<Ks, Count>(amplitudes, state, seeded, threshold);
     }
@@ -431,4 +431,4 @@ inline std::size_t amplitude_ema(const std::uint16_t* amplitudes, Mag16* state, 
     return first;
 }
 
-}  // namespace batdeck::kernel_cortex_m4
+}  // namespace batdeck::packed

@@ -10,7 +10,7 @@
 ///
 /// | machine                  | I/Q                                         | amplitudes           |
 /// |--------------------------|---------------------------------------------|----------------------|
-/// | Cortex-M4 (DSP)          | `kernel_cortex_m4::sqrtf_ema`, every frame  | `kernel_cortex_m4::amplitude_ema`, every frame |
+/// | Cortex-M4 (DSP)          | `packed::sqrtf_ema`, every frame  | `packed::amplitude_ema`, every frame |
 /// | x86-64 (SSE2)            | `kernel_sse2::sqrtf_ema_best` (AVX2 at run time) | `kernel_sse2::amplitude_ema` |
 /// | others, `BATDECK_NO_SIMD`| portable loop                               | portable loop        |
 ///
@@ -23,7 +23,7 @@
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/core/iq_sample.hpp"
 #include "batdeck/dsp/first_peak.hpp"
-#include "batdeck/dsp/kernels/reference_cortex_m4.hpp"
+#include "batdeck/dsp/kernels/packed_reference.hpp"
 #include "batdeck/dsp/kernels/reference_sse2.hpp"
 #include "batdeck/profile/arch.hpp"
 
@@ -42,9 +42,8 @@ template <std::size_t Ks, std::size_t Count>
         return kernel_sse2::sqrtf_ema_best<Ks, Count>(frame, state, seeded, threshold);
     }
 #elif defined(BATDECK_ARCH_ARM_DSP)
-    if constexpr (kernel_cortex_m4::supports_ks<Ks>) {
-        const std::size_t first =
-            kernel_cortex_m4::sqrtf_ema<Ks, Count>(frame, state, seeded, threshold);
+    if constexpr (packed::supports_ks<Ks>) {
+        const std::size_t first = packed::sqrtf_ema<Ks, Count>(frame, state, seeded, threshold);
         return first < Count ? first : no_crossing;
     }
 #endif
@@ -65,9 +64,9 @@ template <std::size_t Ks, std::size_t Count>
         return kernel_sse2::amplitude_ema<Ks, Count>(amplitudes, state, seeded, threshold);
     }
 #elif defined(BATDECK_ARCH_ARM_DSP)
-    if constexpr (kernel_cortex_m4::supports_ks<Ks>) {
+    if constexpr (packed::supports_ks<Ks>) {
         const std::size_t first =
-            kernel_cortex_m4::amplitude_ema<Ks, Count>(amplitudes, state, seeded, threshold);
+            packed::amplitude_ema<Ks, Count>(amplitudes, state, seeded, threshold);
         return first < Count ? first : no_crossing;
     }
 #endif
