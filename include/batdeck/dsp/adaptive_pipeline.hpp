@@ -74,6 +74,7 @@
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/core/iq_sample.hpp"
 #include "batdeck/core/status.hpp"
+#include "batdeck/dsp/adaptive_settings.hpp"
 #include "batdeck/dsp/ema.hpp"
 #include "batdeck/dsp/first_peak.hpp"
 #include "batdeck/dsp/frame_checks.hpp"
@@ -81,6 +82,7 @@
 #include "batdeck/dsp/kernels/packed_bands.hpp"
 #include "batdeck/dsp/magnitude.hpp"
 #include "batdeck/dsp/noise_floor.hpp"
+#include "batdeck/dsp/noise_level.hpp"
 #include "batdeck/dsp/pipeline_settings.hpp"
 #include "batdeck/dsp/pipeline_shape.hpp"
 #include "batdeck/dsp/ringdown.hpp"
@@ -88,38 +90,6 @@
 #include "batdeck/profile/cortex_m4.hpp"
 
 namespace batdeck {
-
-/// The adaptive detector's own settings (the rest is PipelineSettings).
-struct AdaptiveSettings {
-    // The thresholds are numbers of noise spreads S above a level (L, S: the typical band
-    // maximum and its spread, robust over range), so that they scale with the noise left after
-    // the slow-time filter: the same settings hold at K_s = 3 and K_s = 8 (docs/detectors.md).
-    float level_spreads = 0.9F;     ///< threshold >= L + 0.9 S (robust over range)
-    float peak_spreads = 2.5F;      ///< threshold >= the band's tracked noise peak + 2.5 S
-    float cfar_spreads = 1.35F;     ///< threshold >= mean of the leading reference cells + 1.35 S
-    float min_threshold = 1500.0F;  ///< LSB; the threshold never goes below
-    std::uint16_t calibration_frames = 10;  ///< valid frames before the adaptive rule is used
-    std::uint8_t floor_frames = 4;  ///< band updates before a band's peak is trusted; the last
-                                    ///< floor_frames calibration frames learn the I/Q window
-    std::uint16_t min_mask = 10;    ///< samples never detected: transmit (8 at N = 4) + damping
-
-    /// ok, or why not: bad_threshold (a spread count outside 0 to 64, the minimum not in 0 to full
-    /// scale)
-    /// or bad_timing (floor_frames 0, or not fewer than calibration_frames).
-    [[nodiscard]] constexpr ConfigStatus validate() const noexcept {
-        const auto spreads_ok = [](float f) { return f >= 0.0F && f <= 64.0F; };  // NaN fails
-        if (!spreads_ok(level_spreads) || !spreads_ok(peak_spreads) || !spreads_ok(cfar_spreads)) {
-            return ConfigStatus::bad_threshold;
-        }
-        if (!(min_threshold > 0.0F && min_threshold < mag16_full_scale)) {
-            return ConfigStatus::bad_threshold;
-        }
-        if (floor_frames == 0 || calibration_frames <= floor_frames) {
-            return ConfigStatus::bad_timing;
-        }
-        return ConfigStatus::ok;
-    }
-};
 
 /// The self-calibrating echo detector (the paper's future work; docs/detectors.md): the reference
 /// chain's stages plus a learned ringdown template (I/Q) or magnitude ringdown (amplitudes), a
@@ -205,8 +175,7 @@ public:
         reseed_window_ = false;
         valid_frames_ = 0;
         amplitude_frames_ = 0;
-        level_ = 0;
-        spread_ = 0;
+        noise_.reset();
         cfar_offset_ = 0;
         peak_offset_ = 0;
         level_threshold_ = fixed_threshold_;
@@ -288,10 +257,10 @@ public:
     /// Of those, on-sensor amplitude frames.
     [[nodiscard]] std::uint16_t amplitude_frames() const noexcept { return amplitude_frames_; }
     /// The noise level L (LSB): the robust typical band maximum beyond the window.
-    [[nodiscard]] float noise_level() const noexcept { return from_mag16(level_); }
+    [[nodiscard]] float noise_level() const noexcept { return from_mag16(noise_.level()); }
     /// The noise spread S (LSB): the robust mean distance of the band maxima from their mean;
     /// every threshold term is a number of spreads above its level.
-    [[nodiscard]] float noise_spread() const noexcept { return from_mag16(spread_); }
+    [[nodiscard]] float noise_spread() const noexcept { return from_mag16(noise_.spread()); }
     /// The level term of the threshold (LSB): max(min_threshold, L + level_spreads x S).
     [[nodiscard]] float level_threshold() const noexcept { return from_mag16(level_threshold_); }
 
@@ -337,6 +306,7 @@ public:
 
 private:
     using Tracker = BandPeakTracker<N, B>;
+    using Level = RobustNoiseLevel<level_from_band, level_to_band>;
     static constexpr std::size_t pair_words = Tracker::pair_words;
     static constexpr std::size_t groups = N / 4;  // groups of four samples (kernel shapes)
     // Shapes the kernels take: groups of four samples, bands of 8 that the packed band kernels
@@ -411,10 +381,6 @@ private:
         }
     }
 
-    [[nodiscard]] static std::uint32_t max_of(const std::uint32_t* maxima, std::size_t b) noexcept {
-        return (maxima[b / 2] >> (16U * (b % 2))) & 0xFFFFU;
-    }
-
     // Detection, then learning, of a valid I/Q frame whose filtered values and band maxima are
     // in place.
     Detection finish(std::span<const IqSample> frame, const std::uint32_t* maxima) noexcept {
@@ -465,39 +431,60 @@ private:
     }
 
     // The first peak of the filtered frame: before calibration the reference rule (fixed
-    // threshold, mask R), afterwards the adaptive one. A band is searched only when its maximum
-    // lies above its threshold before the CFAR term (no sample of it can be above otherwise).
+    // threshold, mask R), afterwards the adaptive one. Every band's threshold is at least the
+    // level term (or the fixed threshold), so a pair of bands whose maxima both lie at or below
+    // it is skipped with one packed test; a band is searched only when its maximum lies above its
+    // threshold before the CFAR term (no sample of it can be above otherwise).
     std::size_t search(const std::uint32_t* maxima, bool calibrated) noexcept {
-        const Mag16* const y = ema_.data();
         if (!calibrated) {
-            const std::uint32_t t = fixed_threshold_;
             threshold_at_ = fixed_threshold_;
-            for (std::size_t b = R / B; b < Tracker::bands; ++b) {
-                if (max_of(maxima, b) <= t) { continue; }
+            const std::uint32_t t = fixed_threshold_;
+            const Mag16* const y = ema_.data();
+            return over_pairs(maxima, R / B, t, [&](std::size_t b, std::uint32_t m) noexcept {
+                if (m <= t) { return no_crossing; }
                 const std::size_t end = (b + 1) * B < N ? (b + 1) * B : N;
                 for (std::size_t i = b * B < R ? R : b * B; i < end; ++i) {
                     if (y[i] > t) { return i; }
                 }
-            }
-            return no_crossing;
+                return no_crossing;
+            });
         }
         const std::size_t start = adaptive_.min_mask;
         over_band_ = static_cast<std::uint16_t>(Tracker::bands);
-        for (std::size_t b = start / B; b < Tracker::bands; ++b) {
-            const std::uint32_t m = max_of(maxima, b);
-            // The first band that reaches above the level term (inside the window: above its
-            // own threshold, the ringdown's) ends the learning, detected or not: an echo that
-            // is missed is not learned as noise (a band term learned from values up to the
-            // level term never exceeds the level term + peak_spreads x S).
-            const std::uint32_t gate = b < W / B ? band_threshold(b) : level_threshold_;
-            if (m > gate && over_band_ == Tracker::bands) {
-                over_band_ = static_cast<std::uint16_t>(b);
+        const std::size_t first = over_pairs(
+            maxima, start / B, level_threshold_, [&](std::size_t b, std::uint32_t m) noexcept {
+                // The first band that reaches above the level term (inside the window: above
+                // its own threshold, the ringdown's) ends the learning, detected or not: an echo
+                // that is missed is not learned as noise (a band term learned from values up to
+                // the level term never exceeds the level term + peak_spreads x S).
+                const std::uint32_t tb = band_threshold(b);
+                const std::uint32_t gate = b < W / B ? tb : level_threshold_;
+                if (m > gate && over_band_ == Tracker::bands) {
+                    over_band_ = static_cast<std::uint16_t>(b);
+                }
+                return m > tb ? confirmed_in(b, tb, start) : no_crossing;
+            });
+        if (first == no_crossing) { threshold_at_ = level_threshold_; }
+        return first;
+    }
+
+    // band(b, maximum) for the bands from `from` on, in order, until one returns a sample; the
+    // pairs of bands whose maxima both lie at or below `floor` are skipped (band() would find
+    // nothing there).
+    template <class Band>
+    static std::size_t over_pairs(const std::uint32_t* maxima, std::size_t from,
+                                  std::uint32_t floor, Band&& band) noexcept {
+        const std::uint32_t both = floor * 0x00010001U;
+        for (std::size_t k = from / 2; k < pair_words; ++k) {
+            std::uint32_t w = maxima[k];
+            const std::size_t b0 = 2 * k < from ? from : 2 * k;  // an odd first band
+            if (b0 != 2 * k) { w &= 0xFFFF0000U; }
+            if (m4::uqsub16(w, both) == 0U) { continue; }
+            for (std::size_t b = b0; b < 2 * k + 2 && b < Tracker::bands; ++b) {
+                const std::uint32_t m = (w >> (16U * (b % 2))) & 0xFFFFU;
+                if (const std::size_t i = band(b, m); i != no_crossing) { return i; }
             }
-            const std::uint32_t tb = band_threshold(b);
-            if (m <= tb) { continue; }
-            if (const std::size_t i = confirmed_in(b, tb, start); i != no_crossing) { return i; }
         }
-        threshold_at_ = level_threshold_;
         return no_crossing;
     }
 
@@ -530,9 +517,10 @@ private:
                 if (v <= by_cfar) { continue; }
                 t = by_cfar > t ? by_cfar : t;
             }
+            if (y[i + confirm_span / 2] <= t) { continue; }  // the cheaper test first
             std::uint32_t ahead = 0;  // the mean of y[i .. i + 7] must be above t too
             for (std::size_t j = 0; j < confirm_span; ++j) { ahead += y[i + j]; }
-            if (ahead <= t * confirm_span || y[i + confirm_span / 2] <= t) { continue; }
+            if (ahead <= t * confirm_span) { continue; }
             threshold_at_ = static_cast<Mag16>(t < mag16_max ? t : mag16_max);
             return i;
         }
@@ -579,59 +567,19 @@ private:
         return sum / cfar_cells;
     }
 
-    // The frame's level statistics, robust over range, from the band maxima over
-    // [level_from_band, level_to_band): their mean m, then their mean with each clipped at
-    // 1.25 m (an echo of a few bands moves m, and far less the clipped mean), and the mean
-    // distance of the clipped maxima from m (their spread).
-    struct FrameLevel {
-        std::uint32_t level;
-        std::uint32_t spread;
-    };
-    [[nodiscard]] static FrameLevel frame_level(const std::uint32_t* maxima) noexcept {
-        constexpr auto n = static_cast<std::uint32_t>(level_to_band - level_from_band);
-        std::uint32_t sum = 0;
-        for (std::size_t b = level_from_band; b < level_to_band; ++b) { sum += max_of(maxima, b); }
-        const std::uint32_t m = (sum + n / 2U) / n;
-        const std::uint32_t clip = m + (m >> 2U);
-        std::uint32_t clipped = 0;
-        std::uint32_t distance = 0;
-        for (std::size_t b = level_from_band; b < level_to_band; ++b) {
-            std::uint32_t v = max_of(maxima, b);
-            v = v < clip ? v : clip;
-            clipped += v;
-            distance += v > m ? v - m : m - v;
-        }
-        return {(clipped + n / 2U) / n, (distance + n / 2U) / n};
-    }
-
-    // The noise level L and spread S: the mean of the first 8 learning frames' statistics, then
-    // an EMA that rises by 1/4 and falls by 1/16 of the difference per frame.
-    void learn_level(const FrameLevel& f) noexcept {
-        level_ = learned(level_, f.level);
-        spread_ = learned(spread_, f.spread);
+    // L and S learn from the frame's statistics; the thresholds follow.
+    void learn_level(const NoiseLevelSample& f) noexcept {
+        noise_.learn(f, valid_frames_);
         derive_thresholds();
     }
 
     // The threshold terms from L and S: the level term and the offsets of the band and CFAR
     // terms, each a number of spreads.
     constexpr void derive_thresholds() noexcept {
-        const std::uint32_t spread = spread_;
+        const std::uint32_t spread = noise_.spread();
         cfar_offset_ = (spread * cfar_q8_) >> 8U;
         peak_offset_ = (spread * peak_q8_) >> 8U;
-        level_threshold_ = level_rule(level_, spread);
-    }
-
-    [[nodiscard]] Mag16 learned(Mag16 old, std::uint32_t s) const noexcept {
-        if (valid_frames_ == 0) { return static_cast<Mag16>(s); }
-        const std::int32_t d = static_cast<std::int32_t>(s) - std::int32_t{old};
-        std::int32_t step;
-        if (valid_frames_ < 8) {
-            const std::int32_t k = std::int32_t{valid_frames_} + 1;  // the mean of k frames
-            step = d >= 0 ? (d + k / 2) / k : -((-d + k / 2) / k);
-        } else {
-            step = d > 0 ? round_div<4>(d) : round_div<16>(d);
-        }
-        return static_cast<Mag16>(std::int32_t{old} + step);
+        level_threshold_ = level_rule(noise_.level(), spread);
     }
 
     // Learning after the first peak `first` of a valid frame (its band maxima `maxima`).
@@ -639,10 +587,10 @@ private:
     // afterwards the level, and one half of the bands per frame, each only when it ends
     // cfar_guard samples before the first detection.
     bool learn(std::size_t first, const std::uint32_t* maxima) noexcept {
-        const FrameLevel f = frame_level(maxima);
+        const NoiseLevelSample f = Level::measure(maxima);
         // A frame whose level lies below half of L broke the model (the whole received signal
         // faded): it must not lower any threshold, so nothing learns from it.
-        if (valid_frames_ != 0 && f.level < (std::uint32_t{level_} >> 1U)) { return false; }
+        if (valid_frames_ != 0 && f.level < (std::uint32_t{noise_.level()} >> 1U)) { return false; }
         const bool calibrating = !calibrated();
         learn_level(f);
         if (calibrating) {
@@ -663,14 +611,13 @@ private:
     SlowTimeEma<Mag16, N, Ks> ema_{};
     RingdownTemplate<W> ringdown_{};
     Tracker floor_{};
+    Level noise_{};                 // L and S
     std::uint32_t level_q8_ = 230;  // Q8 spreads (AdaptiveSettings' defaults)
     std::uint32_t peak_q8_ = 640;
     std::uint32_t cfar_q8_ = 346;
     Mag16 fixed_threshold_ = 12000;
     Mag16 min_threshold_ = 3000;
     Mag16 threshold_at_ = 12000;
-    Mag16 level_ = 0;                // the noise level L
-    Mag16 spread_ = 0;               // the noise spread S
     std::uint32_t cfar_offset_ = 0;  // cfar_spreads x S
     std::uint32_t peak_offset_ = 0;  // peak_spreads x S
     Mag16 level_threshold_ = 12000;  // max(min_threshold, L + level_spreads x S)

@@ -203,7 +203,18 @@ inline void amplitude_ema_groups(const std::uint16_t* amplitudes, Mag16* state) 
     static_assert(supports_ks<Ks>, "packed kernels: K_s must be odd or a power of two");
     const std::uint16_t* a = kdetail::assume_aligned4(amplitudes);
     Mag16* s = kdetail::assume_aligned4(state);
-    for (std::size_t j = 0; j < 2 * Groups; ++j, a += 2, s += 2) {  // pairs of samples
+    std::size_t j = 0;
+#if defined(BATDECK_M4_ASM)
+    // The reference kernel's blocks of eight samples (LDM/STM), without its threshold test.
+    if constexpr (!Seed && (Ks % 2) == 1 && Ks > 1 && Groups >= 2) {
+        constexpr std::size_t blocks = Groups / 2;
+        kdetail::amplitude_blocks<Ks>(a, s, a + 8 * blocks);
+        a += 8 * blocks;
+        s += 8 * blocks;
+        j = 4 * blocks;
+    }
+#endif
+    for (; j < 2 * Groups; ++j, a += 2, s += 2) {  // pairs of samples
         const std::uint32_t w = kdetail::load_u32(a);
         const std::uint32_t x = m4::uqadd16(w, w);
         kdetail::store_u32(
