@@ -1,67 +1,27 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// \file
-/// Self-calibrating detection (paper: "Future work": self-calibration that compensates
-/// ringdown and motor noise) that needs no free-space start: it calibrates on whatever the
-/// sensor sees from its first frame, an obstacle included, on I/Q frames or on on-sensor
-/// amplitudes (CH_OUTPUT_AMP), and is in use from frame `calibration_frames` (10) on.
+/// Self-calibrating detection (paper: "Future work": self-calibration that compensates ringdown
+/// and motor noise) that needs no free-space start: it calibrates on whatever the sensor sees
+/// from its first frame, an obstacle included, on I/Q frames or on on-sensor amplitudes
+/// (CH_OUTPUT_AMP), and is in use from frame `calibration_frames` (10) on; until then it gives
+/// the reference rule's result on the same filtered values.
 ///
-/// Per measurement:
-///  1. magnitude: sqrtf of |iq|, or, once the ringdown template is learned, of |iq - template|
-///     in the first W samples (complex subtraction: RingdownTemplate); amplitudes as they come;
-///  2. slow-time EMA (K_s) over every sample, 16-bit state as in the reference chain;
-///  3. every 8-sample band's maximum of the filtered frame;
-///  4. first peak: the first sample i that lies above its threshold
-///        T(i) = max(min_threshold, L + k_L S, band peak + k_P S, CFAR mean + k_C S),
-///     L the noise level and S its spread (below),
-///     and for which the mean of y[i .. i + 7] and y[i + 4] lie above T(i) too (fast-time
-///     confirmation);
-///  5. learning (below); until frame `calibration_frames` the result is the reference rule's
-///     (fixed threshold, mask R) on the same filtered values.
+/// Per measurement: the magnitude (sqrtf |iq|, or |iq - template| in the first W samples once
+/// the ringdown template is learned; amplitudes as they come), the slow-time EMA (K_s), every
+/// 8-sample band's maximum, then the first sample i above
+///     T(i) = max(min_threshold, L + k_L S, band peak + k_P S, CFAR mean + k_C S)
+/// whose 8-sample mean and y[i + 4] lie above T(i) too (fast-time confirmation: the echo is
+/// 9-13 samples wide, a noise hump 3-5), L and S the robust noise level and spread
+/// (dsp/noise_level.hpp). Why none of this learns an echo as noise, and the measured rates:
+/// docs/detectors.md. Rejected frames touch no state; a frame whose level lies below L / 2
+/// learns nothing: neither can lower a threshold.
 ///
-/// Why it cannot learn an echo as noise:
-///  - L, the noise level, is robust over range: per frame, the mean m of the band maxima beyond
-///    the template window (34 bands at N = 340), then their mean with each clipped at 1.25 m.
-///    The noise is nearly stationary along range, an echo (9-13 samples) fills at most 2-3
-///    bands, and clipped it moves the statistic by a few per cent. L is the mean of the first 8
-///    frames' statistics, then an EMA (rise 1/4, fall 1/16 per frame), so it is usable after a
-///    few frames at any frame rate. S, the spread, is learned the same way from the mean
-///    distance of the clipped band maxima from m. Every term of the threshold is a number of
-///    spreads above its level: the slow-time filter shrinks the noise's spread, not its mean,
-///    so a margin in spreads holds at any K_s where a ratio to L would not (docs/detectors.md).
-///  - The band peaks (the tracked typical maximum of each band, BandPeakTracker) learn only from
-///    bands that end 4 samples before the first detection (first-peak logic makes them
-///    target-free), and only once calibrated; they raise the threshold where a band is noisier
-///    than the rest (ringdown tail, range variation), never lower it below the level term. The
-///    bands of the ringdown window [0, W) learn from every frame while calibrating: that is where
-///    the ringdown is, and an obstacle inside the window at start-up (< ~0.8 m at W = 64) is
-///    learned as ringdown until it moves (docs/detectors.md).
-///  - The leading-window CFAR term (mean of the 16 cells that end 4 cells before i) lifts T at
-///    once during a motor-noise burst; those cells precede the first echo by definition.
-///  - The confirmation: noise is correlated along fast time (a noise peak is a hump of 3-5
-///    samples) but the echo is 9-13 samples wide, so an 8-sample mean above T keeps the echo and
-///    drops most noise humps, which lets T sit lower (docs/detectors.md has the measured rates).
-///  - A frame whose level statistic lies below L / 2 (the whole received signal faded) learns
-///    nothing: it must not lower a threshold.
-///
-/// Calibration (valid frames only; rejected frames touch no state, so they cannot lower a
-/// threshold): I/Q frames: the ringdown template learns from the first
-/// calibration_frames - floor_frames frames (the first seeds it, then K_t = 4, 8, 16), then the
-/// window switches to |iq - template| and its bands restart and learn from the remaining
-/// floor_frames frames. Amplitude frames carry no phase: the window's bands learn the blanking
-/// and the ringdown tail in the magnitude domain from every calibration frame. From frame
-/// calibration_frames on, the template learns from frames with nothing detected inside its
-/// window (one half of it per frame, K_t = 8: the same time constant per frame pair), the
-/// bands one half per frame (rise 1/2, fall 1/16), each only before the first detection.
-///
-/// Cost: `process()` runs the kernels of dsp/kernels/ (adaptive_ and packed_bands.hpp) for the magnitude, the EMA, the
-/// band maxima and the band update when the frame is 4-byte aligned (declare it alignas(4)) and
-/// the shape is the reference one (K_s odd or a power of two, N a multiple of 4 up to 512, W a
-/// multiple of 8); `process_portable()` is the specification: the portable loops, the same bits.
-/// The first-peak search is the same code on both: a band is searched only when its maximum lies
-/// above its threshold before the CFAR term. bench/m4/README.md has the counts.
-///
-/// State: N x 2 B (EMA) + W x 4 B (template) + 6 B per band + the levels and settings.
+/// Cost: `process()` runs the packed kernels (dsp/kernels/packed_adaptive.hpp, packed_bands.hpp)
+/// when the frame is 4-byte aligned (declare it alignas(4)) and the shape is the reference one
+/// (K_s odd or a power of two, N a multiple of 4, W a multiple of 8); `process_portable()` is the
+/// specification: the portable loops, the same bits. State: N x 2 B (EMA) + W x 4 B (template)
+/// + 6 B per band + the levels and settings.
 
 #include <array>
 #include <bit>
