@@ -38,6 +38,7 @@
 #include "batdeck/dsp/ema.hpp"
 #include "batdeck/dsp/first_peak.hpp"
 #include "batdeck/dsp/frame_checks.hpp"
+#include "batdeck/dsp/kernels/adaptive.hpp"
 #include "batdeck/dsp/kernels/packed_adaptive.hpp"
 #include "batdeck/dsp/kernels/packed_bands.hpp"
 #include "batdeck/dsp/magnitude.hpp"
@@ -153,7 +154,7 @@ public:
             // portable loops run.
             if (packed::aligned(frame.data(), ema_.data())) {
                 kernel_filter(frame.data());
-                (void)floor_.prefilter(ema_.values(), maxima);
+                band_maxima(maxima);
                 return finish(frame, maxima);
             }
         }
@@ -184,12 +185,12 @@ public:
             // a buffer without alignas(4) take the portable loops.
             if (!reseed_window_ && packed::aligned4(amplitudes.data(), ema_.data())) {
                 if (ema_.seeded()) {
-                    packed::amplitude_ema_groups<Ks, groups>(amplitudes.data(), ema_.data());
+                    kernels::amplitude_ema<Ks, N>(amplitudes.data(), ema_.data());
                 } else {
-                    packed::amplitude_ema_groups<Ks, groups, true>(amplitudes.data(), ema_.data());
+                    kernels::amplitude_ema<Ks, N, true>(amplitudes.data(), ema_.data());
                 }
                 ema_.end_frame();
-                (void)floor_.prefilter(ema_.values(), maxima);
+                band_maxima(maxima);
                 done = true;
             }
         }
@@ -268,7 +269,6 @@ private:
     using Tracker = BandPeakTracker<N, B>;
     using Level = RobustNoiseLevel<level_from_band, level_to_band>;
     static constexpr std::size_t pair_words = Tracker::pair_words;
-    static constexpr std::size_t groups = N / 4;  // groups of four samples (kernel shapes)
     // Shapes the kernels take: groups of four samples, bands of 8 that the packed band kernels
     // take (BandPeakTracker::packed), a template window of whole bands.
     static constexpr bool kernel_shape =
@@ -328,6 +328,15 @@ private:
         return finish(frame, maxima);
     }
 
+    // The band maxima of the filtered frame (kernel path): the machine's kernel, else the
+    // tracker's packed prefilter.
+    void band_maxima(std::uint32_t* maxima) const noexcept {
+        static_assert(B == 8, "the band kernels take bands of 8 samples");
+        if (!kernels::band_maxima<N>(ema_.values().data(), maxima)) {
+            (void)floor_.prefilter(ema_.values(), maxima);
+        }
+    }
+
     // Every band's maximum in the layout of BandPeakTracker::prefilter (band 2k low half, 2k + 1
     // high half; the padding band after an odd last band 0).
     void portable_maxima(std::uint32_t* maxima) const noexcept {
@@ -371,19 +380,18 @@ private:
     void kernel_filter(const IqSample* frame) noexcept {
         if constexpr (kernel_shape) {
             Mag16* const y = ema_.data();
-            constexpr std::size_t wg = W / 4;
             if (!ema_.seeded()) {  // the first frame after a reset: y = x
-                packed::sqrtf_ema_groups<Ks, groups, true>(frame, y);
+                kernels::magnitude_ema<Ks, N, true>(frame, y);
             } else if (ringdown_calibrated()) {
                 const IqSample* const t = ringdown_.values().data();
                 if (reseed_window_) {  // the first frame after the switch: y = x in the window
-                    packed::residual_ema_groups<Ks, wg, true>(frame, t, y);
+                    kernels::residual_ema<Ks, W, true>(frame, t, y);
                 } else {
-                    packed::residual_ema_groups<Ks, wg>(frame, t, y);
+                    kernels::residual_ema<Ks, W>(frame, t, y);
                 }
-                packed::sqrtf_ema_groups<Ks, groups - wg>(frame + W, y + W);
+                kernels::magnitude_ema<Ks, N - W>(frame + W, y + W);
             } else {
-                packed::sqrtf_ema_groups<Ks, groups>(frame, y);
+                kernels::magnitude_ema<Ks, N>(frame, y);
             }
             ema_.end_frame();
             reseed_window_ = false;

@@ -1,0 +1,116 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// The one place that chooses a kernel for the adaptive chain's magnitudes and slow-time EMA
+/// (`AdaptiveEchoPipeline`): every sample of an I/Q frame beyond the ringdown window (sqrtf
+/// magnitude) and every on-sensor amplitude, without a threshold test (the adaptive search runs
+/// on the band maxima afterwards). The pipeline calls these without an `#if`.
+///
+/// | machine                  | I/Q                                   | amplitudes                     |
+/// |--------------------------|---------------------------------------|--------------------------------|
+/// | x86-64 (SSE2)            | `kernel_sse2::sqrtf_ema_best` (AVX2 at run time) | `kernel_sse2::amplitude_ema` |
+/// | x86-64, ringdown window  | `kernel_sse2::residual_ema` (adaptive_sse2.hpp) |  |
+/// | others (Cortex-M4 too)   | `packed::sqrtf_ema_groups`, `packed::residual_ema_groups` | `packed::amplitude_ema_groups` |
+///
+/// The band maxima of the filtered frame: PMAXSW on x86-64 (`band_maxima`), elsewhere
+/// `BandPeakTracker::prefilter` (packed_bands.hpp).
+///
+/// Every kernel computes exactly what the pipeline's portable loop computes (the reference
+/// chain's kernels with the threshold at full scale, which nothing exceeds).
+
+#include <cstddef>
+#include <cstdint>
+
+#include "batdeck/core/fixed.hpp"
+#include "batdeck/core/iq_sample.hpp"
+#include "batdeck/dsp/kernels/adaptive_sse2.hpp"
+#include "batdeck/dsp/kernels/packed_adaptive.hpp"
+#include "batdeck/dsp/kernels/reference_sse2.hpp"
+#include "batdeck/profile/arch.hpp"
+
+#if defined(BATDECK_ARCH_SSE2)
+#include <emmintrin.h>
+#endif
+
+namespace batdeck::kernels {
+
+/// sqrtf |iq| -> Mag16 -> slow-time EMA of `Count` samples (a multiple of 4) at `frame` into
+/// `state` (4-byte aligned), or with `Seed` the new state.
+template <std::size_t Ks, std::size_t Count, bool Seed = false>
+inline void magnitude_ema(const IqSample* frame, Mag16* state) noexcept {
+    static_assert(Count % 4 == 0, "kernels::magnitude_ema: groups of four samples");
+#if defined(BATDECK_ARCH_SSE2)
+    if constexpr (kernel_sse2::supports_ks<Ks>) {
+        (void)kernel_sse2::sqrtf_ema_best<Ks, Count>(frame, state, !Seed,
+                                                     static_cast<Mag16>(mag16_max));
+        return;
+    }
+#endif
+    packed::sqrtf_ema_groups<Ks, Count / 4, Seed>(frame, state);
+}
+
+/// |iq - t| (the ringdown window minus its learned template `tmpl`) -> Mag16 -> slow-time EMA
+/// of `Count` samples (a multiple of 4), all buffers 4-byte aligned, or with `Seed` the new state.
+template <std::size_t Ks, std::size_t Count, bool Seed = false>
+inline void residual_ema(const IqSample* frame, const IqSample* tmpl, Mag16* state) noexcept {
+    static_assert(Count % 4 == 0, "kernels::residual_ema: groups of four samples");
+#if defined(BATDECK_ARCH_SSE2)
+    if constexpr (kernel_sse2::supports_ks<Ks>) {
+        kernel_sse2::residual_ema<Ks, Count>(frame, tmpl, state, !Seed);
+        return;
+    }
+#endif
+    packed::residual_ema_groups<Ks, Count / 4, Seed>(frame, tmpl, state);
+}
+
+/// On-sensor amplitudes -> Mag16 -> slow-time EMA of `Count` samples (a multiple of 4), both
+/// buffers 4-byte aligned, or with `Seed` the new state.
+template <std::size_t Ks, std::size_t Count, bool Seed = false>
+inline void amplitude_ema(const std::uint16_t* amplitudes, Mag16* state) noexcept {
+    static_assert(Count % 4 == 0, "kernels::amplitude_ema: groups of four samples");
+#if defined(BATDECK_ARCH_SSE2)
+    if constexpr (kernel_sse2::supports_ks<Ks>) {
+        (void)kernel_sse2::amplitude_ema<Ks, Count>(amplitudes, state, !Seed,
+                                                    static_cast<Mag16>(mag16_max));
+        return;
+    }
+#endif
+    packed::amplitude_ema_groups<Ks, Count / 4, Seed>(amplitudes, state);
+}
+
+/// Every B = 8-sample band's maximum of the N values at `y` into `maxima` (band 2k in the low half
+/// of word k, 2k + 1 in the high half; a last band of four values; the padding band 0), as
+/// BandPeakTracker::prefilter writes them. Returns false when this machine has no such kernel.
+template <std::size_t N>
+inline bool band_maxima(const Mag16* y, std::uint32_t* maxima) noexcept {
+    constexpr std::size_t whole = N / 8;
+    static_assert(N % 8 == 0 || N % 8 == 4, "kernels::band_maxima: whole bands or a half band");
+#if defined(BATDECK_ARCH_SSE2)
+    // Unsigned maxima with the signed PMAXSW: flip the sign bit before and after.
+    const __m128i flip = _mm_set1_epi16(static_cast<short>(0x8000));
+    const auto fold = [](__m128i m) noexcept {
+        m = _mm_max_epi16(m, _mm_shuffle_epi32(m, _MM_SHUFFLE(1, 0, 3, 2)));
+        m = _mm_max_epi16(m, _mm_shuffle_epi32(m, _MM_SHUFFLE(2, 3, 0, 1)));
+        m = _mm_max_epi16(m, _mm_shufflelo_epi16(m, _MM_SHUFFLE(2, 3, 0, 1)));
+        return (static_cast<std::uint32_t>(_mm_cvtsi128_si32(m)) & 0xFFFFU) ^ 0x8000U;
+    };
+    constexpr std::size_t bands = whole + (N % 8 != 0 ? 1 : 0);
+    for (std::size_t k = 0; k < (bands + 1) / 2; ++k) { maxima[k] = 0; }
+    for (std::size_t b = 0; b < whole; ++b) {
+        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(y + 8 * b));
+        maxima[b / 2] |= fold(_mm_xor_si128(v, flip)) << (16U * (b % 2));
+    }
+    if constexpr (N % 8 != 0) {  // four values: the other four lanes hold the smallest value
+        const __m128i v = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(y + 8 * whole));
+        const __m128i x = _mm_unpacklo_epi64(_mm_xor_si128(v, flip), flip);
+        maxima[whole / 2] |= fold(x) << (16U * (whole % 2));
+    }
+    return true;
+#else
+    (void)y;
+    (void)maxima;
+    return false;
+#endif
+}
+
+}  // namespace batdeck::kernels
