@@ -15,18 +15,56 @@
 #                                          tools (batdeck-replay, batdeck-sim, ...) on PATH
 #   python                                 a ```python block: run by Python3_EXECUTABLE with the
 #                                          build tree's batdeck module importable
+#   commands                               a ```sh (or bare ```) block of commands no test can run
+#                                          as written (it builds the tree the tests run in, flies
+#                                          for hours, needs the Crazyflie firmware): its targets,
+#                                          presets, repository paths and tool options are checked
+#                                          (cmake/check_docs_commands.cmake)
+#   cmake_installed | cmake_subdirectory   a ```cmake consumer snippet: a fresh project with the
+#                                          executable `my_app` and the snippet, configured against
+#                                          the package consumer.install installs, or with the
+#                                          source tree at third_party/batdeck; built and run
+#                                          (cmake/run_docs_cmake.cmake)
+#
+# A block that no test can run or check (program output, a file for the user's SonicLib) has
+#
+#   <!-- docs-not-run: REASON -->
+#
+# on the line before it instead; docs.blocks_marked fails on a block with neither marker.
 #
 # A block whose target is not built here (no Eigen, no tools, no Python module) is skipped at
 # configure time with a message, never registered as a passing test.
 include_guard(GLOBAL)
 
+# every target of the build, for the `commands` checks
+function(_batdeck_docs_collect_targets dir out)
+    get_property(targets DIRECTORY "${dir}" PROPERTY BUILDSYSTEM_TARGETS)
+    get_property(subdirs DIRECTORY "${dir}" PROPERTY SUBDIRECTORIES)
+    foreach(sub IN LISTS subdirs)
+        _batdeck_docs_collect_targets("${sub}" sub_targets)
+        list(APPEND targets ${sub_targets})
+    endforeach()
+    set(${out} "${targets}" PARENT_SCOPE)
+endfunction()
+
 # batdeck_docs_examples(<markdown files...>)
 function(batdeck_docs_examples)
+    _batdeck_docs_collect_targets("${PROJECT_SOURCE_DIR}" targets)
+    list(APPEND targets all clean install test)
+    string(REPLACE ";" "\n" targets "${targets}")
+    set(BATDECK_DOCS_TARGETS_FILE "${CMAKE_CURRENT_BINARY_DIR}/docs_examples/targets.txt")
+    file(WRITE "${BATDECK_DOCS_TARGETS_FILE}" "${targets}\n")
     foreach(md IN LISTS ARGN)
         set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${md}")
         file(READ "${md}" text)
         get_filename_component(stem "${md}" NAME_WE)
         string(TOLOWER "${stem}" stem)
+        # a page outside the top level and docs/ (examples/crazyflie/README.md): crazyflie_readme
+        get_filename_component(md_dir "${md}" DIRECTORY)
+        if(NOT md_dir STREQUAL PROJECT_SOURCE_DIR AND NOT md_dir STREQUAL "${PROJECT_SOURCE_DIR}/docs")
+            get_filename_component(parent "${md_dir}" NAME)
+            set(stem "${parent}_${stem}")
+        endif()
         set(rest "${text}")
         set(seen "")
         while(TRUE)
@@ -69,6 +107,12 @@ function(batdeck_docs_examples)
             elseif(target STREQUAL "python")
                 set(fence "```python\n")
                 set(ext py)
+            elseif(target STREQUAL "commands")
+                set(fence "```")  # ```sh or a bare ```: checked below
+                set(ext commands)
+            elseif(target MATCHES "^cmake_(installed|subdirectory)$")
+                set(fence "```cmake\n")
+                set(ext cmake)
             else()
                 message(FATAL_ERROR "${md}: example `${name}`: unknown target `${target}`")
             endif()
@@ -81,7 +125,18 @@ function(batdeck_docs_examples)
             if(open LESS 0 OR (next_marker GREATER -1 AND open GREATER next_marker))
                 message(FATAL_ERROR "${md}: example `${name}`: no ${fence} block after its marker")
             endif()
-            string(LENGTH "${fence}" fence_len)
+            if(ext STREQUAL "commands")
+                # the first fence after the marker is the block's: ```sh or ```
+                string(SUBSTRING "${rest}" ${open} 8 info)
+                if(NOT info MATCHES "^```(sh)?\n")
+                    message(FATAL_ERROR "${md}: example `${name}`: a `commands` marker needs a "
+                                        "```sh or ``` block right after it")
+                endif()
+                string(FIND "${info}" "\n" fence_len)
+                math(EXPR fence_len "${fence_len} + 1")
+            else()
+                string(LENGTH "${fence}" fence_len)
+            endif()
             math(EXPR open "${open} + ${fence_len}")
             string(SUBSTRING "${rest}" ${open} -1 rest)
             string(FIND "${rest}" "```" close)
@@ -94,6 +149,11 @@ function(batdeck_docs_examples)
                                   "${code}")
         endwhile()
     endforeach()
+    # every block of these pages is tested or says why not; the README stays short (issue 15)
+    add_test(NAME docs.blocks_marked
+        COMMAND "${CMAKE_COMMAND}" "-DFILES=${ARGN}" "-DREADME=${PROJECT_SOURCE_DIR}/README.md"
+                -DREADME_MAX_LINES=150 -P "${PROJECT_SOURCE_DIR}/cmake/check_docs_blocks.cmake")
+    set_tests_properties(docs.blocks_marked PROPERTIES LABELS docs TIMEOUT 60)
 endfunction()
 
 function(_batdeck_docs_example md stem name target mode ext code)
@@ -132,6 +192,36 @@ function(_batdeck_docs_example md stem name target mode ext code)
             COMMAND "${CMAKE_COMMAND}" "-DSCRIPT=${source}" "-DWORK=${work}"
                     "-DEXAMPLES=${PROJECT_SOURCE_DIR}/examples" "-DPATH_DIRS=${path_dirs}"
                     -P "${PROJECT_SOURCE_DIR}/cmake/run_docs_shell.cmake")
+        set_tests_properties(${test} PROPERTIES LABELS docs TIMEOUT 600)
+    elseif(ext STREQUAL "commands")
+        set(tools_dir "")
+        if(TARGET batdeck-replay AND TARGET batdeck-sim)
+            set(tools_dir "$<TARGET_FILE_DIR:batdeck-replay>")
+        endif()
+        add_test(NAME ${test}
+            COMMAND "${CMAKE_COMMAND}" "-DSCRIPT=${source}" "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                    "-DTARGETS_FILE=${BATDECK_DOCS_TARGETS_FILE}" "-DTOOLS_DIR=${tools_dir}"
+                    -P "${PROJECT_SOURCE_DIR}/cmake/check_docs_commands.cmake")
+        set_tests_properties(${test} PROPERTIES LABELS docs TIMEOUT 120)
+    elseif(ext STREQUAL "cmake")
+        set(common "-DSNIPPET=${source}" "-DWORK=${dir}/${stem}_${name}.work"
+            "-DGENERATOR=${CMAKE_GENERATOR}" "-DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}"
+            "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}" "-DCONFIG=$<CONFIG>")
+        if(target STREQUAL "cmake_installed")
+            if(NOT (BATDECK_TEST_CONSUMER AND BATDECK_INSTALL))
+                message(STATUS "batdeck: ${test} skipped (no consumer tests here)")
+                return()
+            endif()
+            add_test(NAME ${test} COMMAND "${CMAKE_COMMAND}" -DMODE=installed ${common}
+                "-DPREFIX=${CMAKE_BINARY_DIR}/consumer-prefix"
+                -P "${PROJECT_SOURCE_DIR}/cmake/run_docs_cmake.cmake")
+            # consumer.install (tests/CMakeLists.txt) installs the package into that prefix
+            set_tests_properties(${test} PROPERTIES FIXTURES_REQUIRED batdeck_installed)
+        else()
+            add_test(NAME ${test} COMMAND "${CMAKE_COMMAND}" -DMODE=subdirectory ${common}
+                "-DBATDECK_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                -P "${PROJECT_SOURCE_DIR}/cmake/run_docs_cmake.cmake")
+        endif()
         set_tests_properties(${test} PROPERTIES LABELS docs TIMEOUT 600)
     elseif(ext STREQUAL "py")
         if(NOT TARGET batdeck_python OR NOT Python3_EXECUTABLE)

@@ -285,14 +285,16 @@ endif()
 
 # ---------------------------------------------------------------------------------------------
 # Runnable documentation: every block after a <!-- docs-example: NAME TARGET --> marker in
-# README.md and docs/*.md is a ctest docs.<file>.<NAME> (cmake/BatdeckDocsExamples.cmake). The
-# call is deferred to the end of the top-level directory, when the tools and the Python module
+# README.md, docs/*.md and examples/crazyflie/README.md is a ctest docs.<file>.<NAME>
+# (cmake/BatdeckDocsExamples.cmake); docs.blocks_marked fails on a block that is neither an
+# example nor marked <!-- docs-not-run: REASON -->. The call is deferred to the end of the top-level directory, when the tools and the Python module
 # exist.
 # ---------------------------------------------------------------------------------------------
 include(BatdeckDocsExamples)
 file(GLOB BATDECK_DOCS_PAGES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/docs/*.md")
 list(SORT BATDECK_DOCS_PAGES)
-set(BATDECK_DOCS_PAGES "${PROJECT_SOURCE_DIR}/README.md" ${BATDECK_DOCS_PAGES})
+set(BATDECK_DOCS_PAGES "${PROJECT_SOURCE_DIR}/README.md" ${BATDECK_DOCS_PAGES}
+    "${PROJECT_SOURCE_DIR}/examples/crazyflie/README.md")
 cmake_language(EVAL CODE "cmake_language(DEFER DIRECTORY [[${PROJECT_SOURCE_DIR}]]
     CALL batdeck_docs_examples [[${BATDECK_DOCS_PAGES}]])")
 

@@ -47,10 +47,11 @@ include $(CRAZYFLIE_BASE)/tools/make/oot.mk
 
 # The firmware's clean removes what lies under build/, but Kbuild writes an out-of-tree app's
 # objects next to its sources, where the next build would reuse them: remove them too.
+# `soniclib/` with the slash: find then descends into a symlinked SonicLib as well.
 BATDECK_OBJECTS = \( -name '*.o' -o -name '*.a' -o -name '.*.cmd' -o -name '.*.d' \
-                  -o -name '.*.tmp' -o -name '*.su' \) -type f
+                  -o -name '.*.tmp' -o -name '*.su' -o -name '*.ci' \) -type f
 .PHONY: batdeck-clean-objects
 clean: batdeck-clean-objects
 batdeck-clean-objects:
 	find $(OOT) -maxdepth 1 $(BATDECK_OBJECTS) -delete
-	find $(OOT)/src $(wildcard $(OOT)/soniclib) $(BATDECK_OBJECTS) -delete
+	find $(OOT)/src $(wildcard $(OOT)/soniclib/) $(BATDECK_OBJECTS) -delete

@@ -159,19 +159,25 @@ if command -v make >/dev/null; then
     rm -rf "$copy/build"
     touch "$copy/src/icu_board.o" "$copy/src/.icu_board.o.cmd" "$copy/src/cxx/app_main.o" \
         "$copy/src/cxx/.app_main.o.d" "$copy/src/built-in.o" "$copy/built-in.o"
+    # SonicLib as a symlink (README.md allows it): its objects lie in the link's target
+    rm -rf "$copy/soniclib" "$out/soniclib-target"
+    mkdir -p "$out/soniclib-target/invn/soniclib"
+    touch "$out/soniclib-target/invn/soniclib/ch_api.o" "$out/soniclib-target/invn/soniclib/.ch_api.o.cmd" \
+        "$out/soniclib-target/invn/soniclib/ch_api.c"
+    ln -s "$out/soniclib-target" "$copy/soniclib"
     make --no-print-directory -s -C "$copy" CRAZYFLIE_BASE="$fw" SONICLIB_DIR="$here/stubs" \
         BATDECK_ROOT="$root" clean >/dev/null
-    left="$(find "$copy" \( -name '*.o' -o -name '.*.cmd' -o -name '.*.d' \) -print)"
+    left="$(find -L "$copy" \( -name '*.o' -o -name '.*.cmd' -o -name '.*.d' \) -print)"
     if [ -n "$left" ]; then
         echo "error: make clean left the app's objects:" >&2
         echo "$left" >&2
         exit 1
     fi
-    [ -f "$copy/src/icu_board.c" ] || {
+    [ -f "$copy/src/icu_board.c" ] && [ -f "$out/soniclib-target/invn/soniclib/ch_api.c" ] || {
         echo "error: make clean removed a source" >&2
         exit 1
     }
-    rm -rf "$copy"
+    rm -rf "$copy" "$out/soniclib-target"
 
     echo "CPP INT1 pin choices (src/batdeck_board.h)"
     for io in 2 4; do
@@ -200,6 +206,25 @@ if command -v make >/dev/null; then
         echo "error: INT1 on IO3 (EXTI line 4, the syslink flow-control pin's) was accepted" >&2
         exit 1
     fi
+    # the Loco deck's driver (cf2_defconfig) owns EXTI line 11 (RX1), line 5 (IO2) with its
+    # alternative pins: the fourth sensor's default INT1 must then be refused, not fail to link
+    loco=(-DCONFIG_DECK_LOCO=1)
+    "${prefix}gcc" -E "${loco[@]}" -DBATDECK_SENSOR_COUNT=3 "$app/src/batdeck_board.h" >/dev/null || {
+        echo "error: three sensors refused although the Loco driver's line 11 is not used" >&2
+        exit 1
+    }
+    for refused in "-DBATDECK_SENSOR_COUNT=4" "-DCONFIG_DECK_LOCODECK_USE_ALT_PINS=1" \
+        "-DBATDECK_INT1_IO=4 -DBATDECK_SENSOR_COUNT=2 -DBATDECK_INT1_S1_IO=11"; do
+        # shellcheck disable=SC2086 # the flags are words
+        if "${prefix}gcc" -E "${loco[@]}" $refused "$app/src/batdeck_board.h" >/dev/null 2>&1; then
+            echo "error: an INT1 on the Loco deck driver's EXTI line was accepted ($refused)" >&2
+            exit 1
+        fi
+    done
+    "${prefix}gcc" -E -DBATDECK_SENSOR_COUNT=4 "$app/src/batdeck_board.h" >/dev/null || {
+        echo "error: four sensors refused without the Loco deck's driver" >&2
+        exit 1
+    }
 fi
 
 if [ "$host" = 1 ]; then

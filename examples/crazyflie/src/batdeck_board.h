@@ -48,7 +48,7 @@
 /* Several ICU-30201s (issue 13's spatial perception): BATDECK_SENSOR_COUNT = 1..4 sensors,
  * each on its own chip select and INT1 line. Sensor 0 uses BATDECK_CS_PIN and BATDECK_INT1_IO
  * above; sensors 1..3 use BATDECK_CS<k>_PIN and BATDECK_INT<k>_IO, where an INT choice is
- * one of the deck pins whose EXTI line no default firmware driver owns:
+ * one of these deck pins (line 11 only without the Loco deck's driver, below):
  *   2  IO2 PB5 line 5    4  IO4 PC12 line 12    10  TX1 PC10 line 10    11  RX1 PC11 line 11
  * Defaults: CS on TX2 (PA2), RX2 (PA3), IO3 (PB4); INT on IO4, TX1, RX1. Four sensors take
  * all eight free deck GPIOs: with the Flow deck v2 (its chip select is IO3) at most three.
@@ -111,6 +111,25 @@
 #endif
 #if BATDECK_SENSOR_COUNT > 3 && (!BATDECK_IO_VALID_(BATDECK_INT1_S3_IO) || BATDECK_INT1_S3_IO == BATDECK_INT1_IO || BATDECK_INT1_S3_IO == BATDECK_INT1_S1_IO || BATDECK_INT1_S3_IO == BATDECK_INT1_S2_IO)
 #error "BatDeck: BATDECK_INT1_S3_IO must be 2, 4, 10 or 11 and differ from the other sensors' INT1"
+#endif
+
+/* The Loco deck's driver (CONFIG_DECK_LOCO, on in cf2_defconfig; Kconfig's autoconf.h is
+ * included in every firmware file) defines EXTI11_Callback (its IRQ on RX1), or EXTI5_Callback
+ * with CONFIG_DECK_LOCODECK_USE_ALT_PINS (IO2): an INT1 on that line would not link. The Loco
+ * deck cannot share the BatDeck's default pins anyway (its chip select is IO1): leave its driver
+ * out with the line "# CONFIG_DECK_LOCO is not set" in app-config (README.md). */
+#if defined(CONFIG_DECK_LOCO) && defined(CONFIG_DECK_LOCODECK_USE_ALT_PINS)
+#define BATDECK_LOCO_INT_ 2
+#elif defined(CONFIG_DECK_LOCO)
+#define BATDECK_LOCO_INT_ 11
+#endif
+#ifdef BATDECK_LOCO_INT_
+#if BATDECK_INT1_IO == BATDECK_LOCO_INT_ || \
+    (BATDECK_SENSOR_COUNT > 1 && BATDECK_INT1_S1_IO == BATDECK_LOCO_INT_) || \
+    (BATDECK_SENSOR_COUNT > 2 && BATDECK_INT1_S2_IO == BATDECK_LOCO_INT_) || \
+    (BATDECK_SENSOR_COUNT > 3 && BATDECK_INT1_S3_IO == BATDECK_LOCO_INT_)
+#error "BatDeck: an INT1 is on the Loco deck driver's EXTI line (11 on RX1, or 5 on IO2 with its alternative pins): add '# CONFIG_DECK_LOCO is not set' to app-config or choose another INT1 pin (README.md)"
+#endif
 #endif
 
 /* Deck SPI clock: prescaler 8 of the 84 MHz APB2 clock (10.5 MHz; the firmware calls it

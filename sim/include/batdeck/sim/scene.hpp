@@ -23,10 +23,10 @@
 /// comparison flight (`batdeck-sim compare`, its row's chair back 1.3 m ahead): "the ICU-30201
 /// successfully detects the soft chair" with "a much weaker reflection than from solid
 /// obstacles", and the VL53L1 "fails to see ... the first part of the chair". With 0.35 and a
-/// black 5 % fabric the model's ultrasound saw that chair back in 2 of the 100 measurements
-/// taken in front of its middle and the ToF in none; with 0.5 and a dark grey 12 % fabric the
-/// ultrasound sees it in ~80 (peaks ~6.5k LSB, just above the threshold, where the cupboard
-/// beside it saturates the receive chain) and the ToF in ~30 (tests/sim/comparison_test.cpp).
+/// black 5 % fabric the model's ultrasound hardly ever saw that chair back; with 0.5 and a dark
+/// grey 12 % fabric it sees it in most measurements in front of it, with peaks just above the
+/// threshold where the cupboard beside it saturates the receive chain, and the ToF in fewer
+/// (tests/sim/comparison_test.cpp pins both).
 /// Optical (940 nm, the VL53L1's VCSEL): diffuse reflectance (white paint ~0.8, the
 /// datasheet's white target 0.88, grey 0.17, dark grey fabric ~0.12, black rubber ~0.04) and
 /// transmission (float glass passes ~90 % of the near infrared: the ToF ranges through it,
