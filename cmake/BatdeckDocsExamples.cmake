@@ -47,13 +47,19 @@ function(_batdeck_docs_collect_targets dir out)
     set(${out} "${targets}" PARENT_SCOPE)
 endfunction()
 
-# batdeck_docs_examples(<markdown files...>)
-function(batdeck_docs_examples)
+function(_batdeck_docs_write_targets file)
     _batdeck_docs_collect_targets("${PROJECT_SOURCE_DIR}" targets)
     list(APPEND targets all clean install test)
     string(REPLACE ";" "\n" targets "${targets}")
+    file(WRITE "${file}" "${targets}\n")
+endfunction()
+
+# batdeck_docs_examples(<markdown files...>)
+function(batdeck_docs_examples)
+    # written by a call deferred after every call queued so far (docs/ adds batdeck_docs in one)
     set(BATDECK_DOCS_TARGETS_FILE "${CMAKE_CURRENT_BINARY_DIR}/docs_examples/targets.txt")
-    file(WRITE "${BATDECK_DOCS_TARGETS_FILE}" "${targets}\n")
+    cmake_language(DEFER DIRECTORY "${PROJECT_SOURCE_DIR}"
+        CALL _batdeck_docs_write_targets "${BATDECK_DOCS_TARGETS_FILE}")
     foreach(md IN LISTS ARGN)
         set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${md}")
         file(READ "${md}" text)
@@ -201,6 +207,7 @@ function(_batdeck_docs_example md stem name target mode ext code)
         add_test(NAME ${test}
             COMMAND "${CMAKE_COMMAND}" "-DSCRIPT=${source}" "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}"
                     "-DTARGETS_FILE=${BATDECK_DOCS_TARGETS_FILE}" "-DTOOLS_DIR=${tools_dir}"
+                    "-DTESTS_EXE=$<$<TARGET_EXISTS:batdeck_tests>:$<TARGET_FILE:batdeck_tests>>"
                     -P "${PROJECT_SOURCE_DIR}/cmake/check_docs_commands.cmake")
         set_tests_properties(${test} PROPERTIES LABELS docs TIMEOUT 120)
     elseif(ext STREQUAL "cmake")

@@ -1,5 +1,5 @@
 # cmake -DSCRIPT=<block> -DSOURCE_DIR=<repo> -DTARGETS_FILE=<file> [-DTOOLS_DIR=<dir>]
-#       -P check_docs_commands.cmake
+#       [-DTESTS_EXE=<batdeck_tests>] -P check_docs_commands.cmake
 # A documentation block of commands that no test can run as written (it builds or installs the
 # tree the tests run in, flies for hours, needs the Crazyflie firmware, ...) is checked
 # instead (cmake/BatdeckDocsExamples.cmake, target `commands`):
@@ -7,7 +7,8 @@
 #   - every `--preset NAME` names a preset of CMakePresets.json,
 #   - every path into the repository (scripts/..., examples/..., bench/..., ...) exists,
 #   - every option of batdeck-replay, batdeck-sim (with its subcommand) and
-#     batdeck-make-recording is one the tool's --help lists (TOOLS_DIR: where they are built).
+#     batdeck-make-recording is one the tool's --help lists (TOOLS_DIR: where they are built),
+#   - every pattern of a `batdeck_tests --gtest_filter=...` selects at least one test.
 # `<...>`, `$VAR`, `*` and `...` words are placeholders and are not checked.
 cmake_minimum_required(VERSION 3.25)
 
@@ -41,7 +42,8 @@ while(NOT text STREQUAL "")
     string(REPLACE "\n" ";" commands "${line}")
     foreach(command IN LISTS commands)
         string(REGEX MATCHALL "[^ \t]+" words "${command}")
-        list(TRANSFORM words REPLACE "^[(\"'`]+|[)\"'`,.:]+$" "")
+        list(TRANSFORM words REPLACE "[\"'`]" "")  # shell quoting
+        list(TRANSFORM words REPLACE "^[(]+|[),.:]+$" "")
         # the program: skip VAR=value, sudo, env, nice -n N
         set(program "")
         set(args "")
@@ -112,6 +114,25 @@ while(NOT text STREQUAL "")
                 set(mode "")
             endif()
         endforeach()
+        # the unit tests' filter: every pattern selects a test
+        if(TESTS_EXE AND program MATCHES "(^|/)batdeck_tests$")
+            foreach(w IN LISTS args)
+                if(w MATCHES "^--gtest_filter=(.+)$")
+                    string(REGEX REPLACE "-.*$" "" positive "${CMAKE_MATCH_1}")
+                    string(REPLACE ":" ";" patterns "${positive}")
+                    foreach(pattern IN LISTS patterns)
+                        math(EXPR checked "${checked} + 1")
+                        execute_process(COMMAND "${TESTS_EXE}" --gtest_list_tests
+                                                "--gtest_filter=${pattern}"
+                            RESULT_VARIABLE rc OUTPUT_VARIABLE listed ERROR_QUIET)
+                        if(NOT rc EQUAL 0 OR NOT listed MATCHES "\n  [A-Za-z_]")
+                            string(APPEND problems
+                                   "\n  `--gtest_filter` pattern `${pattern}`: selects no test")
+                        endif()
+                    endforeach()
+                endif()
+            endforeach()
+        endif()
         # the tools' options
         get_filename_component(tool "${program}" NAME)
         if(TOOLS_DIR AND tool MATCHES "^batdeck-(replay|sim|make-recording)$")
