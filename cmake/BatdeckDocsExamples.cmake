@@ -58,8 +58,8 @@ endfunction()
 function(batdeck_docs_examples)
     # written by a call deferred after every call queued so far (docs/ adds batdeck_docs in one)
     set(BATDECK_DOCS_TARGETS_FILE "${CMAKE_CURRENT_BINARY_DIR}/docs_examples/targets.txt")
-    cmake_language(DEFER DIRECTORY "${PROJECT_SOURCE_DIR}"
-        CALL _batdeck_docs_write_targets "${BATDECK_DOCS_TARGETS_FILE}")
+    cmake_language(EVAL CODE "cmake_language(DEFER DIRECTORY [[${PROJECT_SOURCE_DIR}]]
+        CALL _batdeck_docs_write_targets [[${BATDECK_DOCS_TARGETS_FILE}]])")
     foreach(md IN LISTS ARGN)
         set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${md}")
         file(READ "${md}" text)
