@@ -25,6 +25,10 @@
 #                                          the package consumer.install installs, or with the
 #                                          source tree at third_party/batdeck; built and run
 #                                          (cmake/run_docs_cmake.cmake)
+#   output FILE                            a ```text block of program output: each of its lines
+#                                          but `...` must be a line of FILE, written by the page's
+#                                          previous `tools` example, in order
+#                                          (cmake/check_docs_output.cmake)
 #
 # A block that no test can run or check (program output, a file for the user's SonicLib) has
 #
@@ -73,6 +77,7 @@ function(batdeck_docs_examples)
         endif()
         set(rest "${text}")
         set(seen "")
+        set(last_shell "")
         while(TRUE)
             string(FIND "${rest}" "<!-- docs-example:" at)
             if(at LESS 0)
@@ -116,6 +121,9 @@ function(batdeck_docs_examples)
             elseif(target STREQUAL "commands")
                 set(fence "```")  # ```sh or a bare ```: checked below
                 set(ext commands)
+            elseif(target STREQUAL "output")
+                set(fence "```text\n")
+                set(ext output)
             elseif(target MATCHES "^cmake_(installed|subdirectory)$")
                 set(fence "```cmake\n")
                 set(ext cmake)
@@ -153,6 +161,9 @@ function(batdeck_docs_examples)
             string(SUBSTRING "${rest}" ${close} -1 rest)
             _batdeck_docs_example("${md}" "${stem}" "${name}" "${target}" "${mode}" "${ext}"
                                   "${code}")
+            if(ext STREQUAL "sh")
+                set(last_shell "${name}")  # what an `output` block after it checks
+            endif()
         endwhile()
     endforeach()
     # every block of these pages is tested or says why not; the README stays short (issue 15)
@@ -199,6 +210,23 @@ function(_batdeck_docs_example md stem name target mode ext code)
                     "-DEXAMPLES=${PROJECT_SOURCE_DIR}/examples" "-DPATH_DIRS=${path_dirs}"
                     -P "${PROJECT_SOURCE_DIR}/cmake/run_docs_shell.cmake")
         set_tests_properties(${test} PROPERTIES LABELS docs TIMEOUT 600)
+    elseif(ext STREQUAL "output")
+        if(last_shell STREQUAL "" OR mode STREQUAL "run")
+            message(FATAL_ERROR "${md}: example `${name}`: an `output FILE` block needs a `tools` "
+                                "example before it on the page and a FILE")
+        endif()
+        if(NOT TEST "docs.${stem}.${last_shell}")
+            message(STATUS "batdeck: ${test} skipped (docs.${stem}.${last_shell} is not run here)")
+            return()
+        endif()
+        add_test(NAME ${test}
+            COMMAND "${CMAKE_COMMAND}" "-DEXPECTED=${source}"
+                    "-DACTUAL=${dir}/${stem}_${last_shell}.work/${mode}"
+                    -P "${PROJECT_SOURCE_DIR}/cmake/check_docs_output.cmake")
+        set_tests_properties("docs.${stem}.${last_shell}" PROPERTIES
+            FIXTURES_SETUP "docs_${stem}_${last_shell}")
+        set_tests_properties(${test} PROPERTIES LABELS docs TIMEOUT 60
+            FIXTURES_REQUIRED "docs_${stem}_${last_shell}")
     elseif(ext STREQUAL "commands")
         set(tools_dir "")
         if(TARGET batdeck-replay AND TARGET batdeck-sim)

@@ -33,7 +33,7 @@ foreach(md IN LISTS FILES)
             else()
                 set(in_block TRUE)
                 math(EXPR counted "${counted} + 1")
-                if(previous MATCHES "^[ \t]*<!-- docs-example: [A-Za-z0-9_]+ [a-z_]+( [a-z]+)? -->$")
+                if(previous MATCHES "^[ \t]*<!-- docs-example: [A-Za-z0-9_]+ [a-z_]+( [A-Za-z0-9_.-]+)? -->$")
                     # registered by batdeck_docs_examples()
                 elseif(previous MATCHES "^[ \t]*<!-- docs-not-run: ([^ ]+ [^ ]+ [^ ]+.*) -->$")
                     # says why
