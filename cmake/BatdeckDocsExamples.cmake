@@ -242,11 +242,12 @@ function(_batdeck_docs_example md stem name target mode ext code)
         set(common "-DSNIPPET=${source}" "-DWORK=${dir}/${stem}_${name}.work"
             "-DGENERATOR=${CMAKE_GENERATOR}" "-DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}"
             "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}" "-DCONFIG=$<CONFIG>")
+        # consumer tests, like tests/consumer: off where BATDECK_TEST_CONSUMER is (asan)
+        if(NOT BATDECK_TEST_CONSUMER OR (target STREQUAL "cmake_installed" AND NOT BATDECK_INSTALL))
+            message(STATUS "batdeck: ${test} skipped (no consumer tests here)")
+            return()
+        endif()
         if(target STREQUAL "cmake_installed")
-            if(NOT (BATDECK_TEST_CONSUMER AND BATDECK_INSTALL))
-                message(STATUS "batdeck: ${test} skipped (no consumer tests here)")
-                return()
-            endif()
             add_test(NAME ${test} COMMAND "${CMAKE_COMMAND}" -DMODE=installed ${common}
                 "-DPREFIX=${CMAKE_BINARY_DIR}/consumer-prefix"
                 -P "${PROJECT_SOURCE_DIR}/cmake/run_docs_cmake.cmake")
