@@ -83,9 +83,9 @@ inline void amplitude_ema(const std::uint16_t* amplitudes, Mag16* state) noexcep
 /// BandPeakTracker::prefilter writes them. Returns false when this machine has no such kernel.
 template <std::size_t N>
 inline bool band_maxima(const Mag16* y, std::uint32_t* maxima) noexcept {
-    constexpr std::size_t whole = N / 8;
     static_assert(N % 8 == 0 || N % 8 == 4, "kernels::band_maxima: whole bands or a half band");
 #if defined(BATDECK_ARCH_SSE2)
+    constexpr std::size_t whole = N / 8;
     // Unsigned maxima with the signed PMAXSW: flip the sign bit before and after.
     const __m128i flip = _mm_set1_epi16(static_cast<short>(0x8000));
     const auto fold = [](__m128i m) noexcept {
