@@ -6,6 +6,7 @@
 #include <batdeck/control/oa_controller.hpp>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -163,6 +164,76 @@ TEST(DirectionController, NoForwardMotionOnUntrustedForwardData) {
     EXPECT_FLOAT_EQ(sp.forward_mps, 0.0F);
     EXPECT_FLOAT_EQ(sp.yaw_rate_dps, 0.0F);
     EXPECT_EQ(w.c.mode(), OaMode::failsafe);
+}
+
+TEST(DirectionController, ASideObstacleThatCloseCountsAsAheadAndTurnsAway) {
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+        for (const bool left_near : {true, false}) {
+            ThreeWay w(seed);
+            const RangeMeasurement open = RangeMeasurement::free_range();
+            Setpoint sp;
+            for (int k = 0; k < 40; ++k) { sp = w.step(open, open, open); }
+            EXPECT_GT(sp.forward_mps, 1.0F);
+            // a chair's edge 0.3 m off the flank, nothing ahead: as if an obstacle were 0.6 m
+            // ahead (slow, turning at half the rate), away from it
+            const RangeMeasurement edge = RangeMeasurement::obstacle_at(0.3F);
+            sp = w.step(open, left_near ? edge : open, left_near ? open : edge);
+            EXPECT_EQ(w.c.mode(), OaMode::turning) << "seed " << seed;
+            EXPECT_FLOAT_EQ(sp.forward_mps, 0.25F * 0.6F);
+            EXPECT_NEAR(std::abs(sp.yaw_rate_dps), 0.5F * 83.25F, 1e-3F);
+            EXPECT_EQ(sp.yaw_rate_dps < 0.0F, left_near) << "seed " << seed;  // + = left
+            EXPECT_EQ(w.c.view().forward.range.kind, RangeMeasurement::Kind::free);
+            // a side obstacle farther than side_stop_m changes nothing
+            ThreeWay far(seed);
+            OaController paper(seed);
+            for (int k = 0; k < 40; ++k) {
+                const Setpoint a = far.step(open, RangeMeasurement::obstacle_at(0.36F), open);
+                EXPECT_TRUE(same_bits(a, paper(open, period_s)));
+            }
+        }
+    }
+}
+
+TEST(DirectionController, ATurnTowardASideThatComesThatCloseTurnsTheOtherWay) {
+    for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+        ThreeWay w(seed);
+        const RangeMeasurement open = RangeMeasurement::free_range();
+        for (int k = 0; k < 30; ++k) { (void)w.step(open, open, open); }
+        // turning left (the left is freer) ...
+        Setpoint sp =
+            w.step(RangeMeasurement::obstacle_at(0.6F), open, RangeMeasurement::obstacle_at(1.0F));
+        ASSERT_GT(sp.yaw_rate_dps, 0.0F);
+        // ... until a chair's edge appears 0.25 m on the left: right
+        sp = w.step(RangeMeasurement::obstacle_at(0.6F), RangeMeasurement::obstacle_at(0.25F),
+                    RangeMeasurement::obstacle_at(1.0F));
+        EXPECT_LT(sp.yaw_rate_dps, 0.0F) << "seed " << seed;
+        EXPECT_EQ(w.c.view().preferred, -1);
+    }
+}
+
+TEST(DirectionController, ACloseSideNeverMovesTheDroneOnUntrustedForwardData) {
+    ThreeWay w(1);
+    const RangeMeasurement open = RangeMeasurement::free_range();
+    for (int k = 0; k < 40; ++k) { (void)w.step(open, open, open); }
+    const Setpoint sp =
+        w.step(RangeMeasurement::missing(), RangeMeasurement::obstacle_at(0.2F), open);
+    EXPECT_FLOAT_EQ(sp.forward_mps, 0.0F);
+    EXPECT_EQ(w.c.mode(), OaMode::dropout);
+    // side_stop_m 0: off
+    ThreeWay off(1);
+    DirectionSettings s;
+    s.side_stop_m = 0.0F;
+    ASSERT_EQ(off.c.configure(s), batdeck::ConfigStatus::ok);
+    Setpoint a;
+    for (int k = 0; k < 40; ++k) { a = off.step(open, RangeMeasurement::obstacle_at(0.2F), open); }
+    EXPECT_GT(a.forward_mps, 1.0F);
+    s.side_stop_m = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_EQ(off.c.configure(s), batdeck::ConfigStatus::bad_distance_band);
+    s.side_stop_m = 0.35F;
+    for (const float bad : {0.4F, 0.81F, std::numeric_limits<float>::quiet_NaN()}) {
+        s.side_turn_range_m = bad;  // must lie in the turning band: never a stop
+        EXPECT_EQ(off.c.configure(s), batdeck::ConfigStatus::bad_distance_band) << bad;
+    }
 }
 
 TEST(DirectionController, ForwardRangeIsTheFusedOne) {

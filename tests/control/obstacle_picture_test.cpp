@@ -14,6 +14,7 @@ using batdeck::control::PictureStatus;
 using batdeck::control::RangeMeasurement;
 using batdeck::control::RangeSensorKind;
 using batdeck::control::RangeSource;
+using batdeck::control::SectorRange;
 using batdeck::control::Trust;
 using Kind = RangeMeasurement::Kind;
 
@@ -105,6 +106,108 @@ TEST(ObstaclePicture, FailuresDropAReadingAndUnconfirmedKeepsThePrevious) {
     EXPECT_FALSE(p.fresh(0, t0));
     p.update(9, RangeMeasurement::obstacle_at(0.1F), t0);  // out of range: ignored
     EXPECT_EQ(p.source_count(), 4U);
+}
+
+TEST(ObstaclePicture, WithoutMemoryAReadingStaysAtItsSensorsBearing) {
+    ObstaclePicture<4> p = front_pair();
+    EXPECT_FLOAT_EQ(p.memory_hold_s(), 0.0F);
+    p.set_pose(0.0F, 0.0F, 0.0F);
+    p.update(0, RangeMeasurement::free_range(), t0);
+    p.update(2, RangeMeasurement::obstacle_at(0.6F), t0);  // left
+    p.set_pose(0.0F, 0.0F, 90.0F);                         // turned toward it
+    p.update(0, RangeMeasurement::free_range(), t0 + 30'000);
+    EXPECT_EQ(p.sector(0.0F, 35.0F, t0 + 30'000).range.kind, Kind::free);
+}
+
+TEST(ObstaclePicture, MemoryKeepsWhatASideSensorSawWhenTheDroneTurnsTowardIt) {
+    ObstaclePicture<4> p = front_pair();
+    ASSERT_EQ(p.set_memory_hold(1.5F), PictureStatus::ok);
+    p.set_pose(1.0F, 2.0F, 0.0F);
+    p.update(0, RangeMeasurement::free_range(), t0);
+    p.update(2, RangeMeasurement::obstacle_at(0.6F), t0);  // left: the point (1.0, 2.6)
+    EXPECT_EQ(p.sector(0.0F, 35.0F, t0).range.kind, Kind::free);
+    p.set_pose(1.0F, 2.0F, 80.0F);  // turned 80° left: the point 10° left of the nose
+    p.update(0, RangeMeasurement::free_range(), t0 + 300'000);  // the glancing edge: no echo
+    p.update(2, RangeMeasurement::free_range(), t0 + 300'000);
+    SectorRange f = p.sector(0.0F, 35.0F, t0 + 300'000);
+    ASSERT_EQ(f.range.kind, Kind::obstacle);
+    EXPECT_NEAR(f.range.distance_m, 0.6F, 1e-5F);
+    EXPECT_EQ(f.source, 2U);
+    // sectors with the front sensors in them: the point counts only where it now lies
+    EXPECT_EQ(p.sector(10.0F, 12.0F, t0 + 300'000).range.kind, Kind::obstacle);
+    EXPECT_EQ(p.sector(-10.0F, 12.0F, t0 + 300'000).range.kind, Kind::free);
+    // flying toward it: closer; a fresh closer reading wins
+    p.set_pose(1.0F, 2.2F, 90.0F);
+    p.update(0, RangeMeasurement::free_range(), t0 + 600'000);
+    EXPECT_NEAR(p.sector(0.0F, 35.0F, t0 + 600'000).range.distance_m, 0.4F, 1e-5F);
+    p.update(0, RangeMeasurement::obstacle_at(0.3F), t0 + 630'000);
+    EXPECT_FLOAT_EQ(p.sector(0.0F, 35.0F, t0 + 630'000).range.distance_m, 0.3F);
+    // the hold runs out
+    p.update(0, RangeMeasurement::free_range(), t0 + 1'600'000);
+    p.update(1, RangeMeasurement::free_range(), t0 + 1'600'000);
+    EXPECT_EQ(p.sector(0.0F, 35.0F, t0 + 1'600'000).range.kind, Kind::obstacle);  // 0.3 m point
+    p.update(0, RangeMeasurement::free_range(), t0 + 2'200'000);
+    p.update(1, RangeMeasurement::free_range(), t0 + 2'200'000);
+    EXPECT_EQ(p.sector(0.0F, 35.0F, t0 + 2'200'000).range.kind, Kind::free);
+}
+
+TEST(ObstaclePicture, MemoryNeverMakesASectorKnownOrFree) {
+    ObstaclePicture<4> p = front_pair();
+    ASSERT_EQ(p.set_memory_hold(2.0F), PictureStatus::ok);
+    p.set_pose(0.0F, 0.0F, 0.0F);
+    p.update(0, RangeMeasurement::obstacle_at(1.0F), t0);
+    p.update(0, RangeMeasurement::missing(), t0 + 30'000);  // the sensor fails
+    // the remembered obstacle ahead does not stand in for fresh data (no forward motion)
+    EXPECT_EQ(p.sector(0.0F, 35.0F, t0 + 30'000).range.kind, Kind::no_data);
+    p.update(1, RangeMeasurement::free_range(), t0 + 40'000);  // the ToF: free
+    const SectorRange f = p.sector(0.0F, 35.0F, t0 + 40'000);
+    ASSERT_EQ(f.range.kind, Kind::obstacle);  // the miss does not erase it
+    EXPECT_FLOAT_EQ(f.range.distance_m, 1.0F);
+    EXPECT_EQ(f.fresh_sources, 1U);
+    // no pose, no memory
+    ObstaclePicture<4> q = front_pair();
+    ASSERT_EQ(q.set_memory_hold(2.0F), PictureStatus::ok);
+    q.update(0, RangeMeasurement::obstacle_at(1.0F), t0);
+    q.update(0, RangeMeasurement::free_range(), t0 + 30'000);
+    EXPECT_EQ(q.sector(0.0F, 35.0F, t0 + 30'000).range.kind, Kind::free);
+}
+
+TEST(ObstaclePicture, MemoryKeepsTheClosestOfEachInterval) {
+    ObstaclePicture<4> p = front_pair();
+    ASSERT_EQ(p.set_memory_hold(1.2F), PictureStatus::ok);  // 4 intervals of 0.3 s
+    p.set_pose(0.0F, 0.0F, 0.0F);
+    p.update(2, RangeMeasurement::obstacle_at(0.5F), t0);
+    p.update(2, RangeMeasurement::obstacle_at(0.9F), t0 + 100'000);  // farther: not kept
+    p.set_pose(0.0F, 0.0F, 90.0F);
+    p.update(0, RangeMeasurement::free_range(), t0 + 200'000);
+    EXPECT_NEAR(p.sector(0.0F, 35.0F, t0 + 200'000).range.distance_m, 0.5F, 1e-5F);
+    // more readings than points: the oldest go
+    for (int k = 1; k <= 5; ++k) {
+        p.set_pose(0.0F, 0.0F, 0.0F);
+        p.update(2, RangeMeasurement::obstacle_at(2.0F),
+                 t0 + static_cast<std::uint64_t>(k) * 310'000);
+    }
+    p.set_pose(0.0F, 0.0F, 90.0F);
+    p.update(0, RangeMeasurement::free_range(), t0 + 1'600'000);
+    EXPECT_NEAR(p.sector(0.0F, 35.0F, t0 + 1'600'000).range.distance_m, 2.0F, 1e-5F);
+}
+
+TEST(ObstaclePicture, BadMemorySettingsAreRefused) {
+    ObstaclePicture<4> p = front_pair();
+    for (const float bad : {-0.1F, 10.5F, std::numeric_limits<float>::quiet_NaN(),
+                            std::numeric_limits<float>::infinity()}) {
+        EXPECT_EQ(p.set_memory_hold(bad), PictureStatus::bad_age) << bad;
+    }
+    EXPECT_FLOAT_EQ(p.memory_hold_s(), 0.0F);
+    ASSERT_EQ(p.set_memory_hold(1.0F), PictureStatus::ok);
+    // a pose that is not finite is ignored: the previous one stays
+    p.set_pose(0.0F, 0.0F, 0.0F);
+    p.set_pose(std::numeric_limits<float>::quiet_NaN(), 0.0F, 0.0F);
+    p.update(2, RangeMeasurement::obstacle_at(0.5F), t0);
+    p.set_pose(0.0F, 0.0F, std::numeric_limits<float>::infinity());
+    p.set_pose(0.0F, 0.0F, 90.0F);
+    p.update(0, RangeMeasurement::free_range(), t0 + 30'000);
+    EXPECT_NEAR(p.sector(0.0F, 35.0F, t0 + 30'000).range.distance_m, 0.5F, 1e-5F);
 }
 
 TEST(ObstaclePicture, BadConfigurationIsNamed) {

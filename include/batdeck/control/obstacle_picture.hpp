@@ -15,8 +15,15 @@
 ///    erase a ToF return;
 ///  - free only when every fresh source in the sector says free;
 ///  - no data when none is fresh (a controller must not move toward it).
+/// Memory (off by default: set_memory_hold): with a pose from the drone's state estimate
+/// (set_pose: odometry x, y, yaw), every trusted obstacle is also kept as a point in the odometry
+/// frame for `hold_s`, and a sector that has fresh data also counts the remembered points that
+/// now lie in it. So a desk edge a side sensor saw square-on stays in the picture when the drone
+/// turns toward it and the forward sensor meets it at a glancing angle (no echo comes back); a
+/// remembered point only ever makes a sector closer, never free or known.
 /// Time is an input (microseconds of one clock for every source), never read from a clock.
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -82,7 +89,7 @@ enum class PictureStatus : std::uint8_t {
     ok,
     bad_count,    ///< 0 sources or more than the picture holds
     bad_bearing,  ///< a bearing not finite (or beyond +-720°)
-    bad_age,      ///< a max age not finite or not positive
+    bad_age,      ///< a max age (or the memory's hold) not finite or not positive
 };
 
 /// Text of a status, for messages.
@@ -91,7 +98,8 @@ enum class PictureStatus : std::uint8_t {
         case PictureStatus::ok: return "ok";
         case PictureStatus::bad_count: return "source count must be 1 .. the picture's capacity";
         case PictureStatus::bad_bearing: return "source bearings must be finite degrees";
-        case PictureStatus::bad_age: return "source max ages must be finite and positive";
+        case PictureStatus::bad_age:
+            return "source max ages must be finite and positive (the memory's hold 0 .. 10 s)";
     }
     return "unknown";
 }
@@ -130,6 +138,7 @@ public:
         for (std::size_t i = 0; i < N; ++i) {
             sources_[i] = i < count ? sources[i] : RangeSource{};
             readings_[i] = SourceReading{};
+            for (MemoryPoint& q : memory_[i]) { q = MemoryPoint{}; }
         }
         return PictureStatus::ok;
     }
@@ -149,6 +158,38 @@ public:
         }
         if (trust == Trust::unconfirmed) { return; }  // keep the previous trusted reading
         readings_[i] = SourceReading{m.kind, m.distance_m, t_us, Trust::trusted};
+        if (m.kind == RangeMeasurement::Kind::obstacle && hold_s_ > 0.0F && has_pose_) {
+            remember(i, m.distance_m, t_us);
+        }
+    }
+
+    /// Keeps every trusted obstacle for `hold_s` seconds as a point in the odometry frame of
+    /// set_pose() (0: no memory, the default). Refuses a hold that is not finite or outside
+    /// 0 .. 10 s (bad_age) and keeps the previous one. Clears the memory.
+    [[nodiscard]] constexpr PictureStatus set_memory_hold(float hold_s) noexcept {
+        if (!(hold_s >= 0.0F && hold_s <= 10.0F)) { return PictureStatus::bad_age; }
+        hold_s_ = hold_s;
+        for (auto& points : memory_) {
+            for (MemoryPoint& q : points) { q = MemoryPoint{}; }
+        }
+        return PictureStatus::ok;
+    }
+    /// The memory's hold, seconds (0: off).
+    [[nodiscard]] constexpr float memory_hold_s() const noexcept { return hold_s_; }
+
+    /// The drone's pose from its state estimate (odometry: metres and degrees counter-clockwise,
+    /// any fixed origin), before this period's updates. A pose that is not finite is ignored.
+    constexpr void set_pose(float x_m, float y_m, float yaw_deg) noexcept {
+        if (!(x_m > -1.0e6F && x_m < 1.0e6F && y_m > -1.0e6F && y_m < 1.0e6F && yaw_deg > -1.0e6F &&
+              yaw_deg < 1.0e6F)) {
+            return;
+        }
+        const float yaw = yaw_deg * deg_to_rad;
+        x_m_ = x_m;
+        y_m_ = y_m;
+        cos_yaw_ = std::cos(yaw);
+        sin_yaw_ = std::sin(yaw);
+        has_pose_ = true;
     }
 
     /// Source `i` failed at `t_us` (timeout, bus error, rejected frame): its reading is gone.
@@ -196,6 +237,29 @@ public:
                 any_free = true;
             }
         }
+        if (hold_s_ > 0.0F && has_pose_ && out.fresh_sources > 0) {
+            // remembered points that now lie in the sector (only with fresh data there)
+            const float c = std::cos(centre_deg * deg_to_rad);
+            const float sn = std::sin(centre_deg * deg_to_rad);
+            const float cos_w =
+                half_width_deg >= 180.0F ? -2.0F : std::cos(half_width_deg * deg_to_rad);
+            for (std::size_t i = 0; i < count_; ++i) {
+                for (const MemoryPoint& q : memory_[i]) {
+                    if (!q.used || held_s(q, now_us) > hold_s_) { continue; }
+                    const float dx = q.x_m - x_m_;
+                    const float dy = q.y_m - y_m_;
+                    const float bx = cos_yaw_ * dx + sin_yaw_ * dy;  // body frame
+                    const float by = cos_yaw_ * dy - sin_yaw_ * dx;
+                    const float d = std::sqrt(bx * bx + by * by);
+                    if (bx * c + by * sn < d * cos_w) { continue; }
+                    if (!any_obstacle || d < best) {
+                        best = d;
+                        out.source = static_cast<std::uint8_t>(i);
+                    }
+                    any_obstacle = true;
+                }
+            }
+        }
         if (any_obstacle) {
             out.range = RangeMeasurement::obstacle_at(best);
         } else if (any_free) {
@@ -215,10 +279,65 @@ public:
         return readings_[i < N ? i : 0];
     }
 
+    /// Remembered obstacle points per source (the memory's capacity: the hold is split into
+    /// this many intervals, the closest obstacle of each interval is kept).
+    static constexpr std::size_t memory_points = 4;
+
 private:
+    static constexpr float deg_to_rad = 0.0174532925F;
+
+    // An obstacle seen at `distance_m` on the axis of a source, in the odometry frame.
+    struct MemoryPoint {
+        float x_m = 0.0F;
+        float y_m = 0.0F;
+        float distance_m = 0.0F;  // as measured (to keep an interval's closest)
+        std::uint64_t timestamp_us = 0;
+        bool used = false;
+    };
+
+    [[nodiscard]] static constexpr float held_s(const MemoryPoint& q,
+                                                std::uint64_t now_us) noexcept {
+        const std::uint64_t d = now_us > q.timestamp_us ? now_us - q.timestamp_us : 0U;
+        return static_cast<float>(static_cast<std::uint32_t>(d < 0xFFFFFFFFU ? d : 0xFFFFFFFFU)) *
+               1.0e-6F;
+    }
+
+    // The newest point of source i holds the closest obstacle of its interval (hold / points);
+    // a later reading starts a new interval, replacing the oldest point.
+    constexpr void remember(std::size_t i, float distance_m, std::uint64_t t_us) noexcept {
+        MemoryPoint* newest = nullptr;
+        MemoryPoint* oldest = &memory_[i][0];
+        for (MemoryPoint& q : memory_[i]) {
+            if (q.used && (newest == nullptr || q.timestamp_us > newest->timestamp_us)) {
+                newest = &q;
+            }
+            if (!q.used || (oldest->used && q.timestamp_us < oldest->timestamp_us)) { oldest = &q; }
+        }
+        const float interval_s = hold_s_ / static_cast<float>(memory_points);
+        MemoryPoint* slot = oldest;
+        if (newest != nullptr && t_us >= newest->timestamp_us &&
+            held_s(*newest, t_us) < interval_s) {
+            if (distance_m >= newest->distance_m) { return; }  // keep the interval's closest
+            slot = newest;
+        }
+        const float a = sources_[i].bearing_deg * deg_to_rad;
+        const float ca = std::cos(a);
+        const float sa = std::sin(a);
+        const float wx = cos_yaw_ * ca - sin_yaw_ * sa;  // the axis in the odometry frame
+        const float wy = sin_yaw_ * ca + cos_yaw_ * sa;
+        *slot = MemoryPoint{x_m_ + distance_m * wx, y_m_ + distance_m * wy, distance_m, t_us, true};
+    }
+
     RangeSource sources_[N]{};
     SourceReading readings_[N]{};
+    MemoryPoint memory_[N][memory_points]{};
     std::size_t count_ = 0;
+    float hold_s_ = 0.0F;
+    float x_m_ = 0.0F;
+    float y_m_ = 0.0F;
+    float cos_yaw_ = 1.0F;
+    float sin_yaw_ = 0.0F;
+    bool has_pose_ = false;
 };
 
 }  // namespace batdeck::control

@@ -83,6 +83,19 @@ struct SensorSetup {
     /// inside the ringdown mask; 1000 us lets the gate see foreign echoes jump, but moves the
     /// direct path of back-to-back sensors past the mask.
     std::uint32_t trigger_spacing_us = 0;
+    /// The obstacle picture's memory (control::ObstaclePicture::set_memory_hold), seconds; < 0:
+    /// the default, `default_memory_hold_s` with several sensors, none with one (the paper's).
+    double memory_hold_s = -1.0;
+    /// control::DirectionSettings::side_stop_m; < 0: its default.
+    double side_stop_m = -1.0;
+    /// The memory's hold with several sensors.
+    static constexpr double default_memory_hold_s = 1.5;
+
+    /// The memory's hold this setup flies with.
+    [[nodiscard]] double memory_hold() const {
+        if (memory_hold_s >= 0.0) { return memory_hold_s; }
+        return mounts.size() > 1 ? default_memory_hold_s : 0.0;
+    }
 
     /// Number of sensors of kind `k`.
     [[nodiscard]] std::size_t count(SensorKind k) const {
@@ -471,11 +484,24 @@ template <class Pipeline>
                             static_cast<float>(period_s + 0.04)};
     }
     control::ObstaclePicture<max_picture_sources> picture;
-    if (picture.configure(sources, n_src) != control::PictureStatus::ok) {
+    if (picture.configure(sources, n_src) != control::PictureStatus::ok ||
+        picture.set_memory_hold(static_cast<float>(setup.memory_hold())) !=
+            control::PictureStatus::ok) {
         res.cause = "invalid sensor setup";
         return out;
     }
+    // the state estimate the memory is kept in: the velocity the loop believes it flies
+    // (the Flow deck's, without the drift it cannot see) and the gyro's yaw
+    Eigen::Vector2d odometry = start.head<2>();
     control::DirectionController controller(mix_seed(opt.seed, 15));
+    if (setup.side_stop_m >= 0.0) {
+        control::DirectionSettings ds;
+        ds.side_stop_m = static_cast<float>(setup.side_stop_m);
+        if (controller.configure(ds) != ConfigStatus::ok) {
+            res.cause = "invalid controller settings";
+            return out;
+        }
+    }
     std::vector<TofModel> tofs(n_tof, TofModel(opt.tof));
     std::vector<Rng> tof_rngs;
     for (std::size_t k = 0; k < n_tof; ++k) {
@@ -499,6 +525,8 @@ template <class Pipeline>
         rec.hover = hover;
         control::Setpoint sp{};
         float step_dt = static_cast<float>(period_s);
+        picture.set_pose(static_cast<float>(odometry.x()), static_cast<float>(odometry.y()),
+                         static_cast<float>(s.yaw * 180.0 / std::numbers::pi));
         if (n_us > 0) {
             deck.scene = hover && opt.hover_view == HoverView::free_space ? &free_space : &scene;
             const hal::ArrayStep<max_ultrasound_sensors> st = array.step();
@@ -606,6 +634,7 @@ template <class Pipeline>
         for (int k = 0; k < substeps; ++k) {
             drone.advance(active, dt);
             const DroneState& now = drone.state();
+            odometry += now.tracked * dt;
             if (now.energy_j >= budget_j) {
                 res.cause = "battery";
                 ended = true;
