@@ -187,7 +187,7 @@ TEST(DirectionController, ASideObstacleThatCloseCountsAsAheadAndTurnsAway) {
             ThreeWay far(seed);
             OaController paper(seed);
             for (int k = 0; k < 40; ++k) {
-                const Setpoint a = far.step(open, RangeMeasurement::obstacle_at(0.36F), open);
+                const Setpoint a = far.step(open, RangeMeasurement::obstacle_at(0.46F), open);
                 EXPECT_TRUE(same_bits(a, paper(open, period_s)));
             }
         }

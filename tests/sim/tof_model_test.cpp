@@ -15,8 +15,10 @@ using batdeck::sim::SensorPose;
 using batdeck::sim::TofModel;
 
 // Fraction of `n` measurements with a target, and the mean distance of those.
-std::pair<double, double> tof(const Scene& scene, int n = 40) {
-    TofModel model;
+std::pair<double, double> tof(const Scene& scene, int n = 40, double ambient_range_m = 0.0) {
+    batdeck::sim::TofSettings settings;
+    settings.ambient_range_m = ambient_range_m;  // 0: dark, the datasheet's figures
+    TofModel model(settings);
     Rng rng(4);
     SensorPose pose;
     pose.position = {0.0, 0.0, 0.7};
@@ -46,6 +48,17 @@ TEST(TofModel, SeesAWhiteWallToAboutFourMetres) {
     auto [far_rate, far_d] = tof(with_material(4.5, "white", 0.88));
     EXPECT_EQ(far_rate, 0.0);
     (void)far_d;
+}
+
+TEST(TofModel, OfficeLightHalvesTheRange) {
+    EXPECT_DOUBLE_EQ(batdeck::sim::TofSettings{}.ambient_range_m, 2.0);  // what flights use
+    auto [near_rate, near_d] = tof(with_material(1.8, "white", 0.88), 40, 2.0);
+    EXPECT_GT(near_rate, 0.9);
+    EXPECT_NEAR(near_d, 1.8, 0.1);
+    EXPECT_EQ(tof(with_material(2.4, "white", 0.88), 40, 2.0).first, 0.0);
+    EXPECT_GT(tof(with_material(2.4, "white", 0.88)).first, 0.9);           // in the dark: seen
+    EXPECT_EQ(tof(with_material(0.8, "black", 0.05), 40, 2.0).first, 0.0);  // 5 %: < 0.5 m
+    EXPECT_GT(tof(with_material(0.35, "black", 0.05), 40, 2.0).first, 0.9);
 }
 
 TEST(TofModel, DarkSurfacesAreWeak) {

@@ -40,9 +40,10 @@ struct DirectionSettings {
     float side_from_deg = 15.0F;           ///< sides: sources at bearings in [from, to] ...
     float side_to_deg = 135.0F;            ///< ... (left) and [-to, -from] (right)
     float side_margin_m = 0.20F;           ///< a side must be freer by this to be preferred
-    /// A side obstacle closer than this is treated as ahead (0: off). The sides' sensors
-    /// measure from the deck's centre; the propellers reach 0.065 m.
-    float side_stop_m = 0.35F;
+    /// A side obstacle closer than this is treated as ahead (0: off): the paper's stop distance
+    /// (0.40 m) plus how far the propellers reach beyond a side sensor (0.065 - 0.02 m), so the
+    /// flank keeps the clearance the nose keeps.
+    float side_stop_m = 0.45F;
     /// The forward range a side obstacle closer than side_stop_m stands for: inside the turning
     /// band (stop < it <= turn), so the paper's rules slow down and turn, but never stop.
     float side_turn_range_m = 0.60F;

@@ -20,6 +20,13 @@
 /// behind it (the paper: the VL53L1 misses "the first part of the chair, where it does not
 /// cover much of the FoV"). No target: the controller treats it as free range, as for the
 /// ultrasound.
+///
+/// Ambient light: the datasheet's 4 m is the dark figure. In light the SPADs also count ambient
+/// photons, whose shot noise raises the detection limit: ST's ranging tables fall from 3.6 m
+/// (long mode, dark) to 0.73 m under strong ambient light, and a 33 Hz rate leaves less than
+/// the 33 ms timing budget of those tables. `ambient_range_m` is the white target's range in the
+/// lit office of the paper's flights (2 m, between the dark and the strong-light figures; 0:
+/// dark). Every target is seen (reflectance x coverage) / 4 as far as in the dark.
 
 #include <Eigen/Dense>
 
@@ -40,7 +47,9 @@ namespace batdeck::sim {
 struct TofSettings {
     /// Full field of view, degrees.
     double fov_deg = 27.0;
-    double max_range_m = 4.0;  ///< datasheet, long-distance mode, 88 % white target
+    double max_range_m = 4.0;  ///< datasheet, long-distance mode, 88 % white target, dark
+    /// The white target's range in the office's ambient light, metres (0: dark, max_range_m).
+    double ambient_range_m = 2.0;
     /// Reflectance of the datasheet's white target.
     double white_reflectance = 0.88;
     /// Closest distance it reports, metres.
@@ -81,7 +90,9 @@ public:
 
     /// One measurement from `pose` (its position and axis).
     TofReading measure(const Scene& scene, const SensorPose& pose, Rng& rng) {
-        const double limit = s_.white_reflectance / (s_.max_range_m * s_.max_range_m);
+        const double reach = s_.ambient_range_m > 0.0 ? std::min(s_.ambient_range_m, s_.max_range_m)
+                                                      : s_.max_range_m;
+        const double limit = s_.white_reflectance / (reach * reach);
         build_rays(rng);
         double wsum = 0.0;
         for (const double wi : weights_) { wsum += wi; }
