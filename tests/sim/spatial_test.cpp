@@ -58,6 +58,29 @@ TEST(SensorSetup, NamedConfigurationsAndLists) {
     EXPECT_FALSE(batdeck::sim::parse_sensor_setup("us-x4:all/-5", error));
 }
 
+TEST(SensorSetup, ThePicturesMemoryIsOnWithSeveralSensorsOnly) {
+    // one sensor: the paper's flight (no memory); several: the default hold; or as set
+    EXPECT_DOUBLE_EQ(setup("us-front").memory_hold(), 0.0);
+    EXPECT_DOUBLE_EQ(setup("tof-front").memory_hold(), 0.0);
+    EXPECT_DOUBLE_EQ(setup("us-x4").memory_hold(), SensorSetup::default_memory_hold_s);
+    EXPECT_DOUBLE_EQ(setup("us-front+multiranger").memory_hold(),
+                     SensorSetup::default_memory_hold_s);
+    SensorSetup x4 = setup("us-x4");
+    x4.memory_hold_s = 0.0;
+    EXPECT_DOUBLE_EQ(x4.memory_hold(), 0.0);
+    // a hold the picture refuses ends the flight with the reason
+    x4.memory_hold_s = 20.0;
+    FlightOptions o;
+    o.max_time_s = 1.0;
+    const batdeck::sim::SpatialResult r =
+        batdeck::sim::fly_setup(batdeck::sim::office_scene(), o, x4);
+    EXPECT_EQ(r.flight.cause, "invalid sensor setup");
+    x4.memory_hold_s = -1.0;
+    x4.side_stop_m = 200.0;  // the controller refuses it
+    EXPECT_EQ(batdeck::sim::fly_setup(batdeck::sim::office_scene(), o, x4).flight.cause,
+              "invalid controller settings");
+}
+
 TEST(Crosstalk, ASideSensorsPingReachesTheFrontSensorOffAWall) {
     // a wall 0.6 m to the left: the left sensor's ping comes back to the front sensor
     // through its -10 dB side lobe, far stronger than the front sensor's own echo of it

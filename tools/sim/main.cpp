@@ -210,6 +210,8 @@ struct ExploreOptions {
     double max_time_s = 1200.0;
     bool pictures = true;
     std::vector<std::string> sensors;  // --sensors: configurations (sensors.cpp)
+    double memory_hold_s = -1.0;       // --memory-hold
+    double side_stop_m = -1.0;         // --side-stop
 };
 
 using batdeck::sim::Detector;
@@ -448,9 +450,10 @@ std::string detector_comparison(const std::vector<FlightResult>& fx,
 
 int cmd_explore(const Common& c, const ExploreOptions& e) {
     if (!e.sensors.empty()) {
-        batdeck_sim::SensorsRun run{c.out,        c.scene_file, c.seed,     c.jobs,
-                                    c.fop_hz,     e.flights,    e.detector, e.hover,
-                                    e.hover_view, e.max_time_s, e.pictures, e.sensors};
+        batdeck_sim::SensorsRun run{c.out,           c.scene_file, c.seed,     c.jobs,
+                                    c.fop_hz,        e.flights,    e.detector, e.hover,
+                                    e.hover_view,    e.max_time_s, e.pictures, e.sensors,
+                                    e.memory_hold_s, e.side_stop_m};
         const int rc = batdeck_sim::explore_sensors(run);
         if (rc == 0) { write_report(c.out); }
         return rc;
@@ -1049,6 +1052,18 @@ int main(int argc, char** argv) {
                      "us@0,tof@90; a suffix :groups (default), :rr, :pc or :all picks the "
                      "firing schedule (replaces --sensor)")
         ->expected(1, -1);
+    explore
+        ->add_option("--memory-hold", e.memory_hold_s,
+                     "with --sensors: how long the obstacle picture remembers an obstacle, s "
+                     "(-1: 1.5 with several sensors, 0 with one; 0: no memory)")
+        ->check(CLI::Range(-1.0, 10.0))
+        ->capture_default_str();
+    explore
+        ->add_option("--side-stop", e.side_stop_m,
+                     "with --sensors: a side obstacle closer than this, m, counts as ahead (-1: "
+                     "the controller's 0.45; 0: off)")
+        ->check(CLI::Range(-1.0, 5.0))
+        ->capture_default_str();
     explore->add_option("--sensor", e.sensor, "us, tof or both")
         ->check(CLI::IsMember({"us", "tof", "both"}))
         ->capture_default_str();

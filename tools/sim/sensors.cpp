@@ -158,6 +158,8 @@ int explore_sensors(const SensorsRun& run) {
             return 2;
         }
         setups.push_back(*s);
+        setups.back().memory_hold_s = run.memory_hold_s;
+        setups.back().side_stop_m = run.side_stop_m;
     }
     const batdeck::sim::Scene scene = run.scene_file.empty()
                                           ? batdeck::sim::office_scene()

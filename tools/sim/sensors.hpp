@@ -21,6 +21,8 @@ struct SensorsRun {
     double max_time_s = 1200.0;
     bool pictures = true;
     std::vector<std::string> sensors;  ///< configurations (SensorSetup specs)
+    double memory_hold_s = -1.0;       ///< SensorSetup::memory_hold_s (< 0: its default)
+    double side_stop_m = -1.0;         ///< SensorSetup::side_stop_m (< 0: the controller's)
 };
 
 /// Flies every configuration over the same seeds; writes results.csv (with the

@@ -245,7 +245,7 @@ public:
                 half_width_deg >= 180.0F ? -2.0F : std::cos(half_width_deg * deg_to_rad);
             for (std::size_t i = 0; i < count_; ++i) {
                 for (const MemoryPoint& q : memory_[i]) {
-                    if (!q.used || held_s(q, now_us) > hold_s_) { continue; }
+                    if (q.distance_m < 0.0F || held_s(q, now_us) > hold_s_) { continue; }
                     const float dx = q.x_m - x_m_;
                     const float dy = q.y_m - y_m_;
                     const float bx = cos_yaw_ * dx + sin_yaw_ * dy;  // body frame
@@ -286,37 +286,44 @@ public:
 private:
     static constexpr float deg_to_rad = 0.0174532925F;
 
-    // An obstacle seen at `distance_m` on the axis of a source, in the odometry frame.
+    // An obstacle seen at `distance_m` on the axis of a source, in the odometry frame; the low
+    // 32 bits of its timestamp (ages are taken modulo 2^32 us, 71 min: a reading from the future
+    // looks ancient and is not used). Unused: distance_m < 0.
     struct MemoryPoint {
         float x_m = 0.0F;
         float y_m = 0.0F;
-        float distance_m = 0.0F;  // as measured (to keep an interval's closest)
-        std::uint64_t timestamp_us = 0;
-        bool used = false;
+        float distance_m = -1.0F;  // as measured (to keep an interval's closest)
+        std::uint32_t timestamp_us = 0;
     };
 
+    [[nodiscard]] static constexpr std::uint32_t held_us(const MemoryPoint& q,
+                                                         std::uint64_t now_us) noexcept {
+        return static_cast<std::uint32_t>(static_cast<std::uint32_t>(now_us) - q.timestamp_us);
+    }
     [[nodiscard]] static constexpr float held_s(const MemoryPoint& q,
                                                 std::uint64_t now_us) noexcept {
-        const std::uint64_t d = now_us > q.timestamp_us ? now_us - q.timestamp_us : 0U;
-        return static_cast<float>(static_cast<std::uint32_t>(d < 0xFFFFFFFFU ? d : 0xFFFFFFFFU)) *
-               1.0e-6F;
+        return static_cast<float>(held_us(q, now_us)) * 1.0e-6F;
     }
 
     // The newest point of source i holds the closest obstacle of its interval (hold / points);
-    // a later reading starts a new interval, replacing the oldest point.
+    // a later reading starts a new interval, replacing the oldest (or an unused) point.
     constexpr void remember(std::size_t i, float distance_m, std::uint64_t t_us) noexcept {
         MemoryPoint* newest = nullptr;
-        MemoryPoint* oldest = &memory_[i][0];
+        MemoryPoint* oldest = nullptr;
         for (MemoryPoint& q : memory_[i]) {
-            if (q.used && (newest == nullptr || q.timestamp_us > newest->timestamp_us)) {
-                newest = &q;
+            if (q.distance_m < 0.0F) {
+                if (oldest == nullptr || oldest->distance_m >= 0.0F) { oldest = &q; }
+                continue;
             }
-            if (!q.used || (oldest->used && q.timestamp_us < oldest->timestamp_us)) { oldest = &q; }
+            if (newest == nullptr || held_us(q, t_us) < held_us(*newest, t_us)) { newest = &q; }
+            if (oldest == nullptr ||
+                (oldest->distance_m >= 0.0F && held_us(q, t_us) > held_us(*oldest, t_us))) {
+                oldest = &q;
+            }
         }
         const float interval_s = hold_s_ / static_cast<float>(memory_points);
         MemoryPoint* slot = oldest;
-        if (newest != nullptr && t_us >= newest->timestamp_us &&
-            held_s(*newest, t_us) < interval_s) {
+        if (newest != nullptr && held_s(*newest, t_us) < interval_s) {
             if (distance_m >= newest->distance_m) { return; }  // keep the interval's closest
             slot = newest;
         }
@@ -325,7 +332,8 @@ private:
         const float sa = std::sin(a);
         const float wx = cos_yaw_ * ca - sin_yaw_ * sa;  // the axis in the odometry frame
         const float wy = sin_yaw_ * ca + cos_yaw_ * sa;
-        *slot = MemoryPoint{x_m_ + distance_m * wx, y_m_ + distance_m * wy, distance_m, t_us, true};
+        *slot = MemoryPoint{x_m_ + distance_m * wx, y_m_ + distance_m * wy, distance_m,
+                            static_cast<std::uint32_t>(t_us)};
     }
 
     RangeSource sources_[N]{};
