@@ -22,11 +22,11 @@
 /// ultrasound.
 ///
 /// Ambient light: the datasheet's 4 m is the dark figure. In light the SPADs also count ambient
-/// photons, whose shot noise raises the detection limit: ST's ranging tables fall from 3.6 m
-/// (long mode, dark) to 0.73 m under strong ambient light, and a 33 Hz rate leaves less than
-/// the 33 ms timing budget of those tables. `ambient_range_m` is the white target's range in the
-/// lit office of the paper's flights (2 m, between the dark and the strong-light figures; 0:
-/// dark). Every target is seen (reflectance x coverage) / 4 as far as in the dark.
+/// photons, whose shot noise raises the detection limit: ST's long-mode maximum distances fall
+/// from 3.6 m (dark) to 0.73 m under strong ambient light, for a longer timing budget than the
+/// < 30 ms a 33 Hz rate leaves. `ambient_range_m` is the white target's range in the lit office
+/// of the paper's flights (2 m, between the dark and the strong-light figures; 0: dark): the
+/// detection limit is 4x the dark one, so every target is seen half as far as in the dark.
 
 #include <Eigen/Dense>
 
