@@ -438,6 +438,25 @@ void bind_adaptive(py::module_& m, const char* name, const char* doc) {
             "Changes the given settings (the pipeline's, then the detector's, as two configure "
             "calls in C++); refused ones raise ValueError.")
         .def_property_readonly(
+            "calibrated", [](const Pipeline<Ada>& p) { return p.get().calibrated(); },
+            "True from frame calibration_frames on: the adaptive rule is in use (the reference "
+            "rule before).")
+        .def_property_readonly(
+            "valid_frames", [](const Pipeline<Ada>& p) { return p.get().valid_frames(); },
+            "Valid frames seen since the last reset (saturates at 65535).")
+        .def_property_readonly(
+            "amplitude_frames", [](const Pipeline<Ada>& p) { return p.get().amplitude_frames(); },
+            "Of those, on-sensor amplitude frames.")
+        .def_property_readonly(
+            "noise_level", [](const Pipeline<Ada>& p) { return p.get().noise_level(); },
+            "The noise level L (LSB): the robust typical band maximum beyond the ringdown window.")
+        .def_property_readonly(
+            "noise_spread", [](const Pipeline<Ada>& p) { return p.get().noise_spread(); },
+            "The noise spread S (LSB); every threshold term is a number of spreads above a level.")
+        .def_property_readonly(
+            "level_threshold", [](const Pipeline<Ada>& p) { return p.get().level_threshold(); },
+            "The level term of the threshold (LSB): max(min_threshold, L + level_spreads x S).")
+        .def_property_readonly(
             "ringdown_calibrated",
             [](const Pipeline<Ada>& p) { return p.get().ringdown_calibrated(); },
             "The ringdown template has learned from its calibration frames.")

@@ -121,6 +121,22 @@ def test_the_adaptive_detector_calibrates_on_the_recording(recording):
     assert np.all(out.threshold[out.status == 0] >= 1500.0)
 
 
+def test_the_adaptive_detector_reports_its_calibration_and_noise_statistics(recording):
+    p = batdeck.AdaptivePipeline()
+    assert not p.calibrated and p.valid_frames == 0 and p.noise_level == 0.0
+    for k in range(9):
+        p.process(recording.frames[k])
+    assert not p.calibrated and p.valid_frames == 9  # the reference rule until frame 10
+    p.process(recording.frames[9])
+    assert p.calibrated and p.valid_frames == 10 and p.amplitude_frames == 0
+    assert p.noise_level > 0.0 and p.noise_spread > 0.0
+    # the level term: max(min_threshold, L + level_spreads x S), within the Mag16 half-LSB steps
+    expected = max(1500.0, p.noise_level + 0.9 * p.noise_spread)
+    assert abs(p.level_threshold - expected) <= 1.0
+    p.reset()
+    assert not p.calibrated and p.valid_frames == 0
+
+
 def test_filtered_values_is_a_read_only_view():
     p = batdeck.ReferencePipeline()
     frame = np.zeros((340, 2), np.int16)
