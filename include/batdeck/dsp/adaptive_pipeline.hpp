@@ -1,27 +1,18 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// \file
-/// Self-calibrating detection (paper: "Future work": self-calibration that compensates ringdown
-/// and motor noise) that needs no free-space start: it calibrates on whatever the sensor sees
-/// from its first frame, an obstacle included, on I/Q frames or on on-sensor amplitudes
-/// (CH_OUTPUT_AMP), and is in use from frame `calibration_frames` (10) on; until then it gives
-/// the reference rule's result on the same filtered values.
+/// Self-calibrating detection (paper, "Future work") without a free-space start: it calibrates on
+/// whatever the sensor sees from its first frame, I/Q or on-sensor amplitudes, and uses its rule
+/// from frame `calibration_frames` (10) on (the reference rule before). Per frame: magnitude
+/// (|iq - template| in the first W samples once learned), slow-time EMA, band maxima, then the
+/// first sample above T(i) = max(min_threshold, L + k_L S, band peak + k_P S, CFAR mean + k_C S)
+/// whose 8-sample mean and y[i + 4] lie above T(i) too; L, S: dsp/noise_level.hpp. Why it never
+/// learns an echo as noise, and the rates: docs/detectors.md. Rejected frames touch no state.
 ///
-/// Per measurement: the magnitude (sqrtf |iq|, or |iq - template| in the first W samples once
-/// the ringdown template is learned; amplitudes as they come), the slow-time EMA (K_s), every
-/// 8-sample band's maximum, then the first sample i above
-///     T(i) = max(min_threshold, L + k_L S, band peak + k_P S, CFAR mean + k_C S)
-/// whose 8-sample mean and y[i + 4] lie above T(i) too (fast-time confirmation: the echo is
-/// 9-13 samples wide, a noise hump 3-5), L and S the robust noise level and spread
-/// (dsp/noise_level.hpp). Why none of this learns an echo as noise, and the measured rates:
-/// docs/detectors.md. Rejected frames touch no state; a frame whose level lies below L / 2
-/// learns nothing: neither can lower a threshold.
-///
-/// Cost: `process()` runs the packed kernels (dsp/kernels/packed_adaptive.hpp, packed_bands.hpp)
-/// when the frame is 4-byte aligned (declare it alignas(4)) and the shape is the reference one
-/// (K_s odd or a power of two, N a multiple of 4, W a multiple of 8); `process_portable()` is the
-/// specification: the portable loops, the same bits. State: N x 2 B (EMA) + W x 4 B (template)
-/// + 6 B per band + the levels and settings.
+/// `process()` runs the kernels that dsp/kernels/adaptive.hpp picks when the frame is 4-byte
+/// aligned (alignas(4)) and the shape is the reference one (K_s odd or a power of two, N a
+/// multiple of 4, W of 8); `process_portable()` is the specification, the same bits.
+/// State: N x 2 B (EMA) + W x 4 B (template) + 6 B per band + levels and settings.
 
 #include <array>
 #include <bit>
