@@ -138,6 +138,10 @@ if(BATDECK_TEST_HEADERS AND BATDECK_FIRMWARE_HEADERS)
     add_test(NAME headers.firmware_safe
         COMMAND "${CMAKE_COMMAND}" "-DINCLUDE_DIR=${BATDECK_INCLUDE_DIR}" -P "${checker}")
     set_tests_properties(headers.firmware_safe PROPERTIES LABELS headers TIMEOUT 300)
+    add_test(NAME headers.kernel_layer
+        COMMAND "${CMAKE_COMMAND}" "-DINCLUDE_DIR=${BATDECK_INCLUDE_DIR}"
+                -P "${PROJECT_SOURCE_DIR}/cmake/check_kernel_layer.cmake")
+    set_tests_properties(headers.kernel_layer PROPERTIES LABELS headers TIMEOUT 120)
 
     # Self-test of the scanner on generated headers: each bad one must be flagged; the good one
     # (forbidden words only in comments, strings and host/sim headers) must pass.

@@ -39,7 +39,6 @@
 #include "batdeck/dsp/pipeline_shape.hpp"
 #include "batdeck/dsp/ringdown.hpp"
 #include "batdeck/dsp/ringdown_template.hpp"
-#include "batdeck/profile/cortex_m4.hpp"
 
 namespace batdeck {
 
@@ -438,7 +437,7 @@ private:
             std::uint32_t w = maxima[k];
             const std::size_t b0 = 2 * k < from ? from : 2 * k;  // an odd first band
             if (b0 != 2 * k) { w &= 0xFFFF0000U; }
-            if (m4::uqsub16(w, both) == 0U) { continue; }
+            if (packed::uqsub16(w, both) == 0U) { continue; }
             for (std::size_t b = b0; b < 2 * k + 2 && b < Tracker::bands; ++b) {
                 const std::uint32_t m = (w >> (16U * (b % 2))) & 0xFFFFU;
                 if (const std::size_t i = band(b, m); i != no_crossing) { return i; }

@@ -13,7 +13,7 @@
 #include <cstdint>
 
 #include "batdeck/core/fixed.hpp"
-#include "batdeck/profile/cortex_m4.hpp"
+#include "batdeck/dsp/kernels/packed.hpp"
 
 namespace batdeck {
 
@@ -47,10 +47,10 @@ public:
         std::uint32_t distance = 0;
         for (std::size_t k = first_pair; k < end_pair; ++k) {
             // min(v, clip) per half: v - max(v - clip, 0), no borrow between the halves.
-            const std::uint32_t c = maxima[k] - m4::uqsub16(maxima[k], cc);
+            const std::uint32_t c = maxima[k] - packed::uqsub16(maxima[k], cc);
             clipped += halves_sum(c);
             // |v - m| per half: one of the two saturated differences is zero.
-            distance += halves_sum(m4::uqsub16(c, mm) | m4::uqsub16(mm, c));
+            distance += halves_sum(packed::uqsub16(c, mm) | packed::uqsub16(mm, c));
         }
         clipped += edges(maxima, [&](std::uint32_t v) noexcept { return v < clip ? v : clip; });
         distance += edges(maxima, [&](std::uint32_t v) noexcept {

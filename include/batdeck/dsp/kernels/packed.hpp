@@ -19,6 +19,10 @@
 
 namespace batdeck::packed {
 
+/// Per halfword max(a - b, 0) (the M4's UQSUB16, its exact C++ model elsewhere): the packed
+/// comparison the algorithm headers use, named here so that none of them names the M4.
+using m4::uqsub16;
+
 template <std::size_t Ks>
 inline constexpr bool supports_ks = Ks >= 1 && Ks <= 1024 &&
                                     ((Ks % 2) == 1 ||
