@@ -10,7 +10,9 @@
 #   scripts/results.sh host sim   any of: m4, host, sim (simulator speed), python (the Python
 #                                 module against the same loop in C++), explore (the paper's
 #                                 Table I: 100 flights x 2 sensors x 2 detectors x 3 seeds;
-#                                 about 9 min of CPU time)
+#                                 about 100 min on one core), detectors (the detectors' rates,
+#                                 seeded: into this page and the README's summary; ctest
+#                                 results.detectors_current checks that both are current)
 #
 # BATDECK_JOBS (default 2) sets the build's and explore's threads.
 #
@@ -177,6 +179,10 @@ EOF
             } >"$body"
             write_section python "$body"
             ;;
+        detectors)
+            bench_build batdeck_tests
+            "$PY" scripts/results_detectors.py --tests build/dev/tests/batdeck_tests
+            ;;
         explore)
             bench_build batdeck-sim
             body="$OUT/explore.md"
@@ -211,7 +217,7 @@ EOF
             write_section explore "$body"
             ;;
         *)
-            echo "results.sh: unknown section '$section' (m4, host, sim, explore)" >&2
+            echo "results.sh: unknown section '$section' (m4, host, sim, python, explore, detectors)" >&2
             exit 2
             ;;
     esac

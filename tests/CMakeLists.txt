@@ -66,6 +66,14 @@ if(BATDECK_TEST_SOURCES)
     gtest_discover_tests(batdeck_tests
         DISCOVERY_TIMEOUT 60
         PROPERTIES LABELS unit TIMEOUT 900)
+    # docs/results.md and the README hold the detectors' seeded rates as these tests print
+    # them (scripts/results.sh detectors writes them); the dev build checks they are current
+    if(Python3_EXECUTABLE AND NOT BATDECK_SANITIZE)
+        add_test(NAME results.detectors_current
+            COMMAND "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/scripts/results_detectors.py"
+                    --tests $<TARGET_FILE:batdeck_tests> --root "${PROJECT_SOURCE_DIR}" --check)
+        set_tests_properties(results.detectors_current PROPERTIES LABELS docs TIMEOUT 300)
+    endif()
 else()
     message(STATUS "batdeck: no tests/**/*_test.cpp yet, batdeck_tests skipped")
 endif()

@@ -143,9 +143,10 @@ TEST_P(AdaptiveConditions, FewFalseAlarmsAndReliableDetectionOnEverySeed) {
         static_cast<double>(c.burst_prob) * 100.0, a.fa_mean * 100.0, a.fa_worst * 100.0,
         a.det_mean * 100.0, a.det_worst * 100.0, f.fa_mean * 100.0, f.fa_worst * 100.0,
         f.det_mean * 100.0, f.det_worst * 100.0);
-    // Measured floors of this revision (docs/detectors.md), not the targets.
-    EXPECT_LE(a.fa_worst, 0.20) << "floor " << c.floor_mean;
-    EXPECT_GE(a.det_worst, 0.70) << "floor " << c.floor_mean;
+    // This revision's worst seeds with a margin (docs/results.md#detectors), not the issue's
+    // targets: a change that makes the detector worse here fails.
+    EXPECT_LE(a.fa_worst, 0.10) << "floor " << c.floor_mean;
+    EXPECT_GE(a.det_worst, 0.80) << "floor " << c.floor_mean;
     // The fixed chain fails here: phantom obstacles in most target-free measurements.
     EXPECT_GT(f.fa_mean, 0.5) << "floor " << c.floor_mean;
 }

@@ -1,0 +1,179 @@
+#!/usr/bin/env python3
+"""Writes the detectors' measured rates into docs/results.md and the README's summary table.
+
+The rates come from the seeded tests that pin them (tests/pipeline/adaptive_real_test.cpp and
+tests/pipeline/adaptive_pipeline_test.cpp print every row), so they do not depend on the machine:
+with --check this script fails when either page holds other figures than the tests print, which
+ctest runs (results.detectors_current) so that the pages cannot go stale.
+
+    scripts/results_detectors.py --tests build/dev/tests/batdeck_tests [--check] [--root DIR]
+"""
+import argparse
+import re
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+FILTER = "*AdaptiveRealProfile*:*AdaptiveConditions*"
+NUM = r"\s*([0-9.]+)"
+# circular 2.0 m (3.3) 4.8 Hz adaptive K_s=3 on wall 100.0 % (worst  99.0, 95 %  99.8-100.0) |
+#   ahead  0.05 % (worst  1.00, 0.00-0.15) | behind  0.0 % | missed  0.0 % (worst  0.0) |
+#   no-echo det  0.0 %
+REAL = re.compile(
+    r"^(?P<rec>(circular|horizontal) [0-9.]+ m \((?P<ratio>[0-9.]+)\)) (?P<hz>[0-9.]+) Hz "
+    r"(?P<det>adaptive K_s=\d+|fixed)\s+on wall" + NUM + r" % \(worst" + NUM + r", 95 %" + NUM +
+    r"-" + NUM + r"\) \| ahead" + NUM + r" % \(worst" + NUM + r"," + NUM + r"-" + NUM +
+    r"\) \| behind" + NUM + r" % \| missed" + NUM + r" % \(worst" + NUM + r"\) \| no-echo det" +
+    NUM + r" %$")
+REAL_FIELDS = ("wall", "wall_worst", "wall_lo", "wall_hi", "ahead", "ahead_worst", "ahead_lo",
+               "ahead_hi", "behind", "missed", "missed_worst", "noecho")
+# floor 4000 AU, ringdown 50 samples, bursts 15 %: adaptive false alarms 1.42 % (worst 3.33),
+#   detection 96.2 % (worst 90.0); fixed 100.00 % (worst 100.00), 0.0 % (worst 0.0)
+IQ = re.compile(
+    r"^floor (?P<floor>\d+) AU, ringdown (?P<ring>\d+) samples, bursts (?P<bursts>\d+) %: "
+    r"adaptive false alarms" + NUM + r" % \(worst" + NUM + r"\), detection" + NUM + r" % \(worst" +
+    NUM + r"\); fixed" + NUM + r" % \(worst" + NUM + r"\)," + NUM + r" % \(worst" + NUM + r"\)$")
+IQ_FIELDS = ("fa", "fa_worst", "det", "det_worst", "fixed_fa", "fixed_fa_worst", "fixed_det",
+             "fixed_det_worst")
+LABEL = {"circular": "circular horn", "horizontal": "horizontal horn"}
+
+
+def run_tests(exe):
+    out = subprocess.run([exe, f"--gtest_filter={FILTER}"], capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit(f"results_detectors: {exe} failed (exit {out.returncode}):\n{out.stdout[-2000:]}")
+    real, iq = {}, []
+    for line in out.stdout.splitlines():
+        m = REAL.match(line.strip())
+        if m:
+            values = dict(zip(REAL_FIELDS, (float(v) for v in m.groups()[5:])))
+            real[(m["rec"], m["hz"], m["det"])] = values
+            continue
+        m = IQ.match(line.strip())
+        if m:
+            values = dict(zip(IQ_FIELDS, (float(v) for v in m.groups()[3:])))
+            values.update(floor=int(m["floor"]), ring=int(m["ring"]), bursts=int(m["bursts"]))
+            iq.append(values)
+    if not real or not iq:
+        sys.exit(f"results_detectors: no rate rows in the output of {exe} (its format changed?)")
+    return real, iq
+
+
+def pct(v):
+    """A rate as the README shows it: whole percent, one decimal just below 100 or below 1."""
+    if 99.0 <= v < 100.0 or 0.0 < v < 1.0:
+        return f"{v:.1f}".rstrip("0").rstrip(".")
+    return f"{v:.0f}"
+
+
+def tables(real, iq):
+    recordings = list(dict.fromkeys(k[0] for k in real))
+    rates = sorted({k[1] for k in real}, key=float)
+    detectors = list(dict.fromkeys(k[2] for k in real))
+    # the frame rates give the same figures (the profile's correlations are per frame): say so
+    # only when it holds, else show every rate
+    same = all(real[(r, rates[0], d)] == real[(r, hz, d)] for r in recordings for hz in rates
+               for d in detectors if (r, hz, d) in real)
+    shown = rates[:1] if same else rates
+    doc, readme = [], []
+    rate_words = " and ".join(f"{float(hz):g} Hz" for hz in rates)
+    doc.append(f"Measured at {rate_words}: "
+               + ("every frame rate gives the same figures (the profile's correlations are per "
+                  "frame, and the detector counts frames)." if same else "the figures differ "
+                  "by frame rate; each is shown."))
+    for d in detectors:
+        if d == "fixed":
+            continue
+        ks = d.split("=")[1]
+        name = "adaptive_static_pipeline" if ks == "8" else "adaptive_pipeline"
+        doc += ["", f"`{name}` (K_s = {ks}):", "",
+                "| recording (echo/floor) | frame rate | on wall: mean (worst; 95 %) | ahead: mean "
+                "(worst; 95 %) | missed: mean (worst) | behind | no-echo det. |",
+                "|---|---|---|---|---|---|---|"]
+        for r in recordings:
+            for hz in shown:
+                v = real[(r, hz, d)]
+                doc.append(
+                    f"| {r} | {'any' if same else f'{float(hz):g} Hz'} | {v['wall']:.1f} % ({v['wall_worst']:.1f}; "
+                    f"{v['wall_lo']:.1f}-{v['wall_hi']:.1f}) | {v['ahead']:.2f} % "
+                    f"({v['ahead_worst']:.2f}; {v['ahead_lo']:.2f}-{v['ahead_hi']:.2f}) | "
+                    f"{v['missed']:.1f} % ({v['missed_worst']:.1f}) | {v['behind']:.1f} % | "
+                    f"{v['noecho']:.1f} % |")
+    fixed = [real[(r, rates[0], "fixed")] for r in recordings if (r, rates[0], "fixed") in real]
+    doc += ["", "The fixed chain (`reference_pipeline`, threshold 6000) on the same frames: on the "
+            "wall in " + ", ".join(f"{v['wall']:.1f} %" for v in fixed) + " of the frames (in the "
+            "order above), ahead of it in " + ", ".join(f"{v['ahead']:.1f} %" for v in fixed) + "."]
+    iq_doc = ["I/Q, the simulator's noisy sensor (`tests/pipeline/adaptive_pipeline_test.cpp`: "
+            "floors 4-6k, ±25 % level variation along the frame, motor-noise bursts, 20-60-sample "
+            "ringdown), 20 seeds, an echo in view from frame 0 (no free-space start), then 300 "
+            "target-free frames and five echoes 6 dB above the local noise peaks:", "",
+            "| condition | adaptive false alarms: mean (worst) | adaptive detection: mean (worst) "
+            "| fixed false alarms: mean (worst) | fixed detection: mean (worst) |",
+            "|---|---|---|---|---|"]
+    for v in iq:
+        iq_doc.append(f"| {v['floor'] // 1000}k floor, {v['ring']}-sample ringdown, bursts "
+                   f"{v['bursts']} % | {v['fa']:.2f} % ({v['fa_worst']:.2f}) | {v['det']:.1f} % "
+                   f"({v['det_worst']:.1f}) | {v['fixed_fa']:.1f} % ({v['fixed_fa_worst']:.1f}) | "
+                   f"{v['fixed_det']:.1f} % ({v['fixed_det_worst']:.1f}) |")
+    # the README's summary: on the wall mean / worst seed, ahead in the worst seed
+    k3, k8 = "adaptive K_s=3", "adaptive K_s=8"
+    readme += ["| recording (echo/floor) | `adaptive_pipeline` (K_s 3) | "
+               "`adaptive_static_pipeline` (K_s 8) | fixed 6000 |", "|---|---|---|---|"]
+    for r in recordings:
+        cells = []
+        for d in (k3, k8):
+            v = real[(r, rates[0], d)]
+            cells.append(f"{pct(v['wall'])} / {pct(v['wall_worst'])} %, ahead "
+                         f"{pct(v['ahead_worst'])} %")
+        f = real[(r, rates[0], "fixed")]
+        cells.append(f"{pct(f['wall'])} %, ahead {pct(f['ahead'])} %")
+        kind, rest = r.split(" ", 1)
+        readme.append(f"| {LABEL[kind]} {rest} | " + " | ".join(cells) + " |")
+    return wrap(doc), wrap(iq_doc), "\n".join(readme)
+
+
+def wrap(lines):
+    """Joins the lines, wrapping the prose at 100 columns (tables stay one row a line)."""
+    out = []
+    for line in lines:
+        if line.startswith("|") or not line:
+            out.append(line)
+        else:
+            out += textwrap.wrap(line, 100, break_long_words=False, break_on_hyphens=False)
+    return "\n".join(out)
+
+
+def section(path, name, body, check):
+    begin = f"<!-- results: {name} begin (written by scripts/results.sh, do not edit) -->"
+    end = f"<!-- results: {name} end -->"
+    text = path.read_text(encoding="utf-8")
+    if begin not in text or end not in text:
+        sys.exit(f"results_detectors: {path} has no '{name}' markers")
+    head, rest = text.split(begin, 1)
+    old, tail = rest.split(end, 1)
+    if check:
+        if old.strip("\n") != body:
+            sys.exit(f"results_detectors: the '{name}' figures in {path} are stale; run "
+                     "scripts/results.sh detectors")
+        print(f"results_detectors: the '{name}' figures in {path} are current")
+        return
+    path.write_text(f"{head}{begin}\n{body}\n{end}{tail}", encoding="utf-8")
+    print(f"results.sh: wrote section '{name}' of {path}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--tests", required=True, help="the batdeck_tests executable")
+    ap.add_argument("--root", default=Path(__file__).resolve().parent.parent, type=Path)
+    ap.add_argument("--check", action="store_true", help="compare, do not write")
+    args = ap.parse_args()
+    real, iq = run_tests(args.tests)
+    doc, iq_doc, readme = tables(real, iq)
+    section(args.root / "docs" / "results.md", "detectors", doc, args.check)
+    section(args.root / "docs" / "results.md", "detectors-iq", iq_doc, args.check)
+    section(args.root / "README.md", "detectors", readme, args.check)
+
+
+if __name__ == "__main__":
+    main()
