@@ -46,20 +46,7 @@ machine() {
 
 # write_section NAME FILE: replaces the text between NAME's markers in the page with FILE
 write_section() {
-    "$PY" - "$PAGE" "$1" "$2" <<'EOF'
-import sys
-page, name, body_file = sys.argv[1:]
-begin = f"<!-- results: {name} begin (written by scripts/results.sh, do not edit) -->"
-end = f"<!-- results: {name} end -->"
-text = open(page, encoding="utf-8").read()
-if begin not in text or end not in text:
-    sys.exit(f"results.sh: {page} has no '{name}' markers")
-head, rest = text.split(begin, 1)
-_, tail = rest.split(end, 1)
-body = open(body_file, encoding="utf-8").read().strip("\n")
-open(page, "w", encoding="utf-8").write(f"{head}{begin}\n{body}\n{end}{tail}")
-EOF
-    echo "results.sh: wrote section '$1' of $PAGE"
+    "$PY" scripts/results_pages.py write "$PAGE" "$1" "$2"
 }
 
 bench_build() {

@@ -12,8 +12,9 @@ import argparse
 import re
 import subprocess
 import sys
-import textwrap
 from pathlib import Path
+
+from results_pages import section, wrap
 
 FILTER = "*AdaptiveRealProfile*:*AdaptiveConditions*"
 NUM = r"\s*([0-9.]+)"
@@ -131,35 +132,6 @@ def tables(real, iq):
         kind, rest = r.split(" ", 1)
         readme.append(f"| {LABEL[kind]} {rest} | " + " | ".join(cells) + " |")
     return wrap(doc), wrap(iq_doc), "\n".join(readme)
-
-
-def wrap(lines):
-    """Joins the lines, wrapping the prose at 100 columns (tables stay one row a line)."""
-    out = []
-    for line in lines:
-        if line.startswith("|") or not line:
-            out.append(line)
-        else:
-            out += textwrap.wrap(line, 100, break_long_words=False, break_on_hyphens=False)
-    return "\n".join(out)
-
-
-def section(path, name, body, check):
-    begin = f"<!-- results: {name} begin (written by scripts/results.sh, do not edit) -->"
-    end = f"<!-- results: {name} end -->"
-    text = path.read_text(encoding="utf-8")
-    if begin not in text or end not in text:
-        sys.exit(f"results_detectors: {path} has no '{name}' markers")
-    head, rest = text.split(begin, 1)
-    old, tail = rest.split(end, 1)
-    if check:
-        if old.strip("\n") != body:
-            sys.exit(f"results_detectors: the '{name}' figures in {path} are stale; run "
-                     "scripts/results.sh detectors")
-        print(f"results_detectors: the '{name}' figures in {path} are current")
-        return
-    path.write_text(f"{head}{begin}\n{body}\n{end}{tail}", encoding="utf-8")
-    print(f"results.sh: wrote section '{name}' of {path}")
 
 
 def main():

@@ -282,7 +282,6 @@ TEST(Crosstalk, TheComputedScheduleKeepsPhantomsUnderHalfAPercentOverTwentySeeds
     };
     const double computed_rate = rate(computed_sum.phantoms, computed_sum.measurements);
     const double all_rate = rate(all_sum.phantoms, all_sum.measurements);
-    const double all_trusted = rate(all_sum.trusted_phantoms, all_sum.measurements);
     double mean = 0.0;
     for (const double r : all_rates) { mean += r / static_cast<double>(all_rates.size()); }
     double var = 0.0;
@@ -290,12 +289,13 @@ TEST(Crosstalk, TheComputedScheduleKeepsPhantomsUnderHalfAPercentOverTwentySeeds
         var += (r - mean) * (r - mean) / static_cast<double>(all_rates.size() - 1);
     }
     const double half = 1.96 * std::sqrt(var / static_cast<double>(all_rates.size()));
-    std::printf("cross-talk phantoms over 20 seeds: computed %zu / %zu (worst seed %.4f), "
-                "all together %zu / %zu = %.4f (trusted %.4f; per seed mean %.4f, 95 %% "
-                "interval %.4f-%.4f, lowest %.4f)\n",
-                computed_sum.phantoms, computed_sum.measurements, worst_computed, all_sum.phantoms,
-                all_sum.measurements, all_rate, all_trusted, mean, mean - half, mean + half,
-                lowest_all);
+    // scripts/results_spatial.py reads this line into docs/results.md
+    std::printf("cross-talk phantoms over 20 seeds: computed %zu / %zu, trusted %zu (worst seed "
+                "%.4f); all together %zu / %zu, trusted %zu (per seed mean %.4f, 95 %% interval "
+                "%.4f-%.4f, lowest %.4f)\n",
+                computed_sum.phantoms, computed_sum.measurements, computed_sum.trusted_phantoms,
+                worst_computed, all_sum.phantoms, all_sum.measurements, all_sum.trusted_phantoms,
+                mean, mean - half, mean + half, lowest_all);
     EXPECT_LE(computed_rate, 0.005);
     EXPECT_LE(rate(computed_sum.trusted_phantoms, computed_sum.measurements), 0.005);
     // >= 10x: all together against the computed schedule's bound itself
