@@ -59,6 +59,6 @@ echo "report: $sim_out/report.md (pictures next to it; flight paths in $sim_out/
 # comparison table on stdout, the paths side by side in $sim_out/sensors/paths-sensors.png.
 sens_flights="${BATDECK_SIM_SENSOR_FLIGHTS:-4}"
 echo
-echo "== batdeck-sim explore --flights $sens_flights --max-time 120 --sensors us-front us-front+multiranger us-x4 us-x2+tof --out $sim_out/sensors"
-"$sim" explore --flights "$sens_flights" --max-time 120 --seed 1 --out "$sim_out/sensors" \
+echo "== batdeck-sim explore --flights $sens_flights --max-time 90 --sensors us-front us-front+multiranger us-x4 us-x2+tof --out $sim_out/sensors"
+"$sim" explore --flights "$sens_flights" --max-time 90 --seed 1 --out "$sim_out/sensors" \
     --sensors us-front us-front+multiranger us-x4 us-x2+tof

@@ -10,9 +10,12 @@
 #   scripts/results.sh host sim   any of: m4, host, sim (simulator speed), python (the Python
 #                                 module against the same loop in C++), explore (the paper's
 #                                 Table I: 100 flights x 2 sensors x 2 detectors x 3 seeds;
-#                                 about 100 min on one core), detectors (the detectors' rates,
-#                                 seeded: into this page and the README's summary; ctest
-#                                 results.detectors_current checks that both are current)
+#                                 about 13 min on one core), detectors (what the seeded tests
+#                                 print: the detectors' rates, here and in the README, the
+#                                 real-sensor profile, the cross-talk phantoms; ctest
+#                                 results.tests_current checks them), spatial (100 flights x 3
+#                                 seeds x 4 sensor configurations, the README's line, the
+#                                 paths; about 40 min on one core)
 #
 # BATDECK_JOBS (default 2) sets the build's and explore's threads.
 #
@@ -168,7 +171,25 @@ EOF
             ;;
         detectors)
             bench_build batdeck_tests
-            "$PY" scripts/results_detectors.py --tests build/dev/tests/batdeck_tests
+            "$PY" scripts/results_tests.py --tests build/dev/tests/batdeck_tests
+            ;;
+        spatial)
+            # 100 flights x 3 seeds x 4 configurations, the paths (the cross-talk phantoms are a
+            # seeded test's: section detectors)
+            bench_build batdeck-sim
+            dirs=()
+            for seed in 1 2 3; do
+                dirs+=("$OUT/spatial-$seed")
+                build/dev/tools/batdeck-sim explore --flights 100 --seed "$seed" --jobs "$JOBS" \
+                    --sensors us-front us-x4 us-front+multiranger us-x2+tof --no-pictures \
+                    --out "$OUT/spatial-$seed" >"$OUT/spatial-$seed.txt"
+            done
+            "$PY" scripts/results_spatial.py flights "${dirs[@]}" --stamp "$(machine); $(date -u +%Y-%m-%d)"
+            # the paths as scripts/demo.sh flies them; the picture is the README's
+            build/dev/tools/batdeck-sim explore --flights 4 --max-time 90 --seed 1 --out "$OUT/paths" \
+                --sensors us-front us-front+multiranger us-x4 us-x2+tof >"$OUT/paths.txt"
+            "$PY" scripts/results_spatial.py paths "$OUT/paths"
+            cp "$OUT/paths/paths-sensors.png" docs/spatial-paths.png
             ;;
         explore)
             bench_build batdeck-sim
@@ -204,7 +225,7 @@ EOF
             write_section explore "$body"
             ;;
         *)
-            echo "results.sh: unknown section '$section' (m4, host, sim, python, explore, detectors)" >&2
+            echo "results.sh: unknown section '$section' (m4, host, sim, python, explore, detectors, spatial)" >&2
             exit 2
             ;;
     esac

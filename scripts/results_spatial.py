@@ -1,20 +1,21 @@
 #!/usr/bin/env python3
 """Writes the spatial-perception figures (issue 13) into docs/results.md and the README.
 
-    results_spatial.py crosstalk --tests build/dev/tests/batdeck_tests [--check]
-        the cross-talk phantoms over 20 seeds, as tests/sim/spatial_test.cpp prints them
     results_spatial.py flights RUN_DIR... [--check]
         the 100 flights x 3 seeds table from `batdeck-sim explore --sensors` runs (one directory
         a seed, each with its results.csv), and the README's comparison line
     results_spatial.py paths RUN_DIR [--check]
         the four-flight paths table from the run that draws docs/spatial-paths.png
+    results_spatial.py current --sim BATDECK_SIM
+        checks the paths section against a fresh run (ctest results.spatial_current)
+
+(The cross-talk phantoms are a seeded test's figures: scripts/results_tests.py writes them.)
 
 Every figure is seeded: a run repeats exactly on any machine, so --check (which ctest runs for
-the cross-talk and paths sections) fails when a page holds other figures than the runs give.
+the paths section) fails when a page holds other figures than the runs give.
 """
 import argparse
 import csv
-import re
 import subprocess
 import sys
 from collections import Counter
@@ -28,39 +29,6 @@ README = ROOT / "README.md"
 CONFIGS = ("us-front", "us-x4", "us-front+multiranger", "us-x2+tof")
 BASELINE = "us-front"
 RESAMPLES = 3000
-
-CROSSTALK = re.compile(
-    r"cross-talk phantoms over 20 seeds: computed (\d+) / (\d+), trusted (\d+) \(worst seed "
-    r"([0-9.]+)\); all together (\d+) / (\d+), trusted (\d+) \(per seed mean ([0-9.]+), 95 % "
-    r"interval ([0-9.-]+)-([0-9.]+), lowest ([0-9.]+)\)")
-
-
-def crosstalk(args):
-    exe = args.tests
-    test = "Crosstalk.TheComputedScheduleKeepsPhantomsUnderHalfAPercentOverTwentySeeds"
-    out = subprocess.run([exe, f"--gtest_filter={test}"], capture_output=True, text=True)
-    m = CROSSTALK.search(out.stdout)
-    if out.returncode != 0 or not m:
-        sys.exit(f"results_spatial: {test} failed or printed no rates:\n{out.stdout[-2000:]}")
-    cp, cm, ct, cworst, ap, am, at = (float(v) for v in m.groups()[:7])
-    mean, lo, hi, lowest = (float(v) * 100 for v in m.groups()[7:])
-    # with no phantom among n measurements the rule of three bounds the rate at 3 / n (95 %)
-    bound = f"0 %; < {300 / cm:.2f} % at 95 %, rule of three" if cp == 0 else f"{cp / cm:.2%}"
-    ratio = (ap / am) / (3 / cm) if cp == 0 else (ap / am) / (cp / cm)
-    body = [
-        "| schedule | ultrasound measurements | cross-talk phantoms (pipeline) | trusted after the "
-        "gate | worst seed | per-seed mean, 95 % interval |",
-        "|---|---:|---:|---:|---:|---|",
-        f"| computed (`us-x4`: one sensor per slot) | {cm:,.0f} | {cp:,.0f} ({bound}) | {ct:,.0f} "
-        f"| {float(cworst) * 100:.2f} % | - |",
-        f"| all together (`us-x4:all`) | {am:,.0f} | {ap:,.0f} ({ap / am:.1%}) | {at:,.0f} "
-        f"({at / am:.1%}) | lowest {lowest:.1f} % | {mean:.1f} %, {lo:.1f}-{hi:.1f} % |",
-        "",
-        f"All together against the computed schedule: {ratio:,.0f}x"
-        + (" its 95 % upper bound" if cp == 0 else "") + " (the target: >= 10x).",
-    ]
-    section(RESULTS, "crosstalk", wrap(body), args.check)
-
 
 def read_runs(dirs):
     """{config: [(seed, flight, time_s, distance_m, crashed, cause)]} over every run."""
@@ -126,18 +94,20 @@ def flights(args):
         counts = ", ".join(f"{k} {v}" for k, v in causes.most_common())
         is_base = name == BASELINE
         body.append(
-            f"| {name} | {n} | {crashes} ({crashes / n:.1%}; {crash_ci[0]:.1f}-{crash_ci[1]:.1f} %) "
+            f"| {name} | {n} | {crashes} ({100 * crashes / n:.1f} %; {crash_ci[0]:.1f}-{crash_ci[1]:.1f} %) "
             f"| {speed:.3f} m/s | {value:,.0f} m ({d_ci[0]:,.0f}-{d_ci[1]:,.0f}) | "
             + ", ".join(f"{v:,.0f}" for v in per_seed) + " m | "
             + ("1 | " + ", ".join("1" for _ in seeds) if is_base else
                f"{ratio:.2f} ({r_ci[0]:.2f}-{r_ci[1]:.2f}) | " + ", ".join(f"{v:.2f}" for v in per_ratio))
             + f" | {counts or 'none'}; glass {glass} |")
         summary.append((name, value, ratio, crashes / n, glass, min(per_ratio)))
-    section(RESULTS, "spatial-flights", "\n".join(body), args.check)
+    if args.stamp:
+        body += ["", f"Run: {args.stamp}."]
+    section(RESULTS, "spatial-flights", wrap(body), args.check)
     parts = []
     for name, value, ratio, share, glass, worst in summary:
         extra = "" if name == BASELINE else f"{ratio:.2f}×, worst seed {worst:.2f}×, "
-        parts.append(f"`{name}` {value:,.0f} m ({extra}{share:.0%} of flights crash"
+        parts.append(f"`{name}` {value:,.0f} m ({extra}{100 * share:.0f} % of flights crash"
                      + (", none on glass" if glass == 0 and name != BASELINE else "") + ")")
     line = ("Several sensors in the simulated office (`batdeck-sim explore --sensors`, "
             f"{len(runs[BASELINE])} flights, [results](docs/results.md#spatial-perception)), "
@@ -164,19 +134,38 @@ def paths(args):
     section(RESULTS, "spatial-paths", "\n".join(body), args.check)
 
 
+PATHS_RUN = ["explore", "--flights", "4", "--max-time", "90", "--seed", "1", "--sensors", "us-front",
+             "us-front+multiranger", "us-x4", "us-x2+tof"]  # as scripts/demo.sh flies them
+
+
+def current(args):
+    """The check ctest runs: a fresh paths run against the page."""
+    import tempfile
+
+    args.check = True
+    with tempfile.TemporaryDirectory() as tmp:
+        run = subprocess.run([args.sim, *PATHS_RUN, "--no-pictures", "--out", tmp],
+                             capture_output=True, text=True)
+        if run.returncode != 0:
+            sys.exit(f"results_spatial: {args.sim} {' '.join(PATHS_RUN)} failed:\n{run.stderr}")
+        args.dir = tmp
+        paths(args)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     sub = ap.add_subparsers(dest="what", required=True)
-    p = sub.add_parser("crosstalk")
-    p.add_argument("--tests", required=True)
     p = sub.add_parser("flights")
     p.add_argument("dirs", nargs="+")
+    p.add_argument("--stamp", help="the run's machine and revision, printed under the table")
     p = sub.add_parser("paths")
     p.add_argument("dir")
+    p = sub.add_parser("current", help="check the paths section against a fresh run (ctest)")
+    p.add_argument("--sim", required=True, help="the batdeck-sim executable")
     for p in sub.choices.values():
         p.add_argument("--check", action="store_true", help="compare, do not write")
     args = ap.parse_args()
-    {"crosstalk": crosstalk, "flights": flights, "paths": paths}[args.what](args)
+    {"flights": flights, "paths": paths, "current": current}[args.what](args)
 
 
 if __name__ == "__main__":

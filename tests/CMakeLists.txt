@@ -66,13 +66,14 @@ if(BATDECK_TEST_SOURCES)
     gtest_discover_tests(batdeck_tests
         DISCOVERY_TIMEOUT 60
         PROPERTIES LABELS unit TIMEOUT 900)
-    # docs/results.md and the README hold the detectors' seeded rates as these tests print
-    # them (scripts/results.sh detectors writes them); the dev build checks they are current
+    # docs/results.md and the README hold the figures these seeded tests print (detector rates,
+    # real-sensor profile, cross-talk: scripts/results.sh detectors writes them); the dev build
+    # checks that they are current
     if(Python3_EXECUTABLE AND NOT BATDECK_SANITIZE)
-        add_test(NAME results.detectors_current
-            COMMAND "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/scripts/results_detectors.py"
+        add_test(NAME results.tests_current
+            COMMAND "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/scripts/results_tests.py"
                     --tests $<TARGET_FILE:batdeck_tests> --root "${PROJECT_SOURCE_DIR}" --check)
-        set_tests_properties(results.detectors_current PROPERTIES LABELS docs TIMEOUT 300)
+        set_tests_properties(results.tests_current PROPERTIES LABELS docs TIMEOUT 300)
     endif()
 else()
     message(STATUS "batdeck: no tests/**/*_test.cpp yet, batdeck_tests skipped")
@@ -319,6 +320,13 @@ cmake_language(EVAL CODE "cmake_language(DEFER DIRECTORY [[${PROJECT_SOURCE_DIR}
 if(TARGET batdeck_sim AND BATDECK_BUILD_TOOLS
    AND EXISTS "${PROJECT_SOURCE_DIR}/tools/sim/main.cpp")
     set(_sim_det_out "${CMAKE_CURRENT_BINARY_DIR}/sim-detector-out")
+    # docs/results.md's cross-talk and paths tables as the seeded runs give them
+    if(Python3_EXECUTABLE AND NOT BATDECK_SANITIZE)
+        add_test(NAME results.spatial_current
+            COMMAND "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/scripts/results_spatial.py"
+                    current --sim $<TARGET_FILE:batdeck-sim>)
+        set_tests_properties(results.spatial_current PROPERTIES LABELS docs TIMEOUT 300)
+    endif()
     set(_sim_det_expect "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
     add_test(NAME sim.explore_detector_both
         COMMAND ${CMAKE_COMMAND} -DCOMMAND=$<TARGET_FILE:batdeck-sim>

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <numeric>
 #include <span>
 #include <string>
@@ -55,6 +56,7 @@ struct Stats {
     double p10 = 0, p90 = 0, p99 = 0, spread = 0;
     double fast1 = 0, fast2 = 0, slow1 = 0, means_sd = 0;
     double echo_p10 = 0, echo_p50 = 0, echo_p90 = 0, echo_to_floor = 0, width = 0;
+    double ahead_peak = 0;  // median of the max ahead of the echo (30 .. lo - 8) after K_s = 3
 };
 
 Stats stats(const Frames& frames, std::size_t lo, std::size_t hi) {
@@ -129,6 +131,18 @@ Stats stats(const Frames& frames, std::size_t lo, std::size_t hi) {
     s.echo_p90 = pct(peaks, 0.9);
     s.echo_to_floor = s.echo_p50 / s.floor;
     s.width = median(widths);
+    // SPEC's "noise peak ahead of the echo after K_s = 3": the slow-time EMA y += (x - y) / 3
+    std::vector<double> ema(width, 0.0);
+    std::vector<double> ahead;
+    for (std::size_t n = 0; n < frames.size(); ++n) {
+        double m = 0.0;
+        for (std::size_t k = 0; k < width; ++k) {
+            ema[k] = n == 0 ? frames[n][k] : ema[k] + (frames[n][k] - ema[k]) / 3.0;
+            if (k >= 30 && k + 8 < lo) { m = std::max(m, ema[k]); }
+        }
+        if (n >= 3) { ahead.push_back(m); }  // the EMA settles
+    }
+    s.ahead_peak = median(ahead);
     return s;
 }
 
@@ -174,6 +188,15 @@ TEST(RealSensor, EveryPresetMatchesTheTableOverSeeds) {
             const std::size_t hi = truth[0].peak_index + 8;
             const Stats s = stats(frames, lo, hi);
             SCOPED_TRACE(std::string(row.name) + ", seed " + std::to_string(seed));
+            if (seed == 1) {  // scripts/results_tests.py reads these into docs/results.md
+                std::printf("profile %s: floor %.0f echo_p10 %.0f echo_p50 %.0f echo_p90 %.0f "
+                            "echo_to_floor %.2f width %.0f p10 %.2f p90 %.2f p99 %.2f spread %.2f "
+                            "fast1 %.2f fast2 %.2f slow1 %.2f means_sd %.0f blank_max %.0f "
+                            "tail_peak %.0f tail_index %.0f ahead_peak %.0f\n",
+                            row.name, s.floor, s.echo_p10, s.echo_p50, s.echo_p90, s.echo_to_floor,
+                            s.width, s.p10, s.p90, s.p99, s.spread, s.fast1, s.fast2, s.slow1,
+                            s.means_sd, s.blank_max, s.tail_peak, s.tail_index, s.ahead_peak);
+            }
             // table: blanking at most 800-950 LSB; ringdown tail 6.4-7.9k at sample 20-29
             EXPECT_GE(s.blank_max, 750.0);
             EXPECT_LE(s.blank_max, 950.0);

@@ -1,12 +1,16 @@
 #!/usr/bin/env python3
-"""Writes the detectors' measured rates into docs/results.md and the README's summary table.
+"""Writes the figures that batdeck's seeded tests print into docs/results.md and the README.
 
-The rates come from the seeded tests that pin them (tests/pipeline/adaptive_real_test.cpp and
-tests/pipeline/adaptive_pipeline_test.cpp print every row), so they do not depend on the machine:
-with --check this script fails when either page holds other figures than the tests print, which
-ctest runs (results.detectors_current) so that the pages cannot go stale.
+- the detectors' rates (tests/pipeline/adaptive_real_test.cpp, adaptive_pipeline_test.cpp):
+  results.md's tables and the README's summary;
+- the real-sensor profile's statistics against SPEC.md's table (tests/sim/real_sensor_test.cpp);
+- the cross-talk phantoms over 20 seeds (tests/sim/spatial_test.cpp).
 
-    scripts/results_detectors.py --tests build/dev/tests/batdeck_tests [--check] [--root DIR]
+The tests pin these figures and are seeded, so they do not depend on the machine: with --check
+this script fails when a page holds other figures than the tests print, which ctest runs
+(results.tests_current) so that the pages cannot go stale.
+
+    scripts/results_tests.py --tests build/dev/tests/batdeck_tests [--check] [--root DIR]
 """
 import argparse
 import re
@@ -16,7 +20,8 @@ from pathlib import Path
 
 from results_pages import section, wrap
 
-FILTER = "*AdaptiveRealProfile*:*AdaptiveConditions*"
+FILTER = ("*AdaptiveRealProfile*:*AdaptiveConditions*:RealSensor.EveryPresetMatchesTheTableOverSeeds:"
+          "Crosstalk.TheComputedScheduleKeepsPhantomsUnderHalfAPercentOverTwentySeeds")
 NUM = r"\s*([0-9.]+)"
 # circular 2.0 m (3.3) 4.8 Hz adaptive K_s=3 on wall 100.0 % (worst  99.0, 95 %  99.8-100.0) |
 #   ahead  0.05 % (worst  1.00, 0.00-0.15) | behind  0.0 % | missed  0.0 % (worst  0.0) |
@@ -38,14 +43,36 @@ IQ = re.compile(
 IQ_FIELDS = ("fa", "fa_worst", "det", "det_worst", "fixed_fa", "fixed_fa_worst", "fixed_det",
              "fixed_det_worst")
 LABEL = {"circular": "circular horn", "horizontal": "horizontal horn"}
+# profile circular 2.0 m: floor 4407 echo_p10 11650 ... ahead_peak 6321
+PROFILE = re.compile(r"^profile ((?:circular|horizontal) [0-9.]+ m): (.*)$")
+# SPEC.md "Real sensors": floor, raw echo p10 / p50 / p90, echo/floor, noise peak ahead (K_s 3)
+SPEC = {
+    "circular 2.0 m": (4456, 12100, 14800, 17000, 3.3, 6377),
+    "circular 2.5 m": (4508, 8800, 11300, 13900, 2.5, 6437),
+    "horizontal 2.0 m": (5670, 8200, 11600, 13900, 2.0, 8616),
+    "horizontal 2.5 m": (5081, 2600, 9700, 11500, 1.9, 7938),
+}
+CROSSTALK = re.compile(
+    r"cross-talk phantoms over 20 seeds: computed (\d+) / (\d+), trusted (\d+) \(worst seed "
+    r"([0-9.]+)\); all together (\d+) / (\d+), trusted (\d+) \(per seed mean ([0-9.]+), 95 % "
+    r"interval ([0-9.-]+)-([0-9.]+), lowest ([0-9.]+)\)")
 
 
 def run_tests(exe):
     out = subprocess.run([exe, f"--gtest_filter={FILTER}"], capture_output=True, text=True)
     if out.returncode != 0:
-        sys.exit(f"results_detectors: {exe} failed (exit {out.returncode}):\n{out.stdout[-2000:]}")
-    real, iq = {}, []
+        sys.exit(f"results_tests: {exe} failed (exit {out.returncode}):\n{out.stdout[-2000:]}")
+    real, iq, profile = {}, [], {}
+    m = CROSSTALK.search(out.stdout)
+    if not m:
+        sys.exit(f"results_tests: {exe} printed no cross-talk figures (its format changed?)")
+    crosstalk = [float(v) for v in m.groups()]
     for line in out.stdout.splitlines():
+        m = PROFILE.match(line.strip())
+        if m:
+            f = m[2].split()
+            profile[m[1]] = {f[i]: float(f[i + 1]) for i in range(0, len(f), 2)}
+            continue
         m = REAL.match(line.strip())
         if m:
             values = dict(zip(REAL_FIELDS, (float(v) for v in m.groups()[5:])))
@@ -56,9 +83,9 @@ def run_tests(exe):
             values = dict(zip(IQ_FIELDS, (float(v) for v in m.groups()[3:])))
             values.update(floor=int(m["floor"]), ring=int(m["ring"]), bursts=int(m["bursts"]))
             iq.append(values)
-    if not real or not iq:
-        sys.exit(f"results_detectors: no rate rows in the output of {exe} (its format changed?)")
-    return real, iq
+    if not real or not iq or len(profile) != len(SPEC):
+        sys.exit(f"results_tests: missing rows in the output of {exe} (its format changed?)")
+    return real, iq, profile, crosstalk
 
 
 def pct(v):
@@ -134,17 +161,68 @@ def tables(real, iq):
     return wrap(doc), wrap(iq_doc), "\n".join(readme)
 
 
+def profile_table(profile):
+    names = list(SPEC)
+    k = lambda v: f"{v / 1000:.1f}"  # noqa: E731 - thousands, one decimal
+
+    def row(label, cell):
+        return f"| {label} | " + " | ".join(cell(profile[n], SPEC[n]) for n in names) + " |"
+
+    body = ["| | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|",
+            row("floor median (table)", lambda p, t: f"{p['floor']:.0f} ({t[0]})"),
+            row("echo p10/p50/p90 (table)", lambda p, t:
+                f"{k(p['echo_p10'])}/{k(p['echo_p50'])}/{k(p['echo_p90'])}k "
+                f"({k(t[1])}/{k(t[2])}/{k(t[3])}k)"),
+            row("echo / floor (table)", lambda p, t: f"{p['echo_to_floor']:.2f} ({t[4]})"),
+            row("width at half height (table 9-13)", lambda p, t: f"{p['width']:.0f}"),
+            row("noise p10/p90/p99 × median (table 0.65/1.5/2.0)",
+                lambda p, t: f"{p['p10']:.2f}/{p['p90']:.2f}/{p['p99']:.2f}"),
+            row("spread × median (~0.35)", lambda p, t: f"{p['spread']:.2f}"),
+            row("fast lag-1 / lag-2 (0.8 / 0.5)", lambda p, t: f"{p['fast1']:.2f} / {p['fast2']:.2f}"),
+            row("slow lag-1 (0.01-0.09)", lambda p, t: f"{p['slow1']:.2f}"),
+            row("per-sample means spread (150-550)", lambda p, t: f"{p['means_sd']:.0f}"),
+            row("blanking max 0-13 (800-950)", lambda p, t: f"{p['blank_max']:.0f}"),
+            row("ringdown tail peak / sample (6.4-7.9k / 20-29)",
+                lambda p, t: f"{p['tail_peak']:.0f} / {p['tail_index']:.0f}"),
+            row("noise peak ahead of the echo after K_s = 3 (table)",
+                lambda p, t: f"{p['ahead_peak']:.0f} ({t[5]})")]
+    return "\n".join(body)
+
+
+def crosstalk_table(c):
+    cp, cm, ct, cworst, ap, am, at = c[:7]
+    mean, lo, hi, lowest = (v * 100 for v in c[7:])
+    # with no phantom among n measurements the rule of three bounds the rate at 3 / n (95 %)
+    bound = f"0 %; < {300 / cm:.2f} % at 95 %, rule of three" if cp == 0 else f"{100 * cp / cm:.2f} %"
+    ratio = (ap / am) / (3 / cm) if cp == 0 else (ap / am) / (cp / cm)
+    body = [
+        "| schedule | ultrasound measurements | cross-talk phantoms (pipeline) | trusted after the "
+        "gate | worst seed | per-seed mean, 95 % interval |",
+        "|---|---:|---:|---:|---:|---|",
+        f"| computed (`us-x4`: one sensor per slot) | {cm:,.0f} | {cp:,.0f} ({bound}) | {ct:,.0f} "
+        f"| {cworst * 100:.2f} % | - |",
+        f"| all together (`us-x4:all`) | {am:,.0f} | {ap:,.0f} ({100 * ap / am:.1f} %) | {at:,.0f} "
+        f"({100 * at / am:.1f} %) | lowest {lowest:.1f} % | {mean:.1f} %, {lo:.1f}-{hi:.1f} % |",
+        "",
+        f"All together against the computed schedule: {ratio:,.0f}x"
+        + (" its 95 % upper bound" if cp == 0 else "") + " (the target: >= 10x).",
+    ]
+    return wrap(body)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--tests", required=True, help="the batdeck_tests executable")
     ap.add_argument("--root", default=Path(__file__).resolve().parent.parent, type=Path)
     ap.add_argument("--check", action="store_true", help="compare, do not write")
     args = ap.parse_args()
-    real, iq = run_tests(args.tests)
+    real, iq, profile, crosstalk = run_tests(args.tests)
     doc, iq_doc, readme = tables(real, iq)
     section(args.root / "docs" / "results.md", "detectors", doc, args.check)
     section(args.root / "docs" / "results.md", "detectors-iq", iq_doc, args.check)
     section(args.root / "README.md", "detectors", readme, args.check)
+    section(args.root / "docs" / "results.md", "profile", profile_table(profile), args.check)
+    section(args.root / "docs" / "results.md", "crosstalk", crosstalk_table(crosstalk), args.check)
 
 
 if __name__ == "__main__":
