@@ -8,6 +8,7 @@
 
 #include <array>
 #include <batdeck/batdeck.hpp>
+#include <batdeck/dsp/kernels/adaptive.hpp>
 #include <batdeck/dsp/kernels/packed_adaptive.hpp>
 #include <batdeck/dsp/kernels/packed_bands.hpp>
 #include <batdeck/profile/cortex_m4.hpp>
@@ -140,9 +141,12 @@ void check_template_ema() {
                 want[k].i + batdeck::round_div<Kt>(std::int32_t{x[k].i} - want[k].i));
         }
         const std::size_t count = n - static_cast<std::size_t>(round % 4);  // tails of 1 .. 3 too
+        auto dispatched = t;  // this machine's kernel (SSE2 on x86-64) through the dispatch point
         k4::template_ema<Kt>(x.data(), t.data(), count);
+        batdeck::kernels::template_ema<Kt>(x.data(), dispatched.data(), count);
         for (std::size_t k = 0; k < count; ++k) {
             ASSERT_EQ(t[k], want[k]) << "K_t " << Kt << " sample " << k;
+            ASSERT_EQ(dispatched[k], want[k]) << "K_t " << Kt << " sample " << k << " (dispatched)";
         }
     }
 }
@@ -152,6 +156,46 @@ TEST(AdaptiveKernels, TemplateEmaIsRoundDivOnBothComponents) {
     check_template_ema<8>();
     check_template_ema<16>();
     check_template_ema<64>();
+}
+
+// The noise level's sums over packed band maxima, packed and dispatched (PSUBUSW on x86-64),
+// against their definition on every count from 0 (tails of 1 .. 3 words too).
+TEST(AdaptiveKernels, NoiseLevelSumsEqualTheirDefinition) {
+    const std::vector<std::uint32_t> w = test_words();
+    std::mt19937 rng(11);
+    for (std::size_t n = 0; n <= 40; ++n) {
+        for (int round = 0; round < 40; ++round) {
+            const std::size_t at = static_cast<std::size_t>(rng() % (w.size() - n));
+            const std::uint32_t* p = w.data() + at;
+            const std::uint32_t clip = round == 0 ? 0xFFFFU : (round == 1 ? 0U : rng() & 0xFFFFU);
+            const std::uint32_t m = round == 2 ? 0xFFFFU : rng() & 0xFFFFU;
+            std::uint32_t sum = 0;
+            std::uint32_t clipped = 0;
+            std::uint32_t distance = 0;
+            for (std::size_t k = 0; k < n; ++k) {
+                for (const std::uint32_t v : {ulo(p[k]), uhi(p[k])}) {
+                    sum += v;
+                    const std::uint32_t c = v < clip ? v : clip;
+                    clipped += c;
+                    distance += c > m ? c - m : m - c;
+                }
+            }
+            ASSERT_EQ(k4::halves_sum(p, n), sum) << n;
+            ASSERT_EQ(batdeck::kernels::halves_sum(p, n), sum) << n;
+            for (const bool dispatched : {false, true}) {
+                std::uint32_t c = 7;  // both add to what is there
+                std::uint32_t d = 9;
+                if (dispatched) {
+                    batdeck::kernels::clipped_distance(p, n, clip * 0x00010001U, m * 0x00010001U, c,
+                                                       d);
+                } else {
+                    k4::clipped_distance(p, n, clip * 0x00010001U, m * 0x00010001U, c, d);
+                }
+                ASSERT_EQ(c, clipped + 7) << n << (dispatched ? " dispatched" : "");
+                ASSERT_EQ(d, distance + 9) << n << (dispatched ? " dispatched" : "");
+            }
+        }
+    }
 }
 
 TEST(AdaptiveKernels, Sum16AtBothAlignments) {

@@ -13,7 +13,7 @@
 #include <cstdint>
 
 #include "batdeck/core/fixed.hpp"
-#include "batdeck/dsp/kernels/packed.hpp"
+#include "batdeck/dsp/kernels/adaptive.hpp"
 
 namespace batdeck {
 
@@ -34,24 +34,19 @@ public:
     /// Bands the statistics are taken over.
     static constexpr std::uint32_t bands = static_cast<std::uint32_t>(To - From);
 
-    /// This frame's statistics (no state changes). Two bands per step on packed halfwords.
+    /// This frame's statistics (no state changes), on the packed band maxima
+    /// (`kernels::halves_sum`, `kernels::clipped_distance`).
     [[nodiscard]] static NoiseLevelSample measure(const std::uint32_t* maxima) noexcept {
+        constexpr std::size_t pairs = end_pair - first_pair;
         std::uint32_t sum = edges(maxima, [](std::uint32_t v) noexcept { return v; });
-        for (std::size_t k = first_pair; k < end_pair; ++k) { sum += halves_sum(maxima[k]); }
+        sum += kernels::halves_sum(maxima + first_pair, pairs);
         const std::uint32_t m = (sum + bands / 2U) / bands;
         const std::uint32_t clip = m + (m >> 2U);
         const std::uint32_t clip16 = clip < 0xFFFFU ? clip : 0xFFFFU;
-        const std::uint32_t mm = m * 0x00010001U;
-        const std::uint32_t cc = clip16 * 0x00010001U;
         std::uint32_t clipped = 0;
         std::uint32_t distance = 0;
-        for (std::size_t k = first_pair; k < end_pair; ++k) {
-            // min(v, clip) per half: v - max(v - clip, 0), no borrow between the halves.
-            const std::uint32_t c = maxima[k] - packed::uqsub16(maxima[k], cc);
-            clipped += halves_sum(c);
-            // |v - m| per half: one of the two saturated differences is zero.
-            distance += halves_sum(packed::uqsub16(c, mm) | packed::uqsub16(mm, c));
-        }
+        kernels::clipped_distance(maxima + first_pair, pairs, clip16 * 0x00010001U, m * 0x00010001U,
+                                  clipped, distance);
         clipped += edges(maxima, [&](std::uint32_t v) noexcept { return v < clip ? v : clip; });
         distance += edges(maxima, [&](std::uint32_t v) noexcept {
             v = v < clip ? v : clip;
@@ -79,9 +74,6 @@ private:
     static constexpr std::size_t first_pair = (From + 1) / 2;  // the first whole pair
     static constexpr std::size_t end_pair = To / 2;            // one past the last whole pair
 
-    [[nodiscard]] static constexpr std::uint32_t halves_sum(std::uint32_t w) noexcept {
-        return (w & 0xFFFFU) + (w >> 16U);
-    }
     // f over the bands of [From, To) outside the whole pairs (an odd first band, an odd end).
     template <class F>
     [[nodiscard]] static constexpr std::uint32_t edges(const std::uint32_t* maxima, F f) noexcept {

@@ -21,6 +21,7 @@
 
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/core/iq_sample.hpp"
+#include "batdeck/dsp/kernels/adaptive.hpp"
 #include "batdeck/dsp/kernels/packed_adaptive.hpp"
 #include "batdeck/profile/arch.hpp"
 
@@ -70,8 +71,8 @@ public:
             if constexpr (packed::supports_template_kt<Kt / 2>) {
                 if (!std::is_constant_evaluated() &&
                     packed::aligned4(frame.data(), template_.data())) {
-                    packed::template_ema<Kt / 2>(frame.data() + from, template_.data() + from,
-                                                 to - from);
+                    kernels::template_ema<Kt / 2>(frame.data() + from, template_.data() + from,
+                                                  to - from);
                     if (frames_ < 0xFFFFU) { ++frames_; }
                     return;
                 }
@@ -143,7 +144,7 @@ private:
             // Both components of a sample in one word (SHSUB16/SHADD16/SADD16 on the M4): the
             // same values as the loop below.
             if (!std::is_constant_evaluated() && packed::aligned4(frame.data(), template_.data())) {
-                packed::template_ema<K>(frame.data(), template_.data(), n);
+                kernels::template_ema<K>(frame.data(), template_.data(), n);
                 return;
             }
         }

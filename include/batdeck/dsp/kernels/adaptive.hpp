@@ -9,11 +9,13 @@
 /// | machine                  | I/Q                                   | amplitudes                     |
 /// |--------------------------|---------------------------------------|--------------------------------|
 /// | x86-64 (SSE2)            | `kernel_sse2::sqrtf_ema_best` (AVX2 at run time) | `kernel_sse2::amplitude_ema` |
-/// | x86-64, ringdown window  | `kernel_sse2::residual_ema` (adaptive_sse2.hpp) |  |
-/// | others (Cortex-M4 too)   | `packed::sqrtf_ema_groups`, `packed::residual_ema_groups` | `packed::amplitude_ema_groups` |
+/// | x86-64, ringdown window  | `kernel_sse2::residual_ema`, `kernel_sse2::template_ema` (adaptive_sse2.hpp) |  |
+/// | others (Cortex-M4 too)   | `packed::sqrtf_ema_groups`, `packed::residual_ema_groups`, `packed::template_ema` | `packed::amplitude_ema_groups` |
 ///
 /// The band maxima of the filtered frame: PMAXSW on x86-64 (`band_maxima`), elsewhere
-/// `BandPeakTracker::prefilter` (packed_bands.hpp).
+/// `BandPeakTracker::prefilter` (packed_bands.hpp). The noise level's sums over the band maxima
+/// (`halves_sum`, `clipped_distance`): four words per step with PSUBUSW on x86-64, the packed
+/// loops elsewhere.
 ///
 /// Every kernel computes exactly what the pipeline's portable loop computes (the reference
 /// chain's kernels with the threshold at full scale, which nothing exceeds).
@@ -61,6 +63,45 @@ inline void residual_ema(const IqSample* frame, const IqSample* tmpl, Mag16* sta
     }
 #endif
     packed::residual_ema_groups<Ks, Count / 4, Seed>(frame, tmpl, state);
+}
+
+/// The ringdown template's EMA with length `Kt` (a power of two >= 4) over `n` samples, both
+/// buffers 4-byte aligned (`RingdownTemplate::learn_alternate`).
+template <std::size_t Kt>
+BATDECK_M4_ALWAYS_INLINE inline void template_ema(const IqSample* frame, IqSample* tmpl,
+                                                  std::size_t n) noexcept {
+#if defined(BATDECK_ARCH_SSE2)
+    const std::size_t done = kernel_sse2::template_ema<Kt>(frame, tmpl, n);
+    if (done < n) { packed::template_ema<Kt>(frame + done, tmpl + done, n - done); }
+#else
+    packed::template_ema<Kt>(frame, tmpl, n);
+#endif
+}
+
+/// The sum of both halves of each of `n` words (`RobustNoiseLevel`'s mean of the band maxima).
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t halves_sum(const std::uint32_t* w,
+                                                                       std::size_t n) noexcept {
+#if defined(BATDECK_ARCH_SSE2)
+    std::uint32_t sum = 0;
+    const std::size_t done = kernel_sse2::halves_sum(w, n, sum);
+    return sum + packed::halves_sum(w + done, n - done);
+#else
+    return packed::halves_sum(w, n);
+#endif
+}
+
+/// min(v, clip) and |min(v, clip) - m| summed over both halves of `n` words (`RobustNoiseLevel`'s
+/// clipped mean and spread); `cc`, `mm`: clip and m in both halves.
+BATDECK_M4_ALWAYS_INLINE inline void clipped_distance(const std::uint32_t* w, std::size_t n,
+                                                      std::uint32_t cc, std::uint32_t mm,
+                                                      std::uint32_t& clipped,
+                                                      std::uint32_t& distance) noexcept {
+#if defined(BATDECK_ARCH_SSE2)
+    const std::size_t done = kernel_sse2::clipped_distance(w, n, cc, mm, clipped, distance);
+    packed::clipped_distance(w + done, n - done, cc, mm, clipped, distance);
+#else
+    packed::clipped_distance(w, n, cc, mm, clipped, distance);
+#endif
 }
 
 /// On-sensor amplitudes -> Mag16 -> slow-time EMA of `Count` samples (a multiple of 4), both

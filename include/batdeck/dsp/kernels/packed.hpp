@@ -105,4 +105,28 @@ BATDECK_M4_ALWAYS_INLINE inline void store_u32(void* p, std::uint32_t w) noexcep
 
 }  // namespace kdetail
 
+/// The sum of both halves of each of `n` words (bands packed two per word).
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t halves_sum(const std::uint32_t* w,
+                                                                       std::size_t n) noexcept {
+    std::uint32_t sum = 0;
+    for (std::size_t k = 0; k < n; ++k) { sum += (w[k] & 0xFFFFU) + (w[k] >> 16U); }
+    return sum;
+}
+
+/// For each half v of `n` words, c = min(v, clip) added to `clipped` and |c - m| to `distance`;
+/// `cc` and `mm` hold clip and m in both halves.
+BATDECK_M4_ALWAYS_INLINE inline void clipped_distance(const std::uint32_t* w, std::size_t n,
+                                                      std::uint32_t cc, std::uint32_t mm,
+                                                      std::uint32_t& clipped,
+                                                      std::uint32_t& distance) noexcept {
+    for (std::size_t k = 0; k < n; ++k) {
+        // min(v, clip) per half: v - max(v - clip, 0), no borrow between the halves.
+        const std::uint32_t c = w[k] - uqsub16(w[k], cc);
+        clipped += (c & 0xFFFFU) + (c >> 16U);
+        // |v - m| per half: one of the two saturated differences is zero.
+        const std::uint32_t d = uqsub16(c, mm) | uqsub16(mm, c);
+        distance += (d & 0xFFFFU) + (d >> 16U);
+    }
+}
+
 }  // namespace batdeck::packed
