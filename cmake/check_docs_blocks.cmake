@@ -7,6 +7,7 @@
 # fails the test, so a new block cannot slip in untested. The README must also stay within
 # README_MAX_LINES lines (issue 15).
 cmake_minimum_required(VERSION 3.25)
+include("${CMAKE_CURRENT_LIST_DIR}/batdeck_lines.cmake")
 
 set(problems "")
 set(counted 0)
@@ -17,15 +18,7 @@ foreach(md IN LISTS FILES)
     file(READ "${md}" rest)
     # line by line with string(FIND): a CMake list would split "[...;...]" wrongly
     while(NOT rest STREQUAL "")
-        string(FIND "${rest}" "\n" eol)
-        if(eol LESS 0)
-            set(line "${rest}")
-            set(rest "")
-        else()
-            string(SUBSTRING "${rest}" 0 ${eol} line)
-            math(EXPR eol "${eol} + 1")
-            string(SUBSTRING "${rest}" ${eol} -1 rest)
-        endif()
+        batdeck_pop_line(rest line)
         math(EXPR number "${number} + 1")
         if(line MATCHES "^[ \t]*```")
             if(in_block)

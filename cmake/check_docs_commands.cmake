@@ -11,6 +11,7 @@
 #   - every pattern of a `batdeck_tests --gtest_filter=...` selects at least one test.
 # `<...>`, `$VAR`, `*` and `...` words are placeholders and are not checked.
 cmake_minimum_required(VERSION 3.25)
+include("${CMAKE_CURRENT_LIST_DIR}/batdeck_lines.cmake")
 
 file(READ "${SCRIPT}" text)
 file(READ "${TARGETS_FILE}" targets)
@@ -27,15 +28,7 @@ set(problems "")
 set(checked 0)
 set(help_cache "")
 while(NOT text STREQUAL "")
-    string(FIND "${text}" "\n" eol)
-    if(eol LESS 0)
-        set(line "${text}")
-        set(text "")
-    else()
-        string(SUBSTRING "${text}" 0 ${eol} line)
-        math(EXPR eol "${eol} + 1")
-        string(SUBSTRING "${text}" ${eol} -1 text)
-    endif()
+    batdeck_pop_line(text line)
     string(REGEX REPLACE "(^|[ \t])#.*$" "" line "${line}")  # comments
     # one command per `&&`, `||`, `|`, `;`
     string(REGEX REPLACE "&&|\\|\\||\\||;" "\n" line "${line}")

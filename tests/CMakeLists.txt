@@ -151,6 +151,17 @@ if(BATDECK_TEST_HEADERS AND BATDECK_FIRMWARE_HEADERS)
         COMMAND "${CMAKE_COMMAND}" "-DINCLUDE_DIR=${BATDECK_INCLUDE_DIR}"
                 -P "${PROJECT_SOURCE_DIR}/cmake/check_kernel_layer.cmake")
     set_tests_properties(headers.kernel_layer PROPERTIES LABELS headers TIMEOUT 120)
+    # its self-test: a pipeline header with an #if and one that names m4:: must fail it
+    set(_kl "${CMAKE_CURRENT_BINARY_DIR}/kernel_layer_selftest")
+    file(CONFIGURE OUTPUT "${_kl}/batdeck/dsp/picks.hpp"
+         CONTENT "#pragma once\n#if defined(__ARM_ARCH)\ninline int f() { return 1\; }\n#endif\n")
+    file(CONFIGURE OUTPUT "${_kl}/batdeck/dsp/names.hpp"
+         CONTENT "#pragma once\ninline unsigned g(unsigned a) { return m4::uqsub16(a, a)\; }\n")
+    add_test(NAME headers.kernel_layer.selftest.flags_bad
+        COMMAND "${CMAKE_COMMAND}" "-DINCLUDE_DIR=${_kl}"
+                -P "${PROJECT_SOURCE_DIR}/cmake/check_kernel_layer.cmake")
+    set_tests_properties(headers.kernel_layer.selftest.flags_bad PROPERTIES LABELS headers
+        TIMEOUT 120 PASS_REGULAR_EXPRESSION "names.hpp:2: names the M4 layer.*picks.hpp:2: a preprocessor choice")
 
     # Self-test of the scanner on generated headers: each bad one must be flagged; the good one
     # (forbidden words only in comments, strings and host/sim headers) must pass.

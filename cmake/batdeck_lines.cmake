@@ -1,0 +1,16 @@
+# batdeck_pop_line(TEXT LINE): moves the first line of the variable TEXT (its newline dropped)
+# into the variable LINE, for the check scripts that read a file line by line. String
+# operations, not a CMake list: a list would split at ";" and keep "[...]" together.
+function(batdeck_pop_line text_var line_var)
+    string(FIND "${${text_var}}" "\n" eol)
+    if(eol LESS 0)
+        set(${line_var} "${${text_var}}" PARENT_SCOPE)
+        set(${text_var} "" PARENT_SCOPE)
+        return()
+    endif()
+    string(SUBSTRING "${${text_var}}" 0 ${eol} line)
+    math(EXPR eol "${eol} + 1")
+    string(SUBSTRING "${${text_var}}" ${eol} -1 rest)
+    set(${line_var} "${line}" PARENT_SCOPE)
+    set(${text_var} "${rest}" PARENT_SCOPE)
+endfunction()
