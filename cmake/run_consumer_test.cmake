@@ -12,14 +12,10 @@
 #       configures and builds the consumer project in SOURCE_DIR, then runs its executable.
 cmake_minimum_required(VERSION 3.25)
 
-function(run)
-    string(REPLACE ";" " " shown "${ARGN}")
-    message(STATUS "consumer: ${shown}")
-    execute_process(COMMAND ${ARGN} RESULT_VARIABLE result)
-    if(NOT result EQUAL 0)
-        message(FATAL_ERROR "consumer: command failed (${result}): ${shown}")
-    endif()
-endfunction()
+include("${CMAKE_CURRENT_LIST_DIR}/batdeck_consumer_steps.cmake")
+macro(run)
+    batdeck_run(consumer ${ARGN})
+endmacro()
 
 if(NOT CONFIG)
     set(CONFIG Release)
@@ -97,22 +93,14 @@ if(NOT MODE STREQUAL "consume")
     message(FATAL_ERROR "consumer: MODE must be install or consume (got '${MODE}')")
 endif()
 
-file(REMOVE_RECURSE "${BINARY_DIR}")
-set(args -S "${SOURCE_DIR}" -B "${BINARY_DIR}" -G "${GENERATOR}"
-    "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
-    "-DCMAKE_BUILD_TYPE=${CONFIG}"
-    "-DBATDECK_CONSUMER_MODE=${CONSUMER_MODE}")
-if(MAKE_PROGRAM)
-    list(APPEND args "-DCMAKE_MAKE_PROGRAM=${MAKE_PROGRAM}")
-endif()
+set(find_prefix "")
+set(extra "-DBATDECK_CONSUMER_MODE=${CONSUMER_MODE}")
 if(CONSUMER_MODE STREQUAL "find_package")
-    # only the fresh prefix: no package registry, no system-wide batdeck
-    list(APPEND args "-DCMAKE_PREFIX_PATH=${PREFIX}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
-         -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
+    set(find_prefix "${PREFIX}")  # only the fresh prefix: no registry, no system-wide batdeck
 else()
-    list(APPEND args "-DBATDECK_SOURCE_DIR=${BATDECK_SOURCE_DIR}")
+    list(APPEND extra "-DBATDECK_SOURCE_DIR=${BATDECK_SOURCE_DIR}")
 endif()
-run("${CMAKE_COMMAND}" ${args})
+batdeck_configure_consumer(consumer "${SOURCE_DIR}" "${BINARY_DIR}" "${find_prefix}" ${extra})
 
 if(CONSUMER_MODE STREQUAL "find_package")
     file(STRINGS "${BINARY_DIR}/CMakeCache.txt" found_dir REGEX "^batdeck_DIR:")
@@ -126,17 +114,4 @@ if(CONSUMER_MODE STREQUAL "find_package")
     message(STATUS "consumer: batdeck_DIR = ${found_dir}")
 endif()
 
-run("${CMAKE_COMMAND}" --build "${BINARY_DIR}" --config "${CONFIG}")
-
-set(exe "")
-foreach(candidate "${BINARY_DIR}/batdeck_consumer" "${BINARY_DIR}/${CONFIG}/batdeck_consumer"
-                  "${BINARY_DIR}/batdeck_consumer.exe" "${BINARY_DIR}/${CONFIG}/batdeck_consumer.exe")
-    if(EXISTS "${candidate}")
-        set(exe "${candidate}")
-        break()
-    endif()
-endforeach()
-if(exe STREQUAL "")
-    message(FATAL_ERROR "consumer: no batdeck_consumer executable in ${BINARY_DIR}")
-endif()
-run("${exe}")
+batdeck_build_and_run(consumer "${BINARY_DIR}" batdeck_consumer)

@@ -9,14 +9,7 @@
 # third_party/batdeck (subdirectory), built and run.
 cmake_minimum_required(VERSION 3.25)
 
-function(run)
-    string(REPLACE ";" " " shown "${ARGN}")
-    message(STATUS "docs: ${shown}")
-    execute_process(COMMAND ${ARGN} RESULT_VARIABLE result)
-    if(NOT result EQUAL 0)
-        message(FATAL_ERROR "docs: command failed (${result}): ${shown}")
-    endif()
-endfunction()
+include("${CMAKE_CURRENT_LIST_DIR}/batdeck_consumer_steps.cmake")
 
 if(NOT CONFIG)
     set(CONFIG Release)
@@ -46,25 +39,14 @@ int main() {
 }
 ]=])
 
-set(args -S "${src}" -B "${bin}" -G "${GENERATOR}" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
-    "-DCMAKE_BUILD_TYPE=${CONFIG}")
-if(MAKE_PROGRAM)
-    list(APPEND args "-DCMAKE_MAKE_PROGRAM=${MAKE_PROGRAM}")
-endif()
+set(find_prefix "")
 if(MODE STREQUAL "installed")
-    # the snippet's comment: CMAKE_PREFIX_PATH=<prefix>; only that prefix, no registry
-    list(APPEND args "-DCMAKE_PREFIX_PATH=${PREFIX}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
-         -DCMAKE_FIND_USE_SYSTEM_PACKAGE_REGISTRY=OFF)
+    set(find_prefix "${PREFIX}")  # the snippet's comment: CMAKE_PREFIX_PATH=<prefix>
 elseif(MODE STREQUAL "subdirectory")
     file(MAKE_DIRECTORY "${src}/third_party")
     file(CREATE_LINK "${BATDECK_SOURCE_DIR}" "${src}/third_party/batdeck" SYMBOLIC)
 else()
     message(FATAL_ERROR "docs: MODE must be installed or subdirectory (got '${MODE}')")
 endif()
-run("${CMAKE_COMMAND}" ${args})
-run("${CMAKE_COMMAND}" --build "${bin}" --config "${CONFIG}")
-if(EXISTS "${bin}/my_app")
-    run("${bin}/my_app")
-else()
-    run("${bin}/${CONFIG}/my_app")
-endif()
+batdeck_configure_consumer(docs "${src}" "${bin}" "${find_prefix}")
+batdeck_build_and_run(docs "${bin}" my_app)
