@@ -20,41 +20,35 @@ fail() {
     exit 1
 }
 
-banner "setup: Debian packages"
-bash scripts/setup-debian.sh || fail "setup-debian.sh"
+# step TITLE COMMAND...: a banner, then COMMAND; its failure stops the check with TITLE
+step() {
+    local title=$1
+    shift
+    banner "$title"
+    "$@" || fail "$title"
+}
 
-banner "dev (Release): configure"
-cmake --preset dev || fail "configure dev"
-banner "dev (Release): build"
-cmake --build --preset dev -j "$JOBS" || fail "build dev"
-banner "dev (Release): ctest"
-ctest --preset dev || fail "ctest dev"
+# presets PRESET TITLE: configure, build and ctest one CMake preset
+preset() {
+    step "$2: configure" cmake --preset "$1"
+    step "$2: build" cmake --build --preset "$1" -j "$JOBS"
+    step "$2: ctest" ctest --preset "$1"
+}
 
-banner "m4 (Cortex-M4F bare-metal images, -Os): configure"
-cmake --preset m4 || fail "configure m4"
-banner "m4 (Cortex-M4F bare-metal images, -Os): build"
-cmake --build --preset m4 -j "$JOBS" || fail "build m4"
-banner "m4 (Cortex-M4F images under qemu-system-arm -M netduinoplus2): ctest"
-ctest --preset m4 || fail "ctest m4"
-banner "m4 cost report: emulated instruction counts and flash against bench/m4/budgets.json"
-bash scripts/m4-cost.sh --check || fail "m4 cost budgets or stale figures (scripts/m4-cost.sh)"
-
-banner "crazyflie app: firmware-independent C++ for the M4 with the Crazyflie's flags"
-bash examples/crazyflie/ci/check.sh || fail "crazyflie app check"
-
-banner "asan (Debug + ASan/UBSan): configure"
-cmake --preset asan || fail "configure asan"
-banner "asan (Debug + ASan/UBSan): build"
-cmake --build --preset asan -j "$JOBS" || fail "build asan"
-banner "asan (Debug + ASan/UBSan): ctest"
-ctest --preset asan || fail "ctest asan"
-
-banner "fuzz: libFuzzer over every recording reader (${BATDECK_FUZZ_SECONDS:-60} s each)"
-bash scripts/fuzz.sh || fail "fuzz"
+step "setup: Debian packages" bash scripts/setup-debian.sh
+preset dev "dev (Release)"
+preset m4 "m4 (Cortex-M4F bare-metal images, -Os; ctest under qemu-system-arm -M netduinoplus2)"
+step "m4 cost report: emulated instruction counts and flash against bench/m4/budgets.json" \
+    bash scripts/m4-cost.sh --check
+step "crazyflie app: firmware-independent C++ for the M4 with the Crazyflie's flags" \
+    bash examples/crazyflie/ci/check.sh
+preset asan "asan (Debug + ASan/UBSan)"
+step "fuzz: libFuzzer over every recording reader (${BATDECK_FUZZ_SECONDS:-60} s each)" \
+    bash scripts/fuzz.sh
 
 banner "clang-format --dry-run --Werror"
 dirs=()
-for d in include host sim tools tests bench examples; do
+for d in include host sim tools tests bench examples python; do
     [ -d "$d" ] && dirs+=("$d")
 done
 files=()
