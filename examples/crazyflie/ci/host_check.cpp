@@ -321,12 +321,37 @@ struct SpatialRig {
     batdeck_cf::AppParams params{};
     batdeck_cf::TofRanges tof{32.767F, 32.767F, 32.767F, 32.767F};  // out of range: free
     bool with_tof = true;
+    const batdeck_cf::EstimatedPose* pose = nullptr;  // the state estimate, when fed
 
     batdeck_cf::SpatialOutput<4> tick() {
         for (FakeBus& b : bus) { b.time_us += 30000; }
-        return app.tick(params, with_tof ? &tof : nullptr);
+        return app.tick(params, with_tof ? &tof : nullptr, pose);
     }
 };
+
+// The picture's memory: an obstacle the left sensor saw at 0.8 m stays in the picture when the
+// drone turns toward it (the state estimate's yaw), although no sensor hears it any more; without
+// a pose nothing is remembered.
+bool remembers_after_turn(bool with_pose, const batdeck::hal::SensorMount (&x4)[4]) {
+    SpatialRig rig;
+    batdeck_cf::EstimatedPose pose{};
+    rig.pose = with_pose ? &pose : nullptr;
+    rig.with_tof = false;
+    CHECK(rig.app.start(x4, 4, false, batdeck_cf::paper_measurement()) == PortStatus::ok);
+    CHECK(rig.app.picture().memory_hold_s() == 1.5F);
+    rig.params.enable = true;
+    batdeck_cf::SpatialOutput<4> o = rig.tick();
+    int ticks = 0;
+    while (o.state != FlightState::flying && ++ticks < 100) { o = rig.tick(); }
+    CHECK(o.state == FlightState::flying);
+    rig.bus[1].echo_index = index_for(0.8F);          // the left sensor (yaw 90)
+    for (int k = 0; k < 27; ++k) { o = rig.tick(); }  // three of its slots
+    rig.bus[1].echo_index = -1;
+    pose.yaw_deg = 90.0F;                            // the drone has turned toward it
+    for (int k = 0; k < 3; ++k) { o = rig.tick(); }  // the front sensor fires: fresh, no echo
+    return o.view.forward.range.kind == batdeck::control::RangeMeasurement::Kind::obstacle &&
+           near(o.view.forward.range.distance_m, 0.8F, 0.1F);
+}
 
 void check_spatial() {
     SpatialRig rig;
@@ -382,6 +407,9 @@ void check_spatial() {
     ticks = 0;
     while (o.state == FlightState::flying && ++ticks < 100) { o = rig.tick(); }
     CHECK(o.state == FlightState::landing && ticks > 20 && ticks < 40);
+
+    CHECK(remembers_after_turn(true, x4));
+    CHECK(!remembers_after_turn(false, x4));
 
     // A bad start is refused with the cause (no sensor answers).
     SpatialRig dead;

@@ -12,6 +12,7 @@ extern "C" {
 #include "app.h"
 #include "commander.h"
 #include "debug.h"
+#include "log.h"
 #include "param.h"
 #include "range.h"
 #include "stabilizer_types.h"
@@ -54,6 +55,30 @@ bool multiranger_present() {
     return PARAM_VARID_IS_VALID(id) && paramGetUint(id) != 0;
 }
 
+// The state estimate's x, y and yaw (the stabilizer's "stateEstimate" log group; with the Flow
+// deck, odometry): the picture's memory keeps obstacles in that frame. The IDs are looked up
+// once, in appMain (no function-local static: its guard is a __cxa_guard call). NOT YET
+// VERIFIED ON HARDWARE.
+struct PoseIds {
+    logVarId_t x, y, yaw;
+};
+
+PoseIds pose_ids() {
+    return {logGetVarId("stateEstimate", "x"), logGetVarId("stateEstimate", "y"),
+            logGetVarId("stateEstimate", "yaw")};
+}
+
+// nullptr when the firmware has no such variables
+const batdeck_cf::EstimatedPose* read_pose(const PoseIds& ids, batdeck_cf::EstimatedPose& pose) {
+    if (!logVarIdIsValid(ids.x) || !logVarIdIsValid(ids.y) || !logVarIdIsValid(ids.yaw)) {
+        return nullptr;
+    }
+    pose.x_m = logGetFloat(ids.x);
+    pose.y_m = logGetFloat(ids.y);
+    pose.yaw_deg = logGetFloat(ids.yaw);
+    return &pose;
+}
+
 batdeck_cf::TofRanges read_multiranger() {
     batdeck_cf::TofRanges r;
     r.front_m = rangeGet(rangeFront);
@@ -86,6 +111,7 @@ void appMain() {
         mounts[k] = batdeck_cf::deck_mount(k);
     }
     const bool multiranger = multiranger_present();
+    const PoseIds poses = pose_ids();
     const batdeck::hal::PortStatus started = app.start(
         mounts, batdeck_cf::sensor_count, multiranger, config, batdeck_cf_param.threshold);
     DEBUG_PRINT("%u x ICU-30201 %s, %u slots, Multi-ranger %s, %u B static RAM\n",
@@ -106,7 +132,9 @@ void appMain() {
 #if BATDECK_SPATIAL_APP
         const batdeck_cf::TofRanges tof =
             multiranger ? read_multiranger() : batdeck_cf::TofRanges{};
-        const auto out = app.tick(read_params(), multiranger ? &tof : nullptr);
+        batdeck_cf::EstimatedPose pose;
+        const auto out =
+            app.tick(read_params(), multiranger ? &tof : nullptr, read_pose(poses, pose));
 #else
         const batdeck_cf::AppOutput out = app.tick(read_params());
 #endif

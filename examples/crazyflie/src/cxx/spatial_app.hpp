@@ -35,11 +35,23 @@ struct TofRanges {
     float right_m = 0.0F;
 };
 
+/// The state estimate's pose of one period (stateEstimate.x, .y in metres, .yaw in degrees
+/// counter-clockwise): the odometry frame the picture's memory keeps obstacles in.
+struct EstimatedPose {
+    float x_m = 0.0F;
+    float y_m = 0.0F;
+    float yaw_deg = 0.0F;
+};
+
 /// How the several-sensor app reads its sensors.
 struct SpatialSettings {
     float tof_max_range_m = 4.0F;    ///< VL53L1x long mode: farther is "no return" (free)
     float tof_max_age_s = 0.10F;     ///< the Multi-ranger updates at ~ 10-20 Hz
     float us_age_margin_s = 0.040F;  ///< added to an ultrasound sensor's revisit period
+    /// How long the picture remembers a trusted obstacle as a point in the odometry frame, when
+    /// `tick` gets a pose (docs/spatial.md: the simulator flies several sensors with 1.5 s);
+    /// 0 turns the memory off.
+    float memory_hold_s = 1.5F;
     batdeck::hal::ArraySettings array{};
 };
 
@@ -114,15 +126,19 @@ public:
                 src[n++] = {b, batdeck::control::RangeSensorKind::tof, settings.tof_max_age_s};
             }
         }
-        if (picture_.configure(src, n) != batdeck::control::PictureStatus::ok) {
+        if (picture_.configure(src, n) != batdeck::control::PictureStatus::ok ||
+            picture_.set_memory_hold(settings.memory_hold_s) !=
+                batdeck::control::PictureStatus::ok) {
             status_ = batdeck::hal::PortStatus::bad_config;
         }
         return status_;
     }
 
     /// One period: fire the schedule's slot, fuse it with the ToF ranges (`tof`: nullptr when
-    /// the Multi-ranger is absent or not read), decide, command.
-    SpatialOutput<N> tick(const AppParams& p, const TofRanges* tof) noexcept {
+    /// the Multi-ranger is absent or not read), decide, command. `pose` (nullptr: no estimate)
+    /// feeds the picture's memory; without one it holds nothing and the side rule flies alone.
+    SpatialOutput<N> tick(const AppParams& p, const TofRanges* tof,
+                          const EstimatedPose* pose = nullptr) noexcept {
         SpatialOutput<N> out;
         if (!array_.configured() && rules_.state() == FlightState::idle &&
             since_start_s_ >= rules_.settings().restart_interval_s) {
@@ -132,6 +148,8 @@ public:
 
         out.step = array_.step();
         const std::uint64_t now = out.step.now_us;
+        // the pose first: the readings of this period are remembered where the drone is now
+        if (pose != nullptr) { picture_.set_pose(pose->x_m, pose->y_m, pose->yaw_deg); }
         Array::publish(out.step, picture_, own_, none_);
         if (multiranger_ && tof != nullptr) {
             const float r[tof_sources] = {tof->front_m, tof->back_m, tof->left_m, tof->right_m};
