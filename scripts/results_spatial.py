@@ -110,8 +110,9 @@ def flights(args):
         parts.append(f"`{name}` {value:,.0f} m ({extra}{100 * share:.0f} % of flights crash"
                      + (", none on glass" if glass == 0 and name != BASELINE else "") + ")")
     line = ("Several sensors in the simulated office (`batdeck-sim explore --sensors`, "
-            f"{len(runs[BASELINE])} flights, [results](docs/results.md#spatial-perception)), "
-            "distance until crash:\n" + ", ".join(parts) + ".")
+            f"{len(runs[BASELINE])} flights over {len(seeds)} seeds, "
+            "[results](docs/results.md#spatial-perception)), distance until crash:\n"
+            + ", ".join(parts) + ".")
     section(README, "spatial", line, args.check)
 
 
