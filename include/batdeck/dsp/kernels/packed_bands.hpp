@@ -98,8 +98,7 @@ pair_threshold(std::uint32_t p, std::uint32_t frames, const BandRule& r) noexcep
 /// values) into maxima[k] (band 2k low, 2k + 1 high), and the set of pairs (bit k) in which a
 /// band's maximum lies above its threshold (thr: one halfword per band, 4-byte aligned). A
 /// sample at or below its band's threshold cannot be the first peak, so only these pairs need the
-/// exact rule. At most 32 pairs; 27 instructions per pair on the M4 (the flag is a CMP and an
-/// ADC: no branch).
+/// exact rule. At most 32 pairs (the flag is a CMP and an ADC: no branch).
 BATDECK_M4_ALWAYS_INLINE inline std::uint32_t band_maxima(const Mag16* y, const Mag16* thr,
                                                           std::uint32_t* maxima, std::size_t pairs,
                                                           bool half) noexcept {
@@ -197,10 +196,9 @@ BATDECK_M4_ALWAYS_INLINE inline std::uint32_t band_maxima(const Mag16* y, const 
 /// (`band_maxima`): per pair of bands both peaks' asymmetric EMA at once (`peak_step`), both frame
 /// counts (UQADD8 saturates them at 255) and both thresholds (MUL and USAT per band, then the
 /// minimum and the fixed threshold of a band with too few frames for both halves). `w` is the
-/// tracker's halfword array (peaks at w[0], counts at w[P], thresholds at w[2 P]); 29
-/// instructions per pair on the M4.
+/// tracker's halfword array (peaks at w[0], counts at w[P], thresholds at w[2 P]).
 /// With `Alternate` the peaks take the steps of the alternating update (`peak_step_alternate`:
-/// rise 1/2, fall 1/16 of the difference; 28 instructions per pair).
+/// rise 1/2, fall 1/16 of the difference).
 template <std::size_t P, bool Alternate = false>
 BATDECK_M4_ALWAYS_INLINE inline void band_pairs(const std::uint32_t* maxima, std::uint16_t* w,
                                                 std::size_t pairs, bool half,

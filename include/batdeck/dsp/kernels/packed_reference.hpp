@@ -155,8 +155,8 @@ seeded_loop4(const IqSample* p, Mag16* s, std::size_t steps, Mag16 threshold) no
 #if defined(BATDECK_M4_VFP_ASM)
     if constexpr ((Ks % 2) == 1 && Ks > 1) {
         // The same operations as the portable loop below, scheduled by hand: built from the
-        // helpers, GCC at -Os spills registers, splits the 64-bit loads and adds moves (about
-        // 11.5 instructions per sample instead of 10.5).
+        // helpers, GCC at -Os spills registers, splits the 64-bit loads and adds moves
+        // (more instructions per sample than this body).
         const IqSample* const end = p + 4 * steps;
         std::uint32_t w0;
         std::uint32_t w1;
