@@ -60,13 +60,7 @@ using batdeck::sim::SensorKind;
 
 namespace {
 
-struct Common {
-    std::string out = "sim-out";
-    std::string scene_file;
-    std::uint64_t seed = 1;
-    unsigned jobs = 0;
-    double fop_hz = 50000.0;
-};
+using Common = batdeck_sim::CommonOptions;
 
 Scene load(const Common& c) {
     return c.scene_file.empty() ? batdeck::sim::office_scene()
@@ -450,10 +444,9 @@ std::string detector_comparison(const std::vector<FlightResult>& fx,
 
 int cmd_explore(const Common& c, const ExploreOptions& e) {
     if (!e.sensors.empty()) {
-        batdeck_sim::SensorsRun run{c.out,           c.scene_file, c.seed,     c.jobs,
-                                    c.fop_hz,        e.flights,    e.detector, e.hover,
-                                    e.hover_view,    e.max_time_s, e.pictures, e.sensors,
-                                    e.memory_hold_s, e.side_stop_m};
+        batdeck_sim::SensorsRun run{
+            c,          e.flights, e.detector,      e.hover,      e.hover_view, e.max_time_s,
+            e.pictures, e.sensors, e.memory_hold_s, e.side_stop_m};
         const int rc = batdeck_sim::explore_sensors(run);
         if (rc == 0) { write_report(c.out); }
         return rc;

@@ -84,16 +84,17 @@ std::vector<SpatialResult> fly_all(const batdeck::sim::Scene& scene, const Senso
     std::size_t done = 0;
     const unsigned hw = std::max(1U, std::thread::hardware_concurrency());
     const unsigned jobs =
-        std::max(1U, std::min<unsigned>(run.jobs > 0 ? run.jobs : hw,
+        std::max(1U, std::min<unsigned>(run.common.jobs > 0 ? run.common.jobs : hw,
                                         static_cast<unsigned>(std::max<std::size_t>(n, 1))));
     const auto worker = [&]() {
         for (std::size_t i = next++; i < n; i = next++) {
             FlightOptions o;
             o.detector = run.detector == "adaptive" ? batdeck::sim::Detector::adaptive
                                                     : batdeck::sim::Detector::fixed;
-            o.seed = batdeck::sim::mix_seed(run.seed, i);  // the same for every configuration
+            o.seed =
+                batdeck::sim::mix_seed(run.common.seed, i);  // the same for every configuration
             o.max_time_s = run.max_time_s;
-            o.ultrasound.f_op_hz = run.fop_hz;
+            o.ultrasound.f_op_hz = run.common.fop_hz;
             o.hover_measurements = run.hover;
             o.hover_view = run.hover_view == "scene" ? batdeck::sim::HoverView::scene
                                                      : batdeck::sim::HoverView::free_space;
@@ -161,13 +162,13 @@ int explore_sensors(const SensorsRun& run) {
         setups.back().memory_hold_s = run.memory_hold_s;
         setups.back().side_stop_m = run.side_stop_m;
     }
-    const batdeck::sim::Scene scene = run.scene_file.empty()
+    const batdeck::sim::Scene scene = run.common.scene_file.empty()
                                           ? batdeck::sim::office_scene()
-                                          : batdeck::sim::load_scene(run.scene_file);
+                                          : batdeck::sim::load_scene(run.common.scene_file);
     std::error_code ec;
-    fs::create_directories(run.out, ec);
+    fs::create_directories(run.common.out, ec);
     if (ec) {
-        throw std::runtime_error(run.out + ": cannot create the directory: " + ec.message());
+        throw std::runtime_error(run.common.out + ": cannot create the directory: " + ec.message());
     }
 
     std::string csv = "flight,sensor,time_s,distance_m,end,cause,configuration\n";
@@ -200,7 +201,7 @@ int explore_sensors(const SensorsRun& run) {
             std::vector<const batdeck::sim::FlightResult*> ptrs;
             for (const auto& r : rs) { ptrs.push_back(&r.flight); }
             const std::string png =
-                (fs::path(run.out) / ("paths-" + file_tag(setup.name) + ".png")).string();
+                (fs::path(run.common.out) / ("paths-" + file_tag(setup.name) + ".png")).string();
             const ConfigSummary& cs = sums.back();
             draw_paths(scene, ptrs,
                        fmt::format("{}: {} flights, {} crashes, {:.1f} m until crash", setup.name,
@@ -220,7 +221,7 @@ int explore_sensors(const SensorsRun& run) {
     std::string md = "## Sensor configurations (issue 13: spatial perception)\n\n";
     md += fmt::format("{} flights per configuration in the {}, seed {}, the same seeds (start "
                       "poses, batteries) for every configuration; {} detector.\n\n",
-                      run.flights, scene.name, run.seed, run.detector);
+                      run.flights, scene.name, run.common.seed, run.detector);
     md += "| configuration | slots | crashes | mean time [s] | mean speed [m/s] | distance until "
           "crash [m] | vs us-front | glass | soft | under table | other | cross-talk phantoms "
           "(pipeline) | ... trusted after the gate | held by the gate |\n"
@@ -256,15 +257,16 @@ int explore_sensors(const SensorsRun& run) {
           "ping (by > 0.15 m) with another sensor's echo arriving earlier, in % of the "
           "ultrasound measurements after the hover.\n\n";
     if (run.pictures && !pngs.empty()) {
-        const std::string all = (fs::path(run.out) / "paths-sensors.png").string();
+        const std::string all = (fs::path(run.common.out) / "paths-sensors.png").string();
         compose(pngs, all);
         md += "![flight paths of the configurations](paths-sensors.png)\n\n";
     }
-    fmt::print("Sensor configurations: {} flights each, seed {}\n{}", run.flights, run.seed, txt);
+    fmt::print("Sensor configurations: {} flights each, seed {}\n{}", run.flights, run.common.seed,
+               txt);
     fmt::print(stderr, "explore --sensors: {:.1f} s wall clock\n", wall);
-    write_file(fs::path(run.out) / "results.csv", csv);
-    write_file(fs::path(run.out) / "sensors.md", md);
-    fmt::print(stderr, "wrote results.csv and sensors.md in {}\n", run.out);
+    write_file(fs::path(run.common.out) / "results.csv", csv);
+    write_file(fs::path(run.common.out) / "sensors.md", md);
+    fmt::print(stderr, "wrote results.csv and sensors.md in {}\n", run.common.out);
     return 0;
 }
 

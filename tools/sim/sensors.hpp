@@ -8,12 +8,17 @@
 
 namespace batdeck_sim {
 
-struct SensorsRun {
+/// The options every batdeck-sim subcommand shares.
+struct CommonOptions {
     std::string out = "sim-out";
     std::string scene_file;
     std::uint64_t seed = 1;
     unsigned jobs = 0;
     double fop_hz = 50000.0;
+};
+
+struct SensorsRun {
+    CommonOptions common;
     int flights = 10;
     std::string detector = "fixed";
     int hover = -1;
