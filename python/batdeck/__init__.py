@@ -99,9 +99,10 @@ class Recording:
     """A whole recording: ``frames`` ((frames, N, 2) int16 or (frames, N) uint16), ``t_s``
     (float64 seconds, None for a CSV), ``line`` (each frame's line in the file), ``kind``
     ("iq" or "amp"), ``format`` ("amp", "iq" or "log"), ``samples``, ``header`` (a batdeck
-    log's settings as a dict, None for a CSV) and ``truth`` (a version-2 log's ground truth per
-    frame: known, echo_present, distance_m, peak_index, first_index, last_index, obstacle,
-    material; NaN, -1 or "" where a frame has none; None without truth lines)."""
+    log's settings as a dict, None for a CSV) and ``truth`` (the ground truth per frame of a
+    version-2 log, or of the FILE.truth.csv that ``batdeck-sim record --csv FILE`` writes beside a
+    CSV: known, echo_present, distance_m, peak_index, first_index, last_index, obstacle,
+    material; NaN, -1 or "" where a frame has none; None without truth)."""
 
     def __init__(self, d):
         self.format = d["format"]
@@ -169,7 +170,42 @@ def read_recording(path, format="auto", samples=340, text=None):
         format = _sniff(path, samples, text)
     if text is not None:
         return Recording(_batdeck._read_text(text, path, format, samples))
-    return Recording(_batdeck._read(path, format, samples))
+    d = _batdeck._read(path, format, samples)
+    if d["truth"] is None and format in ("amp", "iq"):
+        d["truth"] = _truth_csv(_os.path.splitext(path)[0] + ".truth.csv", len(d["frames"]))
+    return Recording(d)
+
+
+def _truth_csv(path, frames):
+    """The ground truth that `batdeck-sim record --csv FILE` writes beside a CSV recording
+    (FILE.truth.csv), in Recording.truth's form; None when there is no such file."""
+    import csv
+    import numpy as np
+
+    if not _os.path.isfile(path):
+        return None
+    t = {"known": np.zeros(frames, bool), "echo_present": np.zeros(frames, bool),
+         "distance_m": np.full(frames, np.nan), "peak_index": np.full(frames, -1, np.int64),
+         "first_index": np.full(frames, -1, np.int64), "last_index": np.full(frames, -1, np.int64),
+         "obstacle": [""] * frames, "material": [""] * frames}
+    with open(path, newline="", encoding="utf-8") as f:
+        for n, row in enumerate(csv.DictReader(f), 2):
+            try:
+                k = int(row["frame"])
+                if not 0 <= k < frames:
+                    raise ValueError(f"frame {k} outside the recording's {frames} frames")
+                t["known"][k] = True
+                t["echo_present"][k] = row["echo_present"] == "1"
+                if row["distance_m"]:
+                    t["distance_m"][k] = float(row["distance_m"])
+                for key in ("peak_index", "first_index", "last_index"):
+                    if row[key]:
+                        t[key][k] = int(row[key])
+                t["obstacle"][k] = row["obstacle"]
+                t["material"][k] = row["material"]
+            except (KeyError, TypeError, ValueError) as e:
+                raise ParseError(f"{path}:{n}: {e}") from None
+    return t
 
 
 class RecordingReader:

@@ -148,3 +148,26 @@ def test_writer_truth_frame_by_frame(tmp_path):
 
 def test_no_truth_without_truth_lines(bundled_log):
     assert batdeck.read_recording(bundled_log).truth is None
+
+
+def test_ground_truth_beside_a_csv(tmp_path):
+    # batdeck-sim record --csv FILE writes FILE.truth.csv beside the amplitudes
+    amps = np.full((3, 340), 1500, np.uint16)
+    path = tmp_path / "wall.csv"
+    batdeck.write_amplitude_csv(str(path), amps)
+    assert batdeck.read_recording(path).truth is None  # no truth file: no truth
+    header = "frame,t_s,echo_present,distance_m,peak_index,first_index,last_index,peak_lsb," \
+             "saturated,obstacle,material\n"
+    (tmp_path / "wall.truth.csv").write_text(
+        header + "0,0,1,2.0000,149,143,156,5680,0,concrete wall,concrete\n"
+                 "2,0.416,0,,,,,0,0,,\n")
+    t = batdeck.read_recording(path).truth
+    assert t["known"].tolist() == [True, False, True]
+    assert t["echo_present"].tolist() == [True, False, False]
+    assert t["distance_m"][0] == 2.0 and np.isnan(t["distance_m"][1:]).all()
+    assert t["peak_index"].tolist() == [149, -1, -1]
+    assert t["first_index"][0] == 143 and t["last_index"][0] == 156
+    assert t["obstacle"] == ["concrete wall", "", ""] and t["material"][0] == "concrete"
+    (tmp_path / "wall.truth.csv").write_text(header + "7,0,1,2.0,149,143,156,1,0,wall,concrete\n")
+    with pytest.raises(batdeck.ParseError, match=r"wall.truth.csv:2: frame 7 outside"):
+        batdeck.read_recording(path)
