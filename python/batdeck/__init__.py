@@ -170,47 +170,14 @@ def read_recording(path, format="auto", samples=340, text=None):
         format = _sniff(path, samples, text)
     if text is not None:
         return Recording(_batdeck._read_text(text, path, format, samples))
-    d = _batdeck._read(path, format, samples)
-    if d["truth"] is None and format in ("amp", "iq"):
-        d["truth"] = _truth_csv(_os.path.splitext(path)[0] + ".truth.csv", len(d["frames"]))
-    return Recording(d)
-
-
-def _truth_csv(path, frames):
-    """The ground truth that `batdeck-sim record --csv FILE` writes beside a CSV recording
-    (FILE.truth.csv), in Recording.truth's form; None when there is no such file."""
-    import csv
-    import numpy as np
-
-    if not _os.path.isfile(path):
-        return None
-    t = {"known": np.zeros(frames, bool), "echo_present": np.zeros(frames, bool),
-         "distance_m": np.full(frames, np.nan), "peak_index": np.full(frames, -1, np.int64),
-         "first_index": np.full(frames, -1, np.int64), "last_index": np.full(frames, -1, np.int64),
-         "obstacle": [""] * frames, "material": [""] * frames}
-    with open(path, newline="", encoding="utf-8") as f:
-        for n, row in enumerate(csv.DictReader(f), 2):
-            try:
-                k = int(row["frame"])
-                if not 0 <= k < frames:
-                    raise ValueError(f"frame {k} outside the recording's {frames} frames")
-                t["known"][k] = True
-                t["echo_present"][k] = row["echo_present"] == "1"
-                if row["distance_m"]:
-                    t["distance_m"][k] = float(row["distance_m"])
-                for key in ("peak_index", "first_index", "last_index"):
-                    if row[key]:
-                        t[key][k] = int(row[key])
-                t["obstacle"][k] = row["obstacle"]
-                t["material"][k] = row["material"]
-            except (KeyError, TypeError, ValueError) as e:
-                raise ParseError(f"{path}:{n}: {e}") from None
-    return t
+    return Recording(_batdeck._read(path, format, samples))
 
 
 class RecordingReader:
     """Frame by frame over a recording (constant memory): iterating yields dicts with index,
-    line, t_s (None for a CSV) and data ((N, 2) int16 or (N,) uint16)."""
+    line, t_s (None for a CSV), data ((N, 2) int16 or (N,) uint16) and truth (the frame's ground
+    truth as a dict of echo_present, distance_m, peak_index, first_index, last_index, obstacle
+    and material, or None: a version-2 log's, or the FILE.truth.csv beside a CSV)."""
 
     def __init__(self, path, format="auto", samples=340):
         path = _os.fspath(path)

@@ -49,10 +49,9 @@ py::object header_dict(const host::LogHeader* h) {
     return d;
 }
 
-// Reads every frame of `reader` (without the GIL) into one block per array; a batdeck log of
-// version 2 also gives its ground truth per frame.
-template <class Reader>
-py::dict read_all(Reader& reader) {
+// Reads every frame of `reader` (without the GIL) into one block per array, with the ground
+// truth per frame when the recording has one.
+py::dict read_all(host::RecordingReader& reader) {
     const bool iq = reader.kind() == host::SampleKind::iq;
     const std::size_t n = reader.samples();
     std::vector<std::int16_t> pairs;
@@ -75,23 +74,16 @@ py::dict read_all(Reader& reader) {
             timed = timed && f.t_s.has_value();
             t_s.push_back(f.t_s.value_or(0.0));
             lines.push_back(static_cast<std::int64_t>(f.line));
-            if constexpr (requires { reader.truth(); }) {
-                truth.push_back(reader.truth());
-                any_truth = any_truth || reader.truth().has_value();
-            }
+            truth.push_back(reader.truth());
+            any_truth = any_truth || reader.truth().has_value();
         }
     }
     if (const auto& err = reader.error()) { raise_parse_error(*err); }
     const auto frames = static_cast<py::ssize_t>(lines.size());
     const auto samples = static_cast<py::ssize_t>(n);
     py::dict r;
-    if constexpr (requires { reader.format(); }) {
-        r["format"] = std::string(host::to_string(reader.format()));
-        r["header"] = header_dict(reader.log_header());
-    } else {
-        r["format"] = std::string("log");
-        r["header"] = header_dict(reader.header_ok() ? &reader.header() : nullptr);
-    }
+    r["format"] = std::string(host::to_string(reader.format()));
+    r["header"] = header_dict(reader.log_header());
     r["kind"] = std::string(batdeck::to_string(reader.kind()));
     r["samples"] = n;
     r["name"] = reader.name();
@@ -139,20 +131,32 @@ py::dict read_all(Reader& reader) {
     return r;
 }
 
-// A recording of any format; a log through its own reader, which also gives the ground truth.
+// A recording of any format, with its ground truth (a version-2 log's truth lines, or the
+// FILE.truth.csv beside a CSV read from a path).
 py::dict read_any(std::istream* in, const std::string& path, const std::string& format,
                   std::size_t samples) {
     const host::RecordingFormat f = format_from(format);
-    if (f == host::RecordingFormat::batdeck_log) {
-        auto reader =
-            in != nullptr ? host::BatdeckLogReader(*in, path) : host::BatdeckLogReader::open(path);
-        if (const auto& err = reader.error()) { raise_parse_error(*err); }
-        return read_all(reader);
-    }
     auto reader = in != nullptr ? host::RecordingReader(*in, path, f, samples)
                                 : host::RecordingReader::open(path, f, samples);
     if (const auto& err = reader.error()) { raise_parse_error(*err); }
     return read_all(reader);
+}
+
+// One frame's ground truth as Recording.truth holds it per frame (None without one).
+py::object truth_dict(const std::optional<host::LogTruth>& t) {
+    if (!t) { return py::none(); }
+    const auto index = [](const std::optional<std::size_t>& v) {
+        return v ? static_cast<std::int64_t>(*v) : std::int64_t{-1};
+    };
+    py::dict d;
+    d["echo_present"] = t->echo_present;
+    d["distance_m"] = t->distance_m ? *t->distance_m : std::nan("");
+    d["peak_index"] = index(t->peak_index);
+    d["first_index"] = index(t->first_index);
+    d["last_index"] = index(t->last_index);
+    d["obstacle"] = t->obstacle;
+    d["material"] = t->material;
+    return d;
 }
 
 // A reader over a file or a text, frame by frame (Python iteration).
@@ -186,6 +190,7 @@ public:
         } else {
             d["data"] = to_numpy(std::vector<std::uint16_t>(frame_.amplitudes), {n});
         }
+        d["truth"] = truth_dict(reader_->truth());
         return d;
     }
 

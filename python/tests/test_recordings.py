@@ -168,6 +168,17 @@ def test_ground_truth_beside_a_csv(tmp_path):
     assert t["peak_index"].tolist() == [149, -1, -1]
     assert t["first_index"][0] == 143 and t["last_index"][0] == 156
     assert t["obstacle"] == ["concrete wall", "", ""] and t["material"][0] == "concrete"
+    # frame by frame, the same truth per frame
+    rows = list(batdeck.RecordingReader(path))
+    assert rows[0]["truth"]["distance_m"] == 2.0 and rows[0]["truth"]["obstacle"] == "concrete wall"
+    assert rows[1]["truth"] is None and rows[2]["truth"]["echo_present"] is False
+    (tmp_path / "wall.truth.csv").write_text(header + "2,0,1,2.0,149,143,156,1,0,wall,concrete\n"
+                                                      "1,0,1,2.0,149,143,156,1,0,wall,concrete\n")
+    with pytest.raises(batdeck.ParseError, match=r"wall.truth.csv:3:1: frame 1 after frame 2"):
+        batdeck.read_recording(path)
+    (tmp_path / "wall.truth.csv").write_text(header + "0,0,yes,2.0,149,143,156,1,0,wall,concrete\n")
+    with pytest.raises(batdeck.ParseError, match=r"wall.truth.csv:2:5: echo_present: expected 0 or 1"):
+        batdeck.read_recording(path)
     (tmp_path / "wall.truth.csv").write_text(header + "7,0,1,2.0,149,143,156,1,0,wall,concrete\n")
-    with pytest.raises(batdeck.ParseError, match=r"wall.truth.csv:2: frame 7 outside"):
+    with pytest.raises(batdeck.ParseError, match=r"wall.truth.csv:2:1: frame 7 outside"):
         batdeck.read_recording(path)

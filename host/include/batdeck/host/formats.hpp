@@ -7,7 +7,8 @@
 ///   - amplitude_csv.hpp  AmplitudeCsvReader, write_amplitude_csv_row
 ///   - iq_csv.hpp         IqCsvReader, write_iq_csv_row
 ///   - batdeck_log.hpp    LogHeader, BatdeckLogReader, BatdeckLogWriter
-///   - recording.hpp      RecordingFormat, RecordingReader (any of the three)
+///   - recording.hpp      RecordingFormat, RecordingReader (any of the three, with truth)
+///   - truth_csv.hpp      TruthCsvReader, truth_csv_path (the ground truth beside a CSV)
 ///   - frame.hpp          Frame, SampleKind;  parse_error.hpp  ParseError, ReaderOptions
 
 #include "batdeck/host/amplitude_csv.hpp"
@@ -16,3 +17,4 @@
 #include "batdeck/host/iq_csv.hpp"
 #include "batdeck/host/parse_error.hpp"
 #include "batdeck/host/recording.hpp"
+#include "batdeck/host/truth_csv.hpp"

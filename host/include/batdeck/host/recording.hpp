@@ -2,7 +2,9 @@
 #pragma once
 /// \file
 /// One reader for any recording format, chosen at run time (host only): what a replay tool
-/// or a replay port holds when the format comes from a command line.
+/// or a replay port holds when the format comes from a command line. It also gives each frame's
+/// ground truth when the recording has one: a version-2 log's truth lines, or the FILE.truth.csv
+/// beside a CSV opened by path (truth_csv.hpp).
 
 #include <cstddef>
 #include <cstdint>
@@ -19,6 +21,7 @@
 #include "batdeck/host/frame.hpp"
 #include "batdeck/host/iq_csv.hpp"
 #include "batdeck/host/parse_error.hpp"
+#include "batdeck/host/truth_csv.hpp"
 
 namespace batdeck::host {
 
@@ -59,28 +62,64 @@ public:
                     std::size_t csv_samples, ReaderOptions options = {})
         : reader_(make(in, std::move(name), format, csv_samples, options)) {}
 
-    /// Opens a file; failure is reported by error() (kind cannot_open, line 0).
+    /// Opens a file; failure is reported by error() (kind cannot_open, line 0). A CSV's ground
+    /// truth is read from truth_csv_path(path) when that file exists (see truth()).
     [[nodiscard]] static RecordingReader open(const std::filesystem::path& path,
                                               RecordingFormat format, std::size_t csv_samples,
                                               ReaderOptions options = {}) {
-        switch (format) {
-            case RecordingFormat::iq_csv:
-                return RecordingReader(IqCsvReader::open(path, csv_samples, options));
-            case RecordingFormat::batdeck_log:
-                return RecordingReader(BatdeckLogReader::open(path, options));
-            case RecordingFormat::amplitude_csv: break;
+        if (format == RecordingFormat::batdeck_log) {
+            return RecordingReader(BatdeckLogReader::open(path, options));
         }
-        return RecordingReader(AmplitudeCsvReader::open(path, csv_samples, options));
+        RecordingReader r =
+            format == RecordingFormat::iq_csv
+                ? RecordingReader(IqCsvReader::open(path, csv_samples, options))
+                : RecordingReader(AmplitudeCsvReader::open(path, csv_samples, options));
+        const std::filesystem::path truth = truth_csv_path(path);
+        std::error_code ec;
+        if (truth != path && std::filesystem::is_regular_file(truth, ec)) {
+            r.truth_csv_.emplace(TruthCsvReader::open(truth, options));
+        }
+        return r;
     }
 
     /// Reads the next measurement into `frame`; false at the end or on an error (see error()).
     [[nodiscard]] bool next(Frame& frame) {
-        return std::visit([&frame](auto& r) { return r.next(frame); }, reader_);
+        truth_.reset();
+        if (truth_error_) { return false; }
+        const bool ok = std::visit([&frame](auto& r) { return r.next(frame); }, reader_);
+        if (truth_csv_) {
+            if (ok) {
+                truth_ = truth_csv_->at(frame.index);
+            } else if (!inner_error()) {
+                (void)truth_csv_->finish(frames_read());
+            }
+            if (truth_csv_->error()) {
+                truth_error_ = truth_csv_->error();
+                truth_.reset();
+                return false;
+            }
+        }
+        return ok;
     }
-    /// Why reading stopped early, or empty.
+    /// Why reading stopped early, or empty: the recording's error, else its truth file's.
     [[nodiscard]] const std::optional<ParseError>& error() const noexcept {
-        return std::visit(
-            [](const auto& r) -> const std::optional<ParseError>& { return r.error(); }, reader_);
+        const std::optional<ParseError>& e = inner_error();
+        return e ? e : truth_error_;
+    }
+    /// The ground truth of the frame the last next() returned, if the recording has one for it
+    /// (a version-2 log's truth line, or a row of the CSV's FILE.truth.csv).
+    [[nodiscard]] const std::optional<LogTruth>& truth() const noexcept {
+        if (const auto* log = std::get_if<BatdeckLogReader>(&reader_)) { return log->truth(); }
+        return truth_;
+    }
+    /// True when frames may carry ground truth: a version-2 log, or a CSV with a truth file.
+    [[nodiscard]] bool has_truth() const noexcept {
+        const LogHeader* h = log_header();
+        return truth_csv_.has_value() || (h != nullptr && h->truth);
+    }
+    /// The truth file read beside a CSV, or empty.
+    [[nodiscard]] std::string truth_file() const {
+        return truth_csv_ ? truth_csv_->name() : std::string();
     }
     /// The format chosen at construction.
     [[nodiscard]] RecordingFormat format() const noexcept {
@@ -130,7 +169,15 @@ private:
                        options);
     }
 
+    [[nodiscard]] const std::optional<ParseError>& inner_error() const noexcept {
+        return std::visit(
+            [](const auto& r) -> const std::optional<ParseError>& { return r.error(); }, reader_);
+    }
+
     Variant reader_;
+    std::optional<TruthCsvReader> truth_csv_;  // a CSV's FILE.truth.csv
+    std::optional<LogTruth> truth_;            // of the frame last returned (CSV)
+    std::optional<ParseError> truth_error_;    // the truth file's first problem
 };
 
 }  // namespace batdeck::host

@@ -1,0 +1,219 @@
+// SPDX-License-Identifier: Apache-2.0
+// The ground truth beside a CSV recording (FILE.truth.csv, what batdeck-sim record --csv writes):
+// TruthCsvReader on its own, and RecordingReader giving it frame by frame.
+
+#include <gtest/gtest.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <span>
+#include <sstream>
+#include <string>
+
+#include "batdeck/host/formats.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using batdeck::host::Frame;
+using batdeck::host::LogTruth;
+using batdeck::host::ParseErrorKind;
+using batdeck::host::RecordingFormat;
+using batdeck::host::RecordingReader;
+using batdeck::host::TruthCsvReader;
+
+constexpr const char* header =
+    "frame,t_s,echo_present,distance_m,peak_index,first_index,last_index,peak_lsb,saturated,"
+    "obstacle,material\n";
+
+TEST(TruthCsv, PathBesideTheCsv) {
+    EXPECT_EQ(batdeck::host::truth_csv_path("d/wall.csv"), fs::path("d/wall.truth.csv"));
+    EXPECT_EQ(batdeck::host::truth_csv_path("wall"), fs::path("wall.truth.csv"));
+}
+
+TEST(TruthCsv, ReadsRowsByColumnNameInFrameOrder) {
+    std::istringstream in(std::string(header) +
+                          "0,0,1,2.0003,149,143,156,5512,0,concrete wall,concrete\n"
+                          "# a comment\n"
+                          "2,0.4,0,,,,,0,0,,\n"
+                          "3,0.6,1,1.5,110,104,117,4000,0,\"glass, door \"\"A\"\"\",glass\n");
+    TruthCsvReader r(in, "t.truth.csv");
+    ASSERT_FALSE(r.error());
+    const std::optional<LogTruth> t0 = r.at(0);
+    ASSERT_TRUE(t0);
+    EXPECT_TRUE(t0->echo_present);
+    EXPECT_DOUBLE_EQ(t0->distance_m.value(), 2.0003);
+    EXPECT_EQ(t0->peak_index, std::optional<std::size_t>(149));
+    EXPECT_EQ(t0->first_index, std::optional<std::size_t>(143));
+    EXPECT_EQ(t0->last_index, std::optional<std::size_t>(156));
+    EXPECT_EQ(t0->obstacle, "concrete wall");
+    EXPECT_FALSE(r.at(1));  // no row: no truth
+    const std::optional<LogTruth> t2 = r.at(2);
+    ASSERT_TRUE(t2);
+    EXPECT_FALSE(t2->echo_present);
+    EXPECT_FALSE(t2->distance_m || t2->peak_index || t2->first_index || t2->last_index);
+    const std::optional<LogTruth> t3 = r.at(3);
+    ASSERT_TRUE(t3);
+    EXPECT_EQ(t3->obstacle, "glass, door \"A\"");
+    EXPECT_EQ(t3->material, "glass");
+    EXPECT_TRUE(r.finish(4));
+    EXPECT_FALSE(r.error());
+}
+
+TEST(TruthCsv, OnlyFrameAndEchoPresentAreRequired) {
+    std::istringstream in("echo_present,frame,extra\n1,0,x\n0,1,y\n");
+    TruthCsvReader r(in, "t");
+    ASSERT_TRUE(r.at(0));
+    EXPECT_TRUE(r.at(0) == std::nullopt);  // asked again: already given
+    ASSERT_TRUE(r.at(1));
+    EXPECT_TRUE(r.finish(2));
+}
+
+struct BadTruth {
+    const char* text;
+    std::size_t frames;  // of the recording
+    ParseErrorKind kind;
+    std::size_t line;
+    const char* reason;  // part of the message
+};
+
+class TruthCsvRefuses : public ::testing::TestWithParam<BadTruth> {};
+
+TEST_P(TruthCsvRefuses, WithItsLineAndReason) {
+    const BadTruth& b = GetParam();
+    std::istringstream in(b.text);
+    TruthCsvReader r(in, "t.truth.csv");
+    for (std::size_t k = 0; k < b.frames && !r.error(); ++k) { (void)r.at(k); }
+    EXPECT_FALSE(r.finish(b.frames));
+    ASSERT_TRUE(r.error());
+    EXPECT_EQ(r.error()->kind, b.kind) << r.error()->message();
+    EXPECT_EQ(r.error()->line, b.line) << r.error()->message();
+    EXPECT_NE(r.error()->message().find(b.reason), std::string::npos) << r.error()->message();
+    EXPECT_FALSE(r.at(b.frames));  // sticky: nothing after an error
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Inputs, TruthCsvRefuses,
+    ::testing::Values(BadTruth{"", 1, ParseErrorKind::bad_header, 0, "expected a header line"},
+                      BadTruth{"a,b\n0,1\n", 1, ParseErrorKind::bad_header, 1, "no 'frame' column"},
+                      BadTruth{"frame,echo_present\n0,2\n", 1, ParseErrorKind::not_a_number, 2,
+                               "echo_present: expected 0 or 1"},
+                      BadTruth{"frame,echo_present\n1,1\n0,1\n", 2, ParseErrorKind::out_of_range, 3,
+                               "rows must come in frame order"},
+                      BadTruth{"frame,echo_present\n5,1\n", 3, ParseErrorKind::out_of_range, 2,
+                               "frame 5 outside the recording's 3 frames"},
+                      BadTruth{"frame,echo_present\n0,1,9\n", 1, ParseErrorKind::wrong_count, 2,
+                               "expected 2 fields"},
+                      BadTruth{"frame,echo_present,distance_m\n0,1,-1\n", 1,
+                               ParseErrorKind::not_a_number, 2, "distance_m: expected a distance"},
+                      BadTruth{"frame,echo_present,distance_m\n0,1,nan\n", 1,
+                               ParseErrorKind::not_a_number, 2, "distance_m"},
+                      BadTruth{"frame,echo_present,peak_index\n0,1,5000\n", 1,
+                               ParseErrorKind::out_of_range, 2,
+                               "peak_index: expected an integer 0..4096"},
+                      BadTruth{"frame,echo_present,obstacle\n0,1,\"open\n", 1,
+                               ParseErrorKind::not_a_number, 2, "quoted field does not end"},
+                      BadTruth{"frame,echo_present\n,1\n", 1, ParseErrorKind::not_a_number, 2,
+                               "frame: expected the frame's number"},
+                      BadTruth{"frame,echo_present\n0,1", 1, ParseErrorKind::truncated_line, 2,
+                               "no final newline"}));
+
+class TruthBesideCsv : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() /
+               ("batdeck_truth_" +
+                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+        fs::create_directories(dir_);
+        std::ofstream(dir_ / "wall.csv") << "1,2,3\n4,5,6\n7,8,9\n";
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+    void truth(const std::string& text) const {
+        std::ofstream(dir_ / "wall.truth.csv", std::ios::binary) << text;
+    }
+    [[nodiscard]] RecordingReader open() const {
+        return RecordingReader::open(dir_ / "wall.csv", RecordingFormat::amplitude_csv, 3);
+    }
+    fs::path dir_;
+};
+
+TEST_F(TruthBesideCsv, NoTruthFileNoTruth) {
+    RecordingReader r = open();
+    EXPECT_FALSE(r.has_truth());
+    Frame f;
+    while (r.next(f)) { EXPECT_FALSE(r.truth()); }
+    EXPECT_FALSE(r.error());
+    EXPECT_EQ(r.frames_read(), 3U);
+}
+
+TEST_F(TruthBesideCsv, EachFrameGetsItsRow) {
+    truth(std::string(header) + "0,0,1,2.0,149,143,156,5680,0,wall,concrete\n" +
+          "2,0.4,0,,,,,0,0,,\n");
+    RecordingReader r = open();
+    EXPECT_TRUE(r.has_truth());
+    EXPECT_EQ(fs::path(r.truth_file()), dir_ / "wall.truth.csv");
+    Frame f;
+    ASSERT_TRUE(r.next(f));
+    ASSERT_TRUE(r.truth());
+    EXPECT_EQ(r.truth()->obstacle, "wall");
+    ASSERT_TRUE(r.next(f));
+    EXPECT_FALSE(r.truth());
+    ASSERT_TRUE(r.next(f));
+    ASSERT_TRUE(r.truth());
+    EXPECT_FALSE(r.truth()->echo_present);
+    EXPECT_FALSE(r.next(f));
+    EXPECT_FALSE(r.truth());
+    EXPECT_FALSE(r.error());
+}
+
+TEST_F(TruthBesideCsv, ABadTruthFileStopsTheRecordingWithItsError) {
+    truth("frame,echo_present\n0,1\n1,x\n");
+    RecordingReader r = open();
+    Frame f;
+    ASSERT_TRUE(r.next(f));
+    EXPECT_FALSE(r.next(f));
+    ASSERT_TRUE(r.error());
+    EXPECT_EQ(r.error()->line, 3U);
+    EXPECT_NE(r.error()->message().find("wall.truth.csv:3:3: echo_present"), std::string::npos)
+        << r.error()->message();
+    EXPECT_FALSE(r.next(f));  // sticky
+}
+
+TEST_F(TruthBesideCsv, TruthForAFrameTheRecordingLacksIsAnError) {
+    truth("frame,echo_present\n0,1\n9,1\n");
+    RecordingReader r = open();
+    Frame f;
+    while (r.next(f)) {}
+    ASSERT_TRUE(r.error());
+    EXPECT_NE(r.error()->message().find("frame 9 outside the recording's 3 frames"),
+              std::string::npos)
+        << r.error()->message();
+}
+
+TEST(TruthCsv, RecordingReaderGivesALogsTruthLinesToo) {
+    batdeck::host::LogHeader h;
+    h.samples = 3;
+    h.truth = true;
+    std::ostringstream out;
+    batdeck::host::BatdeckLogWriter w(out, h);
+    LogTruth a;
+    a.echo_present = true;
+    a.distance_m = 1.5;
+    const std::uint16_t v[3] = {1, 2, 3};
+    ASSERT_EQ(w.write(0.0, std::span<const std::uint16_t>(v), a), batdeck::host::WriteStatus::ok);
+    ASSERT_EQ(w.write(0.03, std::span<const std::uint16_t>(v)), batdeck::host::WriteStatus::ok);
+    std::istringstream in(out.str());
+    RecordingReader r(in, "x.log", RecordingFormat::batdeck_log, 3);
+    Frame f;
+    ASSERT_TRUE(r.next(f)) << (r.error() ? r.error()->message() : "");
+    EXPECT_TRUE(r.has_truth());
+    ASSERT_TRUE(r.truth());
+    EXPECT_DOUBLE_EQ(r.truth()->distance_m.value(), 1.5);
+    ASSERT_TRUE(r.next(f));
+    EXPECT_FALSE(r.truth());
+}
+
+}  // namespace
