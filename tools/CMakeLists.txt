@@ -172,7 +172,7 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
                  --log ${_real_log}
             STDERR "real-sensor profile horizontal-2m .*30 frames at 33.0 Hz.*replay it with")
         batdeck_tool_test(sim.replay_real_log batdeck-replay LABEL sim ARGS ${_real_log}
-            STDOUT "^frame,t_s," STDERR "frames 30 over 0.88 s")
+            STDOUT "^frame,t_s," STDERR "frames 30 over 0.88 s.*against the ground truth \\(its truth lines, 30 processed frames with truth\\): first detection on the echo in [0-9]+ of [0-9]+ frames")
         batdeck_tool_test(sim.record_real_amp batdeck-sim LABEL sim
             ARGS record --profile real --preset generic --floor 3000 --echo-to-floor 2.5 --wall 1.5
                  --angle 30 --material glass --frames 25 --format amp --csv ${_real_csv}
@@ -183,6 +183,16 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         batdeck_tool_test(sim.replay_real_amp_adaptive batdeck-replay LABEL sim
             ARGS --format amp --detector adaptive-static ${_real_csv}
             STDERR "adaptive_static_pipeline .*adaptive: calibrated on amplitude frames at valid frame 10 ")
+        # ... and the summary scores them against the FILE.truth.csv beside the CSV (or --truth)
+        batdeck_tool_test(sim.replay_real_amp_truth batdeck-replay LABEL sim
+            ARGS --format amp --detector adaptive ${_real_csv} --summary-json ${_bin}/real-amp.json
+            STDERR "against the ground truth \\([^,]*real-stand.truth.csv, 25 processed frames with truth\\): first detection on the echo in [0-9]+ of [0-9]+ frames with an echo .*of them, once the adaptive rule was in use \\(15 frames\\): on the echo in [0-9]+ of [0-9]+")
+        batdeck_tool_test(sim.replay_real_amp_truth_from_stdin batdeck-replay LABEL sim
+            ARGS --format amp --truth ${_bin}/real-stand.truth.csv - INPUT ${_real_csv}
+            STDERR "<stdin> .*against the ground truth \\([^,]*real-stand.truth.csv, 25 processed")
+        batdeck_tool_test(sim.replay_missing_truth_file batdeck-replay LABEL sim
+            ARGS --format amp --truth ${_bin}/no-such.truth.csv ${_real_csv} EXIT nonzero
+            STDERR "no-such.truth.csv: cannot open")
         batdeck_tool_test(sim.record_real_flight batdeck-sim LABEL sim
             ARGS record --profile real --flight --frames 20 --rate 10 --seed 3
                  --log ${_bin}/real-flight.log
@@ -194,7 +204,8 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         set_tests_properties(sim.replay_real_log PROPERTIES FIXTURES_REQUIRED sim_real_log)
         set_tests_properties(sim.record_real_amp PROPERTIES FIXTURES_SETUP sim_real_amp)
         set_tests_properties(sim.replay_real_amp sim.replay_real_amp_adaptive
-            PROPERTIES FIXTURES_REQUIRED sim_real_amp)
+            sim.replay_real_amp_truth sim.replay_real_amp_truth_from_stdin
+            sim.replay_missing_truth_file PROPERTIES FIXTURES_REQUIRED sim_real_amp)
         set_tests_properties(sim.record_then_replay PROPERTIES FIXTURES_SETUP sim_recording)
         set_tests_properties(sim.replay_of_recording PROPERTIES FIXTURES_REQUIRED sim_recording)
         # the bundled office scene file is the built-in office

@@ -7,7 +7,8 @@
 //   batdeck-replay [--format auto|amp|iq|log] [--fop-hz 50000] [--odr-div 4] [--samples 340]
 //                  [--ks 3] [--kf 1] [--ringdown 20] [--threshold 6000] [--period-ms 30]
 //                  [--no-cic] [--refine] [--magnitude sqrtf|exact|fast] [--seed 1]
-//                  [--dump FILE] [--summary-json FILE] [--plot FILE.png] FILE|-
+//                  [--dump FILE] [--summary-json FILE] [--plot FILE.png] [--truth FILE.truth.csv]
+//                  FILE|-
 //
 // Defaults are the paper's reference pipeline; with them the firmware's own
 // batdeck::reference_pipeline runs. A batdeck log carries f_op, ODR divider, sample count,
@@ -22,6 +23,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -38,6 +40,7 @@
 #include <batdeck/host/dynamic_pipeline.hpp>
 #include <batdeck/host/recording.hpp>
 #include <batdeck/host/replay_port.hpp>
+#include <batdeck/host/truth_score.hpp>
 #include <batdeck/version.hpp>
 
 #include "common/cli.hpp"
@@ -66,6 +69,7 @@ struct Options {
     batdeck::AdaptiveSettings adaptive{};
     std::string dump;          // filtered magnitudes and thresholds per frame (CSV)
     std::string summary_json;  // the summary as JSON
+    std::string truth;         // a CSV's ground truth (default: FILE.truth.csv when present)
     std::string plot;          // range-time image and distance against time (PNG)
     std::string csv_hint;      // what a CSV's first row suggests when it fails to parse
 };
@@ -150,6 +154,9 @@ struct Summary {
     std::vector<int> indices;  // detected sample per measurement, -1 for none
     double forward_sum = 0.0;
     double last_t_s = 0.0;
+    batdeck::host::TruthScore truth;           // processed frames against their ground truth
+    batdeck::host::TruthScore truth_adaptive;  // of them, the adaptive rule's (calibrated)
+    std::size_t unprocessed_with_truth = 0;
 };
 
 std::string fixed(double v, int digits) { return fmt::format("{:.{}f}", v, digits); }
@@ -279,6 +286,12 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                            fixed(step.setpoint.yaw_rate_dps, 2), status_id(step),
                            mode_id(step.mode), rule);
         std::fputs(row.c_str(), stdout);
+        if (step.fresh()) {
+            sum.truth.add(port.truth(), d);
+            if (rule == "adaptive") { sum.truth_adaptive.add(port.truth(), d); }
+        } else if (port.truth()) {
+            ++sum.unprocessed_with_truth;
+        }
         ++sum.frames;
         sum.forward_sum += static_cast<double>(step.setpoint.forward_mps);
         sum.last_t_s = t_s;
@@ -384,6 +397,44 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                    sum.forward_sum / static_cast<double>(sum.frames));
         json["isolated_detections"] = isolated;
         json["mean_forward_mps"] = rounded(sum.forward_sum / static_cast<double>(sum.frames));
+    }
+    if (reader.has_truth()) {
+        const batdeck::host::TruthScore& t = sum.truth;
+        const auto pct = [](std::size_t n, std::size_t of) {
+            return of > 0 ? 100.0 * static_cast<double>(n) / static_cast<double>(of) : 0.0;
+        };
+        fmt::print(stderr,
+                   "  against the ground truth ({}, {} processed frames with truth): first "
+                   "detection on the echo in {} of {} frames with an echo ({:.1f} %; within {} "
+                   "samples of its half-height span), ahead of it in {} ({:.1f} %, false alarms), "
+                   "behind it in {}, nothing in {}; a detection in {} of {} frames without an "
+                   "echo\n",
+                   reader.truth_file().empty() ? "its truth lines" : reader.truth_file(), t.frames,
+                   t.on_echo, t.with_echo, pct(t.on_echo, t.with_echo), t.tolerance_samples,
+                   t.ahead, pct(t.ahead, t.frames), t.behind, t.missed, t.detected_without_echo,
+                   t.without_echo);
+        const batdeck::host::TruthScore& a = sum.truth_adaptive;
+        if (a.frames > 0) {
+            fmt::print(stderr,
+                       "  of them, once the adaptive rule was in use ({} frames): on the echo in "
+                       "{} of {} ({:.1f} %), ahead of it in {} ({:.1f} %)\n",
+                       a.frames, a.on_echo, a.with_echo, pct(a.on_echo, a.with_echo), a.ahead,
+                       pct(a.ahead, a.frames));
+            json["truth_adaptive_rule"] = {{"frames", a.frames},
+                                           {"with_echo", a.with_echo},
+                                           {"on_echo", a.on_echo},
+                                           {"ahead", a.ahead}};
+        }
+        json["truth"] = {{"frames", t.frames},
+                         {"with_echo", t.with_echo},
+                         {"on_echo", t.on_echo},
+                         {"ahead", t.ahead},
+                         {"behind", t.behind},
+                         {"missed", t.missed},
+                         {"without_echo", t.without_echo},
+                         {"detected_without_echo", t.detected_without_echo},
+                         {"unprocessed", sum.unprocessed_with_truth},
+                         {"tolerance_samples", t.tolerance_samples}};
     }
     if constexpr (requires { pipeline.ringdown_end(); }) {
         // what the self-calibrating detector learned from this recording
@@ -541,6 +592,10 @@ int main(int argc, char** argv) {
                    "every processed frame (CSV: frame,t_s,row,0..N-1; row is filtered or "
                    "threshold)");
     app.add_option("--summary-json", opt.summary_json, "write the summary as JSON");
+    app.add_option("--truth", opt.truth,
+                   "ground truth of a CSV recording (the FILE.truth.csv that batdeck-sim record "
+                   "writes; default: the one beside FILE when present): the summary scores the "
+                   "first detections against it");
     app.add_option("--plot", opt.plot,
                    "draw a range-time image of the filtered magnitude with the detections, and "
                    "distance and velocity against time (PNG)");
@@ -600,6 +655,16 @@ int main(int argc, char** argv) {
     text.seekg(0);
 
     batdeck::host::RecordingReader reader(text, input_name, format, opt.samples);
+    if (format != RecordingFormat::batdeck_log && !reader.error()) {
+        // the ground truth of a CSV: --truth FILE, else FILE.truth.csv beside it when present
+        std::error_code ec;
+        const std::filesystem::path beside = batdeck::host::truth_csv_path(opt.file);
+        if (!opt.truth.empty()) {
+            (void)reader.read_truth_csv(opt.truth);
+        } else if (!from_stdin && std::filesystem::is_regular_file(beside, ec)) {
+            (void)reader.read_truth_csv(beside);
+        }
+    }
     if (const auto& err = reader.error()) {
         fmt::print(stderr, "batdeck-replay: {}\n", err->message());
         return 1;

@@ -9,6 +9,7 @@
 ///   - batdeck_log.hpp    LogHeader, BatdeckLogReader, BatdeckLogWriter
 ///   - recording.hpp      RecordingFormat, RecordingReader (any of the three, with truth)
 ///   - truth_csv.hpp      TruthCsvReader, truth_csv_path (the ground truth beside a CSV)
+///   - truth_score.hpp    TruthScore (first detections against the truth)
 ///   - frame.hpp          Frame, SampleKind;  parse_error.hpp  ParseError, ReaderOptions
 
 #include "batdeck/host/amplitude_csv.hpp"
@@ -18,3 +19,4 @@
 #include "batdeck/host/parse_error.hpp"
 #include "batdeck/host/recording.hpp"
 #include "batdeck/host/truth_csv.hpp"
+#include "batdeck/host/truth_score.hpp"

@@ -77,9 +77,24 @@ public:
         const std::filesystem::path truth = truth_csv_path(path);
         std::error_code ec;
         if (truth != path && std::filesystem::is_regular_file(truth, ec)) {
-            r.truth_csv_.emplace(TruthCsvReader::open(truth, options));
+            (void)r.read_truth_csv(truth, options);
         }
         return r;
+    }
+
+    /// Reads the frames' ground truth from the truth CSV `path` (truth_csv.hpp), e.g. for a
+    /// CSV read from a stream. False, with error() set, when the file cannot be opened or its
+    /// header is malformed; false without an error for a batdeck log, which carries its own.
+    /// Call it before the first next().
+    [[nodiscard]] bool read_truth_csv(const std::filesystem::path& path,
+                                      ReaderOptions options = {}) {
+        if (format() == RecordingFormat::batdeck_log) { return false; }
+        truth_csv_.emplace(TruthCsvReader::open(path, options));
+        if (truth_csv_->error()) {
+            truth_error_ = truth_csv_->error();
+            return false;
+        }
+        return true;
     }
 
     /// Reads the next measurement into `frame`; false at the end or on an error (see error()).

@@ -46,6 +46,7 @@ public:
         configured_ = true;
         current_ = false;
         pending_ = reader_->next(next_);
+        next_truth_ = reader_->truth();
         if (pending_) { first_t_s_ = next_.t_s; }
         return hal::PortStatus::ok;
     }
@@ -56,9 +57,11 @@ public:
         current_ = false;
         if (!pending_) { return hal::PortStatus::end_of_data; }
         std::swap(frame_, next_);
+        std::swap(truth_, next_truth_);
         frame_us_ = time_us(frame_);
         current_ = true;
         pending_ = reader_->next(next_);
+        next_truth_ = reader_->truth();
         return hal::PortStatus::ok;
     }
 
@@ -85,6 +88,10 @@ public:
 
     /// The frame delivered by the latest trigger(): its line, index and timestamp.
     [[nodiscard]] const Frame& frame() const { return frame_; }
+    /// The ground truth of the frame delivered by the latest trigger(), if the recording has one
+    /// (RecordingReader::truth(); the port reads one frame ahead, so ask the port, not the
+    /// reader).
+    [[nodiscard]] const std::optional<LogTruth>& truth() const { return truth_; }
     /// Seconds since the start of the recording of the latest frame.
     [[nodiscard]] double frame_time_s() const { return static_cast<double>(frame_us_) * 1e-6; }
     /// True when the recording ended cleanly, false when a read error stopped it.
@@ -115,6 +122,8 @@ private:
     RecordingReader* reader_;
     Frame frame_{};
     Frame next_{};
+    std::optional<LogTruth> truth_{};
+    std::optional<LogTruth> next_truth_{};
     std::optional<double> first_t_s_{};
     std::uint64_t period_us_ = 30000;
     std::uint64_t frame_us_ = 0;
