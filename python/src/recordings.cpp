@@ -447,6 +447,81 @@ void bind_recordings(py::module_& m) {
         .def("__exit__", [](LogWriter& w, const py::args&) { w.close(); });
 
     m.def(
+        "score_truth",
+        [](const py::dict& results, const py::dict& truth, const py::object& frames) {
+            const auto get = [](const py::dict& d, const char* key,
+                                const char* what) -> py::object {
+                if (!d.contains(key)) {
+                    throw py::value_error(std::string("score_truth: ") + what + " has no '" + key +
+                                          "'");
+                }
+                return d[key];
+            };
+            const auto status = carray<std::uint8_t>::ensure(get(results, "status", "results"));
+            const auto target = carray<bool>::ensure(get(results, "target", "results"));
+            const auto index = carray<std::uint16_t>::ensure(get(results, "index", "results"));
+            const auto known = carray<bool>::ensure(get(truth, "known", "truth"));
+            const auto present = carray<bool>::ensure(get(truth, "echo_present", "truth"));
+            const auto first = carray<std::int64_t>::ensure(get(truth, "first_index", "truth"));
+            const auto last = carray<std::int64_t>::ensure(get(truth, "last_index", "truth"));
+            const bool masked = !frames.is_none();
+            carray<bool> mask;
+            if (masked) { mask = carray<bool>::ensure(frames); }
+            if (!status || !target || !index || !known || !present || !first || !last ||
+                (masked && !mask)) {
+                PyErr_Clear();
+                throw py::type_error("score_truth: results, truth and frames must be arrays of "
+                                     "numbers (process_recording's results, Recording.truth)");
+            }
+            const py::ssize_t n = status.size();
+            for (const py::ssize_t size :
+                 {target.size(), index.size(), known.size(), present.size(), first.size(),
+                  last.size(), masked ? mask.size() : n}) {
+                if (size != n) {
+                    throw py::value_error("score_truth: results, truth and frames must hold one "
+                                          "value per frame (" +
+                                          std::to_string(n) + " status values, another array " +
+                                          std::to_string(size) + ")");
+                }
+            }
+            host::TruthScore score;
+            for (py::ssize_t k = 0; k < n; ++k) {
+                if (status.at(k) != 0 || (masked && !mask.at(k))) { continue; }  // not processed
+                std::optional<host::LogTruth> t;
+                if (known.at(k)) {
+                    t.emplace();
+                    t->echo_present = present.at(k);
+                    if (first.at(k) >= 0) {
+                        t->first_index = static_cast<std::size_t>(first.at(k));
+                    }
+                    if (last.at(k) >= 0) { t->last_index = static_cast<std::size_t>(last.at(k)); }
+                }
+                batdeck::Detection d;
+                d.target = target.at(k);
+                d.index = index.at(k);
+                score.add(t, d);
+            }
+            py::dict r;
+            r["frames"] = score.frames;
+            r["with_echo"] = score.with_echo;
+            r["on_echo"] = score.on_echo;
+            r["ahead"] = score.ahead;
+            r["behind"] = score.behind;
+            r["missed"] = score.missed;
+            r["without_echo"] = score.without_echo;
+            r["detected_without_echo"] = score.detected_without_echo;
+            r["detection_rate"] = score.detection_rate();
+            r["false_alarm_rate"] = score.false_alarm_rate();
+            return r;
+        },
+        py::arg("results"), py::arg("truth"), py::arg("frames") = py::none(),
+        "First detections against the ground truth, as batdeck-replay scores them (TruthScore): "
+        "results of process_recording, truth of Recording.truth, frames an optional bool mask "
+        "(e.g. results['adaptive_rule']). Counts the processed frames with truth: on_echo (within "
+        "8 samples of the echo's half-height span), ahead (false alarms), behind, missed, "
+        "detected_without_echo; detection_rate = on_echo / with_echo, false_alarm_rate = ahead / "
+        "frames.");
+    m.def(
         "write_amplitude_csv",
         [](const std::string& path, const py::array& frames) {
             write_csv<std::uint16_t>(

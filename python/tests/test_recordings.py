@@ -182,3 +182,24 @@ def test_ground_truth_beside_a_csv(tmp_path):
     (tmp_path / "wall.truth.csv").write_text(header + "7,0,1,2.0,149,143,156,1,0,wall,concrete\n")
     with pytest.raises(batdeck.ParseError, match=r"wall.truth.csv:2:1: frame 7 outside"):
         batdeck.read_recording(path)
+
+
+def test_score_truth_counts_as_batdeck_replay_does():
+    # frame 0 on the echo, 1 ahead of it (a false alarm), 2 without an echo, 3 rejected
+    results = {"status": np.array([0, 0, 0, 1], np.uint8),
+               "target": np.array([True, True, False, False]),
+               "index": np.array([150, 100, 0, 0], np.uint16)}
+    truth = {"known": np.array([True, True, True, True]),
+             "echo_present": np.array([True, True, False, True]),
+             "first_index": np.array([143, 143, -1, 143]),
+             "last_index": np.array([156, 156, -1, 156])}
+    s = batdeck.score_truth(results, truth)
+    assert (s["frames"], s["with_echo"], s["on_echo"], s["ahead"]) == (3, 2, 1, 1)
+    assert (s["missed"], s["behind"], s["without_echo"], s["detected_without_echo"]) == (0, 0, 1, 0)
+    assert s["detection_rate"] == 0.5 and abs(s["false_alarm_rate"] - 1 / 3) < 1e-12
+    only = batdeck.score_truth(results, truth, frames=np.array([True, False, False, False]))
+    assert (only["frames"], only["on_echo"], only["ahead"]) == (1, 1, 0)
+    with pytest.raises(ValueError, match="one value per frame"):
+        batdeck.score_truth(results, truth, frames=np.array([True]))
+    with pytest.raises(ValueError, match="truth has no 'echo_present'"):
+        batdeck.score_truth(results, {"known": truth["known"]})
