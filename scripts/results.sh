@@ -9,7 +9,8 @@
 #   scripts/results.sh m4         the Cortex-M4 cost report (scripts/m4-cost.sh, deterministic)
 #   scripts/results.sh host sim   any of: m4, host, sim (simulator speed), python (the Python
 #                                 module against the same loop in C++), explore (the paper's
-#                                 Table I: 100 flights x 2 sensors x 2 detectors x 3 seeds;
+#                                 Table I: 100 flights x 2 sensors x 2 detectors x 3 seeds, and
+#                                 the README's in-flight line from it;
 #                                 about 13 min on one core), detectors (what the seeded tests
 #                                 print: the detectors' rates, here and in the README, the
 #                                 real-sensor profile, the cross-talk phantoms; ctest
@@ -223,6 +224,8 @@ EOF
                 done
             } >"$body"
             write_section explore "$body"
+            # the README's in-flight line: every metric of the same runs, both detectors
+            "$PY" scripts/results_flight.py
             ;;
         *)
             echo "results.sh: unknown section '$section' (m4, host, sim, python, explore, detectors, spatial)" >&2

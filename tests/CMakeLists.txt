@@ -74,6 +74,12 @@ if(BATDECK_TEST_SOURCES)
             COMMAND "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/scripts/results_tests.py"
                     --tests $<TARGET_FILE:batdeck_tests> --root "${PROJECT_SOURCE_DIR}" --check)
         set_tests_properties(results.tests_current PROPERTIES LABELS docs TIMEOUT 300)
+        # the README's in-flight line holds the figures of docs/results.md's Table I section
+        add_test(NAME results.flight_current
+            COMMAND "${Python3_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/scripts/results_flight.py"
+                    --results "${PROJECT_SOURCE_DIR}/docs/results.md"
+                    --readme "${PROJECT_SOURCE_DIR}/README.md" --check)
+        set_tests_properties(results.flight_current PROPERTIES LABELS docs TIMEOUT 60)
     endif()
 else()
     message(STATUS "batdeck: no tests/**/*_test.cpp yet, batdeck_tests skipped")
