@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes every recording reader with libFuzzer (Clang, ASan + UBSan) for a bounded time.
 #
-#   scripts/fuzz.sh [reader...]        readers: amplitude_csv iq_csv batdeck_log (default: all)
+#   scripts/fuzz.sh [reader...]        readers: amplitude_csv iq_csv batdeck_log truth_csv (default: all)
 #   BATDECK_FUZZ_SECONDS=60            seconds per reader (-max_total_time)
 #   BATDECK_JOBS=2                     parallel build jobs
 #
@@ -16,7 +16,7 @@ ROOT="$(pwd)"
 BUILD="$ROOT/build/fuzz"
 SECS="${BATDECK_FUZZ_SECONDS:-60}"
 JOBS="${BATDECK_JOBS:-2}"
-ALL_READERS=(amplitude_csv iq_csv batdeck_log)
+ALL_READERS=(amplitude_csv iq_csv batdeck_log truth_csv)
 if [ "$#" -gt 0 ]; then READERS=("$@"); else READERS=("${ALL_READERS[@]}"); fi
 
 if ! command -v clang++ >/dev/null 2>&1; then

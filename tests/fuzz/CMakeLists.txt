@@ -3,7 +3,8 @@
 #   batdeck_fuzz_amplitude_csv   AmplitudeCsvReader  (+ write_amplitude_csv_row round trip)
 #   batdeck_fuzz_iq_csv          IqCsvReader         (+ write_iq_csv_row round trip)
 #   batdeck_fuzz_batdeck_log     BatdeckLogReader    (+ BatdeckLogWriter round trip)
-#   batdeck_fuzzers              builds all three
+#   batdeck_fuzz_truth_csv       TruthCsvReader      (the ground truth beside a CSV)
+#   batdeck_fuzzers              builds all four
 #
 # Built only with Clang and BATDECK_BUILD_FUZZERS=ON (-fsanitize=fuzzer,address,undefined).
 # Seed corpora: corpus/<reader>/, dictionaries: <reader>.dict. scripts/fuzz.sh configures
@@ -28,7 +29,7 @@ set(BATDECK_FUZZ_FLAGS
     -fno-omit-frame-pointer
     -g)
 
-set(BATDECK_FUZZ_READERS amplitude_csv iq_csv batdeck_log)
+set(BATDECK_FUZZ_READERS amplitude_csv iq_csv batdeck_log truth_csv)
 add_custom_target(batdeck_fuzzers)
 foreach(reader IN LISTS BATDECK_FUZZ_READERS)
     set(target batdeck_fuzz_${reader})

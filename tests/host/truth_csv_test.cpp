@@ -105,6 +105,10 @@ INSTANTIATE_TEST_SUITE_P(
                                "rows must come in frame order"},
                       BadTruth{"frame,echo_present\n5,1\n", 3, ParseErrorKind::out_of_range, 2,
                                "frame 5 outside the recording's 3 frames"},
+                      // the row right after the last frame: refused, and not given afterwards
+                      // (fuzzing found it)
+                      BadTruth{"frame,echo_present\n5,1\n", 5, ParseErrorKind::out_of_range, 2,
+                               "frame 5 outside the recording's 5 frames"},
                       BadTruth{"frame,echo_present\n0,1,9\n", 1, ParseErrorKind::wrong_count, 2,
                                "expected 2 fields"},
                       BadTruth{"frame,echo_present,distance_m\n0,1,-1\n", 1,

@@ -65,7 +65,7 @@ public:
             if (pending_ && pending_frame_ < frame) { pending_.reset(); }  // no such frame asked
             if (!read_row()) { break; }
         }
-        if (pending_ && pending_frame_ == frame) {
+        if (!core_.error && pending_ && pending_frame_ == frame) {
             std::optional<LogTruth> t = std::move(pending_);
             pending_.reset();
             return t;
@@ -81,6 +81,7 @@ public:
                              "frame " + std::to_string(pending_frame_) +
                                  " outside the recording's " + std::to_string(frames) + " frames");
         }
+        pending_.reset();
         return !core_.error;
     }
 
