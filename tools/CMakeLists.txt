@@ -190,6 +190,16 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         batdeck_tool_test(sim.replay_real_amp_truth_from_stdin batdeck-replay LABEL sim
             ARGS --format amp --truth ${_bin}/real-stand.truth.csv - INPUT ${_real_csv}
             STDERR "<stdin> .*against the ground truth \\([^,]*real-stand.truth.csv, 25 processed")
+        # a static scene's measured distance as the truth of every frame (real recordings)
+        batdeck_tool_test(sim.replay_real_log_truth_distance batdeck-replay LABEL sim
+            ARGS --truth-distance 2.0 ${_real_log}
+            STDERR "against the ground truth \\(--truth-distance 2.000 m, an echo at samples 144-156, 30 processed frames with truth\\)")
+        batdeck_tool_test(sim.replay_truth_file_for_a_log_is_refused batdeck-replay LABEL sim
+            ARGS --truth ${_bin}/real-stand.truth.csv ${_real_log} EXIT nonzero
+            STDERR "--truth names a CSV recording's truth file; a batdeck log carries its own")
+        batdeck_tool_test(sim.replay_two_truths_are_refused batdeck-replay LABEL sim
+            ARGS --truth ${_bin}/real-stand.truth.csv --truth-distance 1.5 ${_real_csv}
+            EXIT nonzero STDERR "--truth and --truth-distance name two ground truths")
         batdeck_tool_test(sim.replay_missing_truth_file batdeck-replay LABEL sim
             ARGS --format amp --truth ${_bin}/no-such.truth.csv ${_real_csv} EXIT nonzero
             STDERR "no-such.truth.csv: cannot open")
@@ -201,11 +211,13 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
             ARGS record --profile real --preset circular-2m --floor 3000 --log ${_bin}/never.log
             EXIT nonzero STDERR "--floor and --echo-to-floor need --preset generic")
         set_tests_properties(sim.record_real_log PROPERTIES FIXTURES_SETUP sim_real_log)
-        set_tests_properties(sim.replay_real_log PROPERTIES FIXTURES_REQUIRED sim_real_log)
+        set_tests_properties(sim.replay_real_log sim.replay_real_log_truth_distance
+            sim.replay_truth_file_for_a_log_is_refused PROPERTIES FIXTURES_REQUIRED sim_real_log)
         set_tests_properties(sim.record_real_amp PROPERTIES FIXTURES_SETUP sim_real_amp)
         set_tests_properties(sim.replay_real_amp sim.replay_real_amp_adaptive
             sim.replay_real_amp_truth sim.replay_real_amp_truth_from_stdin
-            sim.replay_missing_truth_file PROPERTIES FIXTURES_REQUIRED sim_real_amp)
+            sim.replay_missing_truth_file sim.replay_two_truths_are_refused
+            sim.replay_truth_file_for_a_log_is_refused PROPERTIES FIXTURES_REQUIRED sim_real_amp)
         set_tests_properties(sim.record_then_replay PROPERTIES FIXTURES_SETUP sim_recording)
         set_tests_properties(sim.replay_of_recording PROPERTIES FIXTURES_REQUIRED sim_recording)
         # the bundled office scene file is the built-in office

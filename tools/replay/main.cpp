@@ -7,7 +7,8 @@
 //   batdeck-replay [--format auto|amp|iq|log] [--fop-hz 50000] [--odr-div 4] [--samples 340]
 //                  [--ks 3] [--kf 1] [--ringdown 20] [--threshold 6000] [--period-ms 30]
 //                  [--no-cic] [--refine] [--magnitude sqrtf|exact|fast] [--seed 1]
-//                  [--dump FILE] [--summary-json FILE] [--plot FILE.png] [--truth FILE.truth.csv]
+//                  [--dump FILE] [--summary-json FILE] [--plot FILE.png]
+//                  [--truth FILE.truth.csv | --truth-distance M]
 //                  FILE|-
 //
 // Defaults are the paper's reference pipeline; with them the firmware's own
@@ -67,11 +68,12 @@ struct Options {
     std::uint64_t seed = 1;
     std::string detector = "fixed";
     batdeck::AdaptiveSettings adaptive{};
-    std::string dump;          // filtered magnitudes and thresholds per frame (CSV)
-    std::string summary_json;  // the summary as JSON
-    std::string truth;         // a CSV's ground truth (default: FILE.truth.csv when present)
-    std::string plot;          // range-time image and distance against time (PNG)
-    std::string csv_hint;      // what a CSV's first row suggests when it fails to parse
+    std::string dump;                // filtered magnitudes and thresholds per frame (CSV)
+    std::string summary_json;        // the summary as JSON
+    std::string truth;               // a CSV's ground truth (default: FILE.truth.csv when present)
+    double truth_distance_m = -1.0;  // a static scene's echo distance for every frame (-1: none)
+    std::string plot;                // range-time image and distance against time (PNG)
+    std::string csv_hint;            // what a CSV's first row suggests when it fails to parse
 };
 
 // The input: a file, or standard input ("-"), read whole so that it can be sniffed and read.
@@ -254,6 +256,19 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
     picture.samples = config.samples;
     picture.geometry = pipeline.settings().geometry;
 
+    // --truth-distance: the same echo in every frame, 13 samples wide around its index
+    std::optional<batdeck::host::LogTruth> static_truth;
+    if (opt.truth_distance_m > 0.0) {
+        const float at =
+            pipeline.settings().geometry.index_at(static_cast<float>(opt.truth_distance_m));
+        const auto peak = static_cast<std::size_t>(std::lround(static_cast<double>(at)));
+        static_truth.emplace();
+        static_truth->echo_present = true;
+        static_truth->distance_m = opt.truth_distance_m;
+        static_truth->peak_index = peak;
+        static_truth->first_index = peak > 6 ? peak - 6 : 0;
+        static_truth->last_index = peak + 6;
+    }
     Summary sum;
     std::string row;
     std::fputs("frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode,detector\n", stdout);
@@ -286,10 +301,12 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                            fixed(step.setpoint.yaw_rate_dps, 2), status_id(step),
                            mode_id(step.mode), rule);
         std::fputs(row.c_str(), stdout);
+        const std::optional<batdeck::host::LogTruth>& truth =
+            static_truth ? static_truth : port.truth();
         if (step.fresh()) {
-            sum.truth.add(port.truth(), d);
-            if (rule == "adaptive") { sum.truth_adaptive.add(port.truth(), d); }
-        } else if (port.truth()) {
+            sum.truth.add(truth, d);
+            if (rule == "adaptive") { sum.truth_adaptive.add(truth, d); }
+        } else if (truth) {
             ++sum.unprocessed_with_truth;
         }
         ++sum.frames;
@@ -398,8 +415,14 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
         json["isolated_detections"] = isolated;
         json["mean_forward_mps"] = rounded(sum.forward_sum / static_cast<double>(sum.frames));
     }
-    if (reader.has_truth()) {
+    if (reader.has_truth() || static_truth) {
         const batdeck::host::TruthScore& t = sum.truth;
+        const std::string source =
+            static_truth ? fmt::format("--truth-distance {:.3f} m, an echo at samples {}-{}",
+                                       opt.truth_distance_m, *static_truth->first_index,
+                                       *static_truth->last_index)
+            : reader.truth_file().empty() ? std::string("its truth lines")
+                                          : reader.truth_file();
         const auto pct = [](std::size_t n, std::size_t of) {
             return of > 0 ? 100.0 * static_cast<double>(n) / static_cast<double>(of) : 0.0;
         };
@@ -409,10 +432,9 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                    "samples of its half-height span), ahead of it in {} ({:.1f} %, false alarms), "
                    "behind it in {}, nothing in {}; a detection in {} of {} frames without an "
                    "echo\n",
-                   reader.truth_file().empty() ? "its truth lines" : reader.truth_file(), t.frames,
-                   t.on_echo, t.with_echo, pct(t.on_echo, t.with_echo), t.tolerance_samples,
-                   t.ahead, pct(t.ahead, t.frames), t.behind, t.missed, t.detected_without_echo,
-                   t.without_echo);
+                   source, t.frames, t.on_echo, t.with_echo, pct(t.on_echo, t.with_echo),
+                   t.tolerance_samples, t.ahead, pct(t.ahead, t.frames), t.behind, t.missed,
+                   t.detected_without_echo, t.without_echo);
         const batdeck::host::TruthScore& a = sum.truth_adaptive;
         if (a.frames > 0) {
             fmt::print(stderr,
@@ -596,6 +618,12 @@ int main(int argc, char** argv) {
                    "ground truth of a CSV recording (the FILE.truth.csv that batdeck-sim record "
                    "writes; default: the one beside FILE when present): the summary scores the "
                    "first detections against it");
+    app.add_option("--truth-distance", opt.truth_distance_m,
+                   "metres: the ground truth of a static scene (a sensor before a wall at a "
+                   "measured distance), the same for every frame: an echo there, 13 samples wide "
+                   "(SPEC: 9-13 at half height); the summary scores the first detections against "
+                   "it, whatever truth the recording carries")
+        ->check(CLI::Range(0.05, 50.0));
     app.add_option("--plot", opt.plot,
                    "draw a range-time image of the filtered magnitude with the detections, and "
                    "distance and velocity against time (PNG)");
@@ -617,6 +645,12 @@ int main(int argc, char** argv) {
                 return 2;
             }
         }
+    }
+
+    if (app.count("--truth") != 0 && app.count("--truth-distance") != 0) {
+        fmt::print(stderr, "batdeck-replay: --truth and --truth-distance name two ground truths; "
+                           "give one\n");
+        return 2;
     }
 
     // "-": standard input, read whole (it is sniffed, then read)
@@ -655,6 +689,12 @@ int main(int argc, char** argv) {
     text.seekg(0);
 
     batdeck::host::RecordingReader reader(text, input_name, format, opt.samples);
+    if (format == RecordingFormat::batdeck_log && !opt.truth.empty()) {
+        fmt::print(stderr,
+                   "batdeck-replay: --truth names a CSV recording's truth file; a batdeck log "
+                   "carries its own truth lines (or give --truth-distance)\n");
+        return 2;
+    }
     if (format != RecordingFormat::batdeck_log && !reader.error()) {
         // the ground truth of a CSV: --truth FILE, else FILE.truth.csv beside it when present
         std::error_code ec;
