@@ -502,14 +502,7 @@ void bind_recordings(py::module_& m) {
                 score.add(t, d);
             }
             py::dict r;
-            r["frames"] = score.frames;
-            r["with_echo"] = score.with_echo;
-            r["on_echo"] = score.on_echo;
-            r["ahead"] = score.ahead;
-            r["behind"] = score.behind;
-            r["missed"] = score.missed;
-            r["without_echo"] = score.without_echo;
-            r["detected_without_echo"] = score.detected_without_echo;
+            for (const auto& f : host::TruthScore::fields) { r[f.name] = score.*f.member; }
             r["detection_rate"] = score.detection_rate();
             r["false_alarm_rate"] = score.false_alarm_rate();
             return r;

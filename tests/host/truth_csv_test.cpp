@@ -221,3 +221,47 @@ TEST(TruthCsv, RecordingReaderGivesALogsTruthLinesToo) {
 }
 
 }  // namespace
+
+namespace {
+
+batdeck::Detection detection_at(std::uint16_t index) {
+    batdeck::Detection d;
+    d.target = true;
+    d.index = index;
+    return d;
+}
+
+TEST(TruthScore, CountsFirstDetectionsAgainstTheEchoSpan) {
+    using batdeck::host::TruthScore;
+    LogTruth echo;
+    echo.echo_present = true;
+    echo.first_index = 143;
+    echo.last_index = 156;
+    LogTruth faded = echo;  // the echo's place is known, but it faded out
+    faded.echo_present = false;
+    TruthScore s;
+    s.add(echo, detection_at(135));          // 8 samples before the span: on the echo
+    s.add(echo, detection_at(134));          // 9 before: ahead (a false alarm)
+    s.add(echo, detection_at(164));          // 8 after: on the echo
+    s.add(echo, detection_at(165));          // behind
+    s.add(echo, batdeck::Detection{});       // nothing: missed
+    s.add(faded, detection_at(150));         // a detection without an echo
+    s.add(faded, detection_at(20));          // ... ahead of where the echo would be
+    s.add(std::nullopt, detection_at(150));  // no truth: not counted
+    EXPECT_EQ(s.frames, 7U);
+    EXPECT_EQ(s.with_echo, 5U);
+    EXPECT_EQ(s.on_echo, 2U);
+    EXPECT_EQ(s.ahead, 2U);
+    EXPECT_EQ(s.behind, 1U);
+    EXPECT_EQ(s.missed, 1U);
+    EXPECT_EQ(s.without_echo, 2U);
+    EXPECT_EQ(s.detected_without_echo, 2U);
+    EXPECT_DOUBLE_EQ(s.detection_rate(), 0.4);
+    EXPECT_DOUBLE_EQ(s.false_alarm_rate(), 2.0 / 7.0);
+    std::size_t listed = 0;
+    for (const auto& f : TruthScore::fields) { listed += s.*f.member; }
+    EXPECT_EQ(listed, 7U + 5U + 2U + 1U + 1U + 2U + 2U + 2U);  // every count, once
+    EXPECT_EQ(TruthScore{}.detection_rate(), 0.0);
+}
+
+}  // namespace

@@ -442,21 +442,17 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                        "{} of {} ({:.1f} %), ahead of it in {} ({:.1f} %)\n",
                        a.frames, a.on_echo, a.with_echo, pct(a.on_echo, a.with_echo), a.ahead,
                        pct(a.ahead, a.frames));
-            json["truth_adaptive_rule"] = {{"frames", a.frames},
-                                           {"with_echo", a.with_echo},
-                                           {"on_echo", a.on_echo},
-                                           {"ahead", a.ahead}};
+            nlohmann::ordered_json adaptive_counts;
+            for (const auto& f : batdeck::host::TruthScore::fields) {
+                adaptive_counts[f.name] = a.*f.member;
+            }
+            json["truth_adaptive_rule"] = adaptive_counts;
         }
-        json["truth"] = {{"frames", t.frames},
-                         {"with_echo", t.with_echo},
-                         {"on_echo", t.on_echo},
-                         {"ahead", t.ahead},
-                         {"behind", t.behind},
-                         {"missed", t.missed},
-                         {"without_echo", t.without_echo},
-                         {"detected_without_echo", t.detected_without_echo},
-                         {"unprocessed", sum.unprocessed_with_truth},
-                         {"tolerance_samples", t.tolerance_samples}};
+        nlohmann::ordered_json counts;
+        for (const auto& f : batdeck::host::TruthScore::fields) { counts[f.name] = t.*f.member; }
+        counts["unprocessed"] = sum.unprocessed_with_truth;
+        counts["tolerance_samples"] = t.tolerance_samples;
+        json["truth"] = counts;
     }
     if constexpr (requires { pipeline.ringdown_end(); }) {
         // what the self-calibrating detector learned from this recording

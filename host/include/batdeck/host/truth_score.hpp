@@ -55,6 +55,23 @@ struct TruthScore {
         }
     }
 
+    /// Every count with its name (the keys of batdeck-replay's JSON summary and of Python's
+    /// score_truth), in the order above.
+    struct Field {
+        const char* name;                 ///< e.g. "on_echo"
+        std::size_t TruthScore::*member;  ///< &TruthScore::on_echo
+    };
+    /// The counts, for writers that list them all.
+    static constexpr Field fields[] = {
+        {"frames", &TruthScore::frames},
+        {"with_echo", &TruthScore::with_echo},
+        {"on_echo", &TruthScore::on_echo},
+        {"behind", &TruthScore::behind},
+        {"missed", &TruthScore::missed},
+        {"ahead", &TruthScore::ahead},
+        {"without_echo", &TruthScore::without_echo},
+        {"detected_without_echo", &TruthScore::detected_without_echo}};
+
     /// on_echo / with_echo (0 without such frames).
     [[nodiscard]] double detection_rate() const noexcept {
         return with_echo > 0 ? static_cast<double>(on_echo) / static_cast<double>(with_echo) : 0.0;
