@@ -4,7 +4,8 @@
 // line limit in bit 6), then the file. Besides "no crash, no leak, no UB", checks that a truth is
 // given only for a frame asked for and at most once, that its indices and distance are in range,
 // that an error is sticky and located inside the input (line 0 only for a file without a
-// header), and that reading the same input again gives the same truths.
+// header), that the writer's rows read back the same, and that reading the same input again
+// gives the same truths.
 
 #include <cmath>
 #include <cstddef>
@@ -60,6 +61,33 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             BATDECK_FUZZ_CHECK(error->file == "fuzz.truth.csv" && !error->reason.empty());
         } else {
             batdeck_fuzz::check_error(*error, input, "fuzz.truth.csv");
+        }
+    }
+    // what was read, written with the writer, reads back the same (distances to 0.1 mm)
+    std::ostringstream rewritten;
+    BATDECK_FUZZ_CHECK(batdeck::host::write_truth_csv_header(rewritten));
+    for (std::size_t k = 0; k < truths.size(); ++k) {
+        if (!truths[k]) { continue; }
+        batdeck::host::TruthCsvRow row;
+        row.frame = k;
+        row.truth = *truths[k];
+        BATDECK_FUZZ_CHECK(batdeck::host::write_truth_csv_row(rewritten, row));
+    }
+    std::optional<batdeck::host::ParseError> back_error;
+    const auto back = read_all(rewritten.str(), frames, {}, back_error);
+    BATDECK_FUZZ_CHECK(!back_error, back_error->message());
+    for (std::size_t k = 0; k < truths.size(); ++k) {
+        BATDECK_FUZZ_CHECK(back[k].has_value() == truths[k].has_value());
+        if (!truths[k]) { continue; }
+        const batdeck::host::LogTruth& a = *truths[k];
+        const batdeck::host::LogTruth& b = *back[k];
+        BATDECK_FUZZ_CHECK(a.echo_present == b.echo_present && a.peak_index == b.peak_index &&
+                           a.first_index == b.first_index && a.last_index == b.last_index &&
+                           a.obstacle == b.obstacle && a.material == b.material);
+        BATDECK_FUZZ_CHECK(a.distance_m.has_value() == b.distance_m.has_value());
+        if (a.distance_m) {
+            BATDECK_FUZZ_CHECK(std::fabs(*a.distance_m - *b.distance_m) <=
+                               5.1e-5 * (1.0 + *a.distance_m));
         }
     }
     // deterministic: the same input gives the same truths and the same error

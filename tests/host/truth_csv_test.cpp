@@ -63,6 +63,30 @@ TEST(TruthCsv, ReadsRowsByColumnNameInFrameOrder) {
     EXPECT_FALSE(r.error());
 }
 
+TEST(TruthCsv, CrlfBlanksAndQuotedNames) {
+    std::istringstream in("frame , echo_present,obstacle\r\n 0 ,1 , \" wall, west \" \r\n"
+                          "1,0,\"door\"\r\n");
+    TruthCsvReader r(in, "t");
+    const std::optional<LogTruth> t0 = r.at(0);
+    ASSERT_TRUE(t0) << (r.error() ? r.error()->message() : "");
+    EXPECT_EQ(t0->obstacle, " wall, west ");  // the quotes keep its blanks
+    const std::optional<LogTruth> t1 = r.at(1);
+    ASSERT_TRUE(t1) << (r.error() ? r.error()->message() : "");
+    EXPECT_EQ(t1->obstacle, "door");
+    EXPECT_TRUE(r.finish(2));
+    // the writer quotes a name with blanks at its ends, so that it reads back whole
+    batdeck::host::TruthCsvRow row;
+    row.truth.obstacle = " wall ";
+    std::ostringstream out;
+    ASSERT_TRUE(batdeck::host::write_truth_csv_header(out));
+    ASSERT_TRUE(batdeck::host::write_truth_csv_row(out, row));
+    std::istringstream back(out.str());
+    TruthCsvReader rb(back, "b");
+    const std::optional<LogTruth> tb = rb.at(0);
+    ASSERT_TRUE(tb);
+    EXPECT_EQ(tb->obstacle, " wall ");
+}
+
 TEST(TruthCsv, OnlyFrameAndEchoPresentAreRequired) {
     std::istringstream in("echo_present,frame,extra\n1,0,x\n0,1,y\n");
     TruthCsvReader r(in, "t");
@@ -262,6 +286,47 @@ TEST(TruthScore, CountsFirstDetectionsAgainstTheEchoSpan) {
     for (const auto& f : TruthScore::fields) { listed += s.*f.member; }
     EXPECT_EQ(listed, 7U + 5U + 2U + 1U + 1U + 2U + 2U + 2U);  // every count, once
     EXPECT_EQ(TruthScore{}.detection_rate(), 0.0);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(TruthCsv, WriterRowsReadBack) {
+    using batdeck::host::TruthCsvRow;
+    TruthCsvRow a;
+    a.frame = 0;
+    a.t_s = 0.0;
+    a.truth.echo_present = true;
+    a.truth.distance_m = 2.00031;
+    a.truth.peak_index = 149;
+    a.truth.first_index = 143;
+    a.truth.last_index = 156;
+    a.truth.obstacle = "glass, door \"A\"";
+    a.truth.material = "glass";
+    a.peak_lsb = 5512.4;
+    TruthCsvRow b;  // nothing known but the frame
+    b.frame = 3;
+    b.t_s = 0.625;
+    std::ostringstream out;
+    ASSERT_TRUE(batdeck::host::write_truth_csv_header(out));
+    ASSERT_TRUE(batdeck::host::write_truth_csv_row(out, a));
+    ASSERT_TRUE(batdeck::host::write_truth_csv_row(out, b));
+    EXPECT_EQ(out.str(), std::string(header) +
+                             "0,0,1,2.0003,149,143,156,5512,0,\"glass, door \"\"A\"\"\",glass\n"
+                             "3,0.625,0,,,,,0,0,,\n");
+    std::istringstream in(out.str());
+    TruthCsvReader r(in, "back.truth.csv");
+    const std::optional<LogTruth> ta = r.at(0);
+    ASSERT_TRUE(ta);
+    EXPECT_EQ(ta->obstacle, a.truth.obstacle);
+    EXPECT_DOUBLE_EQ(ta->distance_m.value(), 2.0003);  // 0.1 mm
+    EXPECT_EQ(ta->last_index, a.truth.last_index);
+    EXPECT_FALSE(r.at(1) || r.at(2));
+    const std::optional<LogTruth> tb = r.at(3);
+    ASSERT_TRUE(tb);
+    EXPECT_EQ(*tb, b.truth);
+    EXPECT_TRUE(r.finish(4));
 }
 
 }  // namespace

@@ -42,6 +42,7 @@
 
 #include <batdeck/host/amplitude_csv.hpp>
 #include <batdeck/host/batdeck_log.hpp>
+#include <batdeck/host/truth_csv.hpp>
 #include <batdeck/sim/experiments.hpp>
 #include <batdeck/sim/office.hpp>
 #include <batdeck/sim/real_sensor_flight.hpp>
@@ -859,19 +860,6 @@ batdeck::sim::RealSensorProfile real_profile(const RealRecordOptions& r) {
     return p;
 }
 
-std::string truth_csv_row(std::size_t n, double t_s, const batdeck::sim::RealFrameTruth& t) {
-    std::string row = fmt::format("{},{},{},", n, t_s, t.echo_present ? 1 : 0);
-    if (std::isfinite(t.distance_m)) {
-        row +=
-            fmt::format("{:.4f},{},{},{}", t.distance_m, t.peak_index, t.first_index, t.last_index);
-    } else {
-        row += ",,,";
-    }
-    row += fmt::format(",{:.0f},{},{},{}\n", t.peak_lsb, t.saturated ? 1 : 0, csv_field(t.obstacle),
-                       csv_field(t.material));
-    return row;
-}
-
 batdeck::host::LogTruth log_truth(const batdeck::sim::RealFrameTruth& t) {
     batdeck::host::LogTruth l;
     l.echo_present = t.echo_present;
@@ -908,8 +896,7 @@ int cmd_record_real(const Common& c, const RealRecordOptions& r, const std::stri
     if (amp) {
         truth_out.open(truth_path, std::ios::binary);
         if (!truth_out) { throw std::runtime_error(truth_path + ": cannot open for writing"); }
-        truth_out << "frame,t_s,echo_present,distance_m,peak_index,first_index,last_index,"
-                     "peak_lsb,saturated,obstacle,material\n";
+        (void)batdeck::host::write_truth_csv_header(truth_out);
     }
     batdeck::host::LogHeader h;
     h.f_op_hz = profile.f_op_hz;
@@ -935,7 +922,15 @@ int cmd_record_real(const Common& c, const RealRecordOptions& r, const std::stri
             if (!batdeck::host::write_amplitude_csv_row(out, frame)) {
                 throw std::runtime_error(path + ": write failed");
             }
-            truth_out << truth_csv_row(t.frame, t_s, t);
+            batdeck::host::TruthCsvRow row;
+            row.frame = t.frame;
+            row.t_s = t_s;
+            row.truth = log_truth(t);
+            row.peak_lsb = static_cast<double>(t.peak_lsb);
+            row.saturated = t.saturated;
+            if (!batdeck::host::write_truth_csv_row(truth_out, row)) {
+                throw std::runtime_error(truth_path + ": write failed");
+            }
         } else {
             const auto s = writer->write(t_s, std::span<const std::uint16_t>(frame), log_truth(t));
             if (s != batdeck::host::WriteStatus::ok) {

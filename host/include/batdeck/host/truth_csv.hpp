@@ -13,13 +13,17 @@
 /// first_index, last_index, obstacle and material are read when present (an empty field: none),
 /// any other column is ignored. Rows come in increasing frame order (the reader streams them
 /// beside the recording: memory stays constant); a frame without a row has no truth, a row for a
-/// frame the recording lacks is an error. A field may be quoted ("a, b", "" for a quote) but not
-/// span lines. The fields mean what a version-2 log's truth lines mean (LogTruth).
+/// frame the recording lacks is an error. Blanks around a field are not part of it; a field may
+/// be quoted (" a, b ", "" for a quote) but not span lines; CRLF line ends are read. The fields
+/// mean what a version-2 log's truth lines mean (LogTruth). write_truth_csv_header() and
+/// write_truth_csv_row() write the format.
 
+#include <charconv>
 #include <cstddef>
 #include <filesystem>
 #include <istream>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -37,6 +41,74 @@ namespace batdeck::host {
     std::filesystem::path p = csv;
     p.replace_extension(".truth.csv");
     return p;
+}
+
+/// The header line batdeck-sim writes (write_truth_csv_header).
+inline constexpr std::string_view truth_csv_columns =
+    "frame,t_s,echo_present,distance_m,peak_index,first_index,last_index,peak_lsb,saturated,"
+    "obstacle,material";
+
+/// One row as batdeck-sim writes it: the frame, its time, its truth, and two columns the reader
+/// ignores (the echo's coherent peak in this frame and whether a sample clipped).
+struct TruthCsvRow {
+    std::size_t frame = 0;   ///< 0-based, in increasing order
+    double t_s = 0.0;        ///< seconds from frame 0
+    LogTruth truth;          ///< what the reader gives back
+    double peak_lsb = 0.0;   ///< the first echo's coherent peak (0: none)
+    bool saturated = false;  ///< a sample clipped at 65535
+};
+
+/// Writes the header line; false when the stream failed.
+inline bool write_truth_csv_header(std::ostream& out) {
+    out << truth_csv_columns << '\n';
+    return static_cast<bool>(out);
+}
+
+/// Writes one row (distance with 4 decimals, 0.1 mm; names quoted when they hold a comma, a quote
+/// or a line break); false when the stream failed.
+inline bool write_truth_csv_row(std::ostream& out, const TruthCsvRow& r) {
+    const auto fixed = [](std::string& s, double v, int digits) {
+        char buf[64];
+        const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, digits);
+        s.append(buf, res.ptr);
+    };
+    const auto index = [](std::string& s, const std::optional<std::size_t>& i) {
+        if (i) { detail::append_integer(s, *i); }
+    };
+    const auto name = [](std::string& s, const std::string& n) {
+        const bool edge_blank = !n.empty() && (n.front() == ' ' || n.front() == '\t' ||
+                                               n.back() == ' ' || n.back() == '\t');
+        if (!edge_blank && n.find_first_of(",\"\r\n") == std::string::npos) {
+            s += n;
+            return;
+        }
+        s += '"';
+        for (const char ch : n) {
+            s += ch == '"' ? std::string_view("\"\"") : std::string_view(&ch, 1);
+        }
+        s += '"';
+    };
+    std::string row;
+    detail::append_integer(row, r.frame);
+    row += ',';
+    detail::append_double(row, r.t_s);
+    row += r.truth.echo_present ? ",1," : ",0,";
+    if (r.truth.distance_m) { fixed(row, *r.truth.distance_m, 4); }
+    row += ',';
+    index(row, r.truth.peak_index);
+    row += ',';
+    index(row, r.truth.first_index);
+    row += ',';
+    index(row, r.truth.last_index);
+    row += ',';
+    fixed(row, r.peak_lsb, 0);
+    row += r.saturated ? ",1," : ",0,";
+    name(row, r.truth.obstacle);
+    row += ',';
+    name(row, r.truth.material);
+    row += '\n';
+    out.write(row.data(), static_cast<std::streamsize>(row.size()));
+    return static_cast<bool>(out);
 }
 
 /// Streams a truth CSV beside the frames of its recording.
@@ -115,9 +187,12 @@ private:
     bool split(std::string_view line, std::size_t line_no) {
         fields_.clear();
         starts_.clear();
+        if (!line.empty() && line.back() == '\r') { line.remove_suffix(1); }  // CRLF
+        const auto blank = [](char ch) { return ch == ' ' || ch == '\t'; };
         std::size_t i = 0;
         for (;;) {
             std::string f;
+            while (i < line.size() && blank(line[i])) { ++i; }  // blanks around a field
             const std::size_t start = i + 1;
             if (i < line.size() && line[i] == '"') {
                 ++i;
@@ -137,6 +212,7 @@ private:
                     }
                     f += line[i++];
                 }
+                while (i < line.size() && blank(line[i])) { ++i; }
                 if (i < line.size() && line[i] != ',') {
                     return core_.fail(line_no, i + 1, ParseErrorKind::not_a_number,
                                       "expected ',' after a quoted field");
@@ -145,9 +221,7 @@ private:
                 const std::size_t comma = line.find(',', i);
                 const std::size_t end = comma == std::string_view::npos ? line.size() : comma;
                 f.assign(line.substr(i, end - i));
-                while (!f.empty() && (f.back() == '\r' || f.back() == ' ' || f.back() == '\t')) {
-                    f.pop_back();
-                }
+                while (!f.empty() && blank(f.back())) { f.pop_back(); }
                 i = end;
             }
             fields_.push_back(std::move(f));
