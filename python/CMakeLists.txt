@@ -93,4 +93,23 @@ if(BATDECK_BUILD_TESTS)
                 -DEXPECT_PNG=${_png} -P "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
     set_tests_properties(python.plot_recording_example PROPERTIES ENVIRONMENT "${_env}"
                                                                   LABELS python TIMEOUT 300)
+    # the scoring example (examples/python/score_detectors.py) on batdeck-sim's real-sensor CSV
+    # and its FILE.truth.csv (the sim_real_amp fixture of tools/), and without truth
+    if(TARGET batdeck-sim)
+        add_test(NAME python.score_detectors_example
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=${Python3_EXECUTABLE}
+                    "-DARGS=${PROJECT_SOURCE_DIR}/examples/python/score_detectors.py;${CMAKE_BINARY_DIR}/tools/real-stand.csv"
+                    -DEXPECT_EXIT=0
+                    "-DEXPECT_STDOUT=25 frames, against the recording's truth\n.*\nfixed +[0-9]+ of 25 +[0-9]+ +[0-9]+\nadaptive +[0-9]+ of 25 .*\| +[0-9]+ of 15 .*\nadaptive-static +[0-9]+ of 25 "
+                    -P "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
+        add_test(NAME python.score_detectors_needs_truth
+            COMMAND ${CMAKE_COMMAND} -DCOMMAND=${Python3_EXECUTABLE}
+                    "-DARGS=${PROJECT_SOURCE_DIR}/examples/python/score_detectors.py;${PROJECT_SOURCE_DIR}/examples/data/synthetic-flight.log"
+                    -DEXPECT_EXIT=nonzero "-DEXPECT_STDERR=no ground truth .*--truth-distance M"
+                    -P "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
+        set_tests_properties(python.score_detectors_example python.score_detectors_needs_truth
+                             PROPERTIES ENVIRONMENT "${_env}" LABELS python TIMEOUT 300)
+        set_tests_properties(python.score_detectors_example
+                             PROPERTIES FIXTURES_REQUIRED sim_real_amp)
+    endif()
 endif()

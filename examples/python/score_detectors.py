@@ -1,0 +1,78 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
+"""Scores batdeck's detectors on a recording against its ground truth: the paper's fixed chain,
+adaptive_pipeline (K_s 3) and adaptive_static_pipeline (K_s 8), over every frame and over the
+frames the adaptive rule decided (from its calibration on).
+
+    PYTHONPATH=build/dev/python /usr/bin/python3 examples/python/score_detectors.py wall.csv
+    PYTHONPATH=build/dev/python /usr/bin/python3 examples/python/score_detectors.py \\
+        my-stand-recording.csv --truth-distance 2.0
+
+The truth is the recording's own (a version-2 log's truth lines, or the FILE.truth.csv that
+`batdeck-sim record --format amp --csv FILE` writes beside it), or with --truth-distance M a
+static scene's: an echo at M metres in every frame (a real sensor before a wall whose distance
+you measured), 13 samples wide as batdeck-replay --truth-distance takes it. The counts are
+batdeck.score_truth's, the same as batdeck-replay's summary.
+"""
+
+import argparse
+import sys
+
+import numpy as np
+
+import batdeck
+
+
+def static_truth(frames, distance_m):
+    """An echo at distance_m in every frame, 13 samples wide around its sample."""
+    p = batdeck.ReferencePipeline()
+    peak = int(np.argmin(np.abs(p.distances() - distance_m)))
+    return {"known": np.ones(frames, bool), "echo_present": np.ones(frames, bool),
+            "first_index": np.full(frames, max(peak - 6, 0)),
+            "last_index": np.full(frames, peak + 6)}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("recording", help="amplitude CSV, IQ CSV or batdeck log")
+    ap.add_argument("--truth-distance", type=float, metavar="M",
+                    help="a static scene's echo distance in metres (instead of the recording's "
+                         "own truth)")
+    ap.add_argument("--format", default="auto", choices=("auto", "amp", "iq", "log"))
+    ap.add_argument("--samples", type=int, default=340, help="samples per frame of a CSV")
+    args = ap.parse_args(argv)
+
+    rec = batdeck.read_recording(args.recording, format=args.format, samples=args.samples)
+    if len(rec) == 0:
+        sys.exit(f"{args.recording}: no frames")
+    if args.truth_distance is not None:
+        if not 0.05 <= args.truth_distance <= 50.0:
+            sys.exit("--truth-distance must be 0.05-50 m")
+        truth = static_truth(len(rec), args.truth_distance)
+        source = f"an echo at {args.truth_distance:.3f} m in every frame"
+    elif rec.truth is not None:
+        truth = rec.truth
+        source = "the recording's truth"
+    else:
+        sys.exit(f"{args.recording}: no ground truth (a version-2 log, a FILE.truth.csv beside a "
+                 "CSV, or --truth-distance M)")
+
+    print(f"{args.recording}: {len(rec)} frames, against {source}")
+    print(f"{'detector':<16} {'on the echo':>14} {'ahead':>8} {'missed':>8}"
+          f" | {'adaptive rule: on the echo':>27} {'ahead':>8}")
+    for name, pipeline in (("fixed", batdeck.ReferencePipeline()),
+                           ("adaptive", batdeck.AdaptivePipeline()),
+                           ("adaptive-static", batdeck.AdaptiveStaticPipeline())):
+        out = pipeline.process_recording(rec.frames)
+        s = batdeck.score_truth(out, truth)
+        line = (f"{name:<16} {s['on_echo']:>5} of {s['with_echo']:<5} {s['ahead']:>8}"
+                f" {s['missed']:>8}")
+        if "adaptive_rule" in out:
+            a = batdeck.score_truth(out, truth, frames=out["adaptive_rule"])
+            line += f" | {a['on_echo']:>15} of {a['with_echo']:<8} {a['ahead']:>8}"
+        print(line)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
