@@ -43,6 +43,20 @@ cmake --build --preset dev --target batdeck-sim -j "$JOBS"
 sim_out=build/dev/demo/sim
 sim=build/dev/tools/batdeck-sim
 flights="${BATDECK_SIM_FLIGHTS:-12}"
+
+# Real sensors: the paper's 6000 LSB lies below their noise (issue 11). A generated recording of
+# the real-sensor profile (on-sensor amplitudes, a 4.5k floor, a wall at 2.5 m in view from the
+# first frame) with its ground truth, through the fixed chain and the adaptive detector.
+echo
+echo "== a real sensor's noise: batdeck-sim record --profile real --preset circular-2.5m, then"
+echo "   batdeck-replay --detector fixed / adaptive-static, scored against the recording's truth"
+"$sim" record --profile real --preset circular-2.5m --frames 110 --format amp \
+    --csv "$out/real-wall.csv" >/dev/null 2>&1
+for detector in fixed adaptive-static; do
+    echo "-- $detector:"
+    build/dev/tools/batdeck-replay --format amp --detector "$detector" "$out/real-wall.csv" \
+        2>&1 >/dev/null | grep -E "against the ground truth|adaptive rule" | sed 's/^ */   /'
+done
 echo
 echo "== batdeck-sim explore --flights $flights --sensor both --detector both --seed 1 --out $sim_out"
 "$sim" explore --flights "$flights" --sensor both --detector both --seed 1 --out "$sim_out"
