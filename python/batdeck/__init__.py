@@ -36,6 +36,7 @@ from ._batdeck import (  # noqa: F401  (the public API)
     sim,
     write_amplitude_csv,
     write_iq_csv,
+    write_truth_csv,
 )
 
 __all__ = [
@@ -60,6 +61,7 @@ __all__ = [
     "status_names",
     "write_amplitude_csv",
     "write_iq_csv",
+    "write_truth_csv",
 ]
 
 #: FrameStatus codes (the ``status`` arrays) to names: status_names[out.status]

@@ -447,6 +447,53 @@ void bind_recordings(py::module_& m) {
         .def("__exit__", [](LogWriter& w, const py::args&) { w.close(); });
 
     m.def(
+        "write_truth_csv",
+        [](const std::string& path, const py::dict& truth, const py::object& t_s) {
+            py::ssize_t frames = -1;
+            for (const auto& [k, v] : truth) {
+                if (py::isinstance<py::str>(v) || v.is_none()) { continue; }
+                const auto n = static_cast<py::ssize_t>(py::len(v));
+                if (frames >= 0 && n != frames) {
+                    throw py::value_error("write_truth_csv: '" + py::str(k).cast<std::string>() +
+                                          "' holds " + std::to_string(n) + " values, another key " +
+                                          std::to_string(frames) + " (one per frame)");
+                }
+                frames = n;
+            }
+            if (frames < 0) {
+                throw py::value_error("write_truth_csv: truth holds no per-frame arrays");
+            }
+            carray<double> times;
+            const bool timed = !t_s.is_none();
+            if (timed) {
+                times = carray<double>::ensure(t_s);
+                if (!times || times.size() != frames) {
+                    PyErr_Clear();
+                    throw py::value_error("write_truth_csv: t_s must hold one time per frame (" +
+                                          std::to_string(frames) + ")");
+                }
+            }
+            std::ofstream out(path, std::ios::binary);
+            if (!out) { throw py::value_error(path + ": cannot open for writing"); }
+            bool ok = host::write_truth_csv_header(out);
+            for (py::ssize_t f = 0; f < frames && ok; ++f) {
+                const std::optional<host::LogTruth> t = truth_of(truth, f);
+                if (!t) { continue; }
+                host::TruthCsvRow row;
+                row.frame = static_cast<std::size_t>(f);
+                row.t_s = timed ? times.at(f) : 0.0;
+                row.truth = *t;
+                ok = host::write_truth_csv_row(out, row);
+            }
+            out.flush();
+            if (!ok || !out) { throw py::value_error(path + ": write failed"); }
+        },
+        py::arg("path"), py::arg("truth"), py::arg("t_s") = py::none(),
+        "Writes a truth CSV (the FILE.truth.csv read_recording and batdeck-replay read beside "
+        "FILE.csv) from a dict of per-frame arrays as Recording.truth holds them (a frame whose "
+        "'known' is False gets no row; missing keys, NaN, -1 and \"\" are unknown); t_s: the "
+        "frames' times (0 without). E.g. the measured distance of a wall for a real recording.");
+    m.def(
         "score_truth",
         [](const py::dict& results, const py::dict& truth, const py::object& frames) {
             const auto get = [](const py::dict& d, const char* key,

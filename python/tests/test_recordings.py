@@ -203,3 +203,25 @@ def test_score_truth_counts_as_batdeck_replay_does():
         batdeck.score_truth(results, truth, frames=np.array([True]))
     with pytest.raises(ValueError, match="truth has no 'echo_present'"):
         batdeck.score_truth(results, {"known": truth["known"]})
+
+
+def test_write_truth_csv_for_a_real_recording(tmp_path):
+    # a real recording of a wall at a measured 2.00 m: its truth written from Python, then read
+    # beside the CSV by read_recording (and batdeck-replay)
+    amps = np.full((4, 340), 1500, np.uint16)
+    path = tmp_path / "stand.csv"
+    batdeck.write_amplitude_csv(str(path), amps)
+    truth = {"known": np.array([True, True, False, True]), "echo_present": np.ones(4, bool),
+             "distance_m": np.full(4, 2.0), "peak_index": np.full(4, 150),
+             "first_index": np.full(4, 144), "last_index": np.full(4, 156),
+             "obstacle": ["wall, west"] * 4, "material": ["concrete"] * 4}
+    batdeck.write_truth_csv(str(tmp_path / "stand.truth.csv"), truth, t_s=np.arange(4) * 0.2)
+    back = batdeck.read_recording(path).truth
+    assert back["known"].tolist() == [True, True, False, True]
+    assert back["obstacle"][0] == "wall, west" and back["distance_m"][3] == 2.0
+    assert back["first_index"].tolist() == [144, 144, -1, 144]
+    with pytest.raises(ValueError, match="one per frame"):
+        batdeck.write_truth_csv(str(tmp_path / "x.truth.csv"),
+                                {"known": np.ones(3, bool), "echo_present": np.ones(4, bool)})
+    with pytest.raises(ValueError, match="t_s must hold one time per frame"):
+        batdeck.write_truth_csv(str(tmp_path / "x.truth.csv"), truth, t_s=[0.0])
