@@ -125,6 +125,17 @@ if(BATDECK_BUILD_TESTS)
         STDERR "K_s must be 1..1024 and odd or a power of two")
     batdeck_tool_test(replay.missing_file batdeck-replay
         ARGS ${CMAKE_CURRENT_BINARY_DIR}/no-such-file.csv EXIT nonzero STDERR "no-such-file.csv")
+    # a malformed FILE.truth.csv beside a CSV stops the replay with its reason; with
+    # --truth-distance (the truth the user chose) it is not read at all
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-truth.csv" "1,2,3\n4,5,6\n")
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-truth.truth.csv" "x,y\n")
+    batdeck_tool_test(replay.malformed_truth_beside_is_an_error batdeck-replay
+        ARGS --format amp --samples 3 --ringdown 1 ${CMAKE_CURRENT_BINARY_DIR}/bad-truth.csv
+        EXIT nonzero STDERR "bad-truth.truth.csv:1:1: the header names no 'frame' column")
+    batdeck_tool_test(replay.truth_distance_ignores_the_file_beside batdeck-replay
+        ARGS --format amp --samples 3 --ringdown 1 --truth-distance 0.05
+             ${CMAKE_CURRENT_BINARY_DIR}/bad-truth.csv
+        STDERR "against the ground truth \\(--truth-distance 0.050 m")
     # Malformed input: non-zero exit and the located message file:line:column: reason.
     file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-amplitudes.csv" "1,2,3\n4,x,6\n")
     batdeck_tool_test(replay.malformed_csv_is_located batdeck-replay

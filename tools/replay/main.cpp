@@ -697,7 +697,8 @@ int main(int argc, char** argv) {
         const std::filesystem::path beside = batdeck::host::truth_csv_path(opt.file);
         if (!opt.truth.empty()) {
             (void)reader.read_truth_csv(opt.truth);
-        } else if (!from_stdin && std::filesystem::is_regular_file(beside, ec)) {
+        } else if (opt.truth_distance_m <= 0.0 && !from_stdin &&
+                   std::filesystem::is_regular_file(beside, ec)) {  // --truth-distance wins
             (void)reader.read_truth_csv(beside);
         }
     }
