@@ -208,6 +208,14 @@ TEST(FiringSchedule, BadInputIsRefusedWithTheCause) {
     SensorMount bad[4] = {x4[0], x4[1], x4[2], x4[3]};
     bad[2].yaw_deg = std::numeric_limits<float>::quiet_NaN();
     EXPECT_EQ(sch.configure(bad, 4, ScheduleSettings{}), ScheduleStatus::bad_mount);
+    // A finite but absurd yaw used to hang configure (1e30 - 360 == 1e30 in the heading loop).
+    bad[2].yaw_deg = 1.0e30F;
+    EXPECT_EQ(sch.configure(bad, 4, ScheduleSettings{}), ScheduleStatus::bad_mount);
+    bad[2].yaw_deg = 720.0F;
+    EXPECT_EQ(sch.configure(bad, 4, ScheduleSettings{}), ScheduleStatus::bad_mount);
+    bad[2].yaw_deg = 719.0F;  // a heading of -1 degree: accepted
+    FiringSchedule<4> other;
+    EXPECT_EQ(other.configure(bad, 4, ScheduleSettings{}), ScheduleStatus::ok);
     bad[2] = x4[2];
     bad[1].f_op_hz = 0.0F;
     EXPECT_EQ(sch.configure(bad, 4, ScheduleSettings{}), ScheduleStatus::bad_mount);
@@ -231,7 +239,7 @@ TEST(FiringSchedule, BadInputIsRefusedWithTheCause) {
 TEST(FiringSchedule, IsConstinit) {
     static constinit FiringSchedule<4> s{};
     EXPECT_EQ(s.slot_count(), 0U);
-    EXPECT_FLOAT_EQ(batdeck::hal::heading_difference_deg(170.0F, -170.0F), 20.0F);
+    EXPECT_FLOAT_EQ(batdeck::heading_difference_deg(170.0F, -170.0F), 20.0F);
 }
 
 }  // namespace

@@ -28,6 +28,7 @@
 #include <cstdint>
 
 #include "batdeck/control/setpoint.hpp"
+#include "batdeck/core/angles.hpp"
 
 namespace batdeck::control {
 
@@ -102,14 +103,6 @@ enum class PictureStatus : std::uint8_t {
             return "source max ages must be finite and positive (the memory's hold 0 .. 10 s)";
     }
     return "unknown";
-}
-
-/// Smallest absolute difference of two headings, 0..180°.
-[[nodiscard]] constexpr float bearing_difference_deg(float a, float b) noexcept {
-    float d = a - b;
-    for (int k = 0; k < 4 && d > 180.0F; ++k) { d -= 360.0F; }
-    for (int k = 0; k < 4 && d < -180.0F; ++k) { d += 360.0F; }
-    return d < 0.0F ? -d : d;
 }
 
 /// Ranges per bearing from up to N sources (ultrasound and ToF), each with its age and trust, fused
@@ -221,7 +214,7 @@ public:
         bool any_obstacle = false;
         float best = 0.0F;
         for (std::size_t i = 0; i < count_; ++i) {
-            if (bearing_difference_deg(sources_[i].bearing_deg, centre_deg) > half_width_deg ||
+            if (heading_difference_deg(sources_[i].bearing_deg, centre_deg) > half_width_deg ||
                 !fresh(i, now_us)) {
                 continue;
             }

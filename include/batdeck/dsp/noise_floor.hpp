@@ -79,12 +79,7 @@ public:
     }
     /// Forgets the bands that begin before `sample` (peak and frame count zero: not calibrated).
     constexpr void reset_bands_before(std::size_t sample) noexcept {
-        std::size_t b = 0;
-        for (; b < bands && b * B < sample; ++b) {
-            words_[peak_at + b] = 0;
-            words_[frames_at + b] = 0;
-        }
-        refresh(0, b);
+        const std::size_t b = restart_before(sample, 0);
         if (b != 0) {  // [0, b) is unseeded now (the range may keep bands that are not)
             unseeded_to_ = static_cast<std::uint16_t>(
                 unseeded_from_ < unseeded_to_ && unseeded_to_ > b ? unseeded_to_ : b);
@@ -99,12 +94,7 @@ public:
     /// unsubtracted ringdown) would decay by only 1/32 per measurement. Until then the bands keep
     /// the rule's fixed threshold.
     constexpr void restart_bands_before(std::size_t sample) noexcept {
-        std::size_t b = 0;
-        for (; b < bands && b * B < sample; ++b) {
-            words_[peak_at + b] = 0;
-            words_[frames_at + b] = 1;
-        }
-        refresh(0, b);
+        const std::size_t b = restart_before(sample, 1);
         if (unseeded_from_ < unseeded_to_ && unseeded_from_ < b) {  // [0, b) is seeded now
             unseeded_from_ = static_cast<std::uint16_t>(b < unseeded_to_ ? b : unseeded_to_);
         }
@@ -156,14 +146,7 @@ public:
         std::size_t b = 0;
         if constexpr (packed) {
             if (!std::is_constant_evaluated() && maxima != nullptr) {
-                // A band's first update copies its maximum: with the peak set to it first, the
-                // packed step (hi - p = 0) leaves it there, so every band takes the same path.
-                const std::size_t seed_to = unseeded_to_ < count ? unseeded_to_ : count;
-                for (std::size_t k = unseeded_from_; k < seed_to; ++k) {
-                    if (words_[frames_at + k] == 0) {
-                        words_[peak_at + k] = static_cast<Mag16>(maxima[k / 2] >> (16U * (k % 2)));
-                    }
-                }
+                seed_peaks(0, count, maxima);
                 // Two bands per step on packed halfwords; the last band too when it holds four
                 // values.
                 constexpr bool half = N % B == B / 2;
@@ -200,15 +183,7 @@ public:
         std::size_t b = from;
         if constexpr (packed) {
             if (!std::is_constant_evaluated() && maxima != nullptr) {
-                // A band's first update copies its maximum, as in `update` (after the adaptive
-                // pipeline's start-up every band has been updated: the range is empty).
-                const std::size_t seed_from = unseeded_from_ > from ? unseeded_from_ : from;
-                const std::size_t seed_to = unseeded_to_ < to ? unseeded_to_ : to;
-                for (std::size_t k = seed_from; k < seed_to; ++k) {
-                    if (words_[frames_at + k] == 0) {
-                        words_[peak_at + k] = static_cast<Mag16>(maxima[k / 2] >> (16U * (k % 2)));
-                    }
-                }
+                seed_peaks(from, to, maxima);  // (empty after the adaptive pipeline's start-up)
                 constexpr bool half = N % B == B / 2;
                 const std::size_t whole = to == bands && N % B != 0 ? to - 1 : to;
                 const std::size_t pairs = (whole - from) / 2;
@@ -258,6 +233,31 @@ private:
         Mag16 hi = 0;
         for (std::size_t i = begin; i < stop; ++i) { hi = filtered[i] > hi ? filtered[i] : hi; }
         return hi;
+    }
+
+    // Sets the peak of every band that begins before `sample` to zero and its frame count to
+    // `frames`, with the thresholds; returns the number of those bands.
+    constexpr std::size_t restart_before(std::size_t sample, Mag16 frames) noexcept {
+        std::size_t b = 0;
+        for (; b < bands && b * B < sample; ++b) {
+            words_[peak_at + b] = 0;
+            words_[frames_at + b] = frames;
+        }
+        refresh(0, b);
+        return b;
+    }
+
+    // A band's first packed update copies its maximum: with the peak set to it first, the packed
+    // step (hi - p = 0) leaves it there, so every band takes the same path. Bands [from, to).
+    [[gnu::always_inline]] constexpr void seed_peaks(std::size_t from, std::size_t to,
+                                                     const std::uint32_t* maxima) noexcept {
+        const std::size_t seed_from = unseeded_from_ > from ? unseeded_from_ : from;
+        const std::size_t seed_to = unseeded_to_ < to ? unseeded_to_ : to;
+        for (std::size_t k = seed_from; k < seed_to; ++k) {
+            if (words_[frames_at + k] == 0) {
+                words_[peak_at + k] = static_cast<Mag16>(maxima[k / 2] >> (16U * (k % 2)));
+            }
+        }
     }
 
     // The portable update of the bands [from, to) (Alternate: the steps of update_alternate).

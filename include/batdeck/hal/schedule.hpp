@@ -30,6 +30,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "batdeck/core/angles.hpp"
+
 namespace batdeck::hal {
 
 /// Where a sensor sits on the deck and where it looks (body frame: x forward, y left, yaw
@@ -89,7 +91,7 @@ struct ScheduleSettings {
 enum class ScheduleStatus : std::uint8_t {
     ok,
     bad_count,     ///< 0 sensors or more than the array holds
-    bad_mount,     ///< a yaw, position or f_op is not finite (or f_op not positive)
+    bad_mount,     ///< a yaw outside ±720°, a position or f_op not finite, f_op not positive
     bad_settings,  ///< beam width, guard, band or lobe levels not finite or negative, the width
                    ///< 0, or forward_repeat above 3
 };
@@ -100,7 +102,8 @@ enum class ScheduleStatus : std::uint8_t {
         case ScheduleStatus::ok: return "ok";
         case ScheduleStatus::bad_count: return "sensor count must be 1 .. the array's capacity";
         case ScheduleStatus::bad_mount:
-            return "mount yaw and position must be finite and f_op positive";
+            return "mount yaw must be within -720 .. 720 degrees, position finite and f_op "
+                   "positive";
         case ScheduleStatus::bad_settings:
             return "beam width must be positive and the guard, band, back lobe and isolation "
                    "finite and >= 0";
@@ -133,14 +136,6 @@ struct FiringSlot {
     }
 };
 
-/// Smallest absolute difference of two headings, 0..180°.
-[[nodiscard]] constexpr float heading_difference_deg(float a, float b) noexcept {
-    float d = a - b;
-    while (d > 180.0F) { d -= 360.0F; }
-    while (d < -180.0F) { d += 360.0F; }
-    return d < 0.0F ? -d : d;
-}
-
 /// The firing slots of up to N sensors: sensors whose beams or direct paths can hear each other
 /// never transmit in the same slot. Allocation-free; computed once from the mounts.
 template <std::size_t N>
@@ -164,8 +159,8 @@ public:
         }
         for (std::size_t i = 0; i < count; ++i) {
             const SensorMount& m = mounts[i];
-            if (!(finite(m.yaw_deg) && finite(m.x_m) && finite(m.y_m) && m.f_op_hz > 0.0F &&
-                  finite(m.f_op_hz))) {
+            if (!(m.yaw_deg > -720.0F && m.yaw_deg < 720.0F && finite(m.x_m) && finite(m.y_m) &&
+                  m.f_op_hz > 0.0F && finite(m.f_op_hz))) {
                 return ScheduleStatus::bad_mount;
             }
         }

@@ -82,39 +82,105 @@ namespace detail {
 }
 }  // namespace detail
 
-/// SMUAD: signed 16x16 products of the low and of the high halves, summed. The only sum that
-/// leaves the int32 range is 2^31 (both halves of both operands -32768); as an unsigned value
-/// it is exact, so the result is returned unsigned.
-[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t smuad(std::uint32_t a,
-                                                                  std::uint32_t b) noexcept {
-#if defined(BATDECK_M4_ASM)
-    std::uint32_t r;
-    __asm__("smuad %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
-    return r;
-#else
+namespace portable {
+// What the one-instruction helpers compute, in portable C++ (the forms every other machine runs).
+
+[[nodiscard]] constexpr std::uint32_t halves(std::int32_t lo, std::int32_t hi) noexcept {
+    return (static_cast<std::uint32_t>(lo) & 0xFFFFU) | (static_cast<std::uint32_t>(hi) << 16U);
+}
+[[nodiscard]] constexpr std::uint32_t smuad(std::uint32_t a, std::uint32_t b) noexcept {
     const auto lo = static_cast<std::uint32_t>(detail::lo16(a) * detail::lo16(b));
     const auto hi = static_cast<std::uint32_t>(detail::hi16(a) * detail::hi16(b));
     return lo + hi;
-#endif
 }
+[[nodiscard]] constexpr std::int32_t smmulr(std::int32_t a, std::int32_t b) noexcept {
+    return static_cast<std::int32_t>((std::int64_t{a} * b + (std::int64_t{1} << 31)) >> 32);
+}
+[[nodiscard]] constexpr std::uint32_t uqsub16(std::uint32_t a, std::uint32_t b) noexcept {
+    const std::uint32_t alo = a & 0xFFFFU;
+    const std::uint32_t blo = b & 0xFFFFU;
+    const std::uint32_t ahi = a >> 16U;
+    const std::uint32_t bhi = b >> 16U;
+    return (alo > blo ? alo - blo : 0U) | ((ahi > bhi ? ahi - bhi : 0U) << 16U);
+}
+[[nodiscard]] constexpr std::uint32_t shsub16(std::uint32_t a, std::uint32_t b) noexcept {
+    return halves((detail::lo16(a) - detail::lo16(b)) >> 1,
+                  (detail::hi16(a) - detail::hi16(b)) >> 1);
+}
+[[nodiscard]] constexpr std::uint32_t shadd16(std::uint32_t a, std::uint32_t b) noexcept {
+    return halves((detail::lo16(a) + detail::lo16(b)) >> 1,
+                  (detail::hi16(a) + detail::hi16(b)) >> 1);
+}
+[[nodiscard]] constexpr std::uint32_t sadd16(std::uint32_t a, std::uint32_t b) noexcept {
+    return halves(detail::lo16(a) + detail::lo16(b), detail::hi16(a) + detail::hi16(b));
+}
+[[nodiscard]] constexpr std::uint32_t uhsub16(std::uint32_t a, std::uint32_t b) noexcept {
+    const auto lo = static_cast<std::int32_t>(a & 0xFFFFU) - static_cast<std::int32_t>(b & 0xFFFFU);
+    const auto hi = static_cast<std::int32_t>(a >> 16U) - static_cast<std::int32_t>(b >> 16U);
+    return halves(lo >> 1, hi >> 1);
+}
+[[nodiscard]] constexpr std::uint32_t uqadd8(std::uint32_t a, std::uint32_t b) noexcept {
+    std::uint32_t r = 0;
+    for (unsigned k = 0; k < 32U; k += 8U) {
+        const std::uint32_t v = ((a >> k) & 0xFFU) + ((b >> k) & 0xFFU);
+        r |= (v > 0xFFU ? 0xFFU : v) << k;
+    }
+    return r;
+}
+[[nodiscard]] constexpr std::uint32_t uqadd16(std::uint32_t a, std::uint32_t b) noexcept {
+    const std::uint32_t lo = (a & 0xFFFFU) + (b & 0xFFFFU);
+    const std::uint32_t hi = (a >> 16U) + (b >> 16U);
+    return (lo > 0xFFFFU ? 0xFFFFU : lo) | ((hi > 0xFFFFU ? 0xFFFFU : hi) << 16U);
+}
+
+}  // namespace portable
+
+// `name(a, b)`: the DSP instruction of that name on two core registers (one assembly body for
+// all of them), or its portable form.
+#if defined(BATDECK_M4_ASM)
+#define BATDECK_M4_DSP2_BODY(T, name)                                                              \
+    T r;                                                                                           \
+    __asm__(#name " %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));                                       \
+    return r;
+#else
+#define BATDECK_M4_DSP2_BODY(T, name) return portable::name(a, b);
+#endif
+#define BATDECK_M4_DSP2(T, name)                                                                   \
+    [[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline T name(T a, T b) noexcept {                      \
+        BATDECK_M4_DSP2_BODY(T, name)                                                              \
+    }
+
+/// SMUAD: signed 16x16 products of the low and of the high halves, summed. The only sum that
+/// leaves the int32 range is 2^31 (both halves of both operands -32768); as an unsigned value
+/// it is exact, so the result is returned unsigned.
+BATDECK_M4_DSP2(std::uint32_t, smuad)
+/// SMMULR: the rounded high word of the signed 64-bit product, (a * b + 2^31) >> 32.
+BATDECK_M4_DSP2(std::int32_t, smmulr)
+/// UQSUB16: per 16-bit half, max(a - b, 0). Non-zero exactly when some half of a exceeds the
+/// same half of b: one instruction tests two Mag16 values against a threshold.
+BATDECK_M4_DSP2(std::uint32_t, uqsub16)
+/// SHSUB16: per signed 16-bit half, floor((a - b) / 2), exact (the difference has 17 bits).
+BATDECK_M4_DSP2(std::uint32_t, shsub16)
+/// SHADD16: per signed 16-bit half, floor((a + b) / 2), exact.
+BATDECK_M4_DSP2(std::uint32_t, shadd16)
+/// SADD16: per 16-bit half, a + b modulo 2^16 (exact whenever the sum fits the half).
+BATDECK_M4_DSP2(std::uint32_t, sadd16)
+/// UHSUB16: per unsigned 16-bit half, floor((a - b) / 2) of the (17-bit signed) difference, as an
+/// int16 bit pattern: exact, whatever the order of a and b.
+BATDECK_M4_DSP2(std::uint32_t, uhsub16)
+/// UQADD8: per byte, the sum saturated at 255.
+BATDECK_M4_DSP2(std::uint32_t, uqadd8)
+/// UQADD16: per unsigned 16-bit half, the sum saturated at 65535.
+BATDECK_M4_DSP2(std::uint32_t, uqadd16)
+
+#undef BATDECK_M4_DSP2
+#undef BATDECK_M4_DSP2_BODY
 
 /// q² + i² of an I/Q pair read as one little-endian 32-bit word (q in the low half, SonicLib's
 /// order): one SMUAD, as CMSIS-DSP's arm_cmplx_mag_q15. Equals `squared_magnitude`.
 [[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t
 iq_square_sum(std::uint32_t word) noexcept {
     return smuad(word, word);
-}
-
-/// SMMULR: the rounded high word of the signed 64-bit product, (a * b + 2^31) >> 32.
-[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::int32_t smmulr(std::int32_t a,
-                                                                  std::int32_t b) noexcept {
-#if defined(BATDECK_M4_ASM)
-    std::int32_t r;
-    __asm__("smmulr %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
-    return r;
-#else
-    return static_cast<std::int32_t>((std::int64_t{a} * b + (std::int64_t{1} << 31)) >> 32);
-#endif
 }
 
 /// SMMLAR: acc + smmulr(a, b) (modulo 2^32), one instruction.
@@ -144,29 +210,6 @@ template <unsigned Bits>
 #endif
 }
 
-/// UQSUB16: per 16-bit half, max(a - b, 0). Non-zero exactly when some half of a exceeds the
-/// same half of b: one instruction tests two Mag16 values against a threshold.
-[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t uqsub16(std::uint32_t a,
-                                                                    std::uint32_t b) noexcept {
-#if defined(BATDECK_M4_ASM)
-    std::uint32_t r;
-    __asm__("uqsub16 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
-    return r;
-#else
-    const std::uint32_t alo = a & 0xFFFFU;
-    const std::uint32_t blo = b & 0xFFFFU;
-    const std::uint32_t ahi = a >> 16U;
-    const std::uint32_t bhi = b >> 16U;
-    return (alo > blo ? alo - blo : 0U) | ((ahi > bhi ? ahi - bhi : 0U) << 16U);
-#endif
-}
-
-namespace detail {
-[[nodiscard]] constexpr std::uint32_t halves(std::int32_t lo, std::int32_t hi) noexcept {
-    return (static_cast<std::uint32_t>(lo) & 0xFFFFU) | (static_cast<std::uint32_t>(hi) << 16U);
-}
-}  // namespace detail
-
 /// USUB16 + SEL: the unsigned maximum of each 16-bit half (USUB16 sets the GE flags of the halves
 /// where a >= b, SEL takes those halves from a and the others from b).
 [[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t umax16(std::uint32_t a,
@@ -183,90 +226,6 @@ namespace detail {
     const std::uint32_t lo = (a & 0xFFFFU) >= (b & 0xFFFFU) ? (a & 0xFFFFU) : (b & 0xFFFFU);
     const std::uint32_t hi = (a >> 16U) >= (b >> 16U) ? (a >> 16U) : (b >> 16U);
     return lo | (hi << 16U);
-#endif
-}
-
-/// SHSUB16: per signed 16-bit half, floor((a - b) / 2), exact (the difference has 17 bits).
-[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t shsub16(std::uint32_t a,
-                                                                    std::uint32_t b) noexcept {
-#if defined(BATDECK_M4_ASM)
-    std::uint32_t r;
-    __asm__("shsub16 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
-    return r;
-#else
-    return detail::halves((detail::lo16(a) - detail::lo16(b)) >> 1,
-                          (detail::hi16(a) - detail::hi16(b)) >> 1);
-#endif
-}
-
-/// SHADD16: per signed 16-bit half, floor((a + b) / 2), exact.
-[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t shadd16(std::uint32_t a,
-                                                                    std::uint32_t b) noexcept {
-#if defined(BATDECK_M4_ASM)
-    std::uint32_t r;
-    __asm__("shadd16 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
-    return r;
-#else
-    return detail::halves((detail::lo16(a) + detail::lo16(b)) >> 1,
-                          (detail::hi16(a) + detail::hi16(b)) >> 1);
-#endif
-}
-
-/// SADD16: per 16-bit half, a + b modulo 2^16 (exact whenever the sum fits the half).
-[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t sadd16(std::uint32_t a,
-                                                                   std::uint32_t b) noexcept {
-#if defined(BATDECK_M4_ASM)
-    std::uint32_t r;
-    __asm__("sadd16 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b) : "cc");
-    return r;
-#else
-    return detail::halves(detail::lo16(a) + detail::lo16(b), detail::hi16(a) + detail::hi16(b));
-#endif
-}
-
-/// UHSUB16: per unsigned 16-bit half, floor((a - b) / 2) of the (17-bit signed) difference, as an
-/// int16 bit pattern: exact, whatever the order of a and b.
-[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t uhsub16(std::uint32_t a,
-                                                                    std::uint32_t b) noexcept {
-#if defined(BATDECK_M4_ASM)
-    std::uint32_t r;
-    __asm__("uhsub16 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
-    return r;
-#else
-    const auto lo = static_cast<std::int32_t>(a & 0xFFFFU) - static_cast<std::int32_t>(b & 0xFFFFU);
-    const auto hi = static_cast<std::int32_t>(a >> 16U) - static_cast<std::int32_t>(b >> 16U);
-    return detail::halves(lo >> 1, hi >> 1);
-#endif
-}
-
-/// UQADD8: per byte, the sum saturated at 255.
-[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t uqadd8(std::uint32_t a,
-                                                                   std::uint32_t b) noexcept {
-#if defined(BATDECK_M4_ASM)
-    std::uint32_t r;
-    __asm__("uqadd8 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
-    return r;
-#else
-    std::uint32_t r = 0;
-    for (unsigned k = 0; k < 32U; k += 8U) {
-        const std::uint32_t v = ((a >> k) & 0xFFU) + ((b >> k) & 0xFFU);
-        r |= (v > 0xFFU ? 0xFFU : v) << k;
-    }
-    return r;
-#endif
-}
-
-/// UQADD16: per unsigned 16-bit half, the sum saturated at 65535.
-[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t uqadd16(std::uint32_t a,
-                                                                    std::uint32_t b) noexcept {
-#if defined(BATDECK_M4_ASM)
-    std::uint32_t r;
-    __asm__("uqadd16 %0, %1, %2" : "=r"(r) : "r"(a), "r"(b));
-    return r;
-#else
-    const std::uint32_t lo = (a & 0xFFFFU) + (b & 0xFFFFU);
-    const std::uint32_t hi = (a >> 16U) + (b >> 16U);
-    return (lo > 0xFFFFU ? 0xFFFFU : lo) | ((hi > 0xFFFFU ? 0xFFFFU : hi) << 16U);
 #endif
 }
 

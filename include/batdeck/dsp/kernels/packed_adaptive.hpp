@@ -129,13 +129,7 @@ inline void sqrtf_ema_groups(const IqSample* frame, Mag16* state) noexcept {
 #if defined(BATDECK_M4_VFP_ASM)
     constexpr std::size_t pairs = Groups / 2;
     if constexpr ((Ks % 2) == 1 && Ks > 1 && pairs >= 1 && pairs * 32 <= 4095) {
-        std::uint32_t w0;
-        std::uint32_t w1;
-        std::uint32_t w2;
-        std::uint32_t w3;
-        std::uint32_t ya;
-        std::uint32_t yb;
-        std::uint32_t t;
+        BATDECK_K4_SQRTF_REGISTERS;
         __asm__ volatile(
             "addw    lr, %[p], %[bytes]\n\t"
             "1:\n\t"                                       //
@@ -145,8 +139,7 @@ inline void sqrtf_ema_groups(const IqSample* frame, Mag16* state) noexcept {
             ".if     %c[odd]\n\t"   // an odd group at the end
             BATDECK_K4_SQRTF_GROUP  //
             ".endif"
-            : [w0] "=&r"(w0), [w1] "=&r"(w1), [w2] "=&r"(w2), [w3] "=&r"(w3), [ya] "=&r"(ya),
-              [yb] "=&r"(yb), [t] "=&r"(t), [p] "+r"(p), [s] "+r"(s)
+            : BATDECK_K4_SQRTF_OUTPUTS, [p] "+r"(p), [s] "+r"(s)
             : [m] "r"(kdetail::multiplier<Ks>), [bytes] "n"(pairs * 32), [odd] "n"(Groups % 2)
             : "s12", "s13", "s14", "s15", "lr", "cc", "memory");
         j = Groups;

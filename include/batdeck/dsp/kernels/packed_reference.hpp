@@ -126,6 +126,13 @@ inline std::size_t generic(const Sample* frame, Mag16* state, bool seeded,
     "strd    %[ya], %[yb], [%[s]], #8\n\t"
 #endif  // BATDECK_M4_VFP_ASM
 
+// The scratch registers of BATDECK_K4_SQRTF_GROUP (locals of the function that runs it), and
+// its output operands (every asm statement that runs it lists them first).
+#define BATDECK_K4_SQRTF_REGISTERS std::uint32_t w0, w1, w2, w3, ya, yb, t
+#define BATDECK_K4_SQRTF_OUTPUTS                                                                   \
+    [w0] "=&r"(w0), [w1] "=&r"(w1), [w2] "=&r"(w2), [w3] "=&r"(w3), [ya] "=&r"(ya),                \
+        [yb] "=&r"(yb), [t] "=&r"(t)
+
 /// One step of the seeded loop: two samples at `p`, their state word at `s`. Returns the new
 /// state word (low half: sample j, high half: sample j + 1).
 template <std::size_t Ks>
@@ -158,13 +165,7 @@ seeded_loop4(const IqSample* p, Mag16* s, std::size_t steps, Mag16 threshold) no
         // helpers, GCC at -Os spills registers, splits the 64-bit loads and adds moves
         // (more instructions per sample than this body).
         const IqSample* const end = p + 4 * steps;
-        std::uint32_t w0;
-        std::uint32_t w1;
-        std::uint32_t w2;
-        std::uint32_t w3;
-        std::uint32_t ya;
-        std::uint32_t yb;
-        std::uint32_t t;
+        BATDECK_K4_SQRTF_REGISTERS;
         __asm__ volatile(
             "1:\n\t"                            //
             BATDECK_K4_SQRTF_GROUP              // the |iq| and EMA body, then the test
@@ -177,8 +178,7 @@ seeded_loop4(const IqSample* p, Mag16* s, std::size_t steps, Mag16 threshold) no
             "2:\n\t"
             "cmp     %[p], %[end]\n\t"
             "bne     1b"
-            : [w0] "=&r"(w0), [w1] "=&r"(w1), [w2] "=&r"(w2), [w3] "=&r"(w3), [ya] "=&r"(ya),
-              [yb] "=&r"(yb), [t] "=&r"(t), [p] "+r"(p), [s] "+r"(s), [thr] "+r"(thr2),
+            : BATDECK_K4_SQRTF_OUTPUTS, [p] "+r"(p), [s] "+r"(s), [thr] "+r"(thr2),
               [found] "+r"(found)
             : [m] "r"(multiplier<Ks>), [end] "r"(end)
             : "s12", "s13", "s14", "s15", "cc", "memory");
