@@ -186,6 +186,7 @@ if(BATDECK_TEST_HEADERS AND BATDECK_FIRMWARE_HEADERS)
         "try|inline void f() { try { } catch (...) { } }"
         "new|inline int* make() { return new int(3)<SC> }"
         "delete|inline void drop(int* p) { delete p<SC> }"
+        "delete_array|inline void drop(int* p) { delete[] p<SC> }"
         "malloc|inline void* get() { return malloc(4)<SC> }"
         "typeid|struct S { virtual ~S() = default<SC> }<SC> inline bool same(S& s) { return typeid(s) == typeid(S)<SC> }"
         "dynamic_cast|struct B { virtual ~B() = default<SC> }<SC> struct D : B {}<SC> inline D* down(B* b) { return dynamic_cast<D*>(b)<SC> }"
