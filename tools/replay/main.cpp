@@ -582,28 +582,27 @@ int main(int argc, char** argv) {
                    "the same with K_s 8, for a sensor on a stand or a hovering drone")
         ->check(CLI::IsMember({"fixed", "adaptive", "adaptive-static"}))
         ->capture_default_str();
-    app.add_option("--level-spreads", opt.adaptive.level_spreads,
-                   "adaptive: threshold in noise spreads over the frame's robust typical value")
-        ->check(CLI::Range(0.0F, 64.0F))
-        ->capture_default_str();
-    app.add_option("--peak-spreads", opt.adaptive.peak_spreads,
-                   "adaptive: threshold in noise spreads over the tracked noise peak of each band")
-        ->check(CLI::Range(0.0F, 64.0F))
-        ->capture_default_str();
-    app.add_option("--cfar-spreads", opt.adaptive.cfar_spreads,
-                   "adaptive: threshold in noise spreads over the mean of the 16 leading cells")
-        ->check(CLI::Range(0.0F, 64.0F))
-        ->capture_default_str();
-    app.add_option("--min-threshold", opt.adaptive.min_threshold,
-                   "adaptive: lowest threshold in LSB")
-        ->check(CLI::Range(1.0F, 32767.0F))
-        ->capture_default_str();
-    app.add_option("--calibration-frames", opt.adaptive.calibration_frames,
-                   "adaptive: valid frames before the adaptive rule is used")
-        ->check(CLI::Range(1, 65535))
-        ->capture_default_str();
-    tools_cli::add_number(app, "--floor-frames", opt.adaptive.floor_frames,
-                          "adaptive: band updates before a band's noise peak is trusted")
+    // The adaptive detector's settings; named with the fixed detector they are refused (below).
+    std::vector<std::string> adaptive_options;
+    const auto add_adaptive = [&](const std::string& name, auto& setting, const std::string& what) {
+        adaptive_options.push_back(name);
+        return tools_cli::add_number(app, name, setting, "adaptive: " + what);
+    };
+    // the three noise-spread margins of the threshold: the same unit and range
+    const auto add_spreads = [&](const std::string& name, float& setting, const char* over) {
+        add_adaptive(name, setting, std::string("threshold in noise spreads over ") + over)
+            ->check(CLI::Range(0.0F, 64.0F));
+    };
+    add_spreads("--level-spreads", opt.adaptive.level_spreads, "the frame's robust typical value");
+    add_spreads("--peak-spreads", opt.adaptive.peak_spreads, "the tracked noise peak of each band");
+    add_spreads("--cfar-spreads", opt.adaptive.cfar_spreads, "the mean of the 16 leading cells");
+    add_adaptive("--min-threshold", opt.adaptive.min_threshold, "lowest threshold in LSB")
+        ->check(CLI::Range(1.0F, 32767.0F));
+    add_adaptive("--calibration-frames", opt.adaptive.calibration_frames,
+                 "valid frames before the adaptive rule is used")
+        ->check(CLI::Range(1, 65535));
+    add_adaptive("--floor-frames", opt.adaptive.floor_frames,
+                 "band updates before a band's noise peak is trusted")
         ->check(CLI::Range(1, 255));
     app.add_option("--dump", opt.dump,
                    "write the filtered magnitude and the detection threshold of every sample of "
@@ -623,16 +622,13 @@ int main(int argc, char** argv) {
     app.add_option("--plot", opt.plot,
                    "draw a range-time image of the filtered magnitude with the detections, and "
                    "distance and velocity against time (PNG)");
-    app.add_option("--min-mask", opt.adaptive.min_mask,
-                   "adaptive: samples never detected once calibrated (transmit + damping)")
-        ->check(CLI::Range(0, 339))
-        ->capture_default_str();
+    add_adaptive("--min-mask", opt.adaptive.min_mask,
+                 "samples never detected once calibrated (transmit + damping)")
+        ->check(CLI::Range(0, 339));
     CLI11_PARSE(app, argc, argv);
     // An adaptive detector's option with the fixed detector would change nothing: refuse it.
     if (opt.detector == "fixed") {
-        for (const char* o :
-             {"--level-spreads", "--peak-spreads", "--cfar-spreads", "--min-threshold",
-              "--calibration-frames", "--floor-frames", "--min-mask"}) {
+        for (const std::string& o : adaptive_options) {
             if (app.count(o) != 0) {
                 fmt::print(stderr,
                            "batdeck-replay: {} sets the adaptive detector; add --detector "

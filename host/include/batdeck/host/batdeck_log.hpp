@@ -287,9 +287,7 @@ public:
     /// Reads `in` (which must outlive the reader) and its header; problems are reported by
     /// error() (an empty stream is a bad_header error: the settings are unknown).
     BatdeckLogReader(std::istream& in, std::string name, ReaderOptions options = {})
-        : core_(in, std::move(name), options) {
-        read_header();
-    }
+        : BatdeckLogReader(detail::ReaderCore(in, std::move(name), options)) {}
 
     /// Opens a file and reads its header; failure is reported by error().
     [[nodiscard]] static BatdeckLogReader open(const std::filesystem::path& path,
@@ -527,34 +525,36 @@ private:
             return header_fail(line_no, kcol, "duplicate header key '" + std::string(key) + "'");
         }
         seen[which] = true;
+        // f_op_hz and period_s are real numbers, odr_div and samples integers (parsed wide, their
+        // ranges checked below), kind a word; a number that does not parse is refused alike
+        const bool real = which == 0 || which == 3;
+        double x = 0.0;
+        long long n = 0;
+        auto parsed = detail::NumberParse::ok;
+        if (real) {
+            parsed = detail::parse_real(value, x);
+        } else if (which != 4) {
+            parsed = detail::parse_integer(value, -(1LL << 62), 1LL << 62, n);
+        }
+        if (parsed == detail::NumberParse::not_a_number) {
+            return header_fail(
+                line_no, vcol,
+                std::string(real ? "expected a number for " : "expected an integer for ") +
+                    std::string(key) + ", found " + detail::quoted(value, "an empty value"));
+        }
+        const bool ok = parsed == detail::NumberParse::ok;
         switch (which) {
-            case 0: {  // f_op_hz
-                double f = 0.0;
-                const auto r = detail::parse_real(value, f);
-                if (r == detail::NumberParse::not_a_number) {
-                    return header_fail(line_no, vcol,
-                                       "expected a number for f_op_hz, found " +
-                                           detail::quoted(value, "an empty value"));
-                }
-                if (r != detail::NumberParse::ok || !detail::f_op_in_range(f)) {
+            case 0:  // f_op_hz
+                if (!ok || !detail::f_op_in_range(x)) {
                     return header_fail(line_no, vcol,
                                        "f_op_hz " + detail::display(value) +
                                            " out of range 20000..250000 Hz");
                 }
-                header_.f_op_hz = f;
+                header_.f_op_hz = x;
                 return true;
-            }
             case 1: {  // odr_div
-                long long n = 0;
-                const auto r = detail::parse_integer(value, -(1LL << 62), 1LL << 62, n);
-                if (r == detail::NumberParse::not_a_number) {
-                    return header_fail(line_no, vcol,
-                                       "expected an integer for odr_div, found " +
-                                           detail::quoted(value, "an empty value"));
-                }
                 OdrDivider odr{};
-                if (r != detail::NumberParse::ok || n < 0 ||
-                    !odr_divider_from(static_cast<unsigned>(n <= 8 ? n : 0), odr)) {
+                if (!ok || n < 0 || !odr_divider_from(static_cast<unsigned>(n <= 8 ? n : 0), odr)) {
                     return header_fail(line_no, vcol,
                                        "bad ODR divider " + detail::display(value) +
                                            " (must be 2, 4 or 8)");
@@ -562,39 +562,22 @@ private:
                 header_.odr = odr;
                 return true;
             }
-            case 2: {  // samples
-                long long n = 0;
-                const auto r = detail::parse_integer(
-                    value, 1, static_cast<long long>(max_recording_samples), n);
-                if (r == detail::NumberParse::not_a_number) {
-                    return header_fail(line_no, vcol,
-                                       "expected an integer for samples, found " +
-                                           detail::quoted(value, "an empty value"));
-                }
-                if (r != detail::NumberParse::ok) {
+            case 2:  // samples
+                if (!ok || n < 1 || n > static_cast<long long>(max_recording_samples)) {
                     return header_fail(line_no, vcol,
                                        "samples " + detail::display(value) + " out of range 1.." +
                                            std::to_string(max_recording_samples));
                 }
                 header_.samples = static_cast<std::size_t>(n);
                 return true;
-            }
-            case 3: {  // period_s
-                double t = 0.0;
-                const auto r = detail::parse_real(value, t);
-                if (r == detail::NumberParse::not_a_number) {
-                    return header_fail(line_no, vcol,
-                                       "expected a number for period_s, found " +
-                                           detail::quoted(value, "an empty value"));
-                }
-                if (r != detail::NumberParse::ok || !detail::period_ok(t)) {
+            case 3:  // period_s
+                if (!ok || !detail::period_ok(x)) {
                     return header_fail(line_no, vcol,
                                        "period_s must be positive and finite, found " +
                                            detail::quoted(value, "an empty value"));
                 }
-                header_.period_s = t;
+                header_.period_s = x;
                 return true;
-            }
             default: {  // kind
                 SampleKind kind{};
                 if (!sample_kind_from(value, kind)) {

@@ -6,6 +6,7 @@
 ///
 ///   - amplitude_csv.hpp  AmplitudeCsvReader, write_amplitude_csv_row
 ///   - iq_csv.hpp         IqCsvReader, write_iq_csv_row
+///   - sample_csv.hpp     SampleCsvReader (the one class behind both CSV readers)
 ///   - batdeck_log.hpp    LogHeader, BatdeckLogReader, BatdeckLogWriter
 ///   - recording.hpp      RecordingFormat, RecordingReader (any of the three, with truth)
 ///   - truth_csv.hpp      TruthCsvReader, truth_csv_path (the ground truth beside a CSV)

@@ -8,57 +8,20 @@
 /// the amplitude CSV (trailing comma, blanks, CRLF, `#` comments and blank lines accepted).
 
 #include <cstddef>
-#include <cstdint>
-#include <filesystem>
-#include <istream>
-#include <optional>
 #include <ostream>
 #include <span>
 #include <string>
-#include <utility>
 
 #include "batdeck/core/iq_sample.hpp"
 #include "batdeck/host/detail/text.hpp"
 #include "batdeck/host/frame.hpp"
-#include "batdeck/host/parse_error.hpp"
+#include "batdeck/host/sample_csv.hpp"
 
 namespace batdeck::host {
 
-/// Streams the frames of an IQ CSV; memory stays constant whatever the file's size. Same
-/// interface as AmplitudeCsvReader; frames are of kind iq with `samples()` Q/I pairs.
-class IqCsvReader {
-public:
-    /// Reads `in` (which must outlive the reader); `samples` is N, the number of I/Q pairs
-    /// (each row holds 2N integers).
-    IqCsvReader(std::istream& in, std::string name, std::size_t samples, ReaderOptions options = {})
-        : impl_(in, std::move(name), SampleKind::iq, samples, options) {}
-
-    /// Opens a file; failure is reported by error() (kind cannot_open, line 0).
-    [[nodiscard]] static IqCsvReader open(const std::filesystem::path& path, std::size_t samples,
-                                          ReaderOptions options = {}) {
-        return IqCsvReader(detail::ReaderCore::open(path, options), samples);
-    }
-
-    /// Reads the next measurement into `frame`; false at the end or on the first error.
-    [[nodiscard]] bool next(Frame& frame) { return impl_.next(frame); }
-
-    /// Why reading stopped early, or empty.
-    [[nodiscard]] const std::optional<ParseError>& error() const noexcept { return impl_.error(); }
-    /// Always I/Q.
-    [[nodiscard]] static constexpr SampleKind kind() noexcept { return SampleKind::iq; }
-    /// Samples per measurement N (2N integers per line).
-    [[nodiscard]] std::size_t samples() const noexcept { return impl_.samples(); }
-    /// Measurements returned by next() so far.
-    [[nodiscard]] std::size_t frames_read() const noexcept { return impl_.frames_read(); }
-    /// The display name used in messages (usually the path).
-    [[nodiscard]] const std::string& name() const noexcept { return impl_.name(); }
-
-private:
-    IqCsvReader(detail::ReaderCore core, std::size_t samples)
-        : impl_(std::move(core), SampleKind::iq, samples) {}
-
-    detail::CsvReader impl_;
-};
+/// Streams the frames of an IQ CSV (frames of kind iq, N Q/I pairs from 2N integers a row);
+/// see SampleCsvReader.
+using IqCsvReader = SampleCsvReader<SampleKind::iq>;
 
 /// Writes one IQ CSV row ("q0,i0,q1,i1,...\n"). False when the stream failed.
 inline bool write_iq_csv_row(std::ostream& out, std::span<const IqSample> samples) {

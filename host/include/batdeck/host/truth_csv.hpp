@@ -120,9 +120,7 @@ class TruthCsvReader {
 public:
     /// Reads `in` (which must outlive the reader); `name` is used in messages.
     TruthCsvReader(std::istream& in, std::string name, ReaderOptions options = {})
-        : core_(in, std::move(name), options) {
-        read_header();
-    }
+        : TruthCsvReader(detail::ReaderCore(in, std::move(name), options)) {}
 
     /// Opens a file; failure is reported by error() (kind cannot_open, line 0), never thrown.
     [[nodiscard]] static TruthCsvReader open(const std::filesystem::path& path,

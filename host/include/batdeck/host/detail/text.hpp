@@ -429,43 +429,4 @@ inline bool check_sample_count(ReaderCore& core, std::size_t samples) {
     return true;
 }
 
-/// One CSV reader for both sample kinds (AmplitudeCsvReader and IqCsvReader wrap it).
-class CsvReader {
-public:
-    CsvReader(std::istream& in, std::string name, SampleKind kind, std::size_t samples,
-              ReaderOptions options)
-        : core_(in, std::move(name), options), kind_(kind), samples_(samples) {
-        check_sample_count(core_, samples_);
-    }
-    CsvReader(ReaderCore core, SampleKind kind, std::size_t samples)
-        : core_(std::move(core)), kind_(kind), samples_(samples) {
-        check_sample_count(core_, samples_);
-    }
-
-    bool next(Frame& frame) {
-        std::string_view line;
-        bool terminated = true;
-        if (!core_.next_row(line, terminated)) { return false; }
-        FieldScanner fields(line);
-        const std::size_t line_no = core_.lines.line_number();
-        if (!parse_values(core_, fields, line_no, terminated, kind_, samples_, frame)) {
-            return false;
-        }
-        frame.index = core_.frames++;
-        frame.line = line_no;
-        frame.t_s.reset();
-        return true;
-    }
-
-    [[nodiscard]] const std::optional<ParseError>& error() const noexcept { return core_.error; }
-    [[nodiscard]] std::size_t samples() const noexcept { return samples_; }
-    [[nodiscard]] std::size_t frames_read() const noexcept { return core_.frames; }
-    [[nodiscard]] const std::string& name() const noexcept { return core_.name; }
-
-private:
-    ReaderCore core_;
-    SampleKind kind_;
-    std::size_t samples_;
-};
-
 }  // namespace batdeck::host::detail
