@@ -8,9 +8,12 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
 #include <span>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <batdeck/core/iq_sample.hpp>
@@ -128,6 +131,26 @@ inline py::array to_numpy_bool(std::vector<std::uint8_t>&& v, std::vector<py::ss
     auto* owner = new std::vector<std::uint8_t>(std::move(v));
     py::capsule free(owner, [](void* p) { delete static_cast<std::vector<std::uint8_t>*>(p); });
     return py::array(py::dtype("bool"), shape, owner->data(), free);
+}
+
+/// One numpy value per row: `get` (a member pointer or a function) of every row of `rows`, a
+/// bool as numpy bool, an enum as its underlying integer.
+template <class Rows, class Get>
+py::array column(const Rows& rows, Get get) {
+    using T = std::decay_t<std::invoke_result_t<Get&, const typename Rows::value_type&>>;
+    using Stored =
+        std::conditional_t<std::is_same_v<T, bool>, std::uint8_t,
+                           typename std::conditional_t<std::is_enum_v<T>, std::underlying_type<T>,
+                                                       std::type_identity<T>>::type>;
+    std::vector<Stored> v;
+    v.reserve(rows.size());
+    for (const auto& r : rows) { v.push_back(static_cast<Stored>(std::invoke(get, r))); }
+    const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(v.size())};
+    if constexpr (std::is_same_v<T, bool>) {
+        return to_numpy_bool(std::move(v), shape);
+    } else {
+        return to_numpy(std::move(v), shape);
+    }
 }
 
 }  // namespace batdeck_python

@@ -2,9 +2,11 @@
 // The obstacle-avoidance controller in Python (control::OaController, the firmware's code), step
 // by step or over a whole recording's detections.
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,8 +24,8 @@ using batdeck::control::OaControllerSettings;
 using batdeck::control::RangeMeasurement;
 using batdeck::control::Setpoint;
 
-struct Step {
-    Setpoint setpoint;
+// a Setpoint with the mode after it
+struct Step : Setpoint {
     batdeck::control::OaMode mode;
 };
 
@@ -32,32 +34,33 @@ Step step(OaController& c, RangeMeasurement m, float dt_s) {
     return {s, c.mode()};
 }
 
+// The settings, as keyword arguments of the same names.
+struct SettingName {
+    const char* name;
+    float OaControllerSettings::*member;
+};
+#define BATDECK_SETTING(field)                                                                     \
+    SettingName { #field, &OaControllerSettings::field }
+constexpr SettingName setting_names[] = {
+    BATDECK_SETTING(stop_distance_m),       BATDECK_SETTING(turn_distance_m),
+    BATDECK_SETTING(free_range_m),          BATDECK_SETTING(max_yaw_rate_dps),
+    BATDECK_SETTING(velocity_per_metre_hz), BATDECK_SETTING(max_forward_mps),
+    BATDECK_SETTING(max_speedup_mps),       BATDECK_SETTING(exploration_period_s),
+    BATDECK_SETTING(data_timeout_s),
+};
+#undef BATDECK_SETTING
+
 void apply(OaController& c, const py::kwargs& kw) {
     OaControllerSettings s = c.settings();
     for (const auto& [key, value] : kw) {
         const auto k = key.cast<std::string>();
         const auto v = value.cast<float>();
-        if (k == "stop_distance_m") {
-            s.stop_distance_m = v;
-        } else if (k == "turn_distance_m") {
-            s.turn_distance_m = v;
-        } else if (k == "free_range_m") {
-            s.free_range_m = v;
-        } else if (k == "max_yaw_rate_dps") {
-            s.max_yaw_rate_dps = v;
-        } else if (k == "velocity_per_metre_hz") {
-            s.velocity_per_metre_hz = v;
-        } else if (k == "max_forward_mps") {
-            s.max_forward_mps = v;
-        } else if (k == "max_speedup_mps") {
-            s.max_speedup_mps = v;
-        } else if (k == "exploration_period_s") {
-            s.exploration_period_s = v;
-        } else if (k == "data_timeout_s") {
-            s.data_timeout_s = v;
-        } else {
+        const auto* it = std::find_if(std::begin(setting_names), std::end(setting_names),
+                                      [&](const SettingName& n) { return k == n.name; });
+        if (it == std::end(setting_names)) {
             throw py::type_error("Controller: unknown setting '" + k + "'");
         }
+        s.*(it->member) = v;
     }
     check(c.configure(s));
 }
@@ -75,22 +78,16 @@ void bind_controller(py::module_& m) {
         .value("bad_time_step", OaMode::bad_time_step);
 
     py::class_<Step>(m, "Setpoint", "One control step's output and the mode after it.")
-        .def_property_readonly(
-            "forward_mps", [](const Step& s) { return s.setpoint.forward_mps; },
-            "Commanded forward velocity, m/s.")
-        .def_property_readonly(
-            "lateral_mps", [](const Step& s) { return s.setpoint.lateral_mps; },
-            "Always 0: the drone only flies forward and turns.")
-        .def_property_readonly(
-            "yaw_rate_dps", [](const Step& s) { return s.setpoint.yaw_rate_dps; },
-            "Commanded yaw rate, degrees per second.")
-        .def_property_readonly(
-            "hold_height", [](const Step& s) { return s.setpoint.hold_height; },
-            "Always true: the height is held.")
+        .def_readonly("forward_mps", &Step::forward_mps, "Commanded forward velocity, m/s.")
+        .def_readonly("lateral_mps", &Step::lateral_mps,
+                      "Always 0: the drone only flies forward and turns.")
+        .def_readonly("yaw_rate_dps", &Step::yaw_rate_dps,
+                      "Commanded yaw rate, degrees per second.")
+        .def_readonly("hold_height", &Step::hold_height, "Always true: the height is held.")
         .def_readonly("mode", &Step::mode, "OaMode after the step.")
         .def("__repr__", [](const Step& s) {
-            return "Setpoint(forward " + std::to_string(s.setpoint.forward_mps) + " m/s, yaw " +
-                   std::to_string(s.setpoint.yaw_rate_dps) + " deg/s, " +
+            return "Setpoint(forward " + std::to_string(s.forward_mps) + " m/s, yaw " +
+                   std::to_string(s.yaw_rate_dps) + " deg/s, " +
                    batdeck::control::to_string(s.mode) + ")";
         });
 

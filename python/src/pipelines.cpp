@@ -10,6 +10,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -48,6 +49,17 @@ struct CommonArgs {
         if (speed_of_sound_mps) { s.geometry.speed_of_sound_mps = *speed_of_sound_mps; }
         return s;
     }
+    // what Python reads back: the same names
+    static py::dict dict(const batdeck::PipelineSettings& s) {
+        py::dict d;
+        d["threshold"] = s.threshold;
+        d["refine"] = s.refine;
+        d["f_op_hz"] = s.geometry.f_op_hz;
+        d["odr_div"] = batdeck::divisor(s.geometry.odr);
+        d["cic_correction"] = s.geometry.cic_correction;
+        d["speed_of_sound_mps"] = s.geometry.speed_of_sound_mps;
+        return d;
+    }
 };
 
 struct AdaptiveArgs {
@@ -72,6 +84,17 @@ struct AdaptiveArgs {
         if (floor_frames) { a.floor_frames = *floor_frames; }
         if (min_mask) { a.min_mask = *min_mask; }
         return a;
+    }
+    static py::dict dict(const batdeck::AdaptiveSettings& a) {
+        py::dict d;
+        d["level_spreads"] = a.level_spreads;
+        d["peak_spreads"] = a.peak_spreads;
+        d["cfar_spreads"] = a.cfar_spreads;
+        d["min_threshold"] = a.min_threshold;
+        d["calibration_frames"] = a.calibration_frames;
+        d["floor_frames"] = a.floor_frames;
+        d["min_mask"] = a.min_mask;
+        return d;
     }
 };
 
@@ -122,48 +145,59 @@ private:
     std::uint64_t last_us_ = 0;
 };
 
+// A read-only attribute of a bound class: its Python name, the C++ member it reads (a field or an
+// accessor) and its doc. The tables below name each member once: the Python name is the C++ one.
+template <class Member>
+struct Attribute {
+    const char* name;
+    Member member;
+    const char* doc;
+};
+template <class Member>
+Attribute(const char*, Member, const char*) -> Attribute<Member>;
+
+// The fields of Detection: its attributes, and the keys of process_recording's per-frame arrays.
+#define BATDECK_FIELD(name, doc)                                                                   \
+    Attribute { #name, &Detection::name, doc }
+constexpr std::tuple detection_fields{
+    BATDECK_FIELD(status, "FrameStatus: ok, or why the frame was rejected (no fresh data)."),
+    BATDECK_FIELD(target, "Something crossed the threshold after the ringdown mask (else free "
+                          "range up to the end of the frame)."),
+    BATDECK_FIELD(index, "First sample whose filtered magnitude exceeds the threshold."),
+    BATDECK_FIELD(refined_index,
+                  "Fractional index of the threshold crossing (linear interpolation)."),
+    BATDECK_FIELD(distance_m,
+                  "One-way distance of the index (or of refined_index with refine=True), "
+                  "metres, CIC delay removed; 0 without a target."),
+    BATDECK_FIELD(amplitude, "Filtered magnitude at the index, sensor LSB."),
+};
+#undef BATDECK_FIELD
+
+template <class F>
+void for_each_detection_field(F&& f) {
+    std::apply([&](const auto&... field) { (f(field), ...); }, detection_fields);
+}
+
 // The per-frame outputs of a whole recording, filled without the GIL.
 struct Outputs {
-    std::vector<std::uint8_t> status;
-    std::vector<std::uint8_t> target;
-    std::vector<std::uint16_t> index;
-    std::vector<float> refined_index;
-    std::vector<float> distance_m;
-    std::vector<float> amplitude;
+    std::vector<Detection> detections;
     std::vector<float> filtered;              // frames x N, when kept
     std::vector<float> threshold;             // frames x N, when kept
     std::vector<std::uint8_t> adaptive_rule;  // the adaptive detector's rule decided the frame
 
     void reserve(std::size_t frames, std::size_t values) {
-        status.reserve(frames);
-        target.reserve(frames);
-        index.reserve(frames);
-        refined_index.reserve(frames);
-        distance_m.reserve(frames);
-        amplitude.reserve(frames);
+        detections.reserve(frames);
         filtered.reserve(values);
         threshold.reserve(values);
     }
 
-    void add(const Detection& d) {
-        status.push_back(static_cast<std::uint8_t>(d.status));
-        target.push_back(d.target ? 1U : 0U);
-        index.push_back(d.index);
-        refined_index.push_back(d.refined_index);
-        distance_m.push_back(d.distance_m);
-        amplitude.push_back(d.amplitude);
-    }
-
-    py::dict to_dict(std::size_t frames, std::size_t samples, bool keep_filtered) {
+    // the Detection fields as arrays (status as uint8, target as bool), then the kept filter state
+    py::dict to_dict(std::size_t samples, bool keep_filtered) {
         py::dict r;
-        const auto f = static_cast<py::ssize_t>(frames);
-        r["status"] = to_numpy(std::move(status), {f});
-        r["target"] = to_numpy_bool(std::move(target), {f});
-        r["index"] = to_numpy(std::move(index), {f});
-        r["refined_index"] = to_numpy(std::move(refined_index), {f});
-        r["distance_m"] = to_numpy(std::move(distance_m), {f});
-        r["amplitude"] = to_numpy(std::move(amplitude), {f});
+        for_each_detection_field(
+            [&](const auto& field) { r[field.name] = column(detections, field.member); });
         if (keep_filtered) {
+            const auto f = static_cast<py::ssize_t>(detections.size());
             const auto s = static_cast<py::ssize_t>(samples);
             r["filtered"] = to_numpy(std::move(filtered), {f, s});
             r["threshold"] = to_numpy(std::move(threshold), {f, s});
@@ -249,7 +283,7 @@ public:
                 const Detection d = clock.stale(f)
                                         ? Detection::rejected(batdeck::FrameStatus::missing)
                                         : process_at(kind, data + f * bytes, n);
-                out.add(d);
+                out.detections.push_back(d);
                 if (keep_filtered) {
                     for (std::size_t k = 0; k < samples(); ++k) {
                         // a rejected frame touched no state: NaN, not the previous frame's values
@@ -259,7 +293,7 @@ public:
                 }
             }
         }
-        py::dict r = out.to_dict(count, samples(), keep_filtered);
+        py::dict r = out.to_dict(samples(), keep_filtered);
         if constexpr (requires { p_.calibrated(); }) {
             r["adaptive_rule"] =
                 to_numpy_bool(std::move(out.adaptive_rule), {static_cast<py::ssize_t>(count)});
@@ -305,6 +339,16 @@ CommonArgs common_args(std::optional<float> threshold, std::optional<bool> refin
                        std::optional<float> speed_of_sound_mps) {
     return CommonArgs{threshold, refine, f_op_hz, odr_div, cic_correction, speed_of_sound_mps};
 }
+
+// configure() of a pipeline that has only the shared settings (ReferencePipeline,
+// RuntimePipeline)
+template <class P>
+void configure_common(Pipeline<P>& p, std::optional<float> threshold, std::optional<bool> refine,
+                      std::optional<float> f_op_hz, std::optional<unsigned> odr_div,
+                      std::optional<bool> cic, std::optional<float> c) {
+    p.configure(common_args(threshold, refine, f_op_hz, odr_div, cic, c));
+}
+constexpr const char* configure_doc = "Changes the given settings; refused ones raise ValueError.";
 
 #define BATDECK_COMMON_KWARGS                                                                      \
     py::arg("threshold") = py::none(), py::arg("refine") = py::none(),                             \
@@ -380,18 +424,7 @@ void common_methods(Class& c) {
             "ringdown", [](const Pipeline<P>& p) { return p.get().ringdown_samples(); },
             "The fixed ringdown mask R in samples.")
         .def_property_readonly(
-            "settings",
-            [](const Pipeline<P>& p) {
-                const batdeck::PipelineSettings& s = p.get().settings();
-                py::dict d;
-                d["threshold"] = s.threshold;
-                d["refine"] = s.refine;
-                d["f_op_hz"] = s.geometry.f_op_hz;
-                d["odr_div"] = batdeck::divisor(s.geometry.odr);
-                d["cic_correction"] = s.geometry.cic_correction;
-                d["speed_of_sound_mps"] = s.geometry.speed_of_sound_mps;
-                return d;
-            },
+            "settings", [](const Pipeline<P>& p) { return CommonArgs::dict(p.get().settings()); },
             "The pipeline's settings (threshold, refine, geometry) as a dict.");
 }
 
@@ -405,6 +438,42 @@ void bind_adaptive(py::module_& m, const char* name, const char* doc) {
         p.configure(c);
         if (a.any()) { check(p.get().configure(a.applied(p.get().adaptive_settings()))); }
     };
+    // the detector's state, read-only: the accessors
+#define BATDECK_STATE(name, doc)                                                                   \
+    Attribute { #name, &Ada::name, doc }
+    const std::tuple state{
+        BATDECK_STATE(
+            calibrated,
+            "True from frame calibration_frames on: the adaptive rule is in use (the reference "
+            "rule before)."),
+        BATDECK_STATE(valid_frames, "Valid frames seen since the last reset (saturates at 65535)."),
+        BATDECK_STATE(amplitude_frames, "Of those, on-sensor amplitude frames."),
+        BATDECK_STATE(
+            noise_level,
+            "The noise level L (LSB): the robust typical band maximum beyond the ringdown window."),
+        BATDECK_STATE(
+            noise_spread,
+            "The noise spread S (LSB); every threshold term is a number of spreads above a level."),
+        BATDECK_STATE(
+            level_threshold,
+            "The level term of the threshold (LSB): max(min_threshold, L + level_spreads x S)."),
+        BATDECK_STATE(ringdown_calibrated,
+                      "The ringdown template has learned from its calibration frames."),
+        BATDECK_STATE(
+            ringdown_end,
+            "Sample where the learned ringdown sinks below the threshold (R until calibrated)."),
+        BATDECK_STATE(mask,
+                      "First sample that can be detected: min_mask once calibrated, R before."),
+    };
+#undef BATDECK_STATE
+    std::apply(
+        [&](const auto&... a) {
+            (ada.def_property_readonly(
+                 a.name, [get = a.member](const Pipeline<Ada>& p) { return (p.get().*get)(); },
+                 a.doc),
+             ...);
+        },
+        state);
     ada.def(py::init([ada_configure](
                          std::optional<float> threshold, std::optional<bool> refine,
                          std::optional<float> f_op_hz, std::optional<unsigned> odr_div,
@@ -437,35 +506,6 @@ void bind_adaptive(py::module_& m, const char* name, const char* doc) {
             BATDECK_COMMON_KWARGS, BATDECK_ADAPTIVE_KWARGS,
             "Changes the given settings (the pipeline's, then the detector's, as two configure "
             "calls in C++); refused ones raise ValueError.")
-        .def_property_readonly(
-            "calibrated", [](const Pipeline<Ada>& p) { return p.get().calibrated(); },
-            "True from frame calibration_frames on: the adaptive rule is in use (the reference "
-            "rule before).")
-        .def_property_readonly(
-            "valid_frames", [](const Pipeline<Ada>& p) { return p.get().valid_frames(); },
-            "Valid frames seen since the last reset (saturates at 65535).")
-        .def_property_readonly(
-            "amplitude_frames", [](const Pipeline<Ada>& p) { return p.get().amplitude_frames(); },
-            "Of those, on-sensor amplitude frames.")
-        .def_property_readonly(
-            "noise_level", [](const Pipeline<Ada>& p) { return p.get().noise_level(); },
-            "The noise level L (LSB): the robust typical band maximum beyond the ringdown window.")
-        .def_property_readonly(
-            "noise_spread", [](const Pipeline<Ada>& p) { return p.get().noise_spread(); },
-            "The noise spread S (LSB); every threshold term is a number of spreads above a level.")
-        .def_property_readonly(
-            "level_threshold", [](const Pipeline<Ada>& p) { return p.get().level_threshold(); },
-            "The level term of the threshold (LSB): max(min_threshold, L + level_spreads x S).")
-        .def_property_readonly(
-            "ringdown_calibrated",
-            [](const Pipeline<Ada>& p) { return p.get().ringdown_calibrated(); },
-            "The ringdown template has learned from its calibration frames.")
-        .def_property_readonly(
-            "ringdown_end", [](const Pipeline<Ada>& p) { return p.get().ringdown_end(); },
-            "Sample where the learned ringdown sinks below the threshold (R until calibrated).")
-        .def_property_readonly(
-            "mask", [](const Pipeline<Ada>& p) { return p.get().mask(); },
-            "First sample that can be detected: min_mask once calibrated, R before.")
         .def(
             "band_calibrated",
             [](const Pipeline<Ada>& p, std::size_t i) { return p.get().band_calibrated(i); },
@@ -473,18 +513,7 @@ void bind_adaptive(py::module_& m, const char* name, const char* doc) {
             "The noise band of this sample has learned from floor_frames target-free frames.")
         .def_property_readonly(
             "adaptive_settings",
-            [](const Pipeline<Ada>& p) {
-                const batdeck::AdaptiveSettings& a = p.get().adaptive_settings();
-                py::dict d;
-                d["level_spreads"] = a.level_spreads;
-                d["peak_spreads"] = a.peak_spreads;
-                d["cfar_spreads"] = a.cfar_spreads;
-                d["min_threshold"] = a.min_threshold;
-                d["calibration_frames"] = a.calibration_frames;
-                d["floor_frames"] = a.floor_frames;
-                d["min_mask"] = a.min_mask;
-                return d;
-            },
+            [](const Pipeline<Ada>& p) { return AdaptiveArgs::dict(p.get().adaptive_settings()); },
             "The adaptive detector's own settings as a dict.");
     common_methods<Ada>(ada);
 }
@@ -498,22 +527,11 @@ void bind_pipelines(py::module_& m) {
         .value("non_finite", batdeck::FrameStatus::non_finite)
         .value("missing", batdeck::FrameStatus::missing);
 
-    py::class_<Detection>(m, "Detection", "What one measurement says about the closest obstacle.")
-        .def(py::init<>())
-        .def_readonly("status", &Detection::status,
-                      "FrameStatus: ok, or why the frame was rejected (no fresh data).")
-        .def_readonly("target", &Detection::target,
-                      "Something crossed the threshold after the ringdown mask (else free "
-                      "range up to the end of the frame).")
-        .def_readonly("index", &Detection::index,
-                      "First sample whose filtered magnitude exceeds the threshold.")
-        .def_readonly("refined_index", &Detection::refined_index,
-                      "Fractional index of the threshold crossing (linear interpolation).")
-        .def_readonly("distance_m", &Detection::distance_m,
-                      "One-way distance of the index (or of refined_index with refine=True), "
-                      "metres, CIC delay removed; 0 without a target.")
-        .def_readonly("amplitude", &Detection::amplitude,
-                      "Filtered magnitude at the index, sensor LSB.")
+    py::class_<Detection> detection(m, "Detection",
+                                    "What one measurement says about the closest obstacle.");
+    for_each_detection_field(
+        [&](const auto& field) { detection.def_readonly(field.name, field.member, field.doc); });
+    detection.def(py::init<>())
         .def_property_readonly("valid", &Detection::valid, "The frame was processed (status ok).")
         .def_property_readonly("has_target", &Detection::has_target, "valid and target.")
         .def("__repr__", [](const Detection& d) {
@@ -539,14 +557,7 @@ void bind_pipelines(py::module_& m) {
                 return p;
             }),
             BATDECK_COMMON_KWARGS)
-        .def(
-            "configure",
-            [](Pipeline<Ref>& p, std::optional<float> threshold, std::optional<bool> refine,
-               std::optional<float> f_op_hz, std::optional<unsigned> odr_div,
-               std::optional<bool> cic, std::optional<float> c) {
-                p.configure(common_args(threshold, refine, f_op_hz, odr_div, cic, c));
-            },
-            BATDECK_COMMON_KWARGS, "Changes the given settings; refused ones raise ValueError.")
+        .def("configure", &configure_common<Ref>, BATDECK_COMMON_KWARGS, configure_doc)
         .def(
             "filtered_values",
             [](py::object self) {
@@ -602,14 +613,7 @@ void bind_pipelines(py::module_& m) {
             }),
             py::arg("samples") = 340, py::arg("ringdown") = 20, py::arg("ks") = 3,
             py::arg("kf") = 1, py::arg("magnitude") = "sqrtf", BATDECK_COMMON_KWARGS)
-        .def(
-            "configure",
-            [](Pipeline<Dyn>& p, std::optional<float> threshold, std::optional<bool> refine,
-               std::optional<float> f_op_hz, std::optional<unsigned> odr_div,
-               std::optional<bool> cic, std::optional<float> c) {
-                p.configure(common_args(threshold, refine, f_op_hz, odr_div, cic, c));
-            },
-            BATDECK_COMMON_KWARGS, "Changes the given settings; refused ones raise ValueError.");
+        .def("configure", &configure_common<Dyn>, BATDECK_COMMON_KWARGS, configure_doc);
     common_methods<Dyn>(dyn);
 
     m.def(

@@ -14,6 +14,7 @@
 #include <span>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -47,6 +48,11 @@ py::object header_dict(const host::LogHeader* h) {
     for (const auto& [k, v] : h->extra) { extra[py::str(k)] = v; }
     d["extra"] = extra;
     return d;
+}
+
+// A truth index as Python holds it: -1 where unknown.
+std::int64_t truth_index(const std::optional<std::size_t>& v) {
+    return v ? static_cast<std::int64_t>(*v) : std::int64_t{-1};
 }
 
 // Reads every frame of `reader` (without the GIL) into one block per array, with the ground
@@ -97,36 +103,25 @@ py::dict read_all(host::RecordingReader& reader) {
         return r;
     }
     // the ground truth (version-2 logs): NaN / -1 / "" where a row has none or a field is empty
-    std::vector<std::uint8_t> known;
-    std::vector<std::uint8_t> present;
-    std::vector<double> distance;
-    std::vector<std::int64_t> peak;
-    std::vector<std::int64_t> first;
-    std::vector<std::int64_t> last;
-    py::list obstacle;
-    py::list material;
-    const auto index = [](const std::optional<std::size_t>& v) {
-        return v ? static_cast<std::int64_t>(*v) : std::int64_t{-1};
+    using Truth = std::optional<host::LogTruth>;
+    const auto index = [](std::optional<std::size_t> host::LogTruth::*i) {
+        return [i](const Truth& t) { return t ? truth_index((*t).*i) : std::int64_t{-1}; };
     };
-    for (const auto& t : truth) {
-        known.push_back(t ? 1U : 0U);
-        present.push_back(t && t->echo_present ? 1U : 0U);
-        distance.push_back(t && t->distance_m ? *t->distance_m : std::nan(""));
-        peak.push_back(t ? index(t->peak_index) : -1);
-        first.push_back(t ? index(t->first_index) : -1);
-        last.push_back(t ? index(t->last_index) : -1);
-        obstacle.append(t ? t->obstacle : std::string());
-        material.append(t ? t->material : std::string());
-    }
+    const auto text = [&truth](std::string host::LogTruth::*s) {
+        py::list l;
+        for (const Truth& t : truth) { l.append(t ? (*t).*s : std::string()); }
+        return l;
+    };
     py::dict d;
-    d["known"] = to_numpy_bool(std::move(known), {frames});
-    d["echo_present"] = to_numpy_bool(std::move(present), {frames});
-    d["distance_m"] = to_numpy(std::move(distance), {frames});
-    d["peak_index"] = to_numpy(std::move(peak), {frames});
-    d["first_index"] = to_numpy(std::move(first), {frames});
-    d["last_index"] = to_numpy(std::move(last), {frames});
-    d["obstacle"] = obstacle;
-    d["material"] = material;
+    d["known"] = column(truth, [](const Truth& t) { return t.has_value(); });
+    d["echo_present"] = column(truth, [](const Truth& t) { return t && t->echo_present; });
+    d["distance_m"] = column(
+        truth, [](const Truth& t) { return t && t->distance_m ? *t->distance_m : std::nan(""); });
+    d["peak_index"] = column(truth, index(&host::LogTruth::peak_index));
+    d["first_index"] = column(truth, index(&host::LogTruth::first_index));
+    d["last_index"] = column(truth, index(&host::LogTruth::last_index));
+    d["obstacle"] = text(&host::LogTruth::obstacle);
+    d["material"] = text(&host::LogTruth::material);
     r["truth"] = d;
     return r;
 }
@@ -145,15 +140,12 @@ py::dict read_any(std::istream* in, const std::string& path, const std::string& 
 // One frame's ground truth as Recording.truth holds it per frame (None without one).
 py::object truth_dict(const std::optional<host::LogTruth>& t) {
     if (!t) { return py::none(); }
-    const auto index = [](const std::optional<std::size_t>& v) {
-        return v ? static_cast<std::int64_t>(*v) : std::int64_t{-1};
-    };
     py::dict d;
     d["echo_present"] = t->echo_present;
     d["distance_m"] = t->distance_m ? *t->distance_m : std::nan("");
-    d["peak_index"] = index(t->peak_index);
-    d["first_index"] = index(t->first_index);
-    d["last_index"] = index(t->last_index);
+    d["peak_index"] = truth_index(t->peak_index);
+    d["first_index"] = truth_index(t->first_index);
+    d["last_index"] = truth_index(t->last_index);
     d["obstacle"] = t->obstacle;
     d["material"] = t->material;
     return d;
@@ -363,23 +355,35 @@ private:
     std::optional<host::BatdeckLogWriter> writer_;
 };
 
-template <class T, class Row>
-void write_csv(const std::string& path, const py::array& frames, Samples want, Row&& row) {
-    const Samples kind = kind_of(frames, 2, "write");
-    if (kind != want) {
-        throw py::type_error(want == Samples::iq ? "write_iq_csv: expected (frames, N, 2) int16"
-                                                 : "write_amplitude_csv: expected (frames, N) "
-                                                   "uint16");
+// One CSV row of `n` samples: uint16 amplitudes, or int16 (q, i) pairs as I/Q samples.
+bool csv_row(std::ostream& o, const std::uint16_t* frame, std::size_t n) {
+    return host::write_amplitude_csv_row(o, std::span(frame, n));
+}
+bool csv_row(std::ostream& o, const std::int16_t* frame, std::size_t n) {
+    return host::write_iq_csv_row(o,
+                                  std::span(reinterpret_cast<const batdeck::IqSample*>(frame), n));
+}
+
+// write_amplitude_csv (T = uint16) and write_iq_csv (T = int16): one row per frame.
+template <class T>
+void write_csv(const std::string& path, const py::array& frames) {
+    constexpr bool iq = std::is_same_v<T, std::int16_t>;
+    if (kind_of(frames, 2, "write") != (iq ? Samples::iq : Samples::amplitudes)) {
+        throw py::type_error(iq ? "write_iq_csv: expected (frames, N, 2) int16"
+                                : "write_amplitude_csv: expected (frames, N) uint16");
     }
     const auto a = carray<T>::ensure(frames);
     std::ofstream out(path, std::ios::binary);
     if (!out) { throw py::value_error(path + ": cannot open for writing"); }
     const auto count = static_cast<std::size_t>(a.shape(0));
     const auto n = static_cast<std::size_t>(a.shape(1));
+    const std::size_t stride = iq ? 2 * n : n;  // int16 values per frame
     bool ok = true;
     {
         py::gil_scoped_release release;
-        for (std::size_t f = 0; f < count && ok; ++f) { ok = row(out, a.data(), f, n); }
+        for (std::size_t f = 0; f < count && ok; ++f) {
+            ok = csv_row(out, a.data() + f * stride, n);
+        }
         out.flush();
         ok = ok && static_cast<bool>(out);
     }
@@ -561,29 +565,10 @@ void bind_recordings(py::module_& m) {
         "8 samples of the echo's half-height span), ahead (false alarms), behind, missed, "
         "detected_without_echo; detection_rate = on_echo / with_echo, false_alarm_rate = ahead / "
         "frames.");
-    m.def(
-        "write_amplitude_csv",
-        [](const std::string& path, const py::array& frames) {
-            write_csv<std::uint16_t>(
-                path, frames, Samples::amplitudes,
-                [](std::ostream& o, const std::uint16_t* d, std::size_t f, std::size_t n) {
-                    return host::write_amplitude_csv_row(o, std::span(d + f * n, n));
-                });
-        },
-        py::arg("path"), py::arg("frames"),
-        "Writes (frames, N) uint16 amplitudes as an amplitude CSV (one row per frame).");
-    m.def(
-        "write_iq_csv",
-        [](const std::string& path, const py::array& frames) {
-            write_csv<std::int16_t>(
-                path, frames, Samples::iq,
-                [](std::ostream& o, const std::int16_t* d, std::size_t f, std::size_t n) {
-                    return host::write_iq_csv_row(
-                        o, std::span(reinterpret_cast<const batdeck::IqSample*>(d) + f * n, n));
-                });
-        },
-        py::arg("path"), py::arg("frames"),
-        "Writes (frames, N, 2) int16 (q, i) pairs as an IQ CSV (q0,i0,q1,i1,... per row).");
+    m.def("write_amplitude_csv", &write_csv<std::uint16_t>, py::arg("path"), py::arg("frames"),
+          "Writes (frames, N) uint16 amplitudes as an amplitude CSV (one row per frame).");
+    m.def("write_iq_csv", &write_csv<std::int16_t>, py::arg("path"), py::arg("frames"),
+          "Writes (frames, N, 2) int16 (q, i) pairs as an IQ CSV (q0,i0,q1,i1,... per row).");
 }
 
 }  // namespace batdeck_python

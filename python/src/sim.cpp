@@ -81,21 +81,12 @@ py::dict flight_dict(const sim::FlightResult& r) {
     t["matched"] = r.truth.matched;
     t["abs_error_sum_m"] = r.truth.abs_error_sum;
     d["truth"] = t;
-    const auto n = static_cast<py::ssize_t>(r.path.size());
-    std::vector<double> ts, xs, ys, yaw, det;
-    for (const sim::PathPoint& p : r.path) {
-        ts.push_back(p.t_s);
-        xs.push_back(p.x);
-        ys.push_back(p.y);
-        yaw.push_back(p.yaw);
-        det.push_back(p.detected_m);
-    }
     py::dict path;
-    path["t_s"] = to_numpy(std::move(ts), {n});
-    path["x_m"] = to_numpy(std::move(xs), {n});
-    path["y_m"] = to_numpy(std::move(ys), {n});
-    path["yaw_rad"] = to_numpy(std::move(yaw), {n});
-    path["detected_m"] = to_numpy(std::move(det), {n});
+    path["t_s"] = column(r.path, &sim::PathPoint::t_s);
+    path["x_m"] = column(r.path, &sim::PathPoint::x);
+    path["y_m"] = column(r.path, &sim::PathPoint::y);
+    path["yaw_rad"] = column(r.path, &sim::PathPoint::yaw);
+    path["detected_m"] = column(r.path, &sim::PathPoint::detected_m);
     d["path"] = path;
     d["start"] = py::make_tuple(r.start.x(), r.start.y(), r.start.z());
     return d;
