@@ -605,12 +605,27 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
 // ------------------------------------------------------------------------------------------
 // characterize, noise, compare
 // ------------------------------------------------------------------------------------------
-int cmd_characterize(const Common& c, std::size_t measurements) {
+// A study's options with the command line's seed and f_op, its output folder created.
+template <class Options>
+Options study_options(const Common& c) {
     ensure_dir(c.out);
-    batdeck::sim::CharacterizeOptions o;
-    o.measurements = measurements;
+    Options o;
     o.seed = c.seed;
     o.sensor.f_op_hz = c.fop_hz;
+    return o;
+}
+
+// Writes a study's OUT/NAME.csv, OUT/NAME.md and the report that gathers every NAME.md.
+void write_study(const Common& c, const std::string& name, const std::string& csv,
+                 const std::string& md) {
+    write_text(fs::path(c.out) / (name + ".csv"), csv);
+    write_text(fs::path(c.out) / (name + ".md"), md);
+    write_report(c.out);
+}
+
+int cmd_characterize(const Common& c, std::size_t measurements) {
+    auto o = study_options<batdeck::sim::CharacterizeOptions>(c);
+    o.measurements = measurements;
     const batdeck::sim::EchoModel model(o.sensor, Scene{}.air);
     const batdeck::SampleGeometry g = model.geometry();
     std::vector<batdeck::sim::CharacterizationSeries> all;
@@ -677,19 +692,14 @@ int cmd_characterize(const Common& c, std::size_t measurements) {
             }
         }
     }
-    write_text(fs::path(c.out) / "characterize.csv", csv);
-    write_text(fs::path(c.out) / "characterize.md", md);
-    write_report(c.out);
+    write_study(c, "characterize", csv, md);
     fmt::print(stderr, "wrote {}/characterize.csv, characterize-*.png, report.md\n", c.out);
     return 0;
 }
 
 int cmd_noise(const Common& c, std::size_t measurements) {
-    ensure_dir(c.out);
-    batdeck::sim::NoiseOptions o;
+    auto o = study_options<batdeck::sim::NoiseOptions>(c);
     o.measurements = measurements;
-    o.seed = c.seed;
-    o.sensor.f_op_hz = c.fop_hz;
     const auto stats = batdeck::sim::noise_study(o);
     std::string csv = "ks,kf,mean,median,std,p99,max\n";
     std::string md = "## Motor noise (paper: Fig. motor_var)\n\nReceive only (nothing "
@@ -712,19 +722,14 @@ int cmd_noise(const Common& c, std::size_t measurements) {
     }
     md += "\n![noise vs filter](noise.png)\n\n";
     batdeck_sim::draw_noise(stats, (fs::path(c.out) / "noise.png").string());
-    write_text(fs::path(c.out) / "noise.csv", csv);
-    write_text(fs::path(c.out) / "noise.md", md);
-    write_report(c.out);
+    write_study(c, "noise", csv, md);
     fmt::print(stderr, "wrote {}/noise.csv, noise.png, report.md\n", c.out);
     return 0;
 }
 
 int cmd_compare(const Common& c) {
-    ensure_dir(c.out);
+    const auto o = study_options<batdeck::sim::SweepOptions>(c);
     const Scene scene = batdeck::sim::comparison_row_scene();
-    batdeck::sim::SweepOptions o;
-    o.seed = c.seed;
-    o.sensor.f_op_hz = c.fop_hz;
     const auto frames = batdeck::sim::sweep(scene, o);
     const batdeck::sim::EchoModel model(o.sensor, scene.air);
     const batdeck::SampleGeometry g = model.geometry();
@@ -753,9 +758,7 @@ int cmd_compare(const Common& c) {
     fmt::print("compare: {} measurements; an obstacle at the row seen by the ultrasound in {}, "
                "by the ToF in {}\n",
                frames.size(), us_hits, tof_hits);
-    write_text(fs::path(c.out) / "compare.csv", csv);
-    write_text(fs::path(c.out) / "compare.md", md);
-    write_report(c.out);
+    write_study(c, "compare", csv, md);
     return 0;
 }
 
@@ -798,13 +801,9 @@ int cmd_record(const Common& c, double seconds, const std::string& log_path,
             if (std::isfinite(m.truth_distance_m)) {
                 truth.echo_present = true;
                 truth.distance_m = std::round(m.truth_distance_m * 1e4) / 1e4;
-                if (m.truth_obstacle == Scene::floor_index) {
-                    truth.obstacle = "floor";
-                    truth.material = scene.floor().name;
-                } else if (m.truth_obstacle < scene.obstacles.size()) {
-                    truth.obstacle = scene.obstacles[m.truth_obstacle].name;
-                    truth.material = scene.material_of(m.truth_obstacle).name;
-                }
+                auto [obstacle, material] = scene.names_of(m.truth_obstacle);
+                truth.obstacle = std::move(obstacle);
+                truth.material = std::move(material);
             }
             status = writer.write(m.t_s, m.iq, truth);
             ++rows;

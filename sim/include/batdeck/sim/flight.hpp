@@ -1,32 +1,11 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 /// \file
-/// Host only: the simulated Crazyflie 2.1. It tracks the controller's body-frame velocity and
-/// yaw-rate setpoint with a lag, drifts as a Flow-deck-stabilised drone does, holds its height
-/// with a small error, collides as a 10 cm drone, and runs on a 350 mAh battery.
-///
-/// Constants and where they come from:
-///   radius 0.065 m, half height 0.02 m the "10-centimeter nano-drone": motors 46 mm from the
-///                                       centre (92 mm motor to motor, diagonally) with the
-///                                       paper's 47 mm propellers, whose discs reach 56 mm
-///                                       ahead and 69.5 mm along the arms (0.065: their
-///                                       envelope as a circle); ~30 mm from the deck underside
-///                                       to the propellers
-///   velocity lag tau 0.20 s             first-order response of the Crazyflie's velocity PID
-///                                       with the Flow deck (typical; the paper gives none)
-///   yaw-rate lag tau 0.10 s             the attitude-rate loop is much faster
-///   drift 0.03 m/s (tau 1.5 s)          optical-flow velocity error of the Flow deck v2
-///   height error 0.012 m (tau 2 s)      the Flow deck's ToF height hold
-///   pitch = atan((a + 0.7/s * v) / g)   a quadrotor tilts to accelerate: nose down speeding
-///                                       up, nose up braking (up to ~25° when the controller
-///                                       cuts the speed), plus ~4° nose down at 1 m/s for the
-///                                       drag; the deck's sensor looks where the drone points
-///   power 11 W at 37 g, ~ mass^1.5     the paper's ~11 W; hover power grows with mass^1.5
-///                                       (momentum theory), so the 2 g ToF deck saves ~4 %
-///   battery 350 mAh x 3.7 V = 4.66 kJ   the paper's Tattu 350 mAh LiPo
-///   usable 0.68 .. 1.0 of it            down to the low-battery cut-off, varying with the
-///                                       battery's age and charge: spans the paper's
-///                                       battery-limited flights of 287 .. 430 s
+/// Host only: the simulated Crazyflie 2.1 (paper: "Experimental Evaluation"). It tracks the
+/// controller's velocity and yaw-rate setpoint with a lag, drifts and holds its height as a
+/// Flow-deck drone does, tilts to accelerate (the deck's sensor looks where the drone points),
+/// collides as its propeller envelope and flies until its battery is spent. Where each
+/// constant of DroneParams comes from: docs/simulating.md, "The simulated drone".
 
 #include <Eigen/Dense>
 

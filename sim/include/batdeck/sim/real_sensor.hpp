@@ -56,13 +56,16 @@ enum class HornKind : unsigned char { circular, horizontal, generic };
 
 /// "circular", "horizontal" or "generic".
 [[nodiscard]] constexpr const char* to_string(HornKind h) noexcept {
-    switch (h) {
-        case HornKind::circular: return "circular";
-        case HornKind::horizontal: return "horizontal";
-        case HornKind::generic: return "generic";
-    }
-    return "unknown";
+    return enum_name(h, std::array{"circular", "horizontal", "generic"}, "unknown");
 }
+
+/// A gain drawn uniform in [min, max] (a fade's).
+struct GainRange {
+    double min = 1.0;  ///< lower end
+    double max = 1.0;  ///< upper end
+    /// Not negative, and min <= max.
+    [[nodiscard]] bool valid() const noexcept { return min >= 0.0 && min <= max; }
+};
 
 /// The settings of the real-sensor model. "Table" = SPEC.md "Real sensors" (= issue 11).
 struct RealSensorProfile {
@@ -152,15 +155,11 @@ struct RealSensorProfile {
     /// Fraction of frames in which the whole received signal fades (table: the horizontal horn
     /// at 2.5 m, echo p10 2.6k and noise p10 0.13 x the median; 0 elsewhere).
     double fade_probability = 0.0;
-    /// The fade's gains, uniform in [min, max], on the noise and on the echo: one gain cannot
-    /// give both the table's noise p10 (0.13 x the median) and echo p10 (0.27 x its median).
-    double fade_noise_gain_min = 0.03;
-    /// Upper end of the fade's gain on the noise.
-    double fade_noise_gain_max = 0.15;
-    /// Lower end of the fade's gain on the echo.
-    double fade_echo_gain_min = 0.25;
-    /// Upper end of the fade's gain on the echo.
-    double fade_echo_gain_max = 0.6;
+    /// The fade's gain on the noise (one gain on both cannot give the table's noise p10 of
+    /// 0.13 x the median and echo p10 of 0.27 x its median).
+    GainRange fade_noise_gain{0.03, 0.15};
+    /// The fade's gain on the echo.
+    GainRange fade_echo_gain{0.25, 0.6};
     /// Ground truth: an echo counts as present in a frame when it lies in the frame, did not
     /// fade, and its coherent peak (after the frame's variation) is at least this x floor_lsb
     /// (the table's weakest echo, horizontal horn at 2.5 m, has a coherent peak of ~0.8 x
@@ -259,9 +258,8 @@ struct RealSensorProfile {
         if (!(echo_lsb >= 0.0) || !(echo_width_samples > 0.5) || !(reference_distance_m > 0.05)) {
             return "bad echo settings";
         }
-        if (!(fade_probability >= 0.0 && fade_probability <= 1.0) ||
-            !(fade_noise_gain_min >= 0.0 && fade_noise_gain_min <= fade_noise_gain_max) ||
-            !(fade_echo_gain_min >= 0.0 && fade_echo_gain_min <= fade_echo_gain_max)) {
+        if (!(fade_probability >= 0.0 && fade_probability <= 1.0) || !fade_noise_gain.valid() ||
+            !fade_echo_gain.valid()) {
             return "bad fade settings";
         }
         if (!(mean_profile_std_lsb >= 0.0) || !(tail_peak_lsb >= 0.0) ||
@@ -380,13 +378,9 @@ public:
             r.phase_rad = std::arg(e.amplitude);
             r.width_samples = profile_.echo_width_samples;
             r.multipath = e.multipath;
-            if (e.obstacle == Scene::floor_index) {
-                r.obstacle = "floor";
-                r.material = scene.floor().name;
-            } else if (e.obstacle < scene.obstacles.size()) {
-                r.obstacle = scene.obstacles[e.obstacle].name;
-                r.material = scene.material_of(e.obstacle).name;
-            }
+            auto [obstacle, material] = scene.names_of(e.obstacle);
+            r.obstacle = std::move(obstacle);
+            r.material = std::move(material);
             out.push_back(std::move(r));
         }
     }
@@ -541,8 +535,8 @@ public:
         bool faded = false;
         if (profile_.fade_probability > 0.0 && frame_ == fade_at_) {
             faded = true;
-            fade_noise = rng_.uniform(profile_.fade_noise_gain_min, profile_.fade_noise_gain_max);
-            fade = rng_.uniform(profile_.fade_echo_gain_min, profile_.fade_echo_gain_max);
+            fade_noise = rng_.uniform(profile_.fade_noise_gain.min, profile_.fade_noise_gain.max);
+            fade = rng_.uniform(profile_.fade_echo_gain.min, profile_.fade_echo_gain.max);
         }
         const double up =
             profile_.echo_sigma_up < 0.0 ? profile_.echo_sigma : profile_.echo_sigma_up;

@@ -35,6 +35,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -79,14 +80,18 @@ struct Material {
 /// (bicycle frames, chair legs).
 enum class Shape : unsigned char { box, cylinder, tube };
 
+/// `names[e]`: the spelling of an enum whose values count from 0; `fallback` for a value
+/// outside the table (an integer cast to the enum).
+template <class Enum, std::size_t N>
+[[nodiscard]] constexpr const char* enum_name(Enum e, const std::array<const char*, N>& names,
+                                              const char* fallback) noexcept {
+    const auto i = static_cast<std::size_t>(e);
+    return i < N ? names[i] : fallback;
+}
+
 /// The scene-file spelling: "box", "cylinder", "tube".
 [[nodiscard]] constexpr const char* to_string(Shape s) noexcept {
-    switch (s) {
-        case Shape::box: return "box";
-        case Shape::cylinder: return "cylinder";
-        case Shape::tube: return "tube";
-    }
-    return "box";
+    return enum_name(s, std::array{"box", "cylinder", "tube"}, "box");
 }
 
 /// One obstacle of a scene: its shape, place, height range and material.
@@ -212,6 +217,12 @@ struct RayHit {
 
 /// A room: materials, obstacles, the floor, the air and where flights may start. Load one from JSON
 /// with scene_json.hpp, or build one with add_box() and friends, then finalize().
+/// How a ground truth names what returned an echo: the obstacle and its material.
+struct ReflectorNames {
+    std::string obstacle;  ///< empty: none
+    std::string material;  ///< empty: none
+};
+
 struct Scene {
     /// Its name, for reports.
     std::string name = "scene";
@@ -246,6 +257,15 @@ struct Scene {
     }
     /// The floor's material.
     [[nodiscard]] const Material& floor() const { return materials[floor_material]; }
+    /// The names of obstacle `obstacle` ("floor" for floor_index; empty for no obstacle), as
+    /// recordings write them into their ground truth.
+    [[nodiscard]] ReflectorNames names_of(std::size_t obstacle) const {
+        if (obstacle == floor_index) { return {"floor", floor().name}; }
+        if (obstacle < obstacles.size()) {
+            return {obstacles[obstacle].name, material_of(obstacle).name};
+        }
+        return {};
+    }
 
     /// Computes every obstacle's derived fields and the corners; call after editing.
     void finalize() {
@@ -267,40 +287,37 @@ struct Scene {
                         Eigen::Vector2d center, Eigen::Vector2d size, double z0, double z1,
                         double yaw_rad = 0.0, double curvature_m = 0.0,
                         double edge_radius_m = 0.0) {
-        Obstacle o;
-        o.name = std::move(obstacle_name);
-        o.shape = Shape::box;
-        o.center = center;
-        o.half = 0.5 * size;
-        o.yaw = yaw_rad;
-        o.z0 = z0;
-        o.z1 = z1;
-        o.curvature_m = curvature_m;
-        o.edge_radius_m = edge_radius_m;
-        return add(std::move(o), material);
+        return add(Obstacle{.name = std::move(obstacle_name),
+                            .shape = Shape::box,
+                            .center = center,
+                            .half = 0.5 * size,
+                            .yaw = yaw_rad,
+                            .z0 = z0,
+                            .z1 = z1,
+                            .curvature_m = curvature_m,
+                            .edge_radius_m = edge_radius_m},
+                   material);
     }
     /// Adds an upright cylinder; returns its index.
     std::size_t add_cylinder(std::string obstacle_name, std::string_view material,
                              Eigen::Vector2d center, double radius, double z0, double z1) {
-        Obstacle o;
-        o.name = std::move(obstacle_name);
-        o.shape = Shape::cylinder;
-        o.center = center;
-        o.radius = radius;
-        o.z0 = z0;
-        o.z1 = z1;
-        return add(std::move(o), material);
+        return add(Obstacle{.name = std::move(obstacle_name),
+                            .shape = Shape::cylinder,
+                            .center = center,
+                            .radius = radius,
+                            .z0 = z0,
+                            .z1 = z1},
+                   material);
     }
     /// Adds a tube of radius `radius` from p0 to p1; returns its index.
     std::size_t add_tube(std::string obstacle_name, std::string_view material, Eigen::Vector3d p0,
                          Eigen::Vector3d p1, double radius) {
-        Obstacle o;
-        o.name = std::move(obstacle_name);
-        o.shape = Shape::tube;
-        o.p0 = p0;
-        o.p1 = p1;
-        o.radius = radius;
-        return add(std::move(o), material);
+        return add(Obstacle{.name = std::move(obstacle_name),
+                            .shape = Shape::tube,
+                            .radius = radius,
+                            .p0 = p0,
+                            .p1 = p1},
+                   material);
     }
 
     /// Nearest hit along a ray (origin p, unit direction d) beyond `t_min`, including the

@@ -161,6 +161,12 @@ struct MeasurementRecord {
     float yaw_rate_dps = 0.0F;
 };
 
+/// Adds each listed member of `from` to the same member of `to` (totals of per-flight counts).
+template <class T, class... Member>
+void add_members(T& to, const T& from, Member T::*... members) {
+    ((to.*members += from.*members), ...);
+}
+
 /// The ultrasound's detections after the hover, scored against the echoes the scene really
 /// returned (FlightOptions::truth_level_lsb).
 struct DetectionTruth {
@@ -176,15 +182,9 @@ struct DetectionTruth {
 
     /// Adds another flight's counts (for totals over flights).
     DetectionTruth& operator+=(const DetectionTruth& o) {
-        measurements += o.measurements;
-        phantoms += o.phantoms;
-        noise_alarms += o.noise_alarms;
-        free += o.free;
-        free_alarms += o.free_alarms;
-        near += o.near;
-        near_missed += o.near_missed;
-        matched += o.matched;
-        abs_error_sum += o.abs_error_sum;
+        using T = DetectionTruth;
+        add_members(*this, o, &T::measurements, &T::phantoms, &T::noise_alarms, &T::free,
+                    &T::free_alarms, &T::near, &T::near_missed, &T::matched, &T::abs_error_sum);
         return *this;
     }
 };

@@ -240,11 +240,9 @@ struct CrosstalkTruth {
 
     /// Adds another flight's counts.
     CrosstalkTruth& operator+=(const CrosstalkTruth& o) {
-        measurements += o.measurements;
-        exposed += o.exposed;
-        phantoms += o.phantoms;
-        trusted_phantoms += o.trusted_phantoms;
-        unconfirmed += o.unconfirmed;
+        using T = CrosstalkTruth;
+        add_members(*this, o, &T::measurements, &T::exposed, &T::phantoms, &T::trusted_phantoms,
+                    &T::unconfirmed);
         return *this;
     }
 };
