@@ -1003,6 +1003,19 @@ int cmd_scene(const Common& c, const std::string& write, const std::string& png)
     return 0;
 }
 
+// An option checked against [lo, hi], its default shown by --help.
+template <class T, class Bound>
+CLI::Option* add_ranged(CLI::App* app, const std::string& name, T& value, const std::string& help,
+                        Bound lo, Bound hi) {
+    return app->add_option(name, value, help)->check(CLI::Range(lo, hi))->capture_default_str();
+}
+
+// An option that takes one of `choices`, its default shown by --help.
+CLI::Option* add_choice(CLI::App* app, const std::string& name, std::string& value,
+                        const std::string& help, const std::vector<std::string>& choices) {
+    return app->add_option(name, value, help)->check(CLI::IsMember(choices))->capture_default_str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -1017,9 +1030,8 @@ int main(int argc, char** argv) {
         s->add_option("--seed", c.seed, "random seed (a seed repeats a run exactly)")
             ->capture_default_str();
         s->add_option("--jobs", c.jobs, "threads (0: every core)")->capture_default_str();
-        s->add_option("--fop-hz", c.fop_hz, "the simulated sensor's operating frequency f_op")
-            ->check(CLI::Range(40000.0, 60000.0))
-            ->capture_default_str();
+        add_ranged(s, "--fop-hz", c.fop_hz, "the simulated sensor's operating frequency f_op",
+                   40000.0, 60000.0);
         if (scene) {
             s->add_option("--scene", c.scene_file,
                           "scene file (JSON); default: the built-in office");
@@ -1029,9 +1041,7 @@ int main(int argc, char** argv) {
     ExploreOptions e;
     CLI::App* explore = app.add_subcommand("explore", "random-exploration flights (Table I)");
     common(explore, true);
-    explore->add_option("--flights", e.flights, "number of flights")
-        ->check(CLI::Range(1, 100000))
-        ->capture_default_str();
+    add_ranged(explore, "--flights", e.flights, "number of flights", 1, 100000);
     explore
         ->add_option("--sensors", e.sensors,
                      "sensor configurations to compare on the same seeds: us-front, tof-front, "
@@ -1039,42 +1049,28 @@ int main(int argc, char** argv) {
                      "us@0,tof@90; a suffix :groups (default), :rr, :pc or :all picks the "
                      "firing schedule (replaces --sensor)")
         ->expected(1, -1);
-    explore
-        ->add_option("--memory-hold", e.memory_hold_s,
-                     "with --sensors: how long the obstacle picture remembers an obstacle, s "
-                     "(-1: 1.5 with several sensors, 0 with one; 0: no memory)")
-        ->check(CLI::Range(-1.0, 10.0))
-        ->capture_default_str();
-    explore
-        ->add_option("--side-stop", e.side_stop_m,
-                     "with --sensors: a side obstacle closer than this, m, counts as ahead (-1: "
-                     "the controller's 0.45; 0: off)")
-        ->check(CLI::Range(-1.0, 5.0))
-        ->capture_default_str();
-    explore->add_option("--sensor", e.sensor, "us, tof or both")
-        ->check(CLI::IsMember({"us", "tof", "both"}))
-        ->capture_default_str();
-    explore
-        ->add_option("--detector", e.detector,
-                     "ultrasound detector: fixed (the paper's reference_pipeline), adaptive "
-                     "(adaptive_pipeline) or both (the same flights with each)")
-        ->check(CLI::IsMember({"fixed", "adaptive", "both"}))
-        ->capture_default_str();
-    explore
-        ->add_option("--hover", e.hover,
-                     fmt::format("start-up hover, measurements (-1: the adaptive detector's "
-                                 "calibration, {}; 0: none)",
-                                 FlightOptions{}.hover_count()))
-        ->check(CLI::Range(-1, 100000))
-        ->capture_default_str();
-    explore
-        ->add_option("--hover-view", e.hover_view,
-                     "what the ultrasound sees while hovering: free (space) or scene")
-        ->check(CLI::IsMember({"free", "scene"}))
-        ->capture_default_str();
-    explore->add_option("--max-time", e.max_time_s, "safety stop per flight, seconds")
-        ->check(CLI::Range(1.0, 36000.0))
-        ->capture_default_str();
+    add_ranged(explore, "--memory-hold", e.memory_hold_s,
+               "with --sensors: how long the obstacle picture remembers an obstacle, s "
+               "(-1: 1.5 with several sensors, 0 with one; 0: no memory)",
+               -1.0, 10.0);
+    add_ranged(explore, "--side-stop", e.side_stop_m,
+               "with --sensors: a side obstacle closer than this, m, counts as ahead (-1: "
+               "the controller's 0.45; 0: off)",
+               -1.0, 5.0);
+    add_choice(explore, "--sensor", e.sensor, "us, tof or both", {"us", "tof", "both"});
+    add_choice(explore, "--detector", e.detector,
+               "ultrasound detector: fixed (the paper's reference_pipeline), adaptive "
+               "(adaptive_pipeline) or both (the same flights with each)",
+               {"fixed", "adaptive", "both"});
+    add_ranged(explore, "--hover", e.hover,
+               fmt::format("start-up hover, measurements (-1: the adaptive detector's "
+                           "calibration, {}; 0: none)",
+                           FlightOptions{}.hover_count()),
+               -1, 100000);
+    add_choice(explore, "--hover-view", e.hover_view,
+               "what the ultrasound sees while hovering: free (space) or scene", {"free", "scene"});
+    add_ranged(explore, "--max-time", e.max_time_s, "safety stop per flight, seconds", 1.0,
+               36000.0);
     bool no_pictures = false;
     explore->add_flag("--no-pictures", no_pictures, "skip the path pictures");
 
@@ -1082,16 +1078,14 @@ int main(int argc, char** argv) {
     CLI::App* characterize =
         app.add_subcommand("characterize", "wall at 0.5..4 m, 90/45 deg, concrete/glass");
     common(characterize, false);
-    characterize->add_option("--measurements", char_n, "measurements per distance")
-        ->check(CLI::Range(std::size_t{1}, std::size_t{100000}))
-        ->capture_default_str();
+    add_ranged(characterize, "--measurements", char_n, "measurements per distance", std::size_t{1},
+               std::size_t{100000});
 
     std::size_t noise_n = 500;
     CLI::App* noise = app.add_subcommand("noise", "receive-only motor noise vs K_s and K_f");
     common(noise, false);
-    noise->add_option("--measurements", noise_n, "measurements")
-        ->check(CLI::Range(std::size_t{20}, std::size_t{100000}))
-        ->capture_default_str();
+    add_ranged(noise, "--measurements", noise_n, "measurements", std::size_t{20},
+               std::size_t{100000});
 
     CLI::App* compare =
         app.add_subcommand("compare", "ultrasound vs ToF along a row of objects (RTI)");
@@ -1101,34 +1095,25 @@ int main(int argc, char** argv) {
     std::string log_path;
     CLI::App* record = app.add_subcommand("record", "write a batdeck log of a simulated flight");
     common(record, true);
-    record->add_option("--seconds", seconds, "flight time to record")
-        ->check(CLI::Range(0.1, 3600.0))
-        ->capture_default_str();
+    add_ranged(record, "--seconds", seconds, "flight time to record", 0.1, 3600.0);
     record->add_option("--log", log_path, "log file (default: OUT/flight.log)");
     std::string record_detector = "fixed";
-    record
-        ->add_option("--detector", record_detector,
-                     fmt::format("the detector that flies the recorded flight (the log "
-                                 "starts with the {}-measurement calibration hover either way)",
-                                 FlightOptions{}.hover_count()))
-        ->check(CLI::IsMember({"fixed", "adaptive"}))
-        ->capture_default_str();
+    add_choice(record, "--detector", record_detector,
+               fmt::format("the detector that flies the recorded flight (the log "
+                           "starts with the {}-measurement calibration hover either way)",
+                           FlightOptions{}.hover_count()),
+               {"fixed", "adaptive"});
 
     std::string record_profile = "sim";
-    record
-        ->add_option("--profile", record_profile,
-                     "sim: a simulated flight's I/Q (the model of the paper); real: amplitude "
-                     "frames of the real-sensor profile (SPEC 'Real sensors'), with ground truth")
-        ->check(CLI::IsMember({"sim", "real"}))
-        ->capture_default_str();
+    add_choice(record, "--profile", record_profile,
+               "sim: a simulated flight's I/Q (the model of the paper); real: amplitude "
+               "frames of the real-sensor profile (SPEC 'Real sensors'), with ground truth",
+               {"sim", "real"});
     RealRecordOptions real;
-    record
-        ->add_option("--preset", real.preset,
-                     "real: a row of the table (circular-2m, circular-2.5m, horizontal-2m, "
-                     "horizontal-2.5m) or generic (--floor, --echo-to-floor)")
-        ->check(CLI::IsMember(
-            {"circular-2m", "circular-2.5m", "horizontal-2m", "horizontal-2.5m", "generic"}))
-        ->capture_default_str();
+    add_choice(record, "--preset", real.preset,
+               "real: a row of the table (circular-2m, circular-2.5m, horizontal-2m, "
+               "horizontal-2.5m) or generic (--floor, --echo-to-floor)",
+               {"circular-2m", "circular-2.5m", "horizontal-2m", "horizontal-2.5m", "generic"});
     record->add_option("--floor", real.floor_lsb, "real, generic: noise floor median, LSB (4500)")
         ->check(CLI::Range(500.0, 30000.0));
     record
@@ -1139,18 +1124,11 @@ int main(int argc, char** argv) {
         ->add_option("--wall", real.wall_m,
                      "real: wall distance along the axis, m (default: the preset's, 2 or 2.5)")
         ->check(CLI::Range(0.3, 4.5));
-    record->add_option("--angle", real.angle_deg, "real: wall angle, deg (0: facing)")
-        ->check(CLI::Range(0.0, 60.0))
-        ->capture_default_str();
-    record->add_option("--material", real.material, "real: wall material")
-        ->check(CLI::IsMember({"concrete", "glass"}))
-        ->capture_default_str();
-    record->add_option("--rate", real.rate_hz, "real: frame rate, Hz")
-        ->check(CLI::Range(1.0, 33.0))
-        ->capture_default_str();
-    record->add_option("--frames", real.frames, "real: frames (a flight may end sooner)")
-        ->check(CLI::Range(std::size_t{1}, std::size_t{1000000}))
-        ->capture_default_str();
+    add_ranged(record, "--angle", real.angle_deg, "real: wall angle, deg (0: facing)", 0.0, 60.0);
+    add_choice(record, "--material", real.material, "real: wall material", {"concrete", "glass"});
+    add_ranged(record, "--rate", real.rate_hz, "real: frame rate, Hz", 1.0, 33.0);
+    add_ranged(record, "--frames", real.frames, "real: frames (a flight may end sooner)",
+               std::size_t{1}, std::size_t{1000000});
     record
         ->add_option("--slow-corr", real.slow_correlation,
                      "real: slow-time lag-1 correlation of the noise (default: the preset's, "
@@ -1159,12 +1137,10 @@ int main(int argc, char** argv) {
     record->add_flag("--flight", real.flight,
                      "real: a flight through the scene (--scene, default the office) instead of "
                      "the sensor on a stand");
-    record
-        ->add_option("--format", real.format,
-                     "real: log (a batdeck log with truth) or amp (an amplitude CSV and "
-                     "FILE.truth.csv)")
-        ->check(CLI::IsMember({"log", "amp"}))
-        ->capture_default_str();
+    add_choice(record, "--format", real.format,
+               "real: log (a batdeck log with truth) or amp (an amplitude CSV and "
+               "FILE.truth.csv)",
+               {"log", "amp"});
     record->add_option("--csv", real.csv_path, "real, --format amp: the CSV file");
 
     std::string write_json;
