@@ -215,14 +215,14 @@ struct RayHit {
     double cos_incidence = 1.0;
 };
 
-/// A room: materials, obstacles, the floor, the air and where flights may start. Load one from JSON
-/// with scene_json.hpp, or build one with add_box() and friends, then finalize().
 /// How a ground truth names what returned an echo: the obstacle and its material.
 struct ReflectorNames {
     std::string obstacle;  ///< empty: none
     std::string material;  ///< empty: none
 };
 
+/// A room: materials, obstacles, the floor, the air and where flights may start. Load one from JSON
+/// with scene_json.hpp, or build one with add_box() and friends, then finalize().
 struct Scene {
     /// Its name, for reports.
     std::string name = "scene";
