@@ -207,6 +207,14 @@ seeded_loop4(const IqSample* p, Mag16* s, std::size_t steps, Mag16 threshold) no
     return k;
 }
 
+// What every reference-chain kernel needs of its shape (a compile error otherwise).
+template <std::size_t Ks, std::size_t Count>
+constexpr void check_chain() noexcept {
+    static_assert(supports_ks<Ks>, "packed kernels: K_s must be odd or a power of two");
+    static_assert(std::endian::native == std::endian::little,
+                  "packed kernels: packed I/Q and amplitude words assume a little-endian machine");
+    static_assert(Count >= 1, "packed kernels: empty frame");
+}
 }  // namespace kdetail
 
 /// Runs the chain over `Count` samples starting at the first sample after the mask. Updates
@@ -217,10 +225,7 @@ seeded_loop4(const IqSample* p, Mag16* s, std::size_t steps, Mag16 threshold) no
 template <std::size_t Ks, std::size_t Count>
 inline std::size_t sqrtf_ema(const IqSample* frame, Mag16* state, bool seeded,
                              Mag16 threshold) noexcept {
-    static_assert(supports_ks<Ks>, "packed kernels: K_s must be odd or a power of two");
-    static_assert(std::endian::native == std::endian::little,
-                  "packed kernels: packed I/Q words assume a little-endian machine");
-    static_assert(Count >= 1, "packed kernels: empty frame");
+    kdetail::check_chain<Ks, Count>();
     if (!seeded || !aligned(frame, state)) {
         return kdetail::generic<Ks, Count>(frame, state, seeded, threshold);
     }
@@ -393,10 +398,7 @@ BATDECK_M4_ALWAYS_INLINE inline void amplitude_blocks(const std::uint16_t* p, Ma
 template <std::size_t Ks, std::size_t Count>
 inline std::size_t amplitude_ema(const std::uint16_t* amplitudes, Mag16* state, bool seeded,
                                  Mag16 threshold) noexcept {
-    static_assert(supports_ks<Ks>, "packed kernels: K_s must be odd or a power of two");
-    static_assert(std::endian::native == std::endian::little,
-                  "packed kernels: packed amplitude words assume a little-endian machine");
-    static_assert(Count >= 1, "packed kernels: empty frame");
+    kdetail::check_chain<Ks, Count>();
     if (!seeded || !aligned4(amplitudes, state)) {
         return kdetail::generic<Ks, Count>(amplitudes, state, seeded, threshold);
     }
