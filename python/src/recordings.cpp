@@ -517,7 +517,17 @@ void bind_recordings(py::module_& m) {
             const auto last = carray<std::int64_t>::ensure(get(truth, "last_index", "truth"));
             const bool masked = !frames.is_none();
             carray<bool> mask;
-            if (masked) { mask = carray<bool>::ensure(frames); }
+            if (masked) {
+                // A mask of frame indices or of numbers cast to bool would count silently wrong
+                // frames: only bools are taken.
+                const py::array as_array = py::module_::import("numpy").attr("asarray")(frames);
+                if (as_array.dtype().kind() != 'b') {
+                    throw py::type_error("score_truth: frames must be a bool mask, one value per "
+                                         "frame (e.g. results['adaptive_rule']), not " +
+                                         std::string(py::str(as_array.dtype())) + " values");
+                }
+                mask = carray<bool>::ensure(as_array);
+            }
             if (!status || !target || !index || !known || !present || !first || !last ||
                 (masked && !mask)) {
                 PyErr_Clear();

@@ -201,6 +201,12 @@ def test_score_truth_counts_as_batdeck_replay_does():
     assert (only["frames"], only["on_echo"], only["ahead"]) == (1, 1, 0)
     with pytest.raises(ValueError, match="one value per frame"):
         batdeck.score_truth(results, truth, frames=np.array([True]))
+    assert batdeck.score_truth(results, truth, frames=[True, False, False, False]) == only
+    # frame indices (or numbers) are no mask: cast to bool they would pick the wrong frames
+    with pytest.raises(TypeError, match="bool mask"):
+        batdeck.score_truth(results, truth, frames=np.array([0, 1, 2, 3]))
+    with pytest.raises(TypeError, match="bool mask"):
+        batdeck.score_truth(results, truth, frames=[object()] * 4)
     with pytest.raises(ValueError, match="truth has no 'echo_present'"):
         batdeck.score_truth(results, {"known": truth["known"]})
 

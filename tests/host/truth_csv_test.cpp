@@ -203,11 +203,13 @@ TEST_F(TruthBesideCsv, ABadTruthFileStopsTheRecordingWithItsError) {
     Frame f;
     ASSERT_TRUE(r.next(f));
     EXPECT_FALSE(r.next(f));
+    EXPECT_EQ(r.frames_read(), 1U);  // frame 1, whose truth row is bad, was not returned
     ASSERT_TRUE(r.error());
     EXPECT_EQ(r.error()->line, 3U);
     EXPECT_NE(r.error()->message().find("wall.truth.csv:3:3: echo_present"), std::string::npos)
         << r.error()->message();
     EXPECT_FALSE(r.next(f));  // sticky
+    EXPECT_EQ(r.frames_read(), 1U);
 }
 
 TEST_F(TruthBesideCsv, TruthForAFrameTheRecordingLacksIsAnError) {

@@ -106,11 +106,12 @@ public:
             if (ok) {
                 truth_ = truth_csv_->at(frame.index);
             } else if (!inner_error()) {
-                (void)truth_csv_->finish(frames_read());
+                (void)truth_csv_->finish(frames_read());  // every frame was returned
             }
             if (truth_csv_->error()) {
                 truth_error_ = truth_csv_->error();
                 truth_.reset();
+                refused_ = ok ? 1U : 0U;  // the frame read with a bad truth row is not returned
                 return false;
             }
         }
@@ -150,7 +151,7 @@ public:
     }
     /// Measurements returned by next() so far.
     [[nodiscard]] std::size_t frames_read() const noexcept {
-        return std::visit([](const auto& r) { return r.frames_read(); }, reader_);
+        return std::visit([](const auto& r) { return r.frames_read(); }, reader_) - refused_;
     }
     /// The display name used in messages (usually the path).
     [[nodiscard]] const std::string& name() const noexcept {
@@ -193,6 +194,7 @@ private:
     std::optional<TruthCsvReader> truth_csv_;  // a CSV's FILE.truth.csv
     std::optional<LogTruth> truth_;            // of the frame last returned (CSV)
     std::optional<ParseError> truth_error_;    // the truth file's first problem
+    std::size_t refused_ = 0;                  // 1: the reader's last frame was not returned
 };
 
 }  // namespace batdeck::host
