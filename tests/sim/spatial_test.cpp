@@ -226,7 +226,7 @@ TEST(FlightModel, TiltLimitCapsTheAcceleration) {
     // a step to 1.15 m/s: the 0.2 s lag asks 5.75 m/s^2; a 20° tilt allows g tan 20° = 3.57
     for (const double tilt : {0.0, 20.0}) {
         batdeck::sim::DroneParams p;
-        p.drift_sigma_mps = 0.0;
+        p.drift_mps.sigma = 0.0;
         p.max_tilt_deg = tilt;
         batdeck::sim::FlightModel m(p, 0.7, batdeck::sim::Rng(1));
         batdeck::control::Setpoint sp;

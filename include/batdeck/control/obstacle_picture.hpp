@@ -105,6 +105,28 @@ enum class PictureStatus : std::uint8_t {
     return "unknown";
 }
 
+/// Where the drone stands in its odometry frame (metres, any fixed origin) and where it faces.
+struct OdometryPose {
+    float x_m = 0.0F;
+    float y_m = 0.0F;
+    float cos_yaw = 1.0F;
+    float sin_yaw = 0.0F;
+
+    /// The body-frame coordinates (x forward, y left) of the odometry point (px_m, py_m).
+    constexpr void to_body(float px_m, float py_m, float& bx_m, float& by_m) const noexcept {
+        const float dx = px_m - x_m;
+        const float dy = py_m - y_m;
+        bx_m = cos_yaw * dx + sin_yaw * dy;
+        by_m = cos_yaw * dy - sin_yaw * dx;
+    }
+    /// The odometry point `distance_m` away along the body-frame direction (cos a, sin a).
+    constexpr void to_odometry(float distance_m, float cos_a, float sin_a, float& px_m,
+                               float& py_m) const noexcept {
+        px_m = x_m + distance_m * (cos_yaw * cos_a - sin_yaw * sin_a);
+        py_m = y_m + distance_m * (sin_yaw * cos_a + cos_yaw * sin_a);
+    }
+};
+
 /// Ranges per bearing from up to N sources (ultrasound and ToF), each with its age and trust, fused
 /// per sector so that a ToF "no return" does not erase an ultrasound echo, an ultrasound miss on a
 /// soft obstacle does not erase a ToF return, and stale data expires. Allocation-free.
@@ -178,10 +200,7 @@ public:
             return;
         }
         const float yaw = yaw_deg * deg_to_rad;
-        x_m_ = x_m;
-        y_m_ = y_m;
-        cos_yaw_ = std::cos(yaw);
-        sin_yaw_ = std::sin(yaw);
+        pose_ = OdometryPose{x_m, y_m, std::cos(yaw), std::sin(yaw)};
         has_pose_ = true;
     }
 
@@ -239,10 +258,9 @@ public:
             for (std::size_t i = 0; i < count_; ++i) {
                 for (const MemoryPoint& q : memory_[i]) {
                     if (q.distance_m < 0.0F || held_s(q, now_us) > hold_s_) { continue; }
-                    const float dx = q.x_m - x_m_;
-                    const float dy = q.y_m - y_m_;
-                    const float bx = cos_yaw_ * dx + sin_yaw_ * dy;  // body frame
-                    const float by = cos_yaw_ * dy - sin_yaw_ * dx;
+                    float bx = 0.0F;
+                    float by = 0.0F;
+                    pose_.to_body(q.x_m, q.y_m, bx, by);
                     const float d = std::sqrt(bx * bx + by * by);
                     if (bx * c + by * sn < d * cos_w) { continue; }
                     if (!any_obstacle || d < best) {
@@ -323,10 +341,10 @@ private:
         const float a = sources_[i].bearing_deg * deg_to_rad;
         const float ca = std::cos(a);
         const float sa = std::sin(a);
-        const float wx = cos_yaw_ * ca - sin_yaw_ * sa;  // the axis in the odometry frame
-        const float wy = sin_yaw_ * ca + cos_yaw_ * sa;
-        *slot = MemoryPoint{x_m_ + distance_m * wx, y_m_ + distance_m * wy, distance_m,
-                            static_cast<std::uint32_t>(t_us)};
+        float px = 0.0F;
+        float py = 0.0F;
+        pose_.to_odometry(distance_m, ca, sa, px, py);
+        *slot = MemoryPoint{px, py, distance_m, static_cast<std::uint32_t>(t_us)};
     }
 
     RangeSource sources_[N]{};
@@ -334,10 +352,7 @@ private:
     MemoryPoint memory_[N][memory_points]{};
     std::size_t count_ = 0;
     float hold_s_ = 0.0F;
-    float x_m_ = 0.0F;
-    float y_m_ = 0.0F;
-    float cos_yaw_ = 1.0F;
-    float sin_yaw_ = 0.0F;
+    OdometryPose pose_{};
     bool has_pose_ = false;
 };
 

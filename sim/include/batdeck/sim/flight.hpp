@@ -33,18 +33,12 @@ struct DroneParams {
     double velocity_tau_s = 0.20;
     /// Time constant of the yaw-rate response, seconds.
     double yaw_tau_s = 0.10;
-    /// Standard deviation of the horizontal velocity drift (Flow-deck estimate), m/s.
-    double drift_sigma_mps = 0.03;
-    /// Correlation time of the drift, seconds.
-    double drift_tau_s = 1.5;
-    /// Standard deviation of the yaw-rate noise, degrees per second.
-    double yaw_noise_dps = 2.0;
-    /// Correlation time of the yaw-rate noise, seconds.
-    double yaw_noise_tau_s = 1.0;
-    /// Standard deviation of the height around the hover height, metres.
-    double height_sigma_m = 0.012;
-    /// Correlation time of the height error, seconds.
-    double height_tau_s = 2.0;
+    /// The horizontal velocity drift of the Flow-deck estimate (m/s), per axis.
+    Disturbance drift_mps{0.03, 1.5};
+    /// The yaw-rate noise (degrees per second).
+    Disturbance yaw_noise_dps{2.0, 1.0};
+    /// The height error around the hover height (metres).
+    Disturbance height_m{0.012, 2.0};
     double drag_per_s = 0.7;  ///< tilt needed against drag: atan(drag * v / g), ~4° at 1 m/s
     /// The velocity loop's tilt limit (the Crazyflie's rpLimit, 20°): the horizontal
     /// acceleration, speeding up and braking, is at most g tan(limit) (0: no limit).
@@ -171,10 +165,9 @@ class FlightModel {
 public:
     /// A drone at the origin with its own random stream; place() puts it in the scene.
     FlightModel(DroneParams p, double hover_height_m, Rng rng)
-        : p_(p), hover_(hover_height_m), rng_(rng), drift_x_(p.drift_sigma_mps, p.drift_tau_s),
-          drift_y_(p.drift_sigma_mps, p.drift_tau_s),
-          yaw_noise_(p.yaw_noise_dps * std::numbers::pi / 180.0, p.yaw_noise_tau_s),
-          height_(p.height_sigma_m, p.height_tau_s) {
+        : p_(p), hover_(hover_height_m), rng_(rng), drift_x_(p.drift_mps), drift_y_(p.drift_mps),
+          yaw_noise_(p.yaw_noise_dps.sigma * std::numbers::pi / 180.0, p.yaw_noise_dps.tau_s),
+          height_(p.height_m) {
         drift_x_.start(rng_);
         drift_y_.start(rng_);
         yaw_noise_.start(rng_);

@@ -68,6 +68,13 @@ private:
     bool have_spare_ = false;
 };
 
+/// A disturbance of a real hover: its standard deviation (in the unit of the quantity it
+/// disturbs) and its correlation time.
+struct Disturbance {
+    double sigma = 0.0;  ///< standard deviation (0: off)
+    double tau_s = 1.0;  ///< correlation time, seconds (0: off)
+};
+
 /// Ornstein-Uhlenbeck process: a random value with standard deviation `sigma` and correlation
 /// time `tau_s`, advanced exactly for any step (used for hover jitter, height hold, drift).
 class OrnsteinUhlenbeck {
@@ -75,6 +82,8 @@ public:
     /// A process with standard deviation `sigma` and correlation time `tau_s` (seconds); 0 until
     /// start().
     OrnsteinUhlenbeck(double sigma, double tau_s) : sigma_(sigma), tau_s_(tau_s) {}
+    /// The process of a disturbance.
+    explicit OrnsteinUhlenbeck(const Disturbance& d) : OrnsteinUhlenbeck(d.sigma, d.tau_s) {}
 
     /// Draws the initial value from the stationary distribution.
     void start(Rng& rng) { x_ = sigma_ * rng.normal(); }
