@@ -123,6 +123,10 @@ if(BATDECK_BUILD_TESTS)
         STDERR "--level-spreads sets the adaptive detector; add --detector adaptive")
     batdeck_tool_test(replay.rejects_bad_options batdeck-replay ARGS --ks 6 ${_log} EXIT nonzero
         STDERR "K_s must be 1..1024 and odd or a power of two")
+    # refused adaptive settings name the options that disagree
+    batdeck_tool_test(replay.adaptive_settings_refused_with_cause batdeck-replay
+        ARGS --detector adaptive --calibration-frames 3 --floor-frames 4 ${_log} EXIT nonzero
+        STDERR "--calibration-frames .3. must exceed --floor-frames .4.")
     batdeck_tool_test(replay.missing_file batdeck-replay
         ARGS ${CMAKE_CURRENT_BINARY_DIR}/no-such-file.csv EXIT nonzero STDERR "no-such-file.csv")
     # a malformed FILE.truth.csv beside a CSV stops the replay with its reason; with
@@ -221,6 +225,19 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         batdeck_tool_test(sim.record_real_refuses_floor_with_preset batdeck-sim LABEL sim
             ARGS record --profile real --preset circular-2m --floor 3000 --log ${_bin}/never.log
             EXIT nonzero STDERR "--floor and --echo-to-floor need --preset generic")
+        # an option of the other profile or format is refused, not silently ignored
+        batdeck_tool_test(sim.record_real_refuses_seconds batdeck-sim LABEL sim
+            ARGS record --profile real --seconds 1 --log ${_bin}/never.log
+            EXIT nonzero STDERR "--seconds sets the simulated flight .*give --frames and --rate")
+        batdeck_tool_test(sim.record_real_csv_needs_format_amp batdeck-sim LABEL sim
+            ARGS record --profile real --frames 5 --csv ${_bin}/never.csv
+            EXIT nonzero STDERR "--csv writes an amplitude CSV: add --format amp")
+        batdeck_tool_test(sim.record_real_amp_refuses_log batdeck-sim LABEL sim
+            ARGS record --profile real --frames 5 --format amp --log ${_bin}/never.log
+            EXIT nonzero STDERR "--log names a batdeck log; with --format amp give --csv")
+        batdeck_tool_test(sim.record_flight_refuses_real_options batdeck-sim LABEL sim
+            ARGS record --frames 5 --log ${_bin}/never.log
+            EXIT nonzero STDERR "--frames sets the real-sensor profile: add --profile real")
         set_tests_properties(sim.record_real_log PROPERTIES FIXTURES_SETUP sim_real_log)
         set_tests_properties(sim.replay_real_log sim.replay_real_log_truth_distance
             sim.replay_truth_file_for_a_log_is_refused PROPERTIES FIXTURES_REQUIRED sim_real_log)

@@ -90,7 +90,7 @@ def test_ground_truth_of_a_version_2_log(tmp_path):
     from conftest import tool
 
     log = tmp_path / "real.log"
-    subprocess.run([tool("BATDECK_SIM_EXE"), "record", "--profile", "real", "--seconds", "1",
+    subprocess.run([tool("BATDECK_SIM_EXE"), "record", "--profile", "real", "--frames", "5",
                     "--seed", "2", "--log", str(log)], check=True, capture_output=True)
     rec = batdeck.read_recording(log)
     assert rec.kind == "amp" and len(rec) > 0

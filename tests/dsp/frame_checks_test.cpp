@@ -82,9 +82,30 @@ TEST(FrameChecks, Amplitudes) {
     a[339] = 1;
     EXPECT_EQ(check_frame(std::span<const std::uint16_t>(a), 340), FrameStatus::ok);
     EXPECT_EQ(check_frame(std::span<const std::uint16_t>(a), 341), FrameStatus::wrong_length);
-    const std::vector<std::uint16_t> full(340, 65535);
-    EXPECT_EQ(check_frame(std::span<const std::uint16_t>(full), 340), FrameStatus::ok)
-        << "amplitudes carry no clipping information";
+}
+
+TEST(FrameChecks, AmplitudesAtFullScaleAfterTheMaskAreSaturated) {
+    // Every sample at 65535: the uint16 output clipped, or a bus read stuck high (0xFFFF
+    // words). Processed, it reads as an obstacle at the mask's edge and pulls the slow-time
+    // filter up for several frames.
+    std::vector<std::uint16_t> full(340, 65535);
+    EXPECT_EQ(check_frame(std::span<const std::uint16_t>(full), 340), FrameStatus::saturated);
+    EXPECT_EQ(check_frame(std::span<const std::uint16_t>(full), 340, 20), FrameStatus::saturated);
+    // A close wall saturates some samples, not all: a valid frame.
+    std::vector<std::uint16_t> wall(340, 1500);
+    for (std::size_t k = 30; k < 60; ++k) { wall[k] = 65535; }
+    EXPECT_EQ(check_frame(std::span<const std::uint16_t>(wall), 340), FrameStatus::ok);
+    // Before the mask anything goes, as for I/Q frames.
+    for (std::size_t k = 0; k < 20; ++k) { full[k] = 700; }
+    EXPECT_EQ(check_frame(std::span<const std::uint16_t>(full), 340, 20), FrameStatus::saturated);
+    EXPECT_EQ(check_frame(std::span<const std::uint16_t>(full), 340), FrameStatus::ok);
+    full[339] = 65534;
+    EXPECT_EQ(check_frame(std::span<const std::uint16_t>(full), 340, 20), FrameStatus::ok);
+    // All zero wins over saturated (nothing at full scale), and leading zeros do not hide it.
+    std::vector<std::uint16_t> late(340, 0);
+    for (std::size_t k = 300; k < 340; ++k) { late[k] = 65535; }
+    EXPECT_EQ(check_frame(std::span<const std::uint16_t>(late), 340, 300), FrameStatus::saturated);
+    EXPECT_EQ(check_frame(std::span<const std::uint16_t>(late), 340), FrameStatus::ok);
 }
 
 TEST(FrameChecks, FloatMagnitudes) {

@@ -278,6 +278,51 @@ TEST(SensingLoop, StartKeepsAThresholdSetBefore) {
     EXPECT_EQ(rig.pipeline.settings().geometry.f_op_hz, 49500.0F);
 }
 
+// An amplitude port that, like a careless SonicLib port, reads whatever format it was told.
+struct AnyFormatAmplitudePort {
+    bool configured = false;
+    PortStatus configure(const MeasurementConfig&) {
+        configured = true;
+        return PortStatus::ok;
+    }
+    PortStatus trigger() { return PortStatus::ok; }
+    PortStatus wait_ready(std::uint32_t) { return PortStatus::ok; }
+    ReadResult read(std::span<std::uint16_t> frame) {
+        for (std::size_t k = 0; k < frame.size(); ++k) { frame[k] = k >= 150 ? 9849 : 1442; }
+        now += 30000;
+        return {PortStatus::ok, static_cast<std::uint16_t>(frame.size()), now};
+    }
+    [[nodiscard]] float operating_frequency_hz() const { return 50000.0F; }
+    [[nodiscard]] std::uint64_t now_us() const { return now; }
+    std::uint64_t now = 0;
+};
+
+TEST(SensingLoop, RefusesAMeasurementFormatThatIsNotTheLoopsSampleType) {
+    // An amplitude loop started with the default (I/Q) measurement: the sensor would be set
+    // up for I/Q and its pairs read as amplitudes. Refused before the port is touched.
+    AnyFormatAmplitudePort port;
+    batdeck::reference_pipeline pipeline;
+    batdeck::control::OaController controller{5};
+    std::array<std::uint16_t, 340> buffer{};
+    batdeck::hal::SensingLoop<AnyFormatAmplitudePort, batdeck::reference_pipeline,
+                              batdeck::control::OaController, std::uint16_t>
+        loop{port, pipeline, controller, buffer};
+    const batdeck::hal::StartResult r = loop.start(MeasurementConfig{});
+    EXPECT_EQ(r, StartStatus::format_mismatch);
+    EXPECT_STREQ(to_string(r), "measurement's sample format differs from the loop's sample type");
+    EXPECT_FALSE(port.configured);
+    EXPECT_FALSE(loop.configured());
+    MeasurementConfig amp;
+    amp.format = batdeck::SampleFormat::amplitude;
+    ASSERT_EQ(loop.start(amp), StartStatus::ok);  // the controller was not kept claimed
+    EXPECT_EQ(loop.step().detection.index, 150);
+
+    // And the reverse: an I/Q loop told to measure amplitudes.
+    Rig rig;
+    EXPECT_EQ(rig.loop.start(amp), StartStatus::format_mismatch);
+    EXPECT_FALSE(rig.port.configured);
+}
+
 TEST(SensingLoop, AControllerIsSteppedByOneLoopOnly) {
     Rig rig;
     FaultPort port_b;

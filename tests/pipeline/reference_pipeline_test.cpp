@@ -428,6 +428,49 @@ TEST(ReferencePipeline, AmplitudeInput) {
     EXPECT_EQ(q.process(zero).status, FrameStatus::all_zero);
 }
 
+// A bus read stuck high delivers 0xFFFF words: every pipeline rejects the frame as saturated
+// (an obstacle at the mask's edge otherwise, and a filter pulled up for frames after it).
+template <class Pipeline>
+void expect_stuck_high_frame_rejected(bool portable) {
+    Pipeline clean;
+    Pipeline hit;
+    alignas(4) std::array<std::uint16_t, n_samples> a{};
+    alignas(4) std::array<std::uint16_t, n_samples> stuck{};
+    stuck.fill(65535);
+    std::mt19937 rng(3);
+    std::uniform_int_distribution<int> noise(1500, 4500);
+    for (int frame = 0; frame < 30; ++frame) {
+        for (std::size_t k = 0; k < n_samples; ++k) {
+            a[k] = static_cast<std::uint16_t>(k < 14 ? 700 : noise(rng));
+            if (k >= 150 && k < 162) { a[k] = 12000; }
+        }
+        const auto run = [portable](Pipeline& p, std::span<const std::uint16_t> f) {
+            if constexpr (requires { p.process_portable(f); }) {
+                if (portable) { return p.process_portable(f); }
+            }
+            return p.process(f);
+        };
+        if (frame == 15) {
+            const Detection d = run(hit, stuck);
+            EXPECT_EQ(d.status, FrameStatus::saturated);
+            EXPECT_FALSE(d.has_target());
+        }
+        const Detection want = run(clean, a);
+        const Detection got = run(hit, a);
+        ASSERT_EQ(got.status, want.status) << "frame " << frame;
+        EXPECT_EQ(got.target, want.target) << "frame " << frame;
+        EXPECT_EQ(got.index, want.index) << "frame " << frame;
+        EXPECT_EQ(got.amplitude, want.amplitude) << "frame " << frame;
+    }
+}
+
+TEST(ReferencePipeline, AmplitudeFrameStuckAtFullScaleIsRejectedAndLeavesTheState) {
+    expect_stuck_high_frame_rejected<reference_pipeline>(false);
+    expect_stuck_high_frame_rejected<reference_pipeline>(true);
+    expect_stuck_high_frame_rejected<batdeck::adaptive_pipeline>(false);
+    expect_stuck_high_frame_rejected<batdeck::adaptive_pipeline>(true);
+}
+
 TEST_P(ReferencePipelineOnBothPaths, SlowTimeEmaAcrossFrames) {
     // K_s = 3 on a flat 1700 LSB floor (3400 half steps) with a 7000 LSB echo (14000 steps).
     // Real-valued: after n echo frames y = 7000 - 5300 (2/3)^n: 3466.7, 4644.4, 5429.6, 5953.1,

@@ -765,8 +765,18 @@ int main(int argc, char** argv) {
             return 1;
         }
         const auto run = [&]<class Adaptive>(Adaptive& pipeline, const std::string& name) {
-            if (pipeline.configure(opt.adaptive) != batdeck::ConfigStatus::ok) {
-                fmt::print(stderr, "batdeck-replay: invalid adaptive settings\n");
+            if (const batdeck::ConfigStatus st = pipeline.configure(opt.adaptive);
+                st != batdeck::ConfigStatus::ok) {
+                // bad_timing's own words are the controller's: say which options disagree
+                if (st == batdeck::ConfigStatus::bad_timing) {
+                    fmt::print(stderr,
+                               "batdeck-replay: invalid adaptive settings: --calibration-frames "
+                               "({}) must exceed --floor-frames ({})\n",
+                               opt.adaptive.calibration_frames, opt.adaptive.floor_frames);
+                } else {
+                    fmt::print(stderr, "batdeck-replay: invalid adaptive settings: {}\n",
+                               batdeck::to_string(st));
+                }
                 return 1;
             }
             return iq ? replay<Adaptive, batdeck::IqSample>(reader, pipeline, config, settings, opt,

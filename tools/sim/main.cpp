@@ -1171,7 +1171,40 @@ int main(int argc, char** argv) {
         if (*noise) { return cmd_noise(c, noise_n); }
         if (*compare) { return cmd_compare(c); }
         if (*record) {
-            if (record_profile == "real") { return cmd_record_real(c, real, log_path); }
+            // An option of the other profile or format would change nothing: refuse it.
+            const bool real_profile = record_profile == "real";
+            const auto refuse = [](const std::string& why) {
+                fmt::print(stderr, "batdeck-sim: record: {}\n", why);
+                return 2;
+            };
+            if (real_profile) {
+                for (const char* o : {"--seconds", "--detector"}) {
+                    if (record->count(o) > 0) {
+                        return refuse(fmt::format("{} sets the simulated flight (--profile sim); "
+                                                  "with --profile real give --frames and --rate",
+                                                  o));
+                    }
+                }
+                if (real.format == "amp" && record->count("--log") > 0) {
+                    return refuse("--log names a batdeck log; with --format amp give --csv FILE");
+                }
+                if (real.format != "amp" && record->count("--csv") > 0) {
+                    return refuse("--csv writes an amplitude CSV: add --format amp (or give "
+                                  "--log FILE for a batdeck log)");
+                }
+            } else {
+                for (const char* o :
+                     {"--preset", "--floor", "--echo-to-floor", "--wall", "--angle", "--material",
+                      "--rate", "--frames", "--slow-corr", "--flight", "--format", "--csv"}) {
+                    if (record->count(o) > 0) {
+                        return refuse(fmt::format("{} sets the real-sensor profile: add "
+                                                  "--profile real (a simulated flight takes "
+                                                  "--seconds)",
+                                                  o));
+                    }
+                }
+            }
+            if (real_profile) { return cmd_record_real(c, real, log_path); }
             return cmd_record(c, seconds, log_path, record_detector);
         }
         if (*scene) { return cmd_scene(c, write_json, png); }

@@ -34,15 +34,21 @@ check_frame(std::span<const IqSample> frame, std::size_t expected, std::size_t r
     return FrameStatus::saturated;
 }
 
-/// On-sensor amplitude frame: length, all zero. Always inlined: it usually stops at the first
-/// sample, fewer instructions than a call.
+/// On-sensor amplitude frame: length, all zero, every sample from `ringdown` on at the uint16
+/// full scale (65535: the receive chain clipped, or a bus read stuck high, which an
+/// amplitude frame cannot tell apart). Always inlined: on real data it stops at the first
+/// sample or two, fewer instructions than a call.
 [[nodiscard, gnu::always_inline]] constexpr FrameStatus
-check_frame(std::span<const std::uint16_t> frame, std::size_t expected, std::size_t = 0) noexcept {
+check_frame(std::span<const std::uint16_t> frame, std::size_t expected,
+            std::size_t ringdown = 0) noexcept {
     if (frame.size() != expected) { return FrameStatus::wrong_length; }
-    for (const std::uint16_t a : frame) {
-        if (a != 0) { return FrameStatus::ok; }
+    std::size_t i = 0;
+    while (i < frame.size() && frame[i] == 0) { ++i; }
+    if (i == frame.size()) { return FrameStatus::all_zero; }
+    for (std::size_t k = ringdown; k < frame.size(); ++k) {
+        if (frame[k] != 0xFFFFU) { return FrameStatus::ok; }
     }
-    return FrameStatus::all_zero;
+    return FrameStatus::saturated;
 }
 
 /// Float magnitude frame: length, NaN / infinite / negative anywhere, all zero.

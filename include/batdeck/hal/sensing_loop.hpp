@@ -58,6 +58,7 @@ enum class StartStatus : std::uint8_t {
     port_refused,       ///< the port's configure() failed (see `port`)
     settings_refused,   ///< the pipeline refused its settings (see `settings`)
     controller_in_use,  ///< another loop steps this controller
+    format_mismatch,    ///< `config.format` is not the loop's sample type (I/Q or amplitudes)
 };
 
 /// What `start()` did, with the cause from the layer that refused.
@@ -93,6 +94,8 @@ struct [[nodiscard]] StartResult {
         case StartStatus::port_refused: return to_string(r.port);
         case StartStatus::settings_refused: return to_string(r.settings);
         case StartStatus::controller_in_use: return "controller already stepped by another loop";
+        case StartStatus::format_mismatch:
+            return "measurement's sample format differs from the loop's sample type";
     }
     return "unknown";
 }
@@ -106,6 +109,15 @@ public:
     using sample_type = Sample;      ///< IqSample or std::uint16_t (amplitudes)
     using port_type = Port;          ///< the SensorPort type
     using pipeline_type = Pipeline;  ///< the EchoDetector type
+    /// The `MeasurementConfig::format` start() accepts: I/Q for IqSample, amplitudes for
+    /// std::uint16_t (SonicLib's CH_OUTPUT_AMP).
+    [[nodiscard]] static constexpr bool accepts(SampleFormat f) noexcept {
+        if constexpr (std::is_same_v<Sample, IqSample>) { return f == SampleFormat::iq; }
+        if constexpr (std::is_same_v<Sample, std::uint16_t>) {
+            return f == SampleFormat::amplitude;
+        }
+        return true;  // another sample type: the port decides
+    }
 
     /// Keeps references: the caller owns the port, the pipeline and the frame buffer (on the
     /// Crazyflie the buffer must not be in CCM RAM: SPI uses DMA). The buffer holds exactly
@@ -126,6 +138,9 @@ public:
         r.measurement = validate(config);
         if (r.measurement != MeasurementConfigStatus::ok) {
             r.status = StartStatus::bad_measurement;
+        } else if (!accepts(config.format)) {
+            // An I/Q sensor read into amplitudes (or the reverse) would be nonsense, not an error.
+            r.status = StartStatus::format_mismatch;
         } else if (config.samples != buffer_.size()) {
             r.status = StartStatus::buffer_mismatch;
         } else if (config.samples != pipeline_->sample_count()) {
