@@ -42,7 +42,7 @@ enum class [[nodiscard]] ConfigStatus : std::uint8_t{
     bad_threshold,            ///< threshold not finite, not positive or above full scale
     bad_distance_band,        ///< controller distances not finite, negative or misordered
     bad_speed_limit,          ///< controller speeds, rates or gains not finite or negative
-    bad_timing,               ///< periods or timeouts not finite or not positive
+    bad_timing,               ///< periods/timeouts not positive; calibration <= floor frames
 };
 
 /// The cause with the valid range, in words (a static string).
@@ -55,14 +55,16 @@ enum class [[nodiscard]] ConfigStatus : std::uint8_t{
         case ConfigStatus::bad_speed_of_sound:
             return "speed of sound must be finite and within 250 .. 450 m/s";
         case ConfigStatus::bad_threshold:
-            return "threshold must be finite, positive and below the magnitude full scale";
+            return "threshold must be finite, positive and below the magnitude full scale "
+                   "(adaptive: spreads 0..64, min threshold likewise)";
         case ConfigStatus::bad_distance_band:
             return "controller distances must be finite, positive and stop < turn <= free range";
         case ConfigStatus::bad_speed_limit:
             return "controller speeds, yaw rates, gains and acceleration limits must be finite "
                    "and positive";
         case ConfigStatus::bad_timing:
-            return "exploration period and data timeout must be finite and positive";
+            return "exploration period and data timeout must be finite and positive; adaptive "
+                   "calibration frames must exceed floor frames (at least 1)";
     }
     return "unknown";
 }
