@@ -264,7 +264,7 @@ inline void make_adaptive_sequence(GoldenSequence& seq) {
 /// and the noise cross the fixed threshold ahead of the echo, as on the real sensors), low floors
 /// of 2.1-3k without the tail (a plexiglass pane at 1 m, no reflector, a wall at 1.5 m), an
 /// approach from 2.5 m to 0.3 m on a 3k floor, every rejection (all zero, wrong length), saturated frames (the
-/// clipped I/Q magnitude 46340 everywhere, a clipped stretch, 65535 everywhere), resets, and
+/// clipped I/Q magnitude 46340 everywhere, a clipped stretch; 65535 everywhere is rejected), resets, and
 /// samples exactly at the threshold and one LSB above it.
 inline void make_amplitude_sequence(GoldenSequence& seq) {
     using gen::fbits;
@@ -327,7 +327,7 @@ inline void make_amplitude_sequence(GoldenSequence& seq) {
     seq.amplitude_frames.back().fill(46340);
     add(wall(4000, 25, 1800), special());  // a clipped stretch on the wall's echo
     for (std::size_t k = 120; k < 160; ++k) { seq.amplitude_frames.back()[k] = 46340; }
-    add(wall(4000, 25, 1800), special());  // full scale everywhere (to_mag16 saturates)
+    add(wall(4000, 25, 1800), special());  // full scale everywhere: rejected as saturated
     seq.amplitude_frames.back().fill(65535);
     add(wall(4000, 25, 1800), base());  // the filter comes back down
     add(wall(4000, 25, 1800), base());
