@@ -95,8 +95,8 @@ public:
         }
         return run([&](std::size_t i) { return to_mag16(SqrtfMagnitude{}(frame[i])); });
     }
-    /// One frame of on-sensor amplitudes (LSB) -> Detection; a wrong length or an all-zero
-    /// frame is rejected.
+    /// One frame of on-sensor amplitudes (LSB) -> Detection; a wrong length, an all-zero or an
+    /// all-65535 (saturated) frame is rejected.
     Detection process(std::span<const std::uint16_t> amplitudes) {
         if (const FrameStatus s = check_frame(amplitudes, shape_.samples); s != FrameStatus::ok) {
             return Detection::rejected(s);
