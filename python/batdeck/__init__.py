@@ -168,13 +168,21 @@ def read_recording(path, format="auto", samples=340, text=None):
 
     `format` is "auto" (a log by its header, a CSV by its value count), "amp", "iq" or "log";
     `samples` is N for a CSV (a log's header carries it). With `text`, the recording is that
-    string and `path` only names it in messages. Raises ParseError on a malformed file."""
+    string and `path` only names it in messages. Raises ParseError on a malformed file, and on
+    one without a measurement (kind "empty", as batdeck-replay refuses it)."""
     path = _os.fspath(path)
     if format == "auto":
         format = _sniff(path, samples, text)
     if text is not None:
-        return Recording(_batdeck._read_text(text, path, format, samples))
-    return Recording(_batdeck._read(path, format, samples))
+        rec = Recording(_batdeck._read_text(text, path, format, samples))
+    else:
+        rec = Recording(_batdeck._read(path, format, samples))
+    if len(rec) == 0:  # as batdeck-replay: an empty recording is refused, not analysed
+        reason = "no measurement in the input (empty recording)"
+        e = ParseError(f"{path}: {reason}")
+        e.file, e.line, e.column, e.kind, e.reason = path, 0, 0, "empty", reason
+        raise e
+    return rec
 
 
 class RecordingReader:

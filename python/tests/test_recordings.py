@@ -57,6 +57,15 @@ def test_errors_carry_file_line_column(tmp_path):
         batdeck.read_recording(log)
     with pytest.raises(batdeck.ParseError, match="cannot open"):
         batdeck.read_recording(tmp_path / "missing.log", format="log")
+    # an empty recording is refused, as batdeck-replay refuses it (it was 0 frames, no error)
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    with pytest.raises(batdeck.ParseError, match=r"empty.csv: no measurement in the input") as e:
+        batdeck.read_recording(empty)
+    assert (e.value.kind, e.value.line) == ("empty", 0)
+    with pytest.raises(batdeck.ParseError, match="empty recording"):
+        batdeck.read_recording("h.log", text="# batdeck-log 1\n# f_op_hz: 50000\n# odr_div: 4\n"
+                               "# samples: 3\n# period_s: 0.03\n# kind: amp\n", format="log")
     with pytest.raises(batdeck.ParseError, match="x.csv:2:"):
         batdeck.read_recording("x.csv", text="1,2,3\n4,5\n", format="amp", samples=3)
     short = tmp_path / "short.csv"

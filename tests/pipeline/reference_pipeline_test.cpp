@@ -437,6 +437,10 @@ void expect_stuck_high_frame_rejected(bool portable) {
     alignas(4) std::array<std::uint16_t, n_samples> a{};
     alignas(4) std::array<std::uint16_t, n_samples> stuck{};
     stuck.fill(65535);
+    // clipped after the sensor's blanking (samples 0-13 stay low): saturated as an I/Q frame
+    // clipped after the mask is
+    alignas(4) std::array<std::uint16_t, n_samples> clipped = stuck;
+    for (std::size_t k = 0; k < 14; ++k) { clipped[k] = 800; }
     std::mt19937 rng(3);
     std::uniform_int_distribution<int> noise(1500, 4500);
     for (int frame = 0; frame < 30; ++frame) {
@@ -450,9 +454,9 @@ void expect_stuck_high_frame_rejected(bool portable) {
             }
             return p.process(f);
         };
-        if (frame == 15) {
-            const Detection d = run(hit, stuck);
-            EXPECT_EQ(d.status, FrameStatus::saturated);
+        if (frame == 15 || frame == 22) {
+            const Detection d = run(hit, frame == 15 ? stuck : clipped);
+            EXPECT_EQ(d.status, FrameStatus::saturated) << "frame " << frame;
             EXPECT_FALSE(d.has_target());
         }
         const Detection want = run(clean, a);

@@ -164,7 +164,7 @@ public:
     /// On-sensor amplitudes carry no phase: no ringdown subtraction; the window's bands learn
     /// the blanking and the ringdown tail in the magnitude domain.
     Detection process(std::span<const std::uint16_t> amplitudes) noexcept {
-        if (const FrameStatus s = check_frame(amplitudes, N); s != FrameStatus::ok) {
+        if (const FrameStatus s = check_frame(amplitudes, N, R); s != FrameStatus::ok) {
             return Detection::rejected(s);
         }
         std::uint32_t maxima[pair_words];

@@ -125,7 +125,7 @@ public:
 
     /// One measurement of on-sensor amplitudes (uint16 per sample, e.g. CH_OUTPUT_AMP logs).
     Detection process(std::span<const std::uint16_t> amplitudes) noexcept {
-        if (const FrameStatus s = check_frame(amplitudes, N); s != FrameStatus::ok) {
+        if (const FrameStatus s = check_frame(amplitudes, N, R); s != FrameStatus::ok) {
             return Detection::rejected(s);
         }
         return run([&](std::size_t i) noexcept { return to_value(amplitudes[i]); },
@@ -134,7 +134,7 @@ public:
 
     /// The same as `process(amplitudes)` on the portable per-sample loop, never a kernel.
     Detection process_portable(std::span<const std::uint16_t> amplitudes) noexcept {
-        if (const FrameStatus s = check_frame(amplitudes, N); s != FrameStatus::ok) {
+        if (const FrameStatus s = check_frame(amplitudes, N, R); s != FrameStatus::ok) {
             return Detection::rejected(s);
         }
         return run([&](std::size_t i) noexcept { return to_value(amplitudes[i]); },
