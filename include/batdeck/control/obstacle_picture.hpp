@@ -107,10 +107,10 @@ enum class PictureStatus : std::uint8_t {
 
 /// Where the drone stands in its odometry frame (metres, any fixed origin) and where it faces.
 struct OdometryPose {
-    float x_m = 0.0F;
-    float y_m = 0.0F;
-    float cos_yaw = 1.0F;
-    float sin_yaw = 0.0F;
+    float x_m = 0.0F;      ///< odometry x, metres
+    float y_m = 0.0F;      ///< odometry y, metres
+    float cos_yaw = 1.0F;  ///< cosine of the yaw (counter-clockwise from the odometry x axis)
+    float sin_yaw = 0.0F;  ///< its sine
 
     /// The body-frame coordinates (x forward, y left) of the odometry point (px_m, py_m).
     constexpr void to_body(float px_m, float py_m, float& bx_m, float& by_m) const noexcept {
