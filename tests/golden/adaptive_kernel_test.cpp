@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <batdeck/batdeck.hpp>
 #include <batdeck/dsp/kernels/adaptive.hpp>
@@ -51,6 +52,8 @@ TEST(AdaptiveKernelHelpers, PackedHalfwordOperations) {
         const std::uint32_t b = words[k + 1];
         ASSERT_EQ(m4::umax16(a, b), pack(static_cast<std::int32_t>(std::max(ulo(a), ulo(b))),
                                          static_cast<std::int32_t>(std::max(uhi(a), uhi(b)))));
+        ASSERT_EQ(m4::qsub16(a, b), pack(std::clamp(lo(a) - lo(b), -32768, 32767),
+                                         std::clamp(hi(a) - hi(b), -32768, 32767)));
         ASSERT_EQ(m4::shsub16(a, b), pack(floor_half(lo(a) - lo(b)), floor_half(hi(a) - hi(b))));
         ASSERT_EQ(m4::shadd16(a, b), pack(floor_half(lo(a) + lo(b)), floor_half(hi(a) + hi(b))));
         ASSERT_EQ(m4::sadd16(a, b), pack(lo(a) + lo(b), hi(a) + hi(b)));
@@ -94,8 +97,20 @@ TEST(AdaptiveKernelHelpers, ResidualMagnitudeIsTheTemplatesResidual) {
         t.reset();
         t.learn(f);  // the first frame seeds the template: t = tmpl
         const Mag16 want = batdeck::to_mag16(t.residual(0, x));
-        ASSERT_EQ(m4::mag16_from_diff(std::int32_t{x.q} - tmpl.q, std::int32_t{x.i} - tmpl.i), want)
+        // QSUB16, then the |iq| magnitude (the kernels' form)
+        const auto word = [](IqSample s) {
+            return static_cast<std::uint32_t>(static_cast<std::uint16_t>(s.q)) |
+                   (static_cast<std::uint32_t>(static_cast<std::uint16_t>(s.i)) << 16U);
+        };
+        const std::uint32_t d = m4::qsub16(word(x), word(tmpl));
+        ASSERT_EQ(m4::mag16_from_sum(m4::iq_square_sum(d)), want)
             << x.q << "," << x.i << " - " << tmpl.q << "," << tmpl.i;
+        // the difference saturates per component; far from full scale it is exact
+        const std::int32_t dq = std::int32_t{x.q} - tmpl.q;
+        const std::int32_t di = std::int32_t{x.i} - tmpl.i;
+        const IqSample diff = t.difference(0, x);
+        ASSERT_EQ(diff.q, std::clamp(dq, -32768, 32767));
+        ASSERT_EQ(diff.i, std::clamp(di, -32768, 32767));
     }
 }
 

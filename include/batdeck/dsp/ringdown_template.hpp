@@ -109,12 +109,19 @@ public:
     /// Frames averaged so far (saturates at 65535).
     [[nodiscard]] constexpr std::uint16_t frames() const noexcept { return frames_; }
 
-    /// Magnitude of sample i after subtracting the template (i < W), in LSB. Exact inputs,
-    /// IEEE products rounded before the sum, so identical on every conforming machine.
+    /// Sample i minus the template (i < W), each component saturated to int16 (QSUB16 on the M4).
+    /// Saturation only touches differences beyond full scale, whose magnitude is at full scale
+    /// anyway (Mag16's 65535).
+    [[nodiscard]] IqSample difference(std::size_t i, IqSample s) const noexcept {
+        return {saturate16(std::int32_t{s.q} - template_[i].q),
+                saturate16(std::int32_t{s.i} - template_[i].i)};
+    }
+
+    /// Magnitude of sample i after subtracting the template (i < W), in LSB: the sqrtf magnitude
+    /// of `difference(i, s)` (an exact integer square sum, then one rounding), as for |iq|.
     [[nodiscard]] float residual(std::size_t i, IqSample s) const noexcept {
-        const auto dq = static_cast<float>(std::int32_t{s.q} - template_[i].q);
-        const auto di = static_cast<float>(std::int32_t{s.i} - template_[i].i);
-        return arch::sqrt_f32(arch::rounded(dq * dq) + arch::rounded(di * di));
+        const IqSample d = difference(i, s);
+        return arch::sqrt_f32(static_cast<float>(arch::dual_square_sum(d.q, d.i)));
     }
 
     /// Magnitude of the template at sample i, in LSB.
@@ -136,6 +143,9 @@ public:
     }
 
 private:
+    static constexpr std::int16_t saturate16(std::int32_t v) noexcept {
+        return static_cast<std::int16_t>(v > 32767 ? 32767 : (v < -32768 ? -32768 : v));
+    }
     // One EMA step of the window with K (K <= K_t).
     template <std::size_t K>
     constexpr void learn_with(std::span<const IqSample> frame) noexcept {

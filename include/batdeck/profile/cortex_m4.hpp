@@ -19,6 +19,7 @@
 /// | `usat<B>(x)`          | USAT                                    | clamp(x, 0, 2^B - 1)           |
 /// | `uqsub16(a, b)`       | UQSUB16                                 | per halfword max(a - b, 0)     |
 /// | `umax16(a, b)`        | USUB16, SEL                             | per halfword unsigned max      |
+/// | `qsub16(a, b)`        | QSUB16                                  | per halfword a - b saturated, signed |
 /// | `shsub16(a, b)`       | SHSUB16                                 | per halfword floor((a - b) / 2), signed |
 /// | `shadd16(a, b)`       | SHADD16                                 | per halfword floor((a + b) / 2), signed |
 /// | `sadd16(a, b)`        | SADD16                                  | per halfword a + b (wraps)     |
@@ -29,7 +30,6 @@
 /// | `vsqrt(x)`            | VSQRT.F32                               | correctly rounded sqrt         |
 /// | `mag16_from_sum(s)`   | VMOV, VCVT.F32.U32, VSQRT, VCVT.U16.F32 #1, VMOV | to_mag16(sqrtf((float)s)) |
 /// | `mag16_pair(s0, s1)`  | the same on two samples, one VMOV each way | two Mag16 magnitudes         |
-/// | `mag16_from_diff(q, i)` | VMOV, 2 VCVT.F32.S32, VMUL, VMLA, VSQRT, VCVT.U16.F32 #1, VMOV | to_mag16(sqrtf(rounded(q*q) + rounded(i*i))) |
 ///
 /// `mag16_from_sum` uses the fixed-point conversion VCVT.U16.F32 with one fraction bit: it
 /// computes trunc(2 x) saturated to 0 .. 65535, which is `to_mag16(x)` for every non-negative x
@@ -103,6 +103,12 @@ namespace portable {
     const std::uint32_t bhi = b >> 16U;
     return (alo > blo ? alo - blo : 0U) | ((ahi > bhi ? ahi - bhi : 0U) << 16U);
 }
+[[nodiscard]] constexpr std::uint32_t qsub16(std::uint32_t a, std::uint32_t b) noexcept {
+    const auto sat = [](std::int32_t v) noexcept {
+        return v > 32767 ? 32767 : (v < -32768 ? -32768 : v);
+    };
+    return halves(sat(detail::lo16(a) - detail::lo16(b)), sat(detail::hi16(a) - detail::hi16(b)));
+}
 [[nodiscard]] constexpr std::uint32_t shsub16(std::uint32_t a, std::uint32_t b) noexcept {
     return halves((detail::lo16(a) - detail::lo16(b)) >> 1,
                   (detail::hi16(a) - detail::hi16(b)) >> 1);
@@ -159,6 +165,8 @@ BATDECK_M4_DSP2(std::int32_t, smmulr)
 /// UQSUB16: per 16-bit half, max(a - b, 0). Non-zero exactly when some half of a exceeds the
 /// same half of b: one instruction tests two Mag16 values against a threshold.
 BATDECK_M4_DSP2(std::uint32_t, uqsub16)
+/// QSUB16: per signed 16-bit half, a - b saturated to -32768 .. 32767.
+BATDECK_M4_DSP2(std::uint32_t, qsub16)
 /// SHSUB16: per signed 16-bit half, floor((a - b) / 2), exact (the difference has 17 bits).
 BATDECK_M4_DSP2(std::uint32_t, shsub16)
 /// SHADD16: per signed 16-bit half, floor((a + b) / 2), exact.
@@ -288,33 +296,6 @@ BATDECK_M4_ALWAYS_INLINE inline void mag16_pair(std::uint32_t sum0, std::uint32_
 #else
     mag0 = mag16_from_sum(sum0);
     mag1 = mag16_from_sum(sum1);
-#endif
-}
-
-/// Mag16 magnitude of an integer difference vector (|q|, |i| <= 65535, exact in float):
-/// to_mag16(sqrtf(rounded(q * q) + rounded(i * i))), the products rounded before the sum as
-/// `RingdownTemplate::residual` computes them. On the M4 the sum is one VMUL and one VMLA: VMLA is
-/// the chained (not fused) multiply-accumulate, which rounds the product before adding it.
-[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t
-mag16_from_diff(std::int32_t q, std::int32_t i) noexcept {
-#if defined(BATDECK_M4_VFP_ASM)
-    std::uint32_t r;
-    __asm__("vmov s14, s15, %1, %2\n\t"
-            "vcvt.f32.s32 s14, s14\n\t"
-            "vcvt.f32.s32 s15, s15\n\t"
-            "vmul.f32 s14, s14, s14\n\t"
-            "vmla.f32 s14, s15, s15\n\t"
-            "vsqrt.f32 s14, s14\n\t"
-            "vcvt.u16.f32 s14, s14, #1\n\t"
-            "vmov %0, s14"
-            : "=r"(r)
-            : "r"(q), "r"(i)
-            : "s14", "s15");
-    return r;
-#else
-    const auto fq = static_cast<float>(q);
-    const auto fi = static_cast<float>(i);
-    return to_mag16(arch::sqrt_f32(arch::rounded(fq * fq) + arch::rounded(fi * fi)));
 #endif
 }
 

@@ -4,7 +4,7 @@
 /// Cortex-M4F kernels of `AdaptiveEchoPipeline` (dsp/adaptive_pipeline.hpp), magnitudes and
 /// filters, with the contract of the reference kernels (packed_reference.hpp, whose |iq| body
 /// and packed EMA they share): the magnitude and EMA loops without the threshold test (|iq|,
-/// |iq - template| with VMUL + VMLA for the ringdown window, on-sensor amplitudes with UQADD16),
+/// |iq - template| with QSUB16 for the ringdown window, on-sensor amplitudes with UQADD16),
 /// the CFAR sum, and the ringdown template's EMA (K_t = 16 over the window, K_t = 8 over its
 /// alternating halves). The band kernels are in packed_bands.hpp. These loops run on every
 /// machine (the adaptive pipeline's `process()` uses them on the host as well), so the host test
@@ -35,41 +35,30 @@ namespace batdeck::packed {
 namespace kdetail {
 
 /// The residual magnitudes of samples p[0], p[1] minus the template t[0], t[1] (complex), as
-/// `RingdownTemplate::residual` computes them (`m4::mag16_from_diff`), in the halves of a word.
+/// `RingdownTemplate::residual` computes them: QSUB16 (the saturated difference), then the |iq|
+/// magnitude of it (SMUAD, `m4::mag16_pair`), in the halves of a word.
 [[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t
 residual_mags(const IqSample* p, const IqSample* t, std::uint32_t& x1) noexcept {
-    x1 = m4::mag16_from_diff(std::int32_t{p[1].q} - t[1].q, std::int32_t{p[1].i} - t[1].i);
-    return m4::mag16_from_diff(std::int32_t{p[0].q} - t[0].q, std::int32_t{p[0].i} - t[0].i);
+    std::uint32_t x0;
+    m4::mag16_pair(m4::iq_square_sum(m4::qsub16(load_u32(p), load_u32(t))),
+                   m4::iq_square_sum(m4::qsub16(load_u32(p + 1), load_u32(t + 1))), x0, x1);
+    return x0;
 }
 
 #if defined(BATDECK_M4_VFP_ASM)
-// Two samples of the residual loop: q and i differences to the template in the core (SXTH, ASR,
-// SUB; exact in int32), both squares and their sum in the FPU (VCVT.F32.S32, VMUL, then VMLA,
-// which rounds the product before adding it, as arch::rounded asks), VSQRT and to_mag16 as in the
-// |iq| loop, leaving the two magnitudes in a and b (27 instructions).
+// Two samples of the residual loop: the saturated differences to the template (QSUB16), then the
+// |iq| loop's magnitude (SMUAD, VCVT.F32.U32, VSQRT, VCVT.U16.F32 #1), leaving the two
+// magnitudes in a and b (14 instructions).
 #define BATDECK_K4_RESIDUAL_MAGS                                                                   \
     "ldrd    %[a], %[b], [%[p]], #8\n\t"                                                           \
     "ldrd    %[c], %[d], [%[tp]], #8\n\t"                                                          \
-    "sxth    %[e], %[a]\n\t"                                                                       \
-    "sxth    %[f], %[c]\n\t"                                                                       \
-    "sub     %[e], %[e], %[f]\n\t"                                                                 \
-    "asr     %[a], %[a], #16\n\t"                                                                  \
-    "sub     %[a], %[a], %[c], asr #16\n\t"                                                        \
-    "sxth    %[c], %[b]\n\t"                                                                       \
-    "sxth    %[f], %[d]\n\t"                                                                       \
-    "sub     %[c], %[c], %[f]\n\t"                                                                 \
-    "asr     %[b], %[b], #16\n\t"                                                                  \
-    "sub     %[b], %[b], %[d], asr #16\n\t"                                                        \
-    "vmov    s12, s13, %[e], %[a]\n\t"                                                             \
-    "vmov    s14, s15, %[c], %[b]\n\t"                                                             \
-    "vcvt.f32.s32 s12, s12\n\t"                                                                    \
-    "vcvt.f32.s32 s13, s13\n\t"                                                                    \
-    "vcvt.f32.s32 s14, s14\n\t"                                                                    \
-    "vcvt.f32.s32 s15, s15\n\t"                                                                    \
-    "vmul.f32 s12, s12, s12\n\t"                                                                   \
-    "vmla.f32 s12, s13, s13\n\t"                                                                   \
-    "vmul.f32 s13, s14, s14\n\t"                                                                   \
-    "vmla.f32 s13, s15, s15\n\t"                                                                   \
+    "qsub16  %[a], %[a], %[c]\n\t"                                                                 \
+    "qsub16  %[b], %[b], %[d]\n\t"                                                                 \
+    "smuad   %[a], %[a], %[a]\n\t"                                                                 \
+    "smuad   %[b], %[b], %[b]\n\t"                                                                 \
+    "vmov    s12, s13, %[a], %[b]\n\t"                                                             \
+    "vcvt.f32.u32 s12, s12\n\t"                                                                    \
+    "vcvt.f32.u32 s13, s13\n\t"                                                                    \
     "vsqrt.f32 s12, s12\n\t"                                                                       \
     "vsqrt.f32 s13, s13\n\t"                                                                       \
     "vcvt.u16.f32 s12, s12, #1\n\t"                                                                \
@@ -98,10 +87,10 @@ residual_mags(const IqSample* p, const IqSample* t, std::uint32_t& x1) noexcept 
                      "1:\n\t" BATDECK_K4_RESIDUAL_MAGS STATE BATDECK_K4_RESIDUAL_MAGS STATE        \
                      "cmp     %[p], lr\n\t"                                                        \
                      "bne     1b"                                                                  \
-                     : [a] "=&r"(a), [b] "=&r"(b), [c] "=&r"(c), [d] "=&r"(d), [e] "=&r"(e),       \
-                       [f] "=&r"(f), [p] "+r"(p), [tp] "+r"(t), [s] "+r"(s)                        \
+                     : [a] "=&r"(a), [b] "=&r"(b), [c] "=&r"(c), [d] "=&r"(d), [p] "+r"(p),        \
+                       [tp] "+r"(t), [s] "+r"(s)                                                   \
                      : [m] "r"(kdetail::multiplier<Ks>), [bytes] "n"(Groups * 16)                  \
-                     : "s12", "s13", "s14", "s15", "lr", "cc", "memory")
+                     : "s12", "s13", "lr", "cc", "memory")
 #endif
 
 }  // namespace kdetail
@@ -155,7 +144,7 @@ inline void sqrtf_ema_groups(const IqSample* frame, Mag16* state) noexcept {
 /// of each sample minus the template sample (complex), |iq - t|, as `RingdownTemplate::residual`
 /// computes it, through the EMA or, with `Seed`, as the new state (the first frame after the
 /// calibration). `tmpl` is 4-byte aligned like the other buffers. For odd K_s a hand-scheduled
-/// loop, 35 instructions per two samples (29 with `Seed`).
+/// loop, 22 instructions per two samples (16 with `Seed`).
 template <std::size_t Ks, std::size_t Groups, bool Seed = false>
 inline void residual_ema_groups(const IqSample* frame, const IqSample* tmpl,
                                 Mag16* state) noexcept {
@@ -170,8 +159,6 @@ inline void residual_ema_groups(const IqSample* frame, const IqSample* tmpl,
         std::uint32_t b;
         std::uint32_t c;
         std::uint32_t d;
-        std::uint32_t e;
-        std::uint32_t f;
         if constexpr (Seed) {
             BATDECK_K4_RESIDUAL_LOOP(BATDECK_K4_RESIDUAL_SEED);
         } else {

@@ -50,14 +50,19 @@ template <std::size_t Ks>
     }
 }
 
-/// Mag16 magnitudes of four I/Q pairs, in int32 lanes: min(trunc(2 sqrtf(q² + i²)), 65535).
-[[nodiscard]] inline __m128i mag16_4(const IqSample* p) noexcept {
-    const __m128i w = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+/// Mag16 magnitudes of four I/Q pairs held in `w`, in int32 lanes:
+/// min(trunc(2 sqrtf(q² + i²)), 65535).
+[[nodiscard]] inline __m128i mag16_4(__m128i w) noexcept {
     const __m128i sum = _mm_madd_epi16(w, w);
     const __m128 sign_clear = _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF));
     const __m128 f = _mm_and_ps(_mm_cvtepi32_ps(sum), sign_clear);
     const __m128 m2 = _mm_mul_ps(_mm_sqrt_ps(f), _mm_set1_ps(2.0F));
     return _mm_cvttps_epi32(_mm_min_ps(m2, _mm_set1_ps(65535.0F)));
+}
+
+/// The same for the four I/Q pairs at `p`.
+[[nodiscard]] inline __m128i mag16_4(const IqSample* p) noexcept {
+    return mag16_4(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p)));
 }
 
 /// Four int32 lanes in 0 .. 65535 -> four uint16 in the low 64 bits.
