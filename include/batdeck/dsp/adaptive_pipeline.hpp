@@ -407,23 +407,51 @@ private:
                 return no_crossing;
             });
         }
+        // Both bands of a pair at once: their thresholds before the CFAR term (band_threshold)
+        // from the tracker's packed thresholds, the maxima tested against them and against
+        // the learning gate with UQSUB16.
         const std::size_t start = adaptive_.min_mask;
+        const std::size_t from = start / B;
+        const std::uint32_t level2 = std::uint32_t{level_threshold_} * 0x00010001U;
+        const std::uint32_t offset = peak_offset_ < mag16_max ? peak_offset_ : mag16_max;
+        const std::uint32_t offset2 = offset * 0x00010001U;
+        const Mag16* const peak_terms = floor_.thresholds();
+        CfarWindow cfar{};
         over_band_ = static_cast<std::uint16_t>(Tracker::bands);
-        const std::size_t first = over_pairs(
-            maxima, start / B, level_threshold_, [&](std::size_t b, std::uint32_t m) noexcept {
+        for (std::size_t k = from / 2; k < pair_words; ++k) {
+            std::uint32_t w = maxima[k];
+            if (2 * k < from) { w &= 0xFFFF0000U; }  // an odd first band
+            // every band's threshold and gate is at least the level term
+            if (packed::uqsub16(w, level2) == 0U) { continue; }
+            const std::uint32_t tb2 = packed::raised_terms(peak_terms + 2 * k, offset2, level2);
+            if (over_band_ == Tracker::bands) {
                 // The first band that reaches above the level term (inside the window: above
-                // its own threshold, the ringdown's) ends the learning, detected or not: an echo
-                // that is missed is not learned as noise (a band term learned from values up to
-                // the level term never exceeds the level term + peak_spreads x S).
-                const std::uint32_t tb = band_threshold(b);
-                const std::uint32_t gate = b < W / B ? tb : level_threshold_;
-                if (m > gate && over_band_ == Tracker::bands) {
-                    over_band_ = static_cast<std::uint16_t>(b);
+                // its own threshold, the ringdown's) ends the learning, detected or not: an
+                // echo that is missed is not learned as noise (a band term learned from values
+                // up to the level term never exceeds the level term + peak_spreads x S).
+                const std::uint32_t gate = (2 * k + 1 < W / B) ? tb2
+                                           : (2 * k >= W / B)
+                                               ? level2
+                                               : (tb2 & 0xFFFFU) | (level2 & 0xFFFF0000U);
+                const std::uint32_t crossed = packed::uqsub16(w, gate);
+                if (crossed != 0U) {
+                    over_band_ =
+                        static_cast<std::uint16_t>(2 * k + ((crossed & 0xFFFFU) == 0U ? 1 : 0));
                 }
-                return m > tb ? confirmed_in(b, tb, start) : no_crossing;
-            });
-        if (first == no_crossing) { threshold_at_ = level_threshold_; }
-        return first;
+            }
+            const std::uint32_t above = packed::uqsub16(w, tb2);
+            if (above == 0U) { continue; }
+            for (std::size_t h = 0; h < 2; ++h) {
+                const std::size_t b = 2 * k + h;
+                if (((above >> (16U * h)) & 0xFFFFU) == 0U || b >= Tracker::bands) { continue; }
+                const std::uint32_t tb = (tb2 >> (16U * h)) & 0xFFFFU;
+                if (const std::size_t i = confirmed_in(b, tb, start, cfar); i != no_crossing) {
+                    return i;
+                }
+            }
+        }
+        threshold_at_ = level_threshold_;
+        return no_crossing;
     }
 
     // band(b, maximum) for the bands from `from` on, in order, until one returns a sample; the
@@ -446,32 +474,39 @@ private:
         return no_crossing;
     }
 
+    // The CFAR sum of one search, carried from band to band: the sum of the reference cells of
+    // sample `at` (0: none yet; every CFAR sample lies beyond the mask).
+    struct CfarWindow {
+        std::size_t at = 0;
+        std::uint32_t sum = 0;
+    };
+
     // The adaptive rule on band b (maximum above tb): the first sample i >= start above
     // t = max(tb, cfar(i)) whose next 8 values have a mean above t, y[i + 4] too. The CFAR sum is
-    // computed only for a sample above tb, and slid from one such sample to the next.
-    std::size_t confirmed_in(std::size_t b, std::uint32_t tb, std::size_t start) noexcept {
+    // computed only for a sample above tb: slid from the CFAR sample before when it is close, else
+    // summed afresh (the same integer sum either way).
+    std::size_t confirmed_in(std::size_t b, std::uint32_t tb, std::size_t start,
+                             CfarWindow& cfar) noexcept {
         const Mag16* const y = ema_.data();
         const std::size_t begin = b * B;
         const std::size_t end = begin + B < N - confirm_span ? begin + B : N - confirm_span;
         const std::size_t full = start + cfar_guard + cfar_cells;
-        std::size_t summed = 0;  // the sample whose CFAR sum `sum` holds (0: none)
-        std::uint32_t sum = 0;
         for (std::size_t i = begin < start ? start : begin; i < end; ++i) {
             const std::uint32_t v = y[i];
             if (v <= tb) { continue; }
             std::uint32_t t = tb;
             if (i >= full) {
                 static_assert(cfar_cells == 16, "sum16 adds 16 cells");
-                if (summed == 0) {
-                    sum = packed::sum16(y + (i - cfar_guard - cfar_cells));
+                if (cfar.at == 0 || i - cfar.at > 2) {  // sliding further costs more than sum16
+                    cfar.sum = packed::sum16(y + (i - cfar_guard - cfar_cells));
                 } else {
-                    for (; summed < i; ++summed) {  // slide from the previous sample
-                        sum += std::uint32_t{y[summed - cfar_guard]} -
-                               y[summed - cfar_guard - cfar_cells];
+                    for (std::size_t j = cfar.at; j < i; ++j) {  // slide to sample i
+                        cfar.sum +=
+                            std::uint32_t{y[j - cfar_guard]} - y[j - cfar_guard - cfar_cells];
                     }
                 }
-                summed = i;
-                const std::uint32_t by_cfar = sum / cfar_cells + cfar_offset_;
+                cfar.at = i;
+                const std::uint32_t by_cfar = cfar.sum / cfar_cells + cfar_offset_;
                 if (v <= by_cfar) { continue; }
                 t = by_cfar > t ? by_cfar : t;
             }

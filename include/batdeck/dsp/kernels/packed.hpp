@@ -105,6 +105,15 @@ BATDECK_M4_ALWAYS_INLINE inline void store_u32(void* p, std::uint32_t w) noexcep
 
 }  // namespace kdetail
 
+/// Two band thresholds from the pair of peak terms at `terms` (4-byte aligned, one per half):
+/// per half, a term of 0 (not trusted yet) stays 0, any other is raised by `offset2`'s half
+/// (saturated at 65535); then at least `floor2`'s half. UQADD16, USUB16 + SEL, USUB16 + SEL.
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t
+raised_terms(const Mag16* terms, std::uint32_t offset2, std::uint32_t floor2) noexcept {
+    const std::uint32_t t = kdetail::load_u32(terms);
+    return m4::umax16(m4::select_ge16(t, 0x00010001U, m4::uqadd16(t, offset2), 0U), floor2);
+}
+
 /// The sum of both halves of each of `n` words (bands packed two per word).
 [[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t halves_sum(const std::uint32_t* w,
                                                                        std::size_t n) noexcept {
