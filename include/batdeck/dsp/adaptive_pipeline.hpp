@@ -417,14 +417,16 @@ private:
         const std::uint32_t offset2 = offset * 0x00010001U;
         const Mag16* const peak_terms = floor_.thresholds();
         CfarWindow cfar{};
-        over_band_ = static_cast<std::uint16_t>(Tracker::bands);
-        for (std::size_t k = from / 2; k < pair_words; ++k) {
-            std::uint32_t w = maxima[k];
-            if (2 * k < from) { w &= 0xFFFF0000U; }  // an odd first band
+        std::size_t over = Tracker::bands;  // over_band_, kept in a register
+        std::uint32_t mask = from % 2 == 0 ? 0xFFFFFFFFU : 0xFFFF0000U;  // an odd first band
+        std::size_t first = no_crossing;
+        for (std::size_t k = from / 2; k < pair_words && first == no_crossing; ++k) {
+            const std::uint32_t w = maxima[k] & mask;
+            mask = 0xFFFFFFFFU;
             // every band's threshold and gate is at least the level term
             if (packed::uqsub16(w, level2) == 0U) { continue; }
             const std::uint32_t tb2 = packed::raised_terms(peak_terms + 2 * k, offset2, level2);
-            if (over_band_ == Tracker::bands) {
+            if (over == Tracker::bands) {
                 // The first band that reaches above the level term (inside the window: above
                 // its own threshold, the ringdown's) ends the learning, detected or not: an
                 // echo that is missed is not learned as noise (a band term learned from values
@@ -434,24 +436,20 @@ private:
                                                ? level2
                                                : (tb2 & 0xFFFFU) | (level2 & 0xFFFF0000U);
                 const std::uint32_t crossed = packed::uqsub16(w, gate);
-                if (crossed != 0U) {
-                    over_band_ =
-                        static_cast<std::uint16_t>(2 * k + ((crossed & 0xFFFFU) == 0U ? 1 : 0));
-                }
+                if (crossed != 0U) { over = 2 * k + ((crossed & 0xFFFFU) == 0U ? 1 : 0); }
             }
             const std::uint32_t above = packed::uqsub16(w, tb2);
             if (above == 0U) { continue; }
-            for (std::size_t h = 0; h < 2; ++h) {
-                const std::size_t b = 2 * k + h;
-                if (((above >> (16U * h)) & 0xFFFFU) == 0U || b >= Tracker::bands) { continue; }
-                const std::uint32_t tb = (tb2 >> (16U * h)) & 0xFFFFU;
-                if (const std::size_t i = confirmed_in(b, tb, start, cfar); i != no_crossing) {
-                    return i;
-                }
+            if ((above & 0xFFFFU) != 0U) {
+                first = confirmed_in(2 * k, tb2 & 0xFFFFU, start, cfar);
+            }
+            if (first == no_crossing && (above >> 16U) != 0U && 2 * k + 1 < Tracker::bands) {
+                first = confirmed_in(2 * k + 1, tb2 >> 16U, start, cfar);
             }
         }
-        threshold_at_ = level_threshold_;
-        return no_crossing;
+        over_band_ = static_cast<std::uint16_t>(over);
+        if (first == no_crossing) { threshold_at_ = level_threshold_; }
+        return first;
     }
 
     // band(b, maximum) for the bands from `from` on, in order, until one returns a sample; the
