@@ -99,6 +99,17 @@ if(BATDECK_BUILD_TESTS)
     batdeck_tool_test(replay.empty_input_is_an_error batdeck-replay
         ARGS ${CMAKE_CURRENT_BINARY_DIR}/empty.csv EXIT nonzero
         STDERR "empty.csv: no measurement in the input")
+    # a log's header without rows, likewise (host::RecordingReader refuses both: kind empty)
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/header-only.log" "# batdeck-log 1\n# f_op_hz: 50000\n"
+        "# odr_div: 4\n# samples: 340\n# period_s: 0.03\n# kind: amp\n")
+    batdeck_tool_test(replay.header_only_log_is_an_error batdeck-replay
+        ARGS ${CMAKE_CURRENT_BINARY_DIR}/header-only.log EXIT nonzero
+        STDERR "header-only.log: no measurement in the input .empty recording.")
+    # a row of one value is "1 value", not "1 values"
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/one-value.csv" "7\n")
+    batdeck_tool_test(replay.format_sniff_counts_in_words batdeck-replay
+        ARGS ${CMAKE_CURRENT_BINARY_DIR}/one-value.csv EXIT nonzero
+        STDERR "the first row holds 1 value, neither 340 .amp. nor 680 .iq.")
     # a CSV that does not parse says why: another separator, or a log read as a CSV
     file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/semicolons.csv" "1;2;3\n4;5;6\n")
     batdeck_tool_test(replay.csv_names_the_separator batdeck-replay

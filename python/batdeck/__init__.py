@@ -157,9 +157,9 @@ def _sniff(path, samples, text=None):
             return "amp"
         if values == 2 * samples:
             return "iq"
-        raise ParseError(f"{path}: cannot tell the format: the first row holds {values} "
-                         f"values, neither {samples} (amp) nor {2 * samples} (iq); pass format= "
-                         f"and samples=")
+        held = f"{values} value" if values == 1 else f"{values} values"
+        raise ParseError(f"{path}: cannot tell the format: the first row holds {held}, neither "
+                         f"{samples} (amp) nor {2 * samples} (iq); pass format= and samples=")
     return "amp"  # no data rows: zero frames
 
 
@@ -169,7 +169,8 @@ def read_recording(path, format="auto", samples=340, text=None):
     `format` is "auto" (a log by its header, a CSV by its value count), "amp", "iq" or "log";
     `samples` is N for a CSV (a log's header carries it). With `text`, the recording is that
     string and `path` only names it in messages. Raises ParseError on a malformed file, and on
-    one without a measurement (kind "empty", as batdeck-replay refuses it)."""
+    one without a measurement (kind "empty", as batdeck-replay refuses it: the C++
+    RecordingReader's refusal)."""
     path = _os.fspath(path)
     if format == "auto":
         format = _sniff(path, samples, text)
@@ -177,11 +178,6 @@ def read_recording(path, format="auto", samples=340, text=None):
         rec = Recording(_batdeck._read_text(text, path, format, samples))
     else:
         rec = Recording(_batdeck._read(path, format, samples))
-    if len(rec) == 0:  # as batdeck-replay: an empty recording is refused, not analysed
-        reason = "no measurement in the input (empty recording)"
-        e = ParseError(f"{path}: {reason}")
-        e.file, e.line, e.column, e.kind, e.reason = path, 0, 0, "empty", reason
-        raise e
     return rec
 
 
@@ -189,7 +185,8 @@ class RecordingReader:
     """Frame by frame over a recording (constant memory): iterating yields dicts with index,
     line, t_s (None for a CSV), data ((N, 2) int16 or (N,) uint16) and truth (the frame's ground
     truth as a dict of echo_present, distance_m, peak_index, first_index, last_index, obstacle
-    and material, or None: a version-2 log's, or the FILE.truth.csv beside a CSV)."""
+    and material, or None: a version-2 log's, or the FILE.truth.csv beside a CSV). A recording
+    without a measurement raises ParseError (kind "empty") on the first step, as read_recording."""
 
     def __init__(self, path, format="auto", samples=340):
         path = _os.fspath(path)

@@ -101,7 +101,8 @@ struct AdaptiveArgs {
 // The sensing loop's clock over a recording's timestamps, as host::ReplayPort and
 // hal::SensorChannel keep it: whole microseconds since the first frame (rounded, never below 0);
 // a frame that repeats the previous frame's timestamp is stale; the controller's time step is the
-// time since the previous frame, the period (whole milliseconds) for the first.
+// time since the previous frame, the period (whole milliseconds) for the first. A decreasing
+// timestamp is refused, as the batdeck-log reader refuses it (the clock would give dt_s = 0).
 class LoopClock {
 public:
     LoopClock(const std::optional<carray<double>>& t_s, std::size_t frames, double period_s) {
@@ -114,6 +115,16 @@ public:
             if (!std::isfinite(t[f])) {
                 throw py::value_error("process_recording: t_s[" + std::to_string(f) +
                                       "] is not a finite number");
+            }
+            if (f > 0 && t[f] < t[f - 1]) {
+                // the loop's clock never runs back: dt_s would be 0 and the frame's time wrong
+                const auto text = [](double v) {
+                    return py::repr(py::float_(v)).cast<std::string>();
+                };
+                throw py::value_error("process_recording: t_s[" + std::to_string(f) +
+                                      "] = " + text(t[f]) + " is earlier than t_s[" +
+                                      std::to_string(f - 1) + "] = " + text(t[f - 1]) +
+                                      " (timestamps must not decrease, as in a batdeck log)");
             }
             const double us = std::round((t[f] - t[0]) * 1e6);
             const std::uint64_t now = us > 0.0 ? static_cast<std::uint64_t>(us) : 0U;
@@ -373,7 +384,8 @@ constexpr const char* recording_doc =
     "(NaN for a rejected frame, which touches no state). With t_s (the frames' timestamps, "
     "seconds, as a batdeck log's Recording.t_s) the frames go through the sensing loop's clock as "
     "on the firmware and in batdeck-replay: a frame that repeats the previous timestamp (in whole "
-    "microseconds) is stale and not processed (status missing, as the loop reports it), and the "
+    "microseconds) is stale and not processed (status missing, as the loop reports it), a "
+    "decreasing timestamp raises ValueError (as a batdeck log refuses it), and the "
     "result also holds stale (bool) and dt_s (float32: the time step the loop gives the "
     "controller, period_s rounded to whole ms for the first frame), so that Controller.run(status, "
     "target, distance_m, dt_s) repeats batdeck-replay's setpoints. The adaptive pipeline also "

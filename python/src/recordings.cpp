@@ -458,9 +458,10 @@ void bind_recordings(py::module_& m) {
                 if (py::isinstance<py::str>(v) || v.is_none()) { continue; }
                 const auto n = static_cast<py::ssize_t>(py::len(v));
                 if (frames >= 0 && n != frames) {
-                    throw py::value_error("write_truth_csv: '" + py::str(k).cast<std::string>() +
-                                          "' holds " + std::to_string(n) + " values, another key " +
-                                          std::to_string(frames) + " (one per frame)");
+                    throw py::value_error(
+                        "write_truth_csv: '" + py::str(k).cast<std::string>() + "' holds " +
+                        host::counted(static_cast<std::size_t>(n), "value") + ", another key " +
+                        std::to_string(frames) + " (one per frame)");
                 }
                 frames = n;
             }
@@ -539,10 +540,11 @@ void bind_recordings(py::module_& m) {
                  {target.size(), index.size(), known.size(), present.size(), first.size(),
                   last.size(), masked ? mask.size() : n}) {
                 if (size != n) {
-                    throw py::value_error("score_truth: results, truth and frames must hold one "
-                                          "value per frame (" +
-                                          std::to_string(n) + " status values, another array " +
-                                          std::to_string(size) + ")");
+                    throw py::value_error(
+                        "score_truth: results, truth and frames must hold one "
+                        "value per frame (" +
+                        host::counted(static_cast<std::size_t>(n), "status value") +
+                        ", another array " + std::to_string(size) + ")");
                 }
             }
             host::TruthScore score;

@@ -111,6 +111,16 @@ def test_timestamps_are_checked(recording):
         p.process_recording(recording.frames, t_s=t)
     with pytest.raises(ValueError, match="period_s must be within"):
         p.process_recording(recording.frames, t_s=recording.t_s, period_s=0.0)
+    # a timestamp earlier than the previous one (it gave dt_s 0 and a frame at t = 0, silently)
+    t = recording.t_s.copy()
+    t[5] = t[4] - 0.01
+    with pytest.raises(ValueError, match=r"t_s\[5\] = .* is earlier than t_s\[4\] = "):
+        p.process_recording(recording.frames, t_s=t)
+    t = recording.t_s.copy()
+    t[1:] = t[1:] - 1.0  # below the first frame's: the clock clamped it to 0
+    with pytest.raises(ValueError, match=r"t_s\[1\] = .* is earlier than t_s\[0\]"):
+        p.process_recording(recording.frames, t_s=t)
+    assert p.process_recording(recording.frames, t_s=recording.t_s).status.size == len(recording)
 
 
 def test_the_adaptive_detector_calibrates_on_the_recording(recording):

@@ -66,6 +66,19 @@ def test_errors_carry_file_line_column(tmp_path):
     with pytest.raises(batdeck.ParseError, match="empty recording"):
         batdeck.read_recording("h.log", text="# batdeck-log 1\n# f_op_hz: 50000\n# odr_div: 4\n"
                                "# samples: 3\n# period_s: 0.03\n# kind: amp\n", format="log")
+    # the format sniffer counts in words: "1 value" (it said "holds 1 values")
+    with pytest.raises(batdeck.ParseError, match=r"the first row holds 1 value, neither 340"):
+        batdeck.read_recording("one.csv", text="7\n")
+    with pytest.raises(batdeck.ParseError, match=r"the first row holds 2 values, neither 340"):
+        batdeck.read_recording("two.csv", text="7,8\n")
+    # frame by frame, the same refusal on the first step (it yielded nothing, without an error)
+    with pytest.raises(batdeck.ParseError, match=r"empty.csv: no measurement in the input") as e:
+        list(batdeck.RecordingReader(empty, format="amp", samples=3))
+    assert (e.value.kind, e.value.line) == ("empty", 0)
+    comments = tmp_path / "comments.csv"
+    comments.write_text("# only a comment\n\n")
+    with pytest.raises(batdeck.ParseError, match="empty recording"):
+        next(iter(batdeck.RecordingReader(comments, format="amp", samples=3)))
     with pytest.raises(batdeck.ParseError, match="x.csv:2:"):
         batdeck.read_recording("x.csv", text="1,2,3\n4,5\n", format="amp", samples=3)
     short = tmp_path / "short.csv"
@@ -238,5 +251,8 @@ def test_write_truth_csv_for_a_real_recording(tmp_path):
     with pytest.raises(ValueError, match="one per frame"):
         batdeck.write_truth_csv(str(tmp_path / "x.truth.csv"),
                                 {"known": np.ones(3, bool), "echo_present": np.ones(4, bool)})
+    with pytest.raises(ValueError, match="'echo_present' holds 1 value, another key 3"):
+        batdeck.write_truth_csv(str(tmp_path / "x.truth.csv"),
+                                {"known": np.ones(3, bool), "echo_present": np.ones(1, bool)})
     with pytest.raises(ValueError, match="t_s must hold one time per frame"):
         batdeck.write_truth_csv(str(tmp_path / "x.truth.csv"), truth, t_s=[0.0])

@@ -172,6 +172,8 @@ TEST(AmplitudeCsv, WrongCount) {
                  "expected 3 values, found 5");
     expect_error(read("1,2,3,x,\n", 3), 1, 7, ParseErrorKind::wrong_count,
                  "expected 3 values, found 4");
+    // one sample is "1 value" (it said "expected 1 values")
+    expect_error(read("1,2\n", 1), 1, 3, ParseErrorKind::wrong_count, "expected 1 value, found 2");
 }
 
 TEST(AmplitudeCsv, TruncatedLastLine) {

@@ -88,6 +88,8 @@ TEST(IqCsv, WrongCountNamesPairs) {
                  "expected 4 values (2 I/Q pairs), found 3");
     expect_error(read("1,2,3,4,5,6\n", 2), 1, 9, ParseErrorKind::wrong_count,
                  "expected 4 values (2 I/Q pairs), found 6");
+    expect_error(read("1,2,3\n", 1), 1, 5, ParseErrorKind::wrong_count,
+                 "expected 2 values (1 I/Q pair), found 3");
 }
 
 TEST(IqCsv, Truncated) {

@@ -111,6 +111,38 @@ TEST(RecordingReader, ErrorsPassThrough) {
     }
 }
 
+// A recording without a measurement has nothing to analyse: the reader refuses it (kind empty),
+// once for batdeck-replay and Python (each refused it on its own, the frame-by-frame Python
+// reader not at all). A log's header without rows, a CSV of comments, an empty stream.
+TEST(RecordingReader, RefusesARecordingWithoutMeasurement) {
+    const char* log = "# batdeck-log 1\n# f_op_hz: 50000\n# odr_div: 4\n# samples: 2\n"
+                      "# period_s: 0.03\n# kind: amp\n";
+    struct Case {
+        const char* text;
+        RecordingFormat format;
+    };
+    for (const Case c : {Case{log, RecordingFormat::batdeck_log},
+                         Case{"# a comment\n\n", RecordingFormat::amplitude_csv},
+                         Case{"", RecordingFormat::iq_csv}}) {
+        std::istringstream in(c.text);
+        RecordingReader r(in, "e.rec", c.format, 2);
+        ASSERT_FALSE(r.error());
+        Frame frame;
+        EXPECT_FALSE(r.next(frame));
+        ASSERT_TRUE(r.error());
+        EXPECT_EQ(r.error()->kind, ParseErrorKind::empty);
+        EXPECT_EQ(r.error()->message(), "e.rec: no measurement in the input (empty recording)");
+        EXPECT_STREQ(batdeck::host::to_string(r.error()->kind), "empty");
+        EXPECT_FALSE(r.next(frame));  // sticky
+        EXPECT_EQ(r.frames_read(), 0U);
+    }
+    // one measurement is a recording: the end after it is no error
+    std::istringstream one("1,2\n");
+    RecordingReader r(one, "a.csv", RecordingFormat::amplitude_csv, 2);
+    EXPECT_EQ(batdeck_test::drain(r).frames.size(), 1U);
+    EXPECT_FALSE(r.error());
+}
+
 TEST(RecordingReader, OpensEachFormatFromDisk) {
     const auto dir = std::filesystem::temp_directory_path() / "batdeck_recording_reader_test";
     std::filesystem::create_directories(dir);

@@ -96,6 +96,19 @@ TEST(TruthCsv, OnlyFrameAndEchoPresentAreRequired) {
     EXPECT_TRUE(r.finish(2));
 }
 
+TEST(TruthCsv, CountsInWords) {
+    // a recording of one frame is "1 frame" (it said "the recording's 1 frames")
+    std::istringstream in("frame,echo_present\n5,1\n");
+    TruthCsvReader r(in, "t.truth.csv");
+    (void)r.at(0);
+    EXPECT_FALSE(r.finish(1));
+    ASSERT_TRUE(r.error());
+    EXPECT_EQ(r.error()->reason, "frame 5 outside the recording's 1 frame");
+    EXPECT_EQ(batdeck::host::counted(0, "value"), "0 values");
+    EXPECT_EQ(batdeck::host::counted(1, "I/Q pair"), "1 I/Q pair");
+    EXPECT_EQ(batdeck::host::counted(2, "frame"), "2 frames");
+}
+
 struct BadTruth {
     const char* text;
     std::size_t frames;  // of the recording

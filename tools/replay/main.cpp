@@ -134,9 +134,9 @@ std::optional<RecordingFormat> sniff(std::istream& in, const std::string& path, 
         if (last != std::string::npos && line[last] == ',') { --values; }  // trailing comma
         if (values == samples) { return RecordingFormat::amplitude_csv; }
         if (values == 2 * samples) { return RecordingFormat::iq_csv; }
-        why = fmt::format("{}: cannot tell the format: the first row holds {} values, neither "
+        why = fmt::format("{}: cannot tell the format: the first row holds {}, neither "
                           "{} (amp) nor {} (iq); use --format and --samples",
-                          path, values, samples, 2 * samples);
+                          path, batdeck::host::counted(values, "value"), samples, 2 * samples);
         in.clear();
         in.seekg(0);
         if (const std::string hint = format_hint(in, samples); !hint.empty()) {
@@ -354,11 +354,6 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                            err->kind == ParseErrorKind::out_of_range;
         fmt::print(stderr, "batdeck-replay: {}{}\n", err->message(),
                    parse && !opt.csv_hint.empty() ? "; " + opt.csv_hint : std::string());
-        return 1;
-    }
-    if (sum.frames == 0) {
-        fmt::print(stderr, "batdeck-replay: {}: no measurement in the input (empty recording)\n",
-                   reader.name());
         return 1;
     }
     if (dump != nullptr && std::ferror(dump) != 0) {

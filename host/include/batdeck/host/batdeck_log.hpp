@@ -53,6 +53,7 @@
 #include "batdeck/host/detail/text.hpp"
 #include "batdeck/host/frame.hpp"
 #include "batdeck/host/parse_error.hpp"
+#include "batdeck/host/text_reader.hpp"
 
 namespace batdeck::host {
 
@@ -280,20 +281,15 @@ inline std::string format_truth(const LogTruth& t) {
     return {};
 }
 
-/// Streams a batdeck log: the header is read by the constructor (so that a caller can set
-/// up its pipeline before the first frame), then next() yields one frame per data row.
-class BatdeckLogReader {
+/// Streams a batdeck log: the header is read by the constructor and by open() (so that a
+/// caller can set up its pipeline before the first frame), then next() yields one frame per
+/// data row. error() says why reading stopped early: a header or a row error.
+class BatdeckLogReader : public TextReader<BatdeckLogReader> {
 public:
     /// Reads `in` (which must outlive the reader) and its header; problems are reported by
     /// error() (an empty stream is a bad_header error: the settings are unknown).
     BatdeckLogReader(std::istream& in, std::string name, ReaderOptions options = {})
         : BatdeckLogReader(detail::ReaderCore(in, std::move(name), options)) {}
-
-    /// Opens a file and reads its header; failure is reported by error().
-    [[nodiscard]] static BatdeckLogReader open(const std::filesystem::path& path,
-                                               ReaderOptions options = {}) {
-        return BatdeckLogReader(detail::ReaderCore::open(path, options));
-    }
 
     /// True when the header was read completely and is valid (then header() is the file's).
     [[nodiscard]] bool header_ok() const noexcept { return header_ok_; }
@@ -358,19 +354,17 @@ public:
     /// The version of the file (1 or 2); meaningful only when header_ok().
     [[nodiscard]] int version() const noexcept { return header_.truth ? 2 : 1; }
 
-    /// Why reading stopped early (a header or row error), or empty.
-    [[nodiscard]] const std::optional<ParseError>& error() const noexcept { return core_.error; }
     /// Amplitudes or I/Q, from the header's `kind`.
     [[nodiscard]] SampleKind kind() const noexcept { return header_.kind; }
     /// Samples per measurement, from the header.
     [[nodiscard]] std::size_t samples() const noexcept { return header_.samples; }
     /// Measurements returned by next() so far.
     [[nodiscard]] std::size_t frames_read() const noexcept { return core_.frames; }
-    /// The display name used in messages (usually the path).
-    [[nodiscard]] const std::string& name() const noexcept { return core_.name; }
 
 private:
-    explicit BatdeckLogReader(detail::ReaderCore core) : core_(std::move(core)) {
+    friend class TextReader<BatdeckLogReader>;  // open()
+
+    explicit BatdeckLogReader(detail::ReaderCore core) : TextReader(std::move(core)) {
         if (!core_.error) { read_header(); }
     }
 
@@ -591,7 +585,6 @@ private:
         }
     }
 
-    detail::ReaderCore core_;
     LogHeader header_{};
     bool header_ok_ = false;
     bool pending_ = false;

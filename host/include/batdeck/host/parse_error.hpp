@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace batdeck::host {
 
@@ -27,6 +28,7 @@ enum class ParseErrorKind : std::uint8_t {
     truncated_line,  ///< the file ends inside an incomplete row (no final newline)
     bad_timestamp,   ///< a timestamp is not finite or decreases
     bad_header,      ///< a batdeck-log header is missing, malformed or lacks a required key
+    empty,           ///< the recording holds no measurement (RecordingReader: nothing to analyse)
 };
 
 /// Text of an error kind, for messages.
@@ -42,8 +44,18 @@ enum class ParseErrorKind : std::uint8_t {
         case ParseErrorKind::truncated_line: return "truncated line";
         case ParseErrorKind::bad_timestamp: return "bad timestamp";
         case ParseErrorKind::bad_header: return "bad header";
+        case ParseErrorKind::empty: return "empty";
     }
     return "unknown";
+}
+
+/// A count and its noun for messages, singular or plural: "1 value", "3 values".
+[[nodiscard]] inline std::string counted(std::size_t n, std::string_view noun) {
+    std::string s = std::to_string(n);
+    s += ' ';
+    s += noun;
+    if (n != 1) { s += 's'; }
+    return s;
 }
 
 /// The first problem found in a recording.

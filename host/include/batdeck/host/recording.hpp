@@ -91,17 +91,24 @@ public:
         if (format() == RecordingFormat::batdeck_log) { return false; }
         truth_csv_.emplace(TruthCsvReader::open(path, options));
         if (truth_csv_->error()) {
-            truth_error_ = truth_csv_->error();
+            own_error_ = truth_csv_->error();
             return false;
         }
         return true;
     }
 
     /// Reads the next measurement into `frame`; false at the end or on an error (see error()).
+    /// A recording that ends without a measurement is refused (kind empty): whoever analyses
+    /// it (batdeck-replay, Python) would report a result of nothing.
     [[nodiscard]] bool next(Frame& frame) {
         truth_.reset();
-        if (truth_error_) { return false; }
+        if (own_error_) { return false; }
         const bool ok = std::visit([&frame](auto& r) { return r.next(frame); }, reader_);
+        if (!ok && !inner_error() && frames_read() == 0) {
+            own_error_ = ParseError{name(), 0, 0, ParseErrorKind::empty,
+                                    "no measurement in the input (empty recording)"};
+            return false;
+        }
         if (truth_csv_) {
             if (ok) {
                 truth_ = truth_csv_->at(frame.index);
@@ -109,7 +116,7 @@ public:
                 (void)truth_csv_->finish(frames_read());  // every frame was returned
             }
             if (truth_csv_->error()) {
-                truth_error_ = truth_csv_->error();
+                own_error_ = truth_csv_->error();
                 truth_.reset();
                 refused_ = ok ? 1U : 0U;  // the frame read with a bad truth row is not returned
                 return false;
@@ -117,10 +124,11 @@ public:
         }
         return ok;
     }
-    /// Why reading stopped early, or empty: the recording's error, else its truth file's.
+    /// Why reading stopped early, or empty: the recording's error, else its truth file's
+    /// (or kind empty: no measurement at all).
     [[nodiscard]] const std::optional<ParseError>& error() const noexcept {
         const std::optional<ParseError>& e = inner_error();
-        return e ? e : truth_error_;
+        return e ? e : own_error_;
     }
     /// The ground truth of the frame the last next() returned, if the recording has one for it
     /// (a version-2 log's truth line, or a row of the CSV's FILE.truth.csv).
@@ -193,7 +201,7 @@ private:
     Variant reader_;
     std::optional<TruthCsvReader> truth_csv_;  // a CSV's FILE.truth.csv
     std::optional<LogTruth> truth_;            // of the frame last returned (CSV)
-    std::optional<ParseError> truth_error_;    // the truth file's first problem
+    std::optional<ParseError> own_error_;      // the truth file's first problem, or empty
     std::size_t refused_ = 0;                  // 1: the reader's last frame was not returned
 };
 

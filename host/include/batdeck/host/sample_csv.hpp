@@ -16,18 +16,20 @@
 #include "batdeck/host/detail/text.hpp"
 #include "batdeck/host/frame.hpp"
 #include "batdeck/host/parse_error.hpp"
+#include "batdeck/host/text_reader.hpp"
 
 namespace batdeck::host {
 
 /// Streams the frames of a CSV of one sample kind; memory stays constant whatever the file's
-/// size. Named by its kinds: AmplitudeCsvReader and IqCsvReader.
+/// size. Named by its kinds: AmplitudeCsvReader and IqCsvReader. An empty file is not an error
+/// (error() stays empty; host::RecordingReader refuses a recording without a measurement).
 ///
 ///     auto reader = AmplitudeCsvReader::open("flight.csv", 340);
 ///     Frame frame;
 ///     while (reader.next(frame)) { use(frame.amplitudes); }
 ///     if (reader.error()) { std::cerr << reader.error()->message() << '\n'; }
 template <SampleKind Kind>
-class SampleCsvReader {
+class SampleCsvReader : public TextReader<SampleCsvReader<Kind>> {
 public:
     /// Reads `in` (which must outlive the reader); `name` is used in messages. `samples` is N,
     /// the amplitudes or I/Q pairs of a measurement (an I/Q row holds 2N integers); a count
@@ -37,7 +39,7 @@ public:
         : SampleCsvReader(detail::ReaderCore(in, std::move(name), options), samples) {}
 
     /// Opens a file; a file that cannot be opened is reported by error() (kind cannot_open,
-    /// line 0), never thrown.
+    /// line 0), never thrown. (It hides TextReader::open: a CSV needs its sample count.)
     [[nodiscard]] static SampleCsvReader open(const std::filesystem::path& path,
                                               std::size_t samples, ReaderOptions options = {}) {
         return SampleCsvReader(detail::ReaderCore::open(path, options), samples);
@@ -61,24 +63,21 @@ public:
         return true;
     }
 
-    /// The error that stopped the reader, if any (an empty file is not an error).
-    [[nodiscard]] const std::optional<ParseError>& error() const noexcept { return core_.error; }
     /// Amplitudes or I/Q: the reader's kind.
     [[nodiscard]] static constexpr SampleKind kind() noexcept { return Kind; }
     /// Samples per measurement N, as given to the constructor.
     [[nodiscard]] std::size_t samples() const noexcept { return samples_; }
     /// Measurements returned by next() so far.
     [[nodiscard]] std::size_t frames_read() const noexcept { return core_.frames; }
-    /// The display name used in messages (usually the path).
-    [[nodiscard]] const std::string& name() const noexcept { return core_.name; }
 
 private:
+    using TextReader<SampleCsvReader>::core_;
+
     SampleCsvReader(detail::ReaderCore core, std::size_t samples)
-        : core_(std::move(core)), samples_(samples) {
+        : TextReader<SampleCsvReader>(std::move(core)), samples_(samples) {
         detail::check_sample_count(core_, samples_);
     }
 
-    detail::ReaderCore core_;
     std::size_t samples_;
 };
 

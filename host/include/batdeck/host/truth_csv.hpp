@@ -33,6 +33,7 @@
 #include "batdeck/host/detail/text.hpp"
 #include "batdeck/host/frame.hpp"
 #include "batdeck/host/parse_error.hpp"
+#include "batdeck/host/text_reader.hpp"
 
 namespace batdeck::host {
 
@@ -116,17 +117,12 @@ inline bool write_truth_csv_row(std::ostream& out, const TruthCsvRow& r) {
 ///     auto truth = TruthCsvReader::open(truth_csv_path("wall.csv"));
 ///     while (csv.next(frame)) { const std::optional<LogTruth> t = truth.at(frame.index); ... }
 ///     if (!truth.finish(csv.frames_read())) { std::cerr << truth.error()->message() << '\n'; }
-class TruthCsvReader {
+class TruthCsvReader : public TextReader<TruthCsvReader> {
 public:
-    /// Reads `in` (which must outlive the reader); `name` is used in messages.
+    /// Reads `in` (which must outlive the reader) and its header line; `name` is used in
+    /// messages.
     TruthCsvReader(std::istream& in, std::string name, ReaderOptions options = {})
         : TruthCsvReader(detail::ReaderCore(in, std::move(name), options)) {}
-
-    /// Opens a file; failure is reported by error() (kind cannot_open, line 0), never thrown.
-    [[nodiscard]] static TruthCsvReader open(const std::filesystem::path& path,
-                                             ReaderOptions options = {}) {
-        return TruthCsvReader(detail::ReaderCore::open(path, options));
-    }
 
     /// The truth of frame `frame` (0-based); frames must be asked for in increasing order.
     /// Empty when the file has no row for it, or on an error (then error() is set).
@@ -149,18 +145,15 @@ public:
         if (!core_.error && (pending_ || read_row())) {
             (void)core_.fail(pending_line_, 1, ParseErrorKind::out_of_range,
                              "frame " + std::to_string(pending_frame_) +
-                                 " outside the recording's " + std::to_string(frames) + " frames");
+                                 " outside the recording's " + counted(frames, "frame"));
         }
         pending_.reset();
         return !core_.error;
     }
 
-    /// The error that stopped the reader, if any.
-    [[nodiscard]] const std::optional<ParseError>& error() const noexcept { return core_.error; }
-    /// The display name used in messages (usually the path).
-    [[nodiscard]] const std::string& name() const noexcept { return core_.name; }
-
 private:
+    friend class TextReader<TruthCsvReader>;  // open()
+
     enum Column : unsigned char {
         frame_col,
         present_col,
@@ -177,7 +170,7 @@ private:
         "first_index", "last_index",   "obstacle",   "material"};
     static constexpr std::size_t absent = static_cast<std::size_t>(-1);
 
-    explicit TruthCsvReader(detail::ReaderCore core) : core_(std::move(core)) {
+    explicit TruthCsvReader(detail::ReaderCore core) : TextReader(std::move(core)) {
         if (!core_.error) { read_header(); }
     }
 
@@ -336,7 +329,6 @@ private:
         return true;
     }
 
-    detail::ReaderCore core_;
     std::size_t index_[columns] = {};
     std::size_t width_ = 0;
     std::vector<std::string> fields_;

@@ -37,14 +37,18 @@
 namespace batdeck::sim {
 
 /// Hover jitter of a Flow-deck Crazyflie holding position (the paper: "slight inaccuracies in
-/// position/attitude control over time"): 2 cm and 1.5°, correlated over ~1 s.
+/// position/attitude control over time"): 2 cm and 1.5°, correlated over ~1 s. Disturbances as
+/// DroneParams has them (Ornstein-Uhlenbeck processes).
 struct HoverJitter {
-    /// Standard deviation of the horizontal position, metres.
-    double position_sigma_m = 0.02;
-    /// Standard deviation of the yaw, degrees.
-    double yaw_sigma_deg = 1.5;
-    /// Correlation time of both (Ornstein-Uhlenbeck processes), seconds.
-    double tau_s = 1.0;
+    /// The horizontal position's jitter (metres), per axis.
+    Disturbance position_m{0.02, 1.0};
+    /// The yaw's jitter (degrees).
+    Disturbance yaw_deg{1.5, 1.0};
+
+    /// The yaw jitter's process in radians, the poses' unit.
+    [[nodiscard]] OrnsteinUhlenbeck yaw_process_rad() const {
+        return OrnsteinUhlenbeck(yaw_deg.sigma * std::numbers::pi / 180.0, yaw_deg.tau_s);
+    }
 };
 
 /// The paper's chain (`reference_pipeline`) set to the simulated sensor's f_op and ODR, as
@@ -149,10 +153,9 @@ characterize(double angle_deg, const std::string& material, const CharacterizeOp
         Rng rng(seed);
         Rng jitter_rng(mix_seed(seed, 1));
         const double dt = 0.030;
-        OrnsteinUhlenbeck jx(opt.jitter.position_sigma_m, opt.jitter.tau_s);
-        OrnsteinUhlenbeck jy(opt.jitter.position_sigma_m, opt.jitter.tau_s);
-        OrnsteinUhlenbeck jyaw(opt.jitter.yaw_sigma_deg * std::numbers::pi / 180.0,
-                               opt.jitter.tau_s);
+        OrnsteinUhlenbeck jx(opt.jitter.position_m);
+        OrnsteinUhlenbeck jy(opt.jitter.position_m);
+        OrnsteinUhlenbeck jyaw = opt.jitter.yaw_process_rad();
         jx.start(jitter_rng);
         jy.start(jitter_rng);
         jyaw.start(jitter_rng);
@@ -345,8 +348,8 @@ struct SweepOptions {
     Rng rng(mix_seed(opt.seed, 31));
     Rng tof_rng(mix_seed(opt.seed, 32));
     Rng jitter_rng(mix_seed(opt.seed, 33));
-    OrnsteinUhlenbeck jy(opt.jitter.position_sigma_m, opt.jitter.tau_s);
-    OrnsteinUhlenbeck jyaw(opt.jitter.yaw_sigma_deg * std::numbers::pi / 180.0, opt.jitter.tau_s);
+    OrnsteinUhlenbeck jy(opt.jitter.position_m);
+    OrnsteinUhlenbeck jyaw = opt.jitter.yaw_process_rad();
     jy.start(jitter_rng);
     jyaw.start(jitter_rng);
     batdeck::reference_pipeline pipeline = reference_pipeline_for(opt.sensor);

@@ -344,10 +344,10 @@ struct ReaderCore {
 /// "expected 340 values" / "expected 680 values (340 I/Q pairs)".
 [[nodiscard]] inline std::string expected_values(SampleKind kind, std::size_t samples) {
     if (kind == SampleKind::iq) {
-        return "expected " + std::to_string(2 * samples) + " values (" + std::to_string(samples) +
-               " I/Q pairs)";
+        return "expected " + counted(2 * samples, "value") + " (" + counted(samples, "I/Q pair") +
+               ")";
     }
-    return "expected " + std::to_string(samples) + " values";
+    return "expected " + counted(samples, "value");
 }
 
 /// Parses the value fields left in `fields` into `frame` (resized to `samples`): N unsigned
