@@ -11,6 +11,7 @@
 ///   - recording.hpp      RecordingFormat, RecordingReader (any of the three, with truth)
 ///   - truth_csv.hpp      TruthCsvReader, truth_csv_path (the ground truth beside a CSV)
 ///   - truth_score.hpp    TruthScore (first detections against the truth)
+///   - text_reader.hpp    TextReader (open, error and name of the readers above)
 ///   - frame.hpp          Frame, SampleKind;  parse_error.hpp  ParseError, ReaderOptions
 
 #include "batdeck/host/amplitude_csv.hpp"
