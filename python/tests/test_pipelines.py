@@ -252,3 +252,13 @@ def test_adaptive_static_pipeline_is_the_k_s_8_detector():
     assert not np.array_equal(fast.filtered(), slow.filtered())
     with pytest.raises(ValueError):
         batdeck.AdaptiveStaticPipeline(level_spreads=-1.0)
+
+
+def test_a_mask_beyond_the_frame_is_refused_not_replaced():
+    # min_mask 400 of a 340-sample frame was accepted and became the ringdown mask R silently
+    with pytest.raises(ValueError, match="min mask must be below"):
+        batdeck.AdaptivePipeline(min_mask=400)
+    p = batdeck.AdaptivePipeline(min_mask=30)
+    with pytest.raises(ValueError, match="min mask must be below"):
+        p.configure(min_mask=340)
+    assert p.adaptive_settings["min_mask"] == 30

@@ -251,10 +251,11 @@ TEST(Status, EveryCodeHasText) {
           FrameStatus::non_finite, FrameStatus::missing}) {
         EXPECT_STRNE(batdeck::to_string(s), "unknown");
     }
-    for (const ConfigStatus s : {ConfigStatus::ok, ConfigStatus::bad_operating_frequency,
-                                 ConfigStatus::bad_odr_divider, ConfigStatus::bad_speed_of_sound,
-                                 ConfigStatus::bad_threshold, ConfigStatus::bad_distance_band,
-                                 ConfigStatus::bad_speed_limit, ConfigStatus::bad_timing}) {
+    for (const ConfigStatus s :
+         {ConfigStatus::ok, ConfigStatus::bad_operating_frequency, ConfigStatus::bad_odr_divider,
+          ConfigStatus::bad_speed_of_sound, ConfigStatus::bad_threshold,
+          ConfigStatus::bad_distance_band, ConfigStatus::bad_speed_limit, ConfigStatus::bad_timing,
+          ConfigStatus::bad_mask}) {
         EXPECT_STRNE(batdeck::to_string(s), "unknown");
     }
     EXPECT_STREQ(batdeck::to_string(FrameStatus::ok), "ok");

@@ -323,6 +323,30 @@ TEST(SensingLoop, RefusesAMeasurementFormatThatIsNotTheLoopsSampleType) {
     EXPECT_FALSE(rig.port.configured);
 }
 
+TEST(SensingLoop, AStartRefusedBeforeThePortKeepsARunningLoopRunning) {
+    // A refused start() stopped a running loop (the next step: not_configured), although it
+    // had changed nothing; now only a refusal by the port or the pipeline stops it.
+    Rig rig;
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
+    ASSERT_TRUE(rig.loop.step().fresh());
+    MeasurementConfig amp;
+    amp.format = batdeck::SampleFormat::amplitude;
+    EXPECT_EQ(rig.loop.start(amp), StartStatus::format_mismatch);
+    MeasurementConfig shorter;
+    shorter.samples = 200;
+    EXPECT_EQ(rig.loop.start(shorter), StartStatus::buffer_mismatch);
+    EXPECT_TRUE(rig.loop.configured());
+    EXPECT_TRUE(rig.controller.claimed());
+    const batdeck::hal::LoopStep s = rig.loop.step();
+    EXPECT_EQ(s.port, PortStatus::ok);
+    EXPECT_TRUE(s.fresh());
+    // refused by the port: stopped, the controller released
+    rig.port.refuse = true;
+    EXPECT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::port_refused);
+    EXPECT_FALSE(rig.loop.configured());
+    EXPECT_FALSE(rig.controller.claimed());
+}
+
 TEST(SensingLoop, AControllerIsSteppedByOneLoopOnly) {
     Rig rig;
     FaultPort port_b;
@@ -400,6 +424,24 @@ TEST(MultiSensorLoop, SaysWhichSensorRefusedAndReleasesTheController) {
     EXPECT_EQ(which, 1U);
     EXPECT_FALSE(rig.loop.configured());
     EXPECT_FALSE(rig.controller.claimed());
+}
+
+TEST(MultiSensorLoop, AStartRefusedBeforeThePortsKeepsTheLoopRunning) {
+    TwoSensorRig rig;
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
+    MeasurementConfig shorter;
+    shorter.samples = 200;  // no buffer holds 200
+    std::size_t which = 9;
+    EXPECT_EQ(rig.loop.start(shorter, &which), StartStatus::buffer_mismatch);
+    EXPECT_EQ(which, 0U);
+    EXPECT_TRUE(rig.loop.configured());
+    EXPECT_TRUE(rig.controller.claimed());
+    EXPECT_TRUE(rig.loop.step().fresh());
+    // A loop that was not started stays unstarted and does not keep the controller.
+    TwoSensorRig idle;
+    EXPECT_EQ(idle.loop.start(shorter), StartStatus::buffer_mismatch);
+    EXPECT_FALSE(idle.loop.configured());
+    EXPECT_FALSE(idle.controller.claimed());
 }
 
 TEST(MultiSensorLoop, NearestOfNeedsEverySensor) {

@@ -260,6 +260,16 @@ TEST(AdaptivePipeline, SettingsAreValidated) {
     a.calibration_frames = 0;
     EXPECT_EQ(p.configure(a), batdeck::ConfigStatus::bad_timing);
     EXPECT_EQ(p.adaptive_settings().calibration_frames, 10);
+    // a mask beyond the frame is refused, not replaced by R (it was, silently)
+    a = {};
+    a.min_mask = 12;
+    ASSERT_EQ(p.configure(a), batdeck::ConfigStatus::ok);
+    a.min_mask = 340;
+    EXPECT_EQ(p.configure(a), batdeck::ConfigStatus::bad_mask);
+    EXPECT_EQ(p.adaptive_settings().min_mask, 12);
+    a.min_mask = 339;
+    EXPECT_EQ(p.configure(a), batdeck::ConfigStatus::ok);
+    EXPECT_EQ(p.adaptive_settings().min_mask, 339);
 }
 
 }  // namespace

@@ -556,7 +556,9 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1U, 64U))
         ->capture_default_str();
     app.add_option("--ringdown", opt.ringdown, "ringdown mask in samples")->capture_default_str();
-    app.add_option("--threshold", opt.threshold, "detection threshold in LSB")
+    app.add_option("--threshold", opt.threshold,
+                   "detection threshold in LSB (adaptive detectors: the reference rule's, until "
+                   "they calibrate)")
         ->check(CLI::Range(0.5F, 32767.0F))
         ->capture_default_str();
     auto* period = app.add_option("--period-ms", opt.period_ms, "measurement period in ms")

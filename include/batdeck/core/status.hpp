@@ -43,6 +43,7 @@ enum class [[nodiscard]] ConfigStatus : std::uint8_t{
     bad_distance_band,        ///< controller distances not finite, negative or misordered
     bad_speed_limit,          ///< controller speeds, rates or gains not finite or negative
     bad_timing,               ///< periods/timeouts not positive; calibration <= floor frames
+    bad_mask,                 ///< adaptive min_mask not below the frame's sample count
 };
 
 /// The cause with the valid range, in words (a static string).
@@ -65,6 +66,8 @@ enum class [[nodiscard]] ConfigStatus : std::uint8_t{
         case ConfigStatus::bad_timing:
             return "exploration period and data timeout must be finite and positive; adaptive "
                    "calibration frames must exceed floor frames (at least 1)";
+        case ConfigStatus::bad_mask:
+            return "adaptive min mask must be below the frame's sample count N";
     }
     return "unknown";
 }

@@ -99,9 +99,11 @@ public:
         if (status == ConfigStatus::ok) { apply(s, adaptive_); }
         return status;
     }
-    /// Applies new adaptive settings; on error keeps the previous ones and says why.
+    /// Applies new adaptive settings; on error keeps the previous ones and says why (bad_mask:
+    /// min_mask not below N).
     ConfigStatus configure(const AdaptiveSettings& a) noexcept {
-        const ConfigStatus status = a.validate();
+        ConfigStatus status = a.validate();
+        if (status == ConfigStatus::ok && a.min_mask >= N) { status = ConfigStatus::bad_mask; }
         if (status == ConfigStatus::ok) { apply(settings_, a); }
         return status;
     }
@@ -280,7 +282,6 @@ private:
         level_q8_ = q8(a.level_spreads);
         peak_q8_ = q8(a.peak_spreads);
         cfar_q8_ = q8(a.cfar_spreads);
-        if (adaptive_.min_mask >= N) { adaptive_.min_mask = static_cast<std::uint16_t>(R); }
         // Each band's peak term (0 until the band is trusted: then the level term rules).
         floor_.set_rule(PeakThresholdRule{256U, min_threshold_, 0, adaptive_.floor_frames});
         if (valid_frames_ == 0) {

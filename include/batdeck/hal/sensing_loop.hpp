@@ -130,10 +130,10 @@ public:
     [[nodiscard]] StartResult start(const MeasurementConfig& config) noexcept {
         return start(config, pipeline_->settings());
     }
-    /// The same with new pipeline settings; their f_op and ODR are replaced as above.
-    [[nodiscard]] StartResult start(const MeasurementConfig& config,
-                                    PipelineSettings settings) noexcept {
-        configured_ = false;
+    /// The checks of `start(config)` made before the port is touched: the measurement, its
+    /// sample format, the buffer's and the pipeline's sample counts. A start() they refuse
+    /// changes nothing: a running channel keeps running with its previous measurement.
+    [[nodiscard]] constexpr StartResult check(const MeasurementConfig& config) const noexcept {
         StartResult r;
         r.measurement = validate(config);
         if (r.measurement != MeasurementConfigStatus::ok) {
@@ -145,7 +145,19 @@ public:
             r.status = StartStatus::buffer_mismatch;
         } else if (config.samples != pipeline_->sample_count()) {
             r.status = StartStatus::pipeline_mismatch;
-        } else if (r.port = port_->configure(config); r.port != PortStatus::ok) {
+        }
+        return r;
+    }
+
+    /// The same with new pipeline settings; their f_op and ODR are replaced as above. Refused
+    /// by `check()`: nothing changes. Refused by the port or the pipeline: the channel is stopped
+    /// (the sensor may be half set up).
+    [[nodiscard]] StartResult start(const MeasurementConfig& config,
+                                    PipelineSettings settings) noexcept {
+        StartResult r = check(config);
+        if (!r.ok()) { return r; }
+        configured_ = false;
+        if (r.port = port_->configure(config); r.port != PortStatus::ok) {
             r.status = StartStatus::port_refused;
         } else {
             settings.geometry.f_op_hz = static_cast<float>(port_->operating_frequency_hz());
@@ -276,7 +288,8 @@ public:
             return r;
         }
         const StartResult r = channel_.start(config, settings);
-        if (!r.ok()) { detail::release(*controller_, this); }
+        // a start() refused before the port was touched leaves a running loop running
+        if (!r.ok() && !channel_.configured()) { detail::release(*controller_, this); }
         return r;
     }
     /// Stops measuring and lets another loop step the controller.
@@ -390,6 +403,15 @@ public:
             StartResult r;
             r.status = StartStatus::controller_in_use;
             return r;
+        }
+        // Every channel's checks first: refused there, nothing changes (a running loop keeps
+        // running); refused by a port or a pipeline, every channel stops.
+        for (std::size_t k = 0; k < Sensors; ++k) {
+            if (const StartResult r = channels_[k].check(config); !r.ok()) {
+                if (!configured()) { detail::release(*controller_, this); }
+                if (failed_sensor != nullptr) { *failed_sensor = k; }
+                return r;
+            }
         }
         for (std::size_t k = 0; k < Sensors; ++k) {
             const StartResult r = channels_[k].start(config);
