@@ -95,6 +95,36 @@ residual_mags(const IqSample* p, const IqSample* t, std::uint32_t& x1) noexcept 
 
 }  // namespace kdetail
 
+#if defined(BATDECK_M4_VFP_ASM)
+namespace kdetail {
+
+/// The hand-scheduled |iq| loop of `sqrtf_ema_groups` over `groups` (>= 1) groups of four
+/// samples, two per iteration and an odd one after. One function for every group count (not
+/// inlined): the window's 64 samples and the rest share it, one copy in flash.
+template <std::size_t Ks>
+[[gnu::noinline]] inline void sqrtf_ema_run(const IqSample* p, Mag16* s,
+                                            std::size_t groups) noexcept {
+    BATDECK_K4_SQRTF_REGISTERS;
+    if (const IqSample* const end = p + 8 * (groups / 2); p != end) {
+        __asm__ volatile("1:\n\t"                                       //
+                         BATDECK_K4_SQRTF_GROUP BATDECK_K4_SQRTF_GROUP  //
+                         "cmp     %[p], %[end]\n\t"
+                         "bne     1b"
+                         : BATDECK_K4_SQRTF_OUTPUTS, [p] "+r"(p), [s] "+r"(s)
+                         : [m] "r"(multiplier<Ks>), [end] "r"(end)
+                         : "s12", "s13", "s14", "s15", "cc", "memory");
+    }
+    if (groups % 2 != 0) {  // an odd group at the end
+        __asm__ volatile(BATDECK_K4_SQRTF_GROUP
+                         : BATDECK_K4_SQRTF_OUTPUTS, [p] "+r"(p), [s] "+r"(s)
+                         : [m] "r"(multiplier<Ks>)
+                         : "s12", "s13", "s14", "s15", "cc", "memory");
+    }
+}
+
+}  // namespace kdetail
+#endif
+
 /// |iq| -> Mag16 -> slow-time EMA over `Groups` x 4 samples at `state` (a seeded filter, both
 /// buffers 4-byte aligned), no threshold test; with `Seed` (the first frame after a reset) the
 /// magnitudes become the state. For odd K_s a hand-scheduled loop of two groups per iteration:
@@ -116,22 +146,9 @@ inline void sqrtf_ema_groups(const IqSample* frame, Mag16* state) noexcept {
         return;
     }
 #if defined(BATDECK_M4_VFP_ASM)
-    constexpr std::size_t pairs = Groups / 2;
-    if constexpr ((Ks % 2) == 1 && Ks > 1 && pairs >= 1 && pairs * 32 <= 4095) {
-        BATDECK_K4_SQRTF_REGISTERS;
-        __asm__ volatile(
-            "addw    lr, %[p], %[bytes]\n\t"
-            "1:\n\t"                                       //
-            BATDECK_K4_SQRTF_GROUP BATDECK_K4_SQRTF_GROUP  //
-            "cmp     %[p], lr\n\t"
-            "bne     1b\n\t"
-            ".if     %c[odd]\n\t"   // an odd group at the end
-            BATDECK_K4_SQRTF_GROUP  //
-            ".endif"
-            : BATDECK_K4_SQRTF_OUTPUTS, [p] "+r"(p), [s] "+r"(s)
-            : [m] "r"(kdetail::multiplier<Ks>), [bytes] "n"(pairs * 32), [odd] "n"(Groups % 2)
-            : "s12", "s13", "s14", "s15", "lr", "cc", "memory");
-        j = Groups;
+    if constexpr ((Ks % 2) == 1 && Ks > 1 && Groups >= 1) {
+        kdetail::sqrtf_ema_run<Ks>(p, s, Groups);
+        return;
     }
 #endif
     for (; j < Groups; ++j, p += 4, s += 4) {
