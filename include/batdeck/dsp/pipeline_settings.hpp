@@ -121,18 +121,25 @@ template <class Value>
 [[nodiscard]] constexpr Detection
 crossing_detection(std::span<const Value> filtered, std::size_t first, std::size_t ringdown,
                    Value threshold, const PipelineSettings& s) noexcept {
-    Detection d;
-    if (first == no_crossing || first >= filtered.size()) { return d; }
-    const std::size_t k = first + ringdown;
-    d.target = true;
-    d.index = static_cast<std::uint16_t>(k);
-    d.amplitude = value_to_lsb(filtered[first]);
-    d.refined_index =
-        first == 0 ? static_cast<float>(k)
-                   : FirstPeakRanger<Value>{threshold}.refine(k, value_to_lsb(filtered[first - 1]),
-                                                              d.amplitude, value_to_lsb(threshold));
-    d.distance_m = s.geometry.distance_m(s.refine ? d.refined_index : static_cast<float>(k));
-    return d;
+    // Every field from a value, in one aggregate: a default-constructed Detection is zeroed with
+    // a memset call on the M4 at -Os, which costs more than the whole conversion.
+    const bool hit = first != no_crossing && first < filtered.size();
+    std::size_t k = 0;
+    float amplitude = 0.0F;
+    float refined = 0.0F;
+    float distance = 0.0F;
+    if (hit) {
+        k = first + ringdown;
+        amplitude = value_to_lsb(filtered[first]);
+        refined =
+            first == 0
+                ? static_cast<float>(k)
+                : FirstPeakRanger<Value>{threshold}.refine(k, value_to_lsb(filtered[first - 1]),
+                                                           amplitude, value_to_lsb(threshold));
+        distance = s.geometry.distance_m(s.refine ? refined : static_cast<float>(k));
+    }
+    return Detection{FrameStatus::ok, hit,      static_cast<std::uint16_t>(k),
+                     refined,         distance, amplitude};
 }
 
 }  // namespace batdeck
