@@ -105,6 +105,12 @@ if(BATDECK_BUILD_TESTS)
     batdeck_tool_test(replay.header_only_log_is_an_error batdeck-replay
         ARGS ${CMAKE_CURRENT_BINARY_DIR}/header-only.log EXIT nonzero
         STDERR "header-only.log: no measurement in the input .empty recording.")
+    # a timestamp that runs back stops the replay (the loop's clock would give dt 0)
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/back-in-time.log" "# batdeck-log 1\n# f_op_hz: 50000\n"
+        "# odr_div: 4\n# samples: 3\n# period_s: 0.03\n# kind: amp\n0.06,1,2,3\n0.03,1,2,3\n")
+    batdeck_tool_test(replay.decreasing_timestamp_is_an_error batdeck-replay
+        ARGS --ringdown 1 ${CMAKE_CURRENT_BINARY_DIR}/back-in-time.log EXIT nonzero
+        STDERR "back-in-time.log:8:1: timestamp 0.03 is earlier than the previous row's 0.06")
     # a row of one value is "1 value", not "1 values"
     file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/one-value.csv" "7\n")
     batdeck_tool_test(replay.format_sniff_counts_in_words batdeck-replay

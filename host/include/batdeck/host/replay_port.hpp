@@ -8,7 +8,8 @@
 /// frame index x period for CSV files, which carry no time. The port reads one frame ahead so
 /// that `now_us()` at the start of a loop step is the time of the frame that step will read,
 /// and the controller gets the real time between measurements. A repeated log timestamp is
-/// passed through, and the loop reports that frame as stale.
+/// passed through, and the loop reports that frame as stale; a decreasing one never arrives (the
+/// log reader refuses it, bad_timestamp), so the clock never runs back.
 
 #include <algorithm>
 #include <cmath>
