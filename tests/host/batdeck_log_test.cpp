@@ -540,7 +540,8 @@ TEST(BatdeckLog, MalformedTruthIsLocated) {
     std::string v2 = header3;
     v2.replace(0, std::string("# batdeck-log 1").size(), "# batdeck-log 2");
     for (const char* bad : {"# truth: 2,1,,,,,", "# truth: 1,x,,,,,", "# truth: 1,1,,,,",
-                            "# truth: 1,1,-3,,,,", "# truth: 1,1,,,,a%2,b"}) {
+                            "# truth: 1,1,-3,,,,", "# truth: 1,1,,,,a%2,b",
+                            "# truth: 1,1,150,156,143,,"}) {  // a span that ends before it starts
         SCOPED_TRACE(bad);
         std::istringstream in(v2 + "0,1,2,3\n" + bad + "\n0.1,4,5,6\n");
         BatdeckLogReader r(in, "bad.log");

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -327,9 +328,10 @@ TEST(TruthCsv, WriterRowsReadBack) {
     ASSERT_TRUE(batdeck::host::write_truth_csv_header(out));
     ASSERT_TRUE(batdeck::host::write_truth_csv_row(out, a));
     ASSERT_TRUE(batdeck::host::write_truth_csv_row(out, b));
-    EXPECT_EQ(out.str(), std::string(header) +
-                             "0,0,1,2.0003,149,143,156,5512,0,\"glass, door \"\"A\"\"\",glass\n"
-                             "3,0.625,0,,,,,0,0,,\n");
+    EXPECT_EQ(out.str(),
+              std::string(header) +
+                  "0,0.000000,1,2.0003,149,143,156,5512,0,\"glass, door \"\"A\"\"\",glass\n"
+                  "3,0.625000,0,,,,,0,0,,\n");
     std::istringstream in(out.str());
     TruthCsvReader r(in, "back.truth.csv");
     const std::optional<LogTruth> ta = r.at(0);
@@ -342,6 +344,78 @@ TEST(TruthCsv, WriterRowsReadBack) {
     ASSERT_TRUE(tb);
     EXPECT_EQ(*tb, b.truth);
     EXPECT_TRUE(r.finish(4));
+}
+
+// Times print with 6 decimals (1 us), not the shortest round trip of a double (0.36363599999999996
+// for frame 1 at 2.75 Hz); an unknown time (NaN) is an empty field.
+TEST(TruthCsv, WriterTimesHaveSixDecimals) {
+    batdeck::host::TruthCsvRow a;
+    a.frame = 1;
+    a.t_s = 0.36363599999999996;
+    batdeck::host::TruthCsvRow b;
+    b.frame = 2;
+    b.t_s = std::nan("");
+    std::ostringstream out;
+    ASSERT_TRUE(batdeck::host::write_truth_csv_row(out, a));
+    ASSERT_TRUE(batdeck::host::write_truth_csv_row(out, b));
+    EXPECT_EQ(out.str(), "1,0.363636,0,,,,,0,0,,\n2,,0,,,,,0,0,,\n");
+}
+
+// A span whose first sample lies after its last would score any detection near it "on the
+// echo": the reader refuses it where the span starts.
+TEST(TruthCsv, RefusesASpanThatEndsBeforeItStarts) {
+    std::istringstream in(std::string(header) + "0,0,1,2.0,149,156,143,5512,0,wall,concrete\n");
+    TruthCsvReader r(in, "span.truth.csv");
+    EXPECT_FALSE(r.at(0));
+    ASSERT_TRUE(r.error());
+    EXPECT_EQ(r.error()->kind, ParseErrorKind::out_of_range);
+    EXPECT_EQ(r.error()->message(),
+              "span.truth.csv:2:15: first_index 156 after last_index 143: an echo's span must not "
+              "end before it starts");
+}
+
+// The t_s column gives each row's time (a CSV's frames have none of their own); a time earlier
+// than the previous row's is refused, as a batdeck log refuses it.
+TEST(TruthCsv, TimesAreReadAndMustNotRunBack) {
+    std::istringstream in(std::string(header) + "0,0.000000,0,,,,,0,0,,\n2,0.416667,0,,,,,0,0,,\n"
+                                                "3,,0,,,,,0,0,,\n4,0.2,0,,,,,0,0,,\n");
+    TruthCsvReader r(in, "t.truth.csv");
+    EXPECT_TRUE(r.has_times());
+    ASSERT_TRUE(r.at(0));
+    EXPECT_EQ(r.time_s(), 0.0);
+    EXPECT_FALSE(r.at(1));
+    EXPECT_FALSE(r.time_s());  // no row, no time
+    ASSERT_TRUE(r.at(2));
+    EXPECT_DOUBLE_EQ(r.time_s().value(), 0.416667);
+    ASSERT_TRUE(r.at(3));
+    EXPECT_FALSE(r.time_s());  // an empty field
+    EXPECT_FALSE(r.at(4));
+    ASSERT_TRUE(r.error());
+    EXPECT_EQ(r.error()->message(),
+              "t.truth.csv:5:3: t_s 0.2 is earlier than the previous row's 0.416667");
+    std::istringstream without("frame,echo_present\n0,1\n");
+    TruthCsvReader w(without, "w.truth.csv");
+    EXPECT_FALSE(w.has_times());
+}
+
+// RecordingReader gives a CSV's frames the times of their truth rows.
+TEST(TruthCsv, RecordingReaderTimesACsvFromItsTruth) {
+    const fs::path dir = fs::path(::testing::TempDir()) / "batdeck_truth_times";
+    fs::create_directories(dir);
+    std::ofstream(dir / "r.csv") << "1,2\n3,4\n5,6\n";
+    std::ofstream(dir / "r.truth.csv") << header << "0,0.000000,0,,,,,0,0,,\n"
+                                       << "1,0.208333,0,,,,,0,0,,\n";
+    RecordingReader r = RecordingReader::open(dir / "r.csv", RecordingFormat::amplitude_csv, 2);
+    EXPECT_TRUE(r.truth_times());
+    Frame f;
+    ASSERT_TRUE(r.next(f));
+    EXPECT_EQ(f.t_s, 0.0);
+    ASSERT_TRUE(r.next(f));
+    EXPECT_DOUBLE_EQ(f.t_s.value(), 0.208333);
+    ASSERT_TRUE(r.next(f));
+    EXPECT_FALSE(f.t_s);  // no truth row: no time
+    EXPECT_FALSE(r.next(f));
+    EXPECT_FALSE(r.error());
 }
 
 }  // namespace

@@ -61,7 +61,7 @@ struct Options {
     std::uint32_t kf = 1;
     std::size_t ringdown = 20;
     float threshold = 6000.0F;
-    unsigned period_ms = 30;
+    double period_ms = 30.0;  // of a CSV's frames without a time (fractional: 208.333 for 4.8 Hz)
     bool no_cic = false;
     bool refine = false;
     std::string magnitude = "sqrtf";
@@ -72,8 +72,9 @@ struct Options {
     std::string summary_json;        // the summary as JSON
     std::string truth;               // a CSV's ground truth (default: FILE.truth.csv when present)
     double truth_distance_m = -1.0;  // a static scene's echo distance for every frame (-1: none)
-    std::string plot;                // range-time image and distance against time (PNG)
-    std::string csv_hint;            // what a CSV's first row suggests when it fails to parse
+    std::optional<batdeck::host::LogTruth> static_truth;  // --truth-distance's echo
+    std::string plot;      // range-time image and distance against time (PNG)
+    std::string csv_hint;  // what a CSV's first row suggests when it fails to parse
 };
 
 // The input: a file, or standard input ("-"), read whole so that it can be sniffed and read.
@@ -159,7 +160,35 @@ struct Summary {
     batdeck::host::TruthScore truth;           // processed frames against their ground truth
     batdeck::host::TruthScore truth_adaptive;  // of them, the adaptive rule's (calibrated)
     std::size_t unprocessed_with_truth = 0;
+    [[nodiscard]] std::size_t with_truth() const { return truth.frames + unprocessed_with_truth; }
 };
+
+// --truth-distance's echo: 13 samples wide around the distance's sample (SPEC: 9-13 at half
+// height), refused (empty, with `why`) when that span does not lie inside the frame's samples.
+std::optional<batdeck::host::LogTruth> static_echo(const batdeck::SampleGeometry& g,
+                                                   double distance_m, std::size_t samples,
+                                                   std::string& why) {
+    constexpr std::size_t half = 6;
+    const double at = static_cast<double>(g.index_at(static_cast<float>(distance_m)));
+    const long peak = std::lround(at);
+    if (peak + static_cast<long>(half) >= static_cast<long>(samples)) {
+        const double largest =
+            static_cast<double>(g.distance_m(static_cast<float>(samples - 1 - half)));
+        why = fmt::format("--truth-distance {} m: its echo (samples {}-{}) lies beyond the "
+                          "frame's {} samples; the frame covers echoes up to {:.3f} m",
+                          distance_m, peak - static_cast<long>(half),
+                          peak + static_cast<long>(half), samples, largest);
+        return std::nullopt;
+    }
+    const auto p = static_cast<std::size_t>(std::max(peak, 0L));
+    batdeck::host::LogTruth t;
+    t.echo_present = true;
+    t.distance_m = distance_m;
+    t.peak_index = p;
+    t.first_index = p > half ? p - half : 0;
+    t.last_index = p + half;
+    return t;
+}
 
 std::string fixed(double v, int digits) { return fmt::format("{:.{}f}", v, digits); }
 
@@ -227,6 +256,7 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
            const batdeck::hal::MeasurementConfig& config, const batdeck::PipelineSettings& settings,
            const Options& opt, const std::string& pipeline_name) {
     batdeck::host::ReplayPort port(reader);
+    port.set_period_s(opt.period_ms * 1e-3);  // exact: the configuration holds whole ms
     batdeck::control::OaController controller(opt.seed);
     std::vector<Sample> buffer(config.samples);
     batdeck::hal::SensingLoop<batdeck::host::ReplayPort, Pipeline, batdeck::control::OaController,
@@ -256,19 +286,7 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
     picture.samples = config.samples;
     picture.geometry = pipeline.settings().geometry;
 
-    // --truth-distance: the same echo in every frame, 13 samples wide around its index
-    std::optional<batdeck::host::LogTruth> static_truth;
-    if (opt.truth_distance_m > 0.0) {
-        const float at =
-            pipeline.settings().geometry.index_at(static_cast<float>(opt.truth_distance_m));
-        const auto peak = static_cast<std::size_t>(std::lround(static_cast<double>(at)));
-        static_truth.emplace();
-        static_truth->echo_present = true;
-        static_truth->distance_m = opt.truth_distance_m;
-        static_truth->peak_index = peak;
-        static_truth->first_index = peak > 6 ? peak - 6 : 0;
-        static_truth->last_index = peak + 6;
-    }
+    const std::optional<batdeck::host::LogTruth>& static_truth = opt.static_truth;
     Summary sum;
     std::string row;
     std::fputs("frame,t_s,index,distance_m,amplitude,v_mps,yaw_dps,status,mode,detector\n", stdout);
@@ -430,6 +448,13 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                    source, t.frames, t.on_echo, t.with_echo, pct(t.on_echo, t.with_echo),
                    t.tolerance_samples, t.ahead, pct(t.ahead, t.frames), t.behind, t.missed,
                    t.detected_without_echo, t.without_echo);
+        // a truth file may leave frames out (a frame without a row has no truth): say how many
+        if (sum.with_truth() == sum.frames) {
+            fmt::print(stderr, "  truth for all {}\n", batdeck::host::counted(sum.frames, "frame"));
+        } else {
+            fmt::print(stderr, "  truth for {} of {} frames: {} without a truth row, not scored\n",
+                       sum.with_truth(), sum.frames, sum.frames - sum.with_truth());
+        }
         const batdeck::host::TruthScore& a = sum.truth_adaptive;
         if (a.frames > 0) {
             fmt::print(stderr,
@@ -446,6 +471,8 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
         nlohmann::ordered_json counts;
         for (const auto& f : batdeck::host::TruthScore::fields) { counts[f.name] = t.*f.member; }
         counts["unprocessed"] = sum.unprocessed_with_truth;
+        counts["frames_with_truth"] = sum.with_truth();
+        counts["frames_without_truth"] = sum.frames - sum.with_truth();
         counts["tolerance_samples"] = t.tolerance_samples;
         json["truth"] = counts;
     }
@@ -496,14 +523,35 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
         }
     }
     if constexpr (requires { pipeline.ringdown_calibrated(); }) {
-        json["adaptive"] = {{"calibrated", pipeline.calibrated()},
-                            {"valid_frames", pipeline.valid_frames()},
-                            {"amplitude_frames", pipeline.amplitude_frames()},
-                            {"noise_level_lsb", rounded(pipeline.noise_level())},
-                            {"level_threshold_lsb", rounded(pipeline.level_threshold())},
-                            {"ringdown_calibrated", pipeline.ringdown_calibrated()},
-                            {"ringdown_end", pipeline.ringdown_end()},
-                            {"mask", pipeline.mask()}};
+        // what the text says, in the same terms (docs/tools.md lists the keys)
+        const bool cal = pipeline.calibrated();
+        const unsigned valid = pipeline.valid_frames();
+        const unsigned amplitude = pipeline.amplitude_frames();
+        const char* on = amplitude == 0 ? "iq" : (amplitude == valid ? "amp" : "mixed");
+        const auto or_null = [cal](const auto& v) {
+            return cal ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+        };
+        std::size_t learned_bands = 0;
+        const auto& peaks = pipeline.noise_peaks();
+        for (std::size_t b = 0; b < peaks.bands; ++b) {
+            if (pipeline.band_calibrated(b * peaks.band_width)) { ++learned_bands; }
+        }
+        json["adaptive"] = {
+            {"calibrated", cal},
+            {"calibration_frames", pipeline.adaptive_settings().calibration_frames},
+            {"calibrated_at_valid_frame", or_null(pipeline.adaptive_settings().calibration_frames)},
+            {"calibrated_on", or_null(std::string(on))},
+            {"valid_frames", valid},
+            {"amplitude_frames", amplitude},
+            {"noise_level_lsb", or_null(rounded(pipeline.noise_level()))},
+            {"noise_spread_lsb", or_null(rounded(pipeline.noise_spread()))},
+            {"level_threshold_lsb", or_null(rounded(pipeline.level_threshold()))},
+            {"ringdown_template_learned", cal && pipeline.ringdown_calibrated()},
+            {"magnitude_tail_learned", cal && !pipeline.ringdown_calibrated()},
+            {"ringdown_end", pipeline.ringdown_end()},
+            {"mask", pipeline.mask()},
+            {"bands_with_noise_peak", learned_bands},
+            {"bands", peaks.bands}};
     }
     if (!opt.summary_json.empty()) {
         std::ofstream out(opt.summary_json, std::ios::binary);
@@ -528,6 +576,13 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
 
 int main(int argc, char** argv) {
     Options opt;
+    // CLI11 reads "-1" into an unsigned option as a large number: refuse a sign instead
+    const CLI::Validator non_negative(
+        [](std::string& v) {
+            return v.find('-') == std::string::npos ? std::string()
+                                                    : "must not be negative, found " + v;
+        },
+        "NONNEGATIVE", "non-negative");
     CLI::App app{"Replays an ICU-30201 recording through batdeck's sensing loop (pipeline + "
                  "obstacle-avoidance controller); one CSV row per measurement on stdout, a "
                  "summary on stderr."};
@@ -549,18 +604,25 @@ int main(int argc, char** argv) {
     auto* samples = app.add_option("--samples", opt.samples, "samples per measurement")
                         ->check(CLI::Range(std::size_t{2}, std::size_t{340}))
                         ->capture_default_str();
-    app.add_option("--ks", opt.ks, "slow-time EMA length K_s (odd or a power of two; 1 = off)")
+    app.add_option("--ks", opt.ks,
+                   "slow-time EMA length K_s (odd or a power of two; 1 = off; --detector adaptive "
+                   "runs K_s 3, adaptive-static K_s 8)")
         ->check(CLI::Range(1U, 1024U))
         ->capture_default_str();
     app.add_option("--kf", opt.kf, "fast-time box length K_f (1 = off)")
         ->check(CLI::Range(1U, 64U))
         ->capture_default_str();
-    app.add_option("--ringdown", opt.ringdown, "ringdown mask in samples")->capture_default_str();
+    app.add_option("--ringdown", opt.ringdown, "ringdown mask in samples")
+        ->check(non_negative)
+        ->capture_default_str();
     app.add_option("--threshold", opt.threshold, "detection threshold in LSB")
         ->check(CLI::Range(0.5F, 32767.0F))
         ->capture_default_str();
-    auto* period = app.add_option("--period-ms", opt.period_ms, "measurement period in ms")
-                       ->check(CLI::Range(1U, 10000U))
+    auto* period = app.add_option("--period-ms", opt.period_ms,
+                                  "measurement period in ms of a CSV's frames without a time (a "
+                                  "truth file's t_s, when present, are their times); fractional, "
+                                  "e.g. 208.333 for 4.8 Hz")
+                       ->check(CLI::Range(1.0, 10000.0))
                        ->capture_default_str();
     app.add_flag("--no-cic", opt.no_cic, "do not subtract the CIC filter delay from the range");
     app.add_flag("--refine", opt.refine, "distance from the interpolated threshold crossing");
@@ -570,6 +632,7 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"sqrtf", "exact", "fast"}))
         ->capture_default_str();
     app.add_option("--seed", opt.seed, "seed of the controller's random exploration")
+        ->check(non_negative)
         ->capture_default_str();
     app.add_option("--detector", opt.detector,
                    "fixed: the paper's constant threshold; adaptive: learned ringdown and a "
@@ -704,7 +767,9 @@ int main(int argc, char** argv) {
     (void)batdeck::odr_divider_from(opt.odr_div, divider);
     config.odr = divider;
     config.samples = static_cast<std::uint16_t>(opt.samples);
-    config.period_ms = static_cast<std::uint16_t>(opt.period_ms);
+    // whole ms for the loop's configuration; the port's clock keeps opt.period_ms exact
+    config.period_ms =
+        static_cast<std::uint16_t>(std::clamp(std::lround(opt.period_ms), 1L, 65535L));
     config.format = reader.kind() == batdeck::host::SampleKind::iq
                         ? batdeck::hal::SampleFormat::iq
                         : batdeck::hal::SampleFormat::amplitude;
@@ -725,7 +790,9 @@ int main(int argc, char** argv) {
             return 1;
         }
         config.samples = static_cast<std::uint16_t>(h->samples);
-        config.period_ms = static_cast<std::uint16_t>(std::lround(h->period_s * 1000.0));
+        config.period_ms =
+            static_cast<std::uint16_t>(std::clamp(std::lround(h->period_s * 1000.0), 1L, 65535L));
+        opt.period_ms = h->period_s * 1000.0;
     }
 
     batdeck::PipelineSettings settings;
@@ -747,16 +814,39 @@ int main(int argc, char** argv) {
         return 1;
     }
 
+    // --truth-distance: the same echo in every frame; its span must lie inside the frame
+    if (opt.truth_distance_m > 0.0) {
+        batdeck::SampleGeometry g = settings.geometry;
+        g.f_op_hz = config.f_op_hz;
+        g.odr = config.odr;
+        opt.static_truth = static_echo(g, opt.truth_distance_m, config.samples, why);
+        if (!opt.static_truth) {
+            fmt::print(stderr, "batdeck-replay: {}\n", why);
+            return 2;
+        }
+    }
+
     const bool iq = config.format == batdeck::hal::SampleFormat::iq;
-    const bool reference = shape.samples == 340 && shape.ringdown == 20 && shape.ks == 3 &&
-                           shape.kf == 1 && shape.magnitude == batdeck::host::MagnitudeKind::sqrtf;
-    if (opt.detector == "adaptive" || opt.detector == "adaptive-static") {
+    const bool adaptive_static = opt.detector == "adaptive-static";
+    // adaptive-static runs K_s 8: --ks may name it (8), or be left at the default
+    const std::uint32_t reference_ks = adaptive_static && app.count("--ks") != 0 ? 8U : 3U;
+    const bool reference = shape.samples == 340 && shape.ringdown == 20 &&
+                           shape.ks == reference_ks && shape.kf == 1 &&
+                           shape.magnitude == batdeck::host::MagnitudeKind::sqrtf;
+    if (opt.detector == "adaptive" || adaptive_static) {
+        if (app.count("--ks") != 0 && shape.ks != reference_ks) {
+            fmt::print(stderr,
+                       "batdeck-replay: --detector {} runs K_s {} (--ks {} refused; give --ks {} "
+                       "or leave it out{})\n",
+                       opt.detector, adaptive_static ? 8 : 3, shape.ks, adaptive_static ? 8 : 3,
+                       adaptive_static ? "" : "; adaptive-static runs K_s 8");
+            return 2;
+        }
         if (!reference) {
             fmt::print(stderr,
                        "batdeck-replay: --detector {} runs the reference shape only "
-                       "(340 samples, K_s 3, K_f 1, ringdown 20, sqrtf magnitude; "
-                       "adaptive-static brings its own K_s of 8)\n",
-                       opt.detector);
+                       "(340 samples, K_f 1, ringdown 20, sqrtf magnitude; K_s {})\n",
+                       opt.detector, adaptive_static ? 8 : 3);
             return 1;
         }
         const auto run = [&]<class Adaptive>(Adaptive& pipeline, const std::string& name) {

@@ -170,6 +170,16 @@ inline void append_truth_name(std::string& out, std::string_view name) {
     return true;
 }
 
+/// Why a truth's half-height span cannot be an echo (first_index after last_index: scored, it
+/// would count any detection near it as "on the echo"); empty when it is fine.
+[[nodiscard]] inline std::string span_problem(const LogTruth& t) {
+    if (t.first_index && t.last_index && *t.first_index > *t.last_index) {
+        return "first_index " + std::to_string(*t.first_index) + " after last_index " +
+               std::to_string(*t.last_index) + ": an echo's span must not end before it starts";
+    }
+    return {};
+}
+
 /// "1,2,149,143,156,concrete wall,concrete"
 inline std::string format_truth(const LogTruth& t) {
     std::string s = t.echo_present ? "1," : "0,";
@@ -221,6 +231,7 @@ inline std::string format_truth(const LogTruth& t) {
         }
         *idx[k] = static_cast<std::size_t>(x);
     }
+    if (std::string why = span_problem(t); !why.empty()) { return why; }
     if (!decode_truth_name(f[5], t.obstacle) || !decode_truth_name(f[6], t.material)) {
         return "bad %XX escape in a name";
     }

@@ -44,9 +44,10 @@ inline constexpr std::size_t max_recording_samples = 4096;
 /// are unspecified.
 struct Frame {
     SampleKind kind = SampleKind::amplitude;  ///< which of `amplitudes` and `iq` is filled
-    std::size_t index = 0;      ///< 0-based position among the frames of the recording
-    std::size_t line = 0;       ///< 1-based line of the row in the file
-    std::optional<double> t_s;  ///< timestamp in seconds (batdeck log); empty for CSV files
+    std::size_t index = 0;  ///< 0-based position among the frames of the recording
+    std::size_t line = 0;   ///< 1-based line of the row in the file
+    /// timestamp in seconds (batdeck log; a CSV's from its truth file's t_s, else empty)
+    std::optional<double> t_s;
     std::vector<std::uint16_t> amplitudes;  ///< kind == amplitude: one value per sample
     std::vector<IqSample> iq;               ///< kind == iq: one Q/I pair per sample
 

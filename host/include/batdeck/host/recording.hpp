@@ -4,7 +4,8 @@
 /// One reader for any recording format, chosen at run time (host only): what a replay tool
 /// or a replay port holds when the format comes from a command line. It also gives each frame's
 /// ground truth when the recording has one: a version-2 log's truth lines, or the FILE.truth.csv
-/// beside a CSV opened by path (truth_csv.hpp).
+/// beside a CSV opened by path (truth_csv.hpp). A CSV has no time column: when its truth file
+/// gives a row's t_s, that is the frame's time (Frame::t_s), as a log's timestamp would be.
 
 #include <cstddef>
 #include <cstdint>
@@ -112,6 +113,7 @@ public:
         if (truth_csv_) {
             if (ok) {
                 truth_ = truth_csv_->at(frame.index);
+                if (!frame.t_s) { frame.t_s = truth_csv_->time_s(); }  // the CSV has no time
             } else if (!inner_error()) {
                 (void)truth_csv_->finish(frames_read());  // every frame was returned
             }
@@ -140,6 +142,10 @@ public:
     [[nodiscard]] bool has_truth() const noexcept {
         const LogHeader* h = log_header();
         return truth_csv_.has_value() || (h != nullptr && h->truth);
+    }
+    /// True when a CSV's truth file names a t_s column: its rows' times are the frames' times.
+    [[nodiscard]] bool truth_times() const noexcept {
+        return truth_csv_.has_value() && truth_csv_->has_times();
     }
     /// The truth file read beside a CSV, or empty.
     [[nodiscard]] std::string truth_file() const {

@@ -4,8 +4,10 @@
 /// Host only: a sensor port that replays a recording, so host tools run the very
 /// `SensingLoop` the firmware runs.
 ///
-/// Its clock is the recording's: a batdeck log's timestamps (relative to the first row), or
-/// frame index x period for CSV files, which carry no time. The port reads one frame ahead so
+/// Its clock is the recording's: a batdeck log's timestamps (relative to the first row), a CSV's
+/// truth-file times (Frame::t_s), or frame index x period for a frame without a time (the
+/// configuration's whole milliseconds, or the exact period of set_period_s(); after a timed frame
+/// the period counts on from that frame's time). The port reads one frame ahead so
 /// that `now_us()` at the start of a loop step is the time of the frame that step will read,
 /// and the controller gets the real time between measurements. A repeated log timestamp is
 /// passed through, and the loop reports that frame as stale; a decreasing one never arrives (the
@@ -16,6 +18,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "batdeck/core/iq_sample.hpp"
@@ -34,6 +37,15 @@ public:
     /// The reader must outlive the port.
     explicit ReplayPort(RecordingReader& reader) : reader_(&reader) {}
 
+    /// The period of frames without a time, to the microsecond (e.g. 0.208333 s for 4.8 Hz, which
+    /// MeasurementConfig's whole milliseconds cannot hold); it wins over the configuration's.
+    /// Ignored unless finite and positive.
+    void set_period_s(double period_s) {
+        if (period_s > 0.0 && period_s < 1e6) {
+            exact_period_us_ = static_cast<std::uint64_t>(std::llround(period_s * 1e6));
+        }
+    }
+
     /// Accepts a configuration whose sample count and format match the recording (else bad_config),
     /// and reads the first frame.
     hal::PortStatus configure(const hal::MeasurementConfig& c) {
@@ -42,13 +54,15 @@ public:
         if (c.samples != reader_->samples() || wanted != reader_->kind()) {
             return hal::PortStatus::bad_config;
         }
-        period_us_ = std::uint64_t{c.period_ms} * 1000U;
+        period_us_ = exact_period_us_ > 0 ? exact_period_us_ : std::uint64_t{c.period_ms} * 1000U;
         f_op_hz_ = c.f_op_hz;
         configured_ = true;
         current_ = false;
+        first_t_s_.reset();
+        last_timed_.reset();
         pending_ = reader_->next(next_);
         next_truth_ = reader_->truth();
-        if (pending_) { first_t_s_ = next_.t_s; }
+        if (pending_) { next_us_ = clock(next_); }
         return hal::PortStatus::ok;
     }
 
@@ -59,10 +73,11 @@ public:
         if (!pending_) { return hal::PortStatus::end_of_data; }
         std::swap(frame_, next_);
         std::swap(truth_, next_truth_);
-        frame_us_ = time_us(frame_);
+        frame_us_ = next_us_;
         current_ = true;
         pending_ = reader_->next(next_);
         next_truth_ = reader_->truth();
+        if (pending_) { next_us_ = clock(next_); }
         return hal::PortStatus::ok;
     }
 
@@ -84,7 +99,7 @@ public:
     [[nodiscard]] float operating_frequency_hz() const { return f_op_hz_; }
     /// Time of the frame the next trigger() delivers (or one period after the last one).
     [[nodiscard]] std::uint64_t now_us() const {
-        return pending_ ? time_us(next_) : frame_us_ + period_us_;
+        return pending_ ? next_us_ : frame_us_ + period_us_;
     }
 
     /// The frame delivered by the latest trigger(): its line, index and timestamp.
@@ -101,12 +116,24 @@ public:
     [[nodiscard]] bool exhausted() const { return !pending_; }
 
 private:
-    [[nodiscard]] std::uint64_t time_us(const Frame& f) const {
-        if (f.t_s && first_t_s_) {
-            const double us = std::round((*f.t_s - *first_t_s_) * 1e6);
-            return us > 0.0 ? static_cast<std::uint64_t>(us) : 0U;
+    // The frame's time: from the first timed frame on, its t_s relative to that frame's (which
+    // keeps the time frame index x period gave it); a frame without a time one period per frame
+    // after the latest timed one (or index x period before any).
+    [[nodiscard]] std::uint64_t clock(const Frame& f) {
+        const std::uint64_t untimed =
+            last_timed_
+                ? last_timed_->second +
+                      (static_cast<std::uint64_t>(f.index) - last_timed_->first) * period_us_
+                : static_cast<std::uint64_t>(f.index) * period_us_;
+        if (!f.t_s) { return untimed; }
+        if (!first_t_s_) {
+            first_t_s_ = f.t_s;
+            anchor_us_ = untimed;
         }
-        return static_cast<std::uint64_t>(f.index) * period_us_;
+        const double us = std::round((*f.t_s - *first_t_s_) * 1e6);
+        const std::uint64_t t = anchor_us_ + (us > 0.0 ? static_cast<std::uint64_t>(us) : 0U);
+        last_timed_.emplace(static_cast<std::uint64_t>(f.index), t);
+        return t;
     }
 
     template <class T>
@@ -126,6 +153,10 @@ private:
     std::optional<LogTruth> truth_{};
     std::optional<LogTruth> next_truth_{};
     std::optional<double> first_t_s_{};
+    std::optional<std::pair<std::uint64_t, std::uint64_t>> last_timed_{};  // frame index, us
+    std::uint64_t anchor_us_ = 0;  // the first timed frame's time
+    std::uint64_t next_us_ = 0;    // of next_
+    std::uint64_t exact_period_us_ = 0;
     std::uint64_t period_us_ = 30000;
     std::uint64_t frame_us_ = 0;
     float f_op_hz_ = 50000.0F;

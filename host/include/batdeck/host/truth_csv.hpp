@@ -6,14 +6,16 @@
 /// after a header that names the columns:
 ///
 ///     frame,t_s,echo_present,distance_m,peak_index,first_index,last_index,peak_lsb,saturated,obstacle,material
-///     0,0,1,2.0003,149,143,156,5512,0,concrete wall,concrete
+///     0,0.000000,1,2.0003,149,143,156,5512,0,concrete wall,concrete
 ///     1,0.208333,0,,,,,0,0,,
 ///
-/// Columns are found by name: `frame` and `echo_present` are required, distance_m, peak_index,
-/// first_index, last_index, obstacle and material are read when present (an empty field: none),
-/// any other column is ignored. Rows come in increasing frame order (the reader streams them
-/// beside the recording: memory stays constant); a frame without a row has no truth, a row for a
-/// frame the recording lacks is an error. Blanks around a field are not part of it; a field may
+/// Columns are found by name: `frame` and `echo_present` are required, t_s, distance_m,
+/// peak_index, first_index, last_index, obstacle and material are read when present (an empty
+/// field: none), any other column is ignored. Rows come in increasing frame order (the reader
+/// streams them beside the recording: memory stays constant); a frame without a row has no truth,
+/// a row for a frame the recording lacks is an error. A span whose first_index lies after its
+/// last_index is an error, and so is a t_s earlier than the previous row's: a CSV recording has
+/// no time column, so the times of its truth rows are its frames' (RecordingReader). Blanks around a field are not part of it; a field may
 /// be quoted (" a, b ", "" for a quote) but not span lines; CRLF line ends are read. The fields
 /// mean what a version-2 log's truth lines mean (LogTruth). write_truth_csv_header() and
 /// write_truth_csv_row() write the format.
@@ -53,7 +55,7 @@ inline constexpr std::string_view truth_csv_columns =
 /// ignores (the echo's coherent peak in this frame and whether a sample clipped).
 struct TruthCsvRow {
     std::size_t frame = 0;   ///< 0-based, in increasing order
-    double t_s = 0.0;        ///< seconds from frame 0
+    double t_s = 0.0;        ///< seconds from frame 0 (NaN: unknown, written as an empty field)
     LogTruth truth;          ///< what the reader gives back
     double peak_lsb = 0.0;   ///< the first echo's coherent peak (0: none)
     bool saturated = false;  ///< a sample clipped at 65535
@@ -65,8 +67,8 @@ inline bool write_truth_csv_header(std::ostream& out) {
     return static_cast<bool>(out);
 }
 
-/// Writes one row (distance with 4 decimals, 0.1 mm; names quoted when they hold a comma, a quote
-/// or a line break); false when the stream failed.
+/// Writes one row (time with 6 decimals, 1 us; distance with 4 decimals, 0.1 mm; names quoted
+/// when they hold a comma, a quote or a line break); false when the stream failed.
 inline bool write_truth_csv_row(std::ostream& out, const TruthCsvRow& r) {
     const auto fixed = [](std::string& s, double v, int digits) {
         char buf[64];
@@ -92,7 +94,7 @@ inline bool write_truth_csv_row(std::ostream& out, const TruthCsvRow& r) {
     std::string row;
     detail::append_integer(row, r.frame);
     row += ',';
-    detail::append_double(row, r.t_s);
+    if (r.t_s == r.t_s) { fixed(row, r.t_s, 6); }  // NaN: no time
     row += r.truth.echo_present ? ",1," : ",0,";
     if (r.truth.distance_m) { fixed(row, *r.truth.distance_m, 4); }
     row += ',';
@@ -131,13 +133,20 @@ public:
             if (pending_ && pending_frame_ < frame) { pending_.reset(); }  // no such frame asked
             if (!read_row()) { break; }
         }
+        time_s_.reset();
         if (!core_.error && pending_ && pending_frame_ == frame) {
             std::optional<LogTruth> t = std::move(pending_);
             pending_.reset();
+            time_s_ = pending_t_s_;
             return t;
         }
         return std::nullopt;
     }
+
+    /// The t_s of the row the last at() returned, if it has one.
+    [[nodiscard]] const std::optional<double>& time_s() const noexcept { return time_s_; }
+    /// True when the header names a t_s column.
+    [[nodiscard]] bool has_times() const noexcept { return index_[time_col] != absent; }
 
     /// At the end of a recording of `frames` frames: false (and error() set) when the file holds
     /// a row for a later frame, or held an error.
@@ -163,11 +172,12 @@ private:
         last_col,
         obstacle_col,
         material_col,
+        time_col,
         columns
     };
     static constexpr std::string_view column_names[columns] = {
-        "frame",       "echo_present", "distance_m", "peak_index",
-        "first_index", "last_index",   "obstacle",   "material"};
+        "frame",      "echo_present", "distance_m", "peak_index", "first_index",
+        "last_index", "obstacle",     "material",   "t_s"};
     static constexpr std::size_t absent = static_cast<std::size_t>(-1);
 
     explicit TruthCsvReader(detail::ReaderCore core) : TextReader(std::move(core)) {
@@ -319,6 +329,27 @@ private:
             !integer(line_no, last_col, hi, t.last_index)) {
             return false;
         }
+        if (const std::string why = detail::span_problem(t); !why.empty()) {
+            return core_.fail(line_no, starts_[index_[first_col]], ParseErrorKind::out_of_range,
+                              why);
+        }
+        std::optional<double> t_s;
+        if (index_[time_col] != absent && !fields_[index_[time_col]].empty()) {
+            double v = 0.0;
+            const std::string& f = fields_[index_[time_col]];
+            if (detail::parse_real(f, v) != detail::NumberParse::ok || !(v >= 0.0) || !(v < 1e9)) {
+                return core_.fail(line_no, starts_[index_[time_col]], ParseErrorKind::not_a_number,
+                                  "t_s: expected seconds from frame 0, found " + detail::quoted(f));
+            }
+            if (last_t_s_ && v < *last_t_s_) {
+                std::string previous;
+                detail::append_double(previous, *last_t_s_);
+                return core_.fail(line_no, starts_[index_[time_col]], ParseErrorKind::out_of_range,
+                                  "t_s " + f + " is earlier than the previous row's " + previous);
+            }
+            t_s = v;
+            last_t_s_ = v;
+        }
         if (index_[obstacle_col] != absent) { t.obstacle = fields_[index_[obstacle_col]]; }
         if (index_[material_col] != absent) { t.material = fields_[index_[material_col]]; }
         any_row_ = true;
@@ -326,6 +357,7 @@ private:
         pending_frame_ = *frame;
         pending_line_ = line_no;
         pending_ = std::move(t);
+        pending_t_s_ = t_s;
         return true;
     }
 
@@ -334,6 +366,9 @@ private:
     std::vector<std::string> fields_;
     std::vector<std::size_t> starts_;
     std::optional<LogTruth> pending_;
+    std::optional<double> pending_t_s_;
+    std::optional<double> time_s_;    // of the row at() returned last
+    std::optional<double> last_t_s_;  // of the latest row with a time
     std::size_t pending_frame_ = 0;
     std::size_t pending_line_ = 0;
     std::size_t last_frame_ = 0;
