@@ -100,7 +100,7 @@ if(BATDECK_BUILD_TESTS)
             COMMAND ${CMAKE_COMMAND} -DCOMMAND=${Python3_EXECUTABLE}
                     "-DARGS=${PROJECT_SOURCE_DIR}/examples/python/score_detectors.py;${CMAKE_BINARY_DIR}/tools/real-stand.csv"
                     -DEXPECT_EXIT=0
-                    "-DEXPECT_STDOUT=25 frames, against the recording's truth\n.*\nfixed +[0-9]+ of 25 +[0-9]+ +[0-9]+\nadaptive +[0-9]+ of 25 .*\| +[0-9]+ of 15 .*\nadaptive-static +[0-9]+ of 25 "
+                    "-DEXPECT_STDOUT=25 frames, against the recording's truth \\(truth for 25 of 25 frames\\)\n.*\nfixed +[0-9]+ of 25 +[0-9]+ +[0-9]+\nadaptive +[0-9]+ of 25 .*\| +[0-9]+ of 15 .*\nadaptive-static +[0-9]+ of 25 "
                     -P "${PROJECT_SOURCE_DIR}/cmake/run_and_expect.cmake")
         add_test(NAME python.score_detectors_needs_truth
             COMMAND ${CMAKE_COMMAND} -DCOMMAND=${Python3_EXECUTABLE}

@@ -148,13 +148,14 @@ if(BATDECK_BUILD_TESTS)
         ARGS ${CMAKE_CURRENT_BINARY_DIR}/no-such-file.csv EXIT nonzero STDERR "no-such-file.csv")
     # a malformed FILE.truth.csv beside a CSV stops the replay with its reason; with
     # --truth-distance (the truth the user chose) it is not read at all
-    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-truth.csv" "1,2,3\n4,5,6\n")
+    string(REPEAT "1000," 19 _row20)
+    file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-truth.csv" "${_row20}1000\n${_row20}1000\n")
     file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-truth.truth.csv" "x,y\n")
     batdeck_tool_test(replay.malformed_truth_beside_is_an_error batdeck-replay
-        ARGS --format amp --samples 3 --ringdown 1 ${CMAKE_CURRENT_BINARY_DIR}/bad-truth.csv
+        ARGS --format amp --samples 20 --ringdown 1 ${CMAKE_CURRENT_BINARY_DIR}/bad-truth.csv
         EXIT nonzero STDERR "bad-truth.truth.csv:1:1: the header names no 'frame' column")
     batdeck_tool_test(replay.truth_distance_ignores_the_file_beside batdeck-replay
-        ARGS --format amp --samples 3 --ringdown 1 --truth-distance 0.05
+        ARGS --format amp --samples 20 --ringdown 1 --truth-distance 0.05
              ${CMAKE_CURRENT_BINARY_DIR}/bad-truth.csv
         STDERR "against the ground truth \\(--truth-distance 0.050 m")
     # Malformed input: non-zero exit and the located message file:line:column: reason.
@@ -162,6 +163,77 @@ if(BATDECK_BUILD_TESTS)
     batdeck_tool_test(replay.malformed_csv_is_located batdeck-replay
         ARGS --format amp --samples 3 --ringdown 1 ${CMAKE_CURRENT_BINARY_DIR}/bad-amplitudes.csv
         EXIT nonzero STDERR "bad-amplitudes.csv:2:3: ")
+
+    # The user trial's silent traps (docs/tools.md). A 340-sample amplitude CSV of 12 frames.
+    set(_t "${CMAKE_CURRENT_BINARY_DIR}/trial")
+    file(MAKE_DIRECTORY "${_t}")
+    string(REPEAT "1500," 339 _row)
+    string(REPEAT "${_row}1500\n" 12 _rows)
+    file(WRITE "${_t}/wall.csv" "${_rows}")
+    file(WRITE "${_t}/untimed.csv" "${_rows}")
+    set(_th "frame,t_s,echo_present,distance_m,peak_index,first_index,last_index,peak_lsb,saturated,obstacle,material\n")
+    set(_trow ",1,2.0000,149,143,156,5000,0,wall,concrete\n")
+    file(WRITE "${_t}/wall.truth.csv" "${_th}0,0.000000${_trow}1,0.208333${_trow}2,0.416667${_trow}")
+    # --truth-distance beyond the frame: refused, with the largest distance the frame covers
+    batdeck_tool_test(replay.truth_distance_beyond_the_frame batdeck-replay
+        ARGS --format amp --truth-distance 10 ${_t}/wall.csv EXIT 2
+        STDERR "--truth-distance 10 m: its echo .samples 727-739. lies beyond the frame's 340 samples; the frame covers echoes up to 4.514 m")
+    # a truth file for 3 of the 12 frames: the summary says so (text and JSON); its t_s are the
+    # frames' times, the frames without a row come one --period-ms later each
+    batdeck_tool_test(replay.partial_truth_is_reported batdeck-replay
+        ARGS --format amp --period-ms 208.333 --summary-json ${_t}/partial.json ${_t}/wall.csv
+        STDOUT "\n1,0.208,[^\n]*\n2,0.417,[^\n]*\n3,0.625,.*\n11,2.292,"
+        STDERR "3 processed frames with truth.*truth for 3 of 12 frames: 9 without a truth row, not scored")
+    batdeck_tool_test(replay.partial_truth_json ${CMAKE_COMMAND} ARGS -E cat ${_t}/partial.json
+        STDOUT "\"frames_with_truth\": 3,\n    \"frames_without_truth\": 9,")
+    set_tests_properties(replay.partial_truth_is_reported PROPERTIES FIXTURES_SETUP replay_partial)
+    set_tests_properties(replay.partial_truth_json PROPERTIES FIXTURES_REQUIRED replay_partial)
+    # a header-only truth file is truth for no frame (as Python's truth with known all False)
+    file(WRITE "${_t}/header-only.truth.csv" "${_th}")
+    batdeck_tool_test(replay.header_only_truth batdeck-replay
+        ARGS --format amp --truth ${_t}/header-only.truth.csv ${_t}/untimed.csv
+        STDERR "0 processed frames with truth.*truth for 0 of 12 frames")
+    # a CSV without a truth file: frame index x --period-ms, which may be fractional
+    batdeck_tool_test(replay.fractional_period batdeck-replay
+        ARGS --format amp --period-ms 208.333 ${_t}/untimed.csv
+        STDOUT "\n1,0.208,[^\n]*\n2,0.417,.*\n11,2.292," STDERR "frames 12 over 2.29 s")
+    # a span that ends before it starts is refused where it starts
+    file(WRITE "${_t}/bad-span.truth.csv" "${_th}0,0,1,2.0,149,156,143,5000,0,wall,concrete\n")
+    batdeck_tool_test(replay.truth_span_backwards batdeck-replay
+        ARGS --format amp --truth ${_t}/bad-span.truth.csv ${_t}/untimed.csv EXIT nonzero
+        STDERR "bad-span.truth.csv:2:15: first_index 156 after last_index 143")
+    # adaptive-static runs K_s 8: --ks 8 is accepted, any other K_s refused in those words
+    batdeck_tool_test(replay.adaptive_static_accepts_ks_8 batdeck-replay
+        ARGS --detector adaptive-static --ks 8 ${_log} STDERR "adaptive_static_pipeline")
+    batdeck_tool_test(replay.adaptive_static_refuses_other_ks batdeck-replay
+        ARGS --detector adaptive-static --ks 3 ${_log} EXIT 2
+        STDERR "--detector adaptive-static runs K_s 8 .--ks 3 refused; give --ks 8 or leave it out")
+    # a negative seed is refused (CLI11 would read -1 as 4294967295)
+    batdeck_tool_test(replay.negative_seed_is_refused batdeck-replay
+        ARGS --seed -1 ${_log} EXIT nonzero STDERR "--seed: must not be negative, found -1")
+    # the adaptive JSON object carries what the text says: I/Q on the bundled log ...
+    batdeck_tool_test(replay.adaptive_json_iq batdeck-replay
+        ARGS --detector adaptive --summary-json ${_t}/adaptive-iq.json ${_log})
+    batdeck_tool_test(replay.adaptive_json_iq_check ${CMAKE_COMMAND}
+        ARGS -E cat ${_t}/adaptive-iq.json
+        STDOUT "\"calibrated\": true,\n    \"calibration_frames\": 10,\n    \"calibrated_at_valid_frame\": 10,\n    \"calibrated_on\": \"iq\",.*\"noise_spread_lsb\": [0-9.]+,.*\"ringdown_template_learned\": true,\n    \"magnitude_tail_learned\": false,")
+    # ... amplitudes (the magnitude-domain tail), and not calibrated (null, not a number)
+    batdeck_tool_test(replay.adaptive_json_amp batdeck-replay
+        ARGS --format amp --detector adaptive --summary-json ${_t}/adaptive-amp.json ${_t}/untimed.csv)
+    batdeck_tool_test(replay.adaptive_json_amp_check ${CMAKE_COMMAND}
+        ARGS -E cat ${_t}/adaptive-amp.json
+        STDOUT "\"calibrated_on\": \"amp\",.*\"ringdown_template_learned\": false,\n    \"magnitude_tail_learned\": true,")
+    batdeck_tool_test(replay.adaptive_json_uncalibrated batdeck-replay
+        ARGS --format amp --detector adaptive --calibration-frames 20
+             --summary-json ${_t}/adaptive-none.json ${_t}/untimed.csv)
+    batdeck_tool_test(replay.adaptive_json_uncalibrated_check ${CMAKE_COMMAND}
+        ARGS -E cat ${_t}/adaptive-none.json
+        STDOUT "\"calibrated\": false,.*\"calibrated_at_valid_frame\": null,\n    \"calibrated_on\": null,.*\"noise_spread_lsb\": null,")
+    foreach(_k IN ITEMS iq amp uncalibrated)
+        set_tests_properties(replay.adaptive_json_${_k} PROPERTIES FIXTURES_SETUP replay_json_${_k})
+        set_tests_properties(replay.adaptive_json_${_k}_check PROPERTIES
+                             FIXTURES_REQUIRED replay_json_${_k})
+    endforeach()
 endif()
 
 # ---------------------------------------------------------------------------------------------

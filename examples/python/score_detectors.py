@@ -11,8 +11,10 @@ frames the adaptive rule decided (from its calibration on).
 The truth is the recording's own (a version-2 log's truth lines, or the FILE.truth.csv that
 `batdeck-sim record --format amp --csv FILE` writes beside it), or with --truth-distance M a
 static scene's: an echo at M metres in every frame (a real sensor before a wall whose distance
-you measured), 13 samples wide as batdeck-replay --truth-distance takes it. The counts are
-batdeck.score_truth's, the same as batdeck-replay's summary.
+you measured), 13 samples wide as batdeck-replay --truth-distance takes it; a distance whose echo
+does not fit the frame is refused (exit 2), as batdeck-replay refuses it. The counts are
+batdeck.score_truth's, the same as batdeck-replay's summary; a truth file may leave frames out
+(they are not scored), and the output says for how many frames it gives the truth.
 """
 
 import argparse
@@ -23,10 +25,18 @@ import numpy as np
 import batdeck
 
 
-def static_truth(frames, distance_m):
-    """An echo at distance_m in every frame, 13 samples wide around its sample."""
-    p = batdeck.ReferencePipeline()
-    peak = int(np.argmin(np.abs(p.distances() - distance_m)))
+def static_truth(frames, distance_m, samples=340):
+    """An echo at distance_m in every frame, 13 samples wide around its sample (the sample
+    batdeck-replay computes: distance / metres per sample + the CIC delay, rounded). Raises
+    ValueError when that span does not lie inside the frame's samples."""
+    d = batdeck.ReferencePipeline().distances()
+    per_sample = float(d[-1] - d[-2])
+    delay = (len(d) - 1) - float(d[-1]) / per_sample
+    peak = int(np.floor(distance_m / per_sample + delay + 0.5))
+    if peak + 6 >= samples:
+        raise ValueError(f"--truth-distance {distance_m:g} m: its echo (samples {peak - 6}-"
+                         f"{peak + 6}) lies beyond the frame's {samples} samples; the frame "
+                         f"covers echoes up to {d[samples - 7]:.3f} m")
     return {"known": np.ones(frames, bool), "echo_present": np.ones(frames, bool),
             "first_index": np.full(frames, max(peak - 6, 0)),
             "last_index": np.full(frames, peak + 6)}
@@ -47,8 +57,11 @@ def main(argv=None):
         sys.exit(f"{args.recording}: no frames")
     if args.truth_distance is not None:
         if not 0.05 <= args.truth_distance <= 50.0:
-            sys.exit("--truth-distance must be 0.05-50 m")
-        truth = static_truth(len(rec), args.truth_distance)
+            ap.error("--truth-distance must be 0.05-50 m")
+        try:
+            truth = static_truth(len(rec), args.truth_distance, rec.samples)
+        except ValueError as e:
+            ap.error(str(e))
         source = f"an echo at {args.truth_distance:.3f} m in every frame"
     elif rec.truth is not None:
         truth = rec.truth
@@ -57,7 +70,9 @@ def main(argv=None):
         sys.exit(f"{args.recording}: no ground truth (a version-2 log, a FILE.truth.csv beside a "
                  "CSV, or --truth-distance M)")
 
-    print(f"{args.recording}: {len(rec)} frames, against {source}")
+    known = int(np.count_nonzero(truth["known"]))
+    print(f"{args.recording}: {len(rec)} frames, against {source} (truth for {known} of "
+          f"{len(rec)} frames" + (")" if known == len(rec) else "; the others are not scored)"))
     print(f"{'detector':<16} {'on the echo':>14} {'ahead':>8} {'missed':>8}"
           f" | {'adaptive rule: on the echo':>27} {'ahead':>8}")
     for name, pipeline in (("fixed", batdeck.ReferencePipeline()),

@@ -448,7 +448,17 @@ void bind_adaptive(py::module_& m, const char* name, const char* doc) {
     py::class_<Pipeline<Ada>> ada(m, name, doc);
     const auto ada_configure = [](Pipeline<Ada>& p, const CommonArgs& c, const AdaptiveArgs& a) {
         p.configure(c);
-        if (a.any()) { check(p.get().configure(a.applied(p.get().adaptive_settings()))); }
+        if (!a.any()) { return; }
+        const batdeck::AdaptiveSettings s = a.applied(p.get().adaptive_settings());
+        const batdeck::ConfigStatus st = p.get().configure(s);
+        // bad_timing's own words are the controller's too: name the adaptive settings
+        if (st == batdeck::ConfigStatus::bad_timing) {
+            throw py::value_error("invalid adaptive settings: calibration_frames (" +
+                                  std::to_string(s.calibration_frames) +
+                                  ") must exceed floor_frames (" + std::to_string(s.floor_frames) +
+                                  "), and floor_frames must be at least 1");
+        }
+        check(st);
     };
     // the detector's state, read-only: the accessors
 #define BATDECK_STATE(name, doc)                                                                   \
@@ -532,12 +542,19 @@ void bind_adaptive(py::module_& m, const char* name, const char* doc) {
 
 void bind_pipelines(py::module_& m) {
     py::enum_<batdeck::FrameStatus>(m, "FrameStatus", "Why a frame was rejected (ok: processed).")
-        .value("ok", batdeck::FrameStatus::ok)
-        .value("wrong_length", batdeck::FrameStatus::wrong_length)
-        .value("all_zero", batdeck::FrameStatus::all_zero)
-        .value("saturated", batdeck::FrameStatus::saturated)
-        .value("non_finite", batdeck::FrameStatus::non_finite)
-        .value("missing", batdeck::FrameStatus::missing);
+        .value("ok", batdeck::FrameStatus::ok, "processed (a target or no target)")
+        .value("wrong_length", batdeck::FrameStatus::wrong_length,
+               "the frame does not hold the pipeline's sample count")
+        .value("all_zero", batdeck::FrameStatus::all_zero,
+               "every sample is zero: a dead bus or a sensor that did not measure")
+        .value("saturated", batdeck::FrameStatus::saturated,
+               "clipped samples after the ringdown mask: no usable echo")
+        .value("non_finite", batdeck::FrameStatus::non_finite,
+               "a float magnitude is out of range: negative, NaN or infinite (the firmware's one "
+               "status for all three)")
+        .value("missing", batdeck::FrameStatus::missing,
+               "no frame: the port reported an error, or (process_recording with t_s) a stale "
+               "frame");
 
     py::class_<Detection> detection(m, "Detection",
                                     "What one measurement says about the closest obstacle.");

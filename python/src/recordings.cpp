@@ -66,7 +66,6 @@ py::dict read_all(host::RecordingReader& reader) {
     std::vector<std::int64_t> lines;
     std::vector<std::optional<host::LogTruth>> truth;
     bool timed = true;
-    bool any_truth = false;
     {
         py::gil_scoped_release release;
         host::Frame f;
@@ -81,7 +80,6 @@ py::dict read_all(host::RecordingReader& reader) {
             t_s.push_back(f.t_s.value_or(0.0));
             lines.push_back(static_cast<std::int64_t>(f.line));
             truth.push_back(reader.truth());
-            any_truth = any_truth || reader.truth().has_value();
         }
     }
     if (const auto& err = reader.error()) { raise_parse_error(*err); }
@@ -98,11 +96,13 @@ py::dict read_all(host::RecordingReader& reader) {
     r["t_s"] = timed && frames > 0 ? py::object(to_numpy(std::move(t_s), {frames}))
                                    : py::object(py::none());
     r["line"] = to_numpy(std::move(lines), {frames});
-    if (!any_truth) {
+    // None without a truth source; a truth file (or version-2 log) that covers no frame gives
+    // known all False, as batdeck-replay says "truth for 0 of N frames"
+    if (!reader.has_truth()) {
         r["truth"] = py::none();
         return r;
     }
-    // the ground truth (version-2 logs): NaN / -1 / "" where a row has none or a field is empty
+    // the ground truth: NaN / -1 / "" where a frame has no truth row or a field is empty
     using Truth = std::optional<host::LogTruth>;
     const auto index = [](std::optional<std::size_t> host::LogTruth::*i) {
         return [i](const Truth& t) { return t ? truth_index((*t).*i) : std::int64_t{-1}; };
@@ -234,6 +234,11 @@ std::optional<host::LogTruth> truth_of(const py::dict& d, py::ssize_t frame) {
     index("peak_index", t.peak_index);
     index("first_index", t.first_index);
     index("last_index", t.last_index);
+    if (const std::string why = host::detail::span_problem(t); !why.empty()) {
+        throw py::value_error("truth" +
+                              (frame < 0 ? std::string() : " of frame " + std::to_string(frame)) +
+                              ": " + why);
+    }
     if (const py::object v = field("obstacle"); !v.is_none()) {
         t.obstacle = v.cast<std::string>();
     }
@@ -486,7 +491,7 @@ void bind_recordings(py::module_& m) {
                 if (!t) { continue; }
                 host::TruthCsvRow row;
                 row.frame = static_cast<std::size_t>(f);
-                row.t_s = timed ? times.at(f) : 0.0;
+                row.t_s = timed ? times.at(f) : std::nan("");  // no time: an empty t_s field
                 row.truth = *t;
                 ok = host::write_truth_csv_row(out, row);
             }
@@ -497,7 +502,9 @@ void bind_recordings(py::module_& m) {
         "Writes a truth CSV (the FILE.truth.csv read_recording and batdeck-replay read beside "
         "FILE.csv) from a dict of per-frame arrays as Recording.truth holds them (a frame whose "
         "'known' is False gets no row; missing keys, NaN, -1 and \"\" are unknown); t_s: the "
-        "frames' times (0 without). E.g. the measured distance of a wall for a real recording.");
+        "frames' times, written with 6 decimals (without: empty fields), which read_recording and "
+        "batdeck-replay take as the CSV's frame times. E.g. the measured distance of a wall for a "
+        "real recording.");
     m.def(
         "score_truth",
         [](const py::dict& results, const py::dict& truth, const py::object& frames) {
@@ -549,6 +556,13 @@ void bind_recordings(py::module_& m) {
             }
             host::TruthScore score;
             for (py::ssize_t k = 0; k < n; ++k) {
+                // a span that ends before it starts would count detections near it on the echo
+                if (known.at(k) && first.at(k) >= 0 && last.at(k) >= 0 &&
+                    first.at(k) > last.at(k)) {
+                    throw py::value_error("score_truth: frame " + std::to_string(k) +
+                                          ": first_index " + std::to_string(first.at(k)) +
+                                          " after last_index " + std::to_string(last.at(k)));
+                }
                 if (status.at(k) != 0 || (masked && !mask.at(k))) { continue; }  // not processed
                 std::optional<host::LogTruth> t;
                 if (known.at(k)) {

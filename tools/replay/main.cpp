@@ -390,7 +390,7 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
     json["pipeline"] = pipeline_name;
     json["detector"] = opt.detector;
     json["frames"] = sum.frames;
-    json["duration_s"] = sum.last_t_s;
+    json["duration_s"] = std::round(sum.last_t_s * 1e6) / 1e6;  // the clock's microseconds
     json["targets"] = sum.targets;
     json["free"] = sum.free;
     json["rejected"] = sum.frames - sum.targets - sum.free;
