@@ -101,12 +101,13 @@ ParseError.args = property(BaseException.args.__get__,
 
 class Recording:
     """A whole recording: ``frames`` ((frames, N, 2) int16 or (frames, N) uint16), ``t_s``
-    (float64 seconds, None for a CSV), ``line`` (each frame's line in the file), ``kind``
+    (float64 seconds; for a CSV its truth file's t_s when every frame has one, else None), ``line`` (each frame's line in the file), ``kind``
     ("iq" or "amp"), ``format`` ("amp", "iq" or "log"), ``samples``, ``header`` (a batdeck
     log's settings as a dict, None for a CSV) and ``truth`` (the ground truth per frame of a
     version-2 log, or of the FILE.truth.csv that ``batdeck-sim record --csv FILE`` writes beside a
     CSV: known, echo_present, distance_m, peak_index, first_index, last_index, obstacle,
-    material; NaN, -1 or "" where a frame has none; None without truth)."""
+    material; known False, NaN, -1 or "" where a frame has none, e.g. every frame of a
+    header-only truth file; None without a truth source)."""
 
     def __init__(self, d):
         self.format = d["format"]
@@ -123,8 +124,9 @@ class Recording:
         return len(self.frames)
 
     def times(self, period_s=None):
-        """Seconds of each frame: the log's timestamps relative to the first, or frame index x
-        period (the header's, or `period_s`, default 0.03 s) for a CSV."""
+        """Seconds of each frame: the log's (or truth file's) timestamps relative to the first,
+        or frame index x period (the header's, or `period_s`, default 0.03 s; fractional, e.g.
+        1 / 4.8) for a CSV without them."""
         import numpy as np
 
         if self.t_s is not None:

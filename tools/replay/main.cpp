@@ -612,9 +612,7 @@ int main(int argc, char** argv) {
     app.add_option("--kf", opt.kf, "fast-time box length K_f (1 = off)")
         ->check(CLI::Range(1U, 64U))
         ->capture_default_str();
-    app.add_option("--ringdown", opt.ringdown, "ringdown mask in samples")
-        ->check(non_negative)
-        ->capture_default_str();
+    app.add_option("--ringdown", opt.ringdown, "ringdown mask in samples")->capture_default_str();
     app.add_option("--threshold", opt.threshold, "detection threshold in LSB")
         ->check(CLI::Range(0.5F, 32767.0F))
         ->capture_default_str();
@@ -634,6 +632,7 @@ int main(int argc, char** argv) {
     app.add_option("--seed", opt.seed, "seed of the controller's random exploration")
         ->check(non_negative)
         ->capture_default_str();
+    app.get_option("--ringdown")->check(non_negative);
     app.add_option("--detector", opt.detector,
                    "fixed: the paper's constant threshold; adaptive: learned ringdown and a "
                    "threshold that follows the noise (reference shape only); adaptive-static: "
@@ -675,7 +674,8 @@ int main(int argc, char** argv) {
                    "metres: the ground truth of a static scene (a sensor before a wall at a "
                    "measured distance), the same for every frame: an echo there, 13 samples wide "
                    "(SPEC: 9-13 at half height); the summary scores the first detections against "
-                   "it, whatever truth the recording carries")
+                   "it, whatever truth the recording carries; refused when that echo does not fit "
+                   "the frame")
         ->check(CLI::Range(0.05, 50.0));
     app.add_option("--plot", opt.plot,
                    "draw a range-time image of the filtered magnitude with the detections, and "
