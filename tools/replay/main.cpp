@@ -612,7 +612,9 @@ int main(int argc, char** argv) {
     app.add_option("--kf", opt.kf, "fast-time box length K_f (1 = off)")
         ->check(CLI::Range(1U, 64U))
         ->capture_default_str();
-    app.add_option("--ringdown", opt.ringdown, "ringdown mask in samples")->capture_default_str();
+    app.add_option("--ringdown", opt.ringdown, "ringdown mask in samples")
+        ->check(non_negative)
+        ->capture_default_str();
     app.add_option("--threshold", opt.threshold, "detection threshold in LSB")
         ->check(CLI::Range(0.5F, 32767.0F))
         ->capture_default_str();
@@ -632,7 +634,6 @@ int main(int argc, char** argv) {
     app.add_option("--seed", opt.seed, "seed of the controller's random exploration")
         ->check(non_negative)
         ->capture_default_str();
-    app.get_option("--ringdown")->check(non_negative);
     app.add_option("--detector", opt.detector,
                    "fixed: the paper's constant threshold; adaptive: learned ringdown and a "
                    "threshold that follows the noise (reference shape only); adaptive-static: "
