@@ -677,7 +677,8 @@ int main(int argc, char** argv) {
                    "metres: the ground truth of a static scene (a sensor before a wall at a "
                    "measured distance), the same for every frame: an echo there, 13 samples wide "
                    "(SPEC: 9-13 at half height); the summary scores the first detections against "
-                   "it, whatever truth the recording carries")
+                   "it, whatever truth the recording carries; refused when that echo does not fit "
+                   "the frame")
         ->check(CLI::Range(0.05, 50.0));
     app.add_option("--plot", opt.plot,
                    "draw a range-time image of the filtered magnitude with the detections, and "
