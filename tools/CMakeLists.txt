@@ -327,6 +327,30 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         batdeck_tool_test(sim.record_flight_refuses_real_options batdeck-sim LABEL sim
             ARGS record --frames 5 --log ${_bin}/never.log
             EXIT nonzero STDERR "--frames sets the real-sensor profile: add --profile real")
+        batdeck_tool_test(sim.record_real_flight_refuses_stand_options batdeck-sim LABEL sim
+            ARGS record --profile real --flight --wall 1.0 --frames 5 --log ${_bin}/never.log
+            EXIT nonzero STDERR "--wall sets the static stand scene; --flight flies the scene")
+        batdeck_tool_test(sim.record_real_stand_refuses_scene batdeck-sim LABEL sim
+            ARGS record --profile real --scene ${_bin}/no-such.json --frames 5
+                 --log ${_bin}/never.log
+            EXIT nonzero STDERR "--scene is the room of a flight: add --flight")
+        # explore: options that would fly other flights than asked, or change nothing
+        batdeck_tool_test(sim.explore_sensors_refuse_detector_both batdeck-sim LABEL sim
+            ARGS explore --sensors us-x4 --detector both --flights 1 --out ${_bin}/never
+            EXIT nonzero STDERR "with --sensors the ultrasound sensors fly one detector")
+        batdeck_tool_test(sim.explore_sensors_refuse_sensor batdeck-sim LABEL sim
+            ARGS explore --sensors us-x4 --sensor tof --flights 1 --out ${_bin}/never
+            EXIT nonzero STDERR "--sensors names the sensors; leave out --sensor")
+        batdeck_tool_test(sim.explore_memory_hold_needs_sensors batdeck-sim LABEL sim
+            ARGS explore --memory-hold 1 --flights 1 --out ${_bin}/never
+            EXIT nonzero STDERR "--memory-hold sets the obstacle picture of --sensors")
+        batdeck_tool_test(sim.explore_tof_refuses_detector batdeck-sim LABEL sim
+            ARGS explore --sensor tof --detector adaptive --flights 1 --out ${_bin}/never
+            EXIT nonzero STDERR "--detector chooses the ultrasound detector")
+        # a yaw the sensor array would refuse: the flight did not start and counted as no crash
+        batdeck_tool_test(sim.explore_refuses_an_absurd_yaw batdeck-sim LABEL sim
+            ARGS explore --sensors us@720 --flights 1 --out ${_bin}/never
+            EXIT nonzero STDERR "the yaw after @ must be within -360 .. 360 degrees")
         set_tests_properties(sim.record_real_log PROPERTIES FIXTURES_SETUP sim_real_log)
         set_tests_properties(sim.replay_real_log sim.replay_real_log_truth_distance
             sim.replay_truth_file_for_a_log_is_refused PROPERTIES FIXTURES_REQUIRED sim_real_log)

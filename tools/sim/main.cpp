@@ -1164,6 +1164,33 @@ int main(int argc, char** argv) {
     } caches;
     try {
         if (*explore) {
+            // An option that would change nothing (or fly other flights than asked): refuse it.
+            const auto refuse = [](const std::string& why) {
+                fmt::print(stderr, "batdeck-sim: explore: {}\n", why);
+                return 2;
+            };
+            if (!e.sensors.empty()) {
+                if (explore->count("--sensor") > 0) {
+                    return refuse("--sensors names the sensors; leave out --sensor");
+                }
+                if (e.detector == "both") {
+                    return refuse("with --sensors the ultrasound sensors fly one detector: give "
+                                  "--detector fixed or adaptive (one run each, same --seed: the "
+                                  "same flights)");
+                }
+            } else {
+                for (const char* o : {"--memory-hold", "--side-stop"}) {
+                    if (explore->count(o) > 0) {
+                        return refuse(fmt::format("{} sets the obstacle picture of --sensors "
+                                                  "configurations; add --sensors CONFIG",
+                                                  o));
+                    }
+                }
+                if (e.sensor == "tof" && explore->count("--detector") > 0) {
+                    return refuse("--detector chooses the ultrasound detector; --sensor tof flies "
+                                  "the laser ToF only");
+                }
+            }
             e.pictures = !no_pictures;
             return cmd_explore(c, e);
         }
@@ -1187,6 +1214,18 @@ int main(int argc, char** argv) {
                 }
                 if (real.format == "amp" && record->count("--log") > 0) {
                     return refuse("--log names a batdeck log; with --format amp give --csv FILE");
+                }
+                if (real.flight) {
+                    for (const char* o : {"--wall", "--angle", "--material"}) {
+                        if (record->count(o) > 0) {
+                            return refuse(fmt::format("{} sets the static stand scene; --flight "
+                                                      "flies the scene (--scene FILE)",
+                                                      o));
+                        }
+                    }
+                } else if (record->count("--scene") > 0) {
+                    return refuse("--scene is the room of a flight: add --flight (a stand "
+                                  "recording takes --wall, --angle, --material)");
                 }
                 if (real.format != "amp" && record->count("--csv") > 0) {
                     return refuse("--csv writes an amplitude CSV: add --format amp (or give "

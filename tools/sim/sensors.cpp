@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -82,6 +83,7 @@ std::vector<SpatialResult> fly_all(const batdeck::sim::Scene& scene, const Senso
     std::atomic<std::size_t> next{0};
     std::mutex io;
     std::size_t done = 0;
+    std::exception_ptr failure;
     const unsigned hw = std::max(1U, std::thread::hardware_concurrency());
     const unsigned jobs =
         std::max(1U, std::min<unsigned>(run.common.jobs > 0 ? run.common.jobs : hw,
@@ -98,7 +100,14 @@ std::vector<SpatialResult> fly_all(const batdeck::sim::Scene& scene, const Senso
             o.hover_measurements = run.hover;
             o.hover_view = run.hover_view == "scene" ? batdeck::sim::HoverView::scene
                                                      : batdeck::sim::HoverView::free_space;
-            results[i] = batdeck::sim::fly_setup(scene, o, setup);
+            try {
+                results[i] = batdeck::sim::fly_setup(scene, o, setup);
+            } catch (...) {  // a worker must not throw: the first error ends the run
+                const std::lock_guard<std::mutex> lock(io);
+                if (!failure) { failure = std::current_exception(); }
+                next = n;
+                return;
+            }
             const auto& r = results[i].flight;
             const std::lock_guard<std::mutex> lock(io);
             fmt::print(stderr,
@@ -110,6 +119,7 @@ std::vector<SpatialResult> fly_all(const batdeck::sim::Scene& scene, const Senso
     std::vector<std::thread> pool;
     for (unsigned t = 0; t < jobs; ++t) { pool.emplace_back(worker); }
     for (auto& t : pool) { t.join(); }
+    if (failure) { std::rethrow_exception(failure); }
     return results;
 }
 

@@ -36,6 +36,7 @@
 #include <optional>
 #include <span>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -179,6 +180,10 @@ struct SensorSetup {
                     }
                 } catch (const std::exception&) {
                     error = "'" + item + "': the yaw after @ must be a number of degrees";
+                    return std::nullopt;
+                }
+                if (!(yaw >= -360.0 && yaw <= 360.0)) {  // the array refuses absurd mounts
+                    error = "'" + item + "': the yaw after @ must be within -360 .. 360 degrees";
                     return std::nullopt;
                 }
             }
@@ -454,9 +459,13 @@ template <class Pipeline>
     array_settings.schedule.mode = setup.schedule;
     array_settings.trigger_spacing_us = setup.trigger_spacing_us;
     if (n_us > 0) {
-        if (array.start(hal_mounts, n_us, opt.measurement, array_settings) != hal::PortStatus::ok) {
-            res.cause = "sensor did not start";
-            return out;
+        // A flight whose sensors never started is no flight: it must not count as one without
+        // a crash.
+        if (const hal::PortStatus st =
+                array.start(hal_mounts, n_us, opt.measurement, array_settings);
+            st != hal::PortStatus::ok) {
+            throw std::runtime_error(std::string("configuration ") + setup.name +
+                                     ": the sensor array did not start: " + hal::to_string(st));
         }
         out.slots = array.schedule().slot_count();
     }
