@@ -418,7 +418,10 @@ void common_methods(Class& c) {
                     check(p.get().configure(s));
                 }
             },
-            py::arg("lsb"), "Changes only the threshold (LSB).")
+            py::arg("lsb"),
+            "Changes only the threshold (LSB). On the adaptive pipelines it is the reference "
+            "rule's, used until they calibrate; afterwards the threshold follows the measured "
+            "noise (configure min_threshold and the spreads instead).")
         .def(
             "distances",
             [](const Pipeline<P>& p) {
