@@ -1016,6 +1016,20 @@ CLI::Option* add_choice(CLI::App* app, const std::string& name, std::string& val
     return app->add_option(name, value, help)->check(CLI::IsMember(choices))->capture_default_str();
 }
 
+// The first of `options` given on `app`'s command line, or nullptr.
+const char* first_given(const CLI::App& app, std::initializer_list<const char*> options) {
+    for (const char* o : options) {
+        if (app.count(o) > 0) { return o; }
+    }
+    return nullptr;
+}
+
+// An option that would change nothing (or run other than asked) is refused: exit code 2.
+int refusal(const char* subcommand, const std::string& why) {
+    fmt::print(stderr, "batdeck-sim: {}: {}\n", subcommand, why);
+    return 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -1165,10 +1179,7 @@ int main(int argc, char** argv) {
     try {
         if (*explore) {
             // An option that would change nothing (or fly other flights than asked): refuse it.
-            const auto refuse = [](const std::string& why) {
-                fmt::print(stderr, "batdeck-sim: explore: {}\n", why);
-                return 2;
-            };
+            const auto refuse = [](const std::string& why) { return refusal("explore", why); };
             if (!e.sensors.empty()) {
                 if (explore->count("--sensor") > 0) {
                     return refuse("--sensors names the sensors; leave out --sensor");
@@ -1179,12 +1190,10 @@ int main(int argc, char** argv) {
                                   "same flights)");
                 }
             } else {
-                for (const char* o : {"--memory-hold", "--side-stop"}) {
-                    if (explore->count(o) > 0) {
-                        return refuse(fmt::format("{} sets the obstacle picture of --sensors "
-                                                  "configurations; add --sensors CONFIG",
-                                                  o));
-                    }
+                if (const char* o = first_given(*explore, {"--memory-hold", "--side-stop"})) {
+                    return refuse(fmt::format("{} sets the obstacle picture of --sensors "
+                                              "configurations; add --sensors CONFIG",
+                                              o));
                 }
                 if (e.sensor == "tof" && explore->count("--detector") > 0) {
                     return refuse("--detector chooses the ultrasound detector; --sensor tof flies "
@@ -1200,28 +1209,21 @@ int main(int argc, char** argv) {
         if (*record) {
             // An option of the other profile or format would change nothing: refuse it.
             const bool real_profile = record_profile == "real";
-            const auto refuse = [](const std::string& why) {
-                fmt::print(stderr, "batdeck-sim: record: {}\n", why);
-                return 2;
-            };
+            const auto refuse = [](const std::string& why) { return refusal("record", why); };
             if (real_profile) {
-                for (const char* o : {"--seconds", "--detector"}) {
-                    if (record->count(o) > 0) {
-                        return refuse(fmt::format("{} sets the simulated flight (--profile sim); "
-                                                  "with --profile real give --frames and --rate",
-                                                  o));
-                    }
+                if (const char* o = first_given(*record, {"--seconds", "--detector"})) {
+                    return refuse(fmt::format("{} sets the simulated flight (--profile sim); "
+                                              "with --profile real give --frames and --rate",
+                                              o));
                 }
                 if (real.format == "amp" && record->count("--log") > 0) {
                     return refuse("--log names a batdeck log; with --format amp give --csv FILE");
                 }
                 if (real.flight) {
-                    for (const char* o : {"--wall", "--angle", "--material"}) {
-                        if (record->count(o) > 0) {
-                            return refuse(fmt::format("{} sets the static stand scene; --flight "
-                                                      "flies the scene (--scene FILE)",
-                                                      o));
-                        }
+                    if (const char* o = first_given(*record, {"--wall", "--angle", "--material"})) {
+                        return refuse(fmt::format("{} sets the static stand scene; --flight "
+                                                  "flies the scene (--scene FILE)",
+                                                  o));
                     }
                 } else if (record->count("--scene") > 0) {
                     return refuse("--scene is the room of a flight: add --flight (a stand "
@@ -1232,15 +1234,14 @@ int main(int argc, char** argv) {
                                   "--log FILE for a batdeck log)");
                 }
             } else {
-                for (const char* o :
-                     {"--preset", "--floor", "--echo-to-floor", "--wall", "--angle", "--material",
-                      "--rate", "--frames", "--slow-corr", "--flight", "--format", "--csv"}) {
-                    if (record->count(o) > 0) {
-                        return refuse(fmt::format("{} sets the real-sensor profile: add "
-                                                  "--profile real (a simulated flight takes "
-                                                  "--seconds)",
-                                                  o));
-                    }
+                if (const char* o =
+                        first_given(*record, {"--preset", "--floor", "--echo-to-floor", "--wall",
+                                              "--angle", "--material", "--rate", "--frames",
+                                              "--slow-corr", "--flight", "--format", "--csv"})) {
+                    return refuse(fmt::format("{} sets the real-sensor profile: add "
+                                              "--profile real (a simulated flight takes "
+                                              "--seconds)",
+                                              o));
                 }
             }
             if (real_profile) { return cmd_record_real(c, real, log_path); }
