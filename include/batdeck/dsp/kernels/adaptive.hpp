@@ -22,6 +22,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/core/iq_sample.hpp"
@@ -36,19 +37,38 @@
 
 namespace batdeck::kernels {
 
+/// Magnitudes of `Count` samples (a multiple of 4) at `in` -> Mag16 -> slow-time EMA into `state`
+/// (4-byte aligned), or with `Seed` the new state: sqrtf |iq| of I/Q samples, on-sensor
+/// amplitudes as they are. The one dispatch of both input kinds.
+template <std::size_t Ks, std::size_t Count, bool Seed, class Sample>
+inline void filtered_magnitudes(const Sample* in, Mag16* state) noexcept {
+    static_assert(Count % 4 == 0, "kernels: groups of four samples");
+    static_assert(std::is_same_v<Sample, IqSample> || std::is_same_v<Sample, std::uint16_t>,
+                  "kernels: I/Q samples or on-sensor amplitudes");
+#if defined(BATDECK_ARCH_SSE2)
+    if constexpr (kernel_sse2::supports_ks<Ks>) {
+        if constexpr (std::is_same_v<Sample, IqSample>) {
+            (void)kernel_sse2::sqrtf_ema_best<Ks, Count>(in, state, !Seed,
+                                                         static_cast<Mag16>(mag16_max));
+        } else {
+            (void)kernel_sse2::amplitude_ema<Ks, Count>(in, state, !Seed,
+                                                        static_cast<Mag16>(mag16_max));
+        }
+        return;
+    }
+#endif
+    if constexpr (std::is_same_v<Sample, IqSample>) {
+        packed::sqrtf_ema_groups<Ks, Count / 4, Seed>(in, state);
+    } else {
+        packed::amplitude_ema_groups<Ks, Count / 4, Seed>(in, state);
+    }
+}
+
 /// sqrtf |iq| -> Mag16 -> slow-time EMA of `Count` samples (a multiple of 4) at `frame` into
 /// `state` (4-byte aligned), or with `Seed` the new state.
 template <std::size_t Ks, std::size_t Count, bool Seed = false>
 inline void magnitude_ema(const IqSample* frame, Mag16* state) noexcept {
-    static_assert(Count % 4 == 0, "kernels::magnitude_ema: groups of four samples");
-#if defined(BATDECK_ARCH_SSE2)
-    if constexpr (kernel_sse2::supports_ks<Ks>) {
-        (void)kernel_sse2::sqrtf_ema_best<Ks, Count>(frame, state, !Seed,
-                                                     static_cast<Mag16>(mag16_max));
-        return;
-    }
-#endif
-    packed::sqrtf_ema_groups<Ks, Count / 4, Seed>(frame, state);
+    filtered_magnitudes<Ks, Count, Seed>(frame, state);
 }
 
 /// |iq - t| (the ringdown window minus its learned template `tmpl`) -> Mag16 -> slow-time EMA
@@ -108,15 +128,7 @@ BATDECK_M4_ALWAYS_INLINE inline void clipped_distance(const std::uint32_t* w, st
 /// buffers 4-byte aligned, or with `Seed` the new state.
 template <std::size_t Ks, std::size_t Count, bool Seed = false>
 inline void amplitude_ema(const std::uint16_t* amplitudes, Mag16* state) noexcept {
-    static_assert(Count % 4 == 0, "kernels::amplitude_ema: groups of four samples");
-#if defined(BATDECK_ARCH_SSE2)
-    if constexpr (kernel_sse2::supports_ks<Ks>) {
-        (void)kernel_sse2::amplitude_ema<Ks, Count>(amplitudes, state, !Seed,
-                                                    static_cast<Mag16>(mag16_max));
-        return;
-    }
-#endif
-    packed::amplitude_ema_groups<Ks, Count / 4, Seed>(amplitudes, state);
+    filtered_magnitudes<Ks, Count, Seed>(amplitudes, state);
 }
 
 /// Every B = 8-sample band's maximum of the N values at `y` into `maxima` (band 2k in the low half
