@@ -226,3 +226,46 @@ TEST(ObstaclePicture, BadConfigurationIsNamed) {
 }
 
 }  // namespace
+
+namespace {
+
+// A pitch-catch pair (front transmits, left listens: bisector 45°) is one more source, fused by
+// the same rules as the others: a ToF "no return" does not erase its echo, its "free" does not
+// erase another's obstacle, it expires with its own max age, and a failed listen drops it.
+TEST(ObstaclePicture, ABistaticSourceIsFusedByTheSameRules) {
+    const RangeSource s[4] = {{0.0F, RangeSensorKind::ultrasound, 0.1F},
+                              {45.0F, RangeSensorKind::bistatic, 0.3F},
+                              {45.0F, RangeSensorKind::tof, 0.1F},
+                              {90.0F, RangeSensorKind::ultrasound, 0.1F}};
+    ObstaclePicture<4> p;
+    ASSERT_EQ(p.configure(s, 4), PictureStatus::ok);
+    EXPECT_EQ(p.source(1).kind, RangeSensorKind::bistatic);
+    p.update(1, RangeMeasurement::obstacle_at(0.45F), t0);
+    p.update(2, RangeMeasurement::free_range(), t0 + 100);  // the laser through glass
+    auto d = p.sector(45.0F, 10.0F, t0 + 200);
+    ASSERT_EQ(d.range.kind, Kind::obstacle);
+    EXPECT_FLOAT_EQ(d.range.distance_m, 0.45F);
+    EXPECT_EQ(d.source, 1U);
+    EXPECT_EQ(d.fresh_sources, 2U);
+    // the front sensor sees a chair at 0.7 m; the pair, now hearing nothing, cannot erase it
+    p.update(0, RangeMeasurement::obstacle_at(0.7F), t0 + 1000);
+    p.update(1, RangeMeasurement::free_range(), t0 + 1000);
+    d = p.sector(20.0F, 30.0F, t0 + 2000);
+    ASSERT_EQ(d.range.kind, Kind::obstacle);
+    EXPECT_FLOAT_EQ(d.range.distance_m, 0.7F);
+    EXPECT_EQ(d.source, 0U);
+    // the pair's own max age (0.3 s): still fresh at 0.25 s, gone at 0.35 s
+    p.update(1, RangeMeasurement::obstacle_at(0.5F), t0 + 10'000);
+    EXPECT_TRUE(p.fresh(1, t0 + 260'000));
+    EXPECT_FALSE(p.fresh(1, t0 + 360'000));
+    EXPECT_EQ(p.sector(45.0F, 10.0F, t0 + 360'000).range.kind, Kind::no_data);
+    // unconfirmed keeps the previous trusted reading; a refused echo (fail) drops it at once
+    p.update(1, RangeMeasurement::obstacle_at(0.5F), t0 + 400'000);
+    p.update(1, RangeMeasurement::obstacle_at(0.2F), t0 + 430'000, Trust::unconfirmed);
+    EXPECT_FLOAT_EQ(p.reading(1).distance_m, 0.5F);
+    p.fail(1, t0 + 460'000);
+    EXPECT_FALSE(p.fresh(1, t0 + 460'000));
+    EXPECT_EQ(p.sector(45.0F, 10.0F, t0 + 460'000).range.kind, Kind::no_data);
+}
+
+}  // namespace

@@ -178,18 +178,76 @@ TEST(FiringSchedule, RoundRobinPitchCatchAndAllTogether) {
         EXPECT_EQ(sch.slot(k).transmit, 1U << k);
         EXPECT_EQ(sch.slot(k).listen, 0U);
     }
+    // front, left, back: the front listens to the left, the left to the front (of its two
+    // neighbours the clockwise one), the back to the left; the front's slot repeated
     ASSERT_EQ(sch.configure(x4, 3, mode(ScheduleMode::pitch_catch)), ScheduleStatus::ok);
-    ASSERT_EQ(sch.slot_count(), 3U);
-    for (std::size_t k = 0; k < 3; ++k) {
-        EXPECT_EQ(sch.slot(k).transmit, 1U << k);
-        EXPECT_EQ(sch.slot(k).listen, 0b111U & ~(1U << k));
+    EXPECT_EQ(sch.listens_to(0), 1U);
+    EXPECT_EQ(sch.listens_to(1), 0U);
+    EXPECT_EQ(sch.listens_to(2), 1U);
+    ASSERT_EQ(sch.slot_count(), 6U);
+    const FiringSlot pc[6] = {{0b001, 0b010}, {0b001, 0b010}, {0b010, 0b101},
+                              {0b001, 0b010}, {0b001, 0b010}, {0b100, 0b000}};
+    for (std::size_t k = 0; k < 6; ++k) {
+        EXPECT_EQ(sch.slot(k).transmit, pc[k].transmit) << k;
+        EXPECT_EQ(sch.slot(k).listen, pc[k].listen) << k;
         EXPECT_FALSE(sch.slot(k).shared());
-        EXPECT_TRUE(sch.slot(k).measures(0) && sch.slot(k).measures(2));
     }
+    EXPECT_EQ(sch.listen_revisit_slots(1), 2U);  // slots 0, 1, 3, 4
+    EXPECT_EQ(sch.listen_revisit_slots(0), 6U);
+    EXPECT_EQ(sch.revisit_slots(1), 2U);  // it listens or transmits in every slot but 5
     ASSERT_EQ(sch.configure(x4, 4, mode(ScheduleMode::all_together)), ScheduleStatus::ok);
     ASSERT_EQ(sch.slot_count(), 1U);
     EXPECT_EQ(sch.slot(0).transmit, 0b1111U);
     EXPECT_TRUE(sch.slot(0).shared());
+}
+
+TEST(FiringSchedule, PitchCatchPairsEveryAdjacentPairOfFourOnce) {
+    // us-x4: each sensor listens to its clockwise neighbour, so each listener hears one
+    // transmitter only and the four pairs at 45°, 135°, -135°, -45° are each measured
+    FiringSchedule<4> sch;
+    ASSERT_EQ(sch.configure(x4, 4, mode(ScheduleMode::pitch_catch)), ScheduleStatus::ok);
+    EXPECT_EQ(sch.listens_to(0), 3U);
+    EXPECT_EQ(sch.listens_to(1), 0U);
+    EXPECT_EQ(sch.listens_to(2), 1U);
+    EXPECT_EQ(sch.listens_to(3), 2U);
+    // the groups' order (front twice before each other sensor), each with its listener
+    ASSERT_EQ(sch.slot_count(), 9U);
+    const std::uint8_t tx[9] = {1, 1, 2, 1, 1, 4, 1, 1, 8};
+    for (std::size_t k = 0; k < 9; ++k) {
+        EXPECT_EQ(sch.slot(k).transmit, tx[k]) << k;
+        for (std::size_t i = 0; i < 4; ++i) {
+            EXPECT_EQ(sch.slot(k).listens(i), sch.slot(k).transmits(sch.listens_to(i))) << k;
+        }
+    }
+    EXPECT_EQ(sch.revisit_slots(0), 2U);
+    EXPECT_EQ(sch.listen_revisit_slots(1), 2U);
+    EXPECT_EQ(sch.listen_revisit_slots(0), 9U);
+    // other modes pair nobody
+    ASSERT_EQ(sch.configure(x4, 4, mode(ScheduleMode::groups)), ScheduleStatus::ok);
+    for (std::size_t i = 0; i < 4; ++i) { EXPECT_EQ(sch.listens_to(i), 0xFFU); }
+}
+
+TEST(FiringSchedule, PitchCatchNeedsAPartnerInReachAndInBand) {
+    FiringSchedule<4> sch;
+    // back to back: 180° apart, no overlap to listen into
+    const SensorMount pair[4] = {{0.0F, 0.02F, 0.0F, 50000.0F}, {180.0F, -0.02F, 0.0F, 50000.0F}};
+    ASSERT_EQ(sch.configure(pair, 2, mode(ScheduleMode::pitch_catch)), ScheduleStatus::ok);
+    EXPECT_EQ(sch.listens_to(0), 0xFFU);
+    EXPECT_EQ(sch.slot(0).listen, 0U);
+    EXPECT_EQ(sch.slot(1).listen, 0U);
+    EXPECT_EQ(sch.listen_revisit_slots(0), 0U);
+    // ±30°: each listens to the other
+    const SensorMount x2[4] = {{30.0F, 0.02F, 0.01F, 50000.0F}, {-30.0F, 0.02F, -0.01F, 50000.0F}};
+    ASSERT_EQ(sch.configure(x2, 2, mode(ScheduleMode::pitch_catch)), ScheduleStatus::ok);
+    EXPECT_EQ(sch.listens_to(0), 1U);
+    EXPECT_EQ(sch.listens_to(1), 0U);
+    EXPECT_EQ(sch.slot(0).listen, 0b10U);
+    // the same with f_op 8 kHz apart: neither demodulates the other's ping
+    SensorMount apart[4] = {x2[0], x2[1]};
+    apart[1].f_op_hz = 58000.0F;
+    ASSERT_EQ(sch.configure(apart, 2, mode(ScheduleMode::pitch_catch)), ScheduleStatus::ok);
+    EXPECT_EQ(sch.listens_to(0), 0xFFU);
+    EXPECT_EQ(sch.slot(0).listen, 0U);
 }
 
 TEST(FiringSchedule, AdvanceCyclesThroughTheSlots) {

@@ -167,8 +167,9 @@ TEST(SensorArray, RoundRobinSlotsAreNotExposedAndPassTheGate) {
 TEST(SensorArray, PitchCatchListenersListenInSync) {
     Deck d;
     ASSERT_EQ(d.start(ScheduleMode::pitch_catch, 3), PortStatus::ok);
-    const auto st = d.step();
-    ASSERT_EQ(st.count, 3U);
+    // the front transmits; its partner (the left) listens, the back (the left's) does not
+    auto st = d.step();
+    ASSERT_EQ(st.count, 2U);
     int listeners = 0;
     for (std::size_t j = 0; j < st.count; ++j) {
         const auto& r = st.readings[j];
@@ -176,14 +177,86 @@ TEST(SensorArray, PitchCatchListenersListenInSync) {
         EXPECT_FALSE(r.exposed);
         if (r.listening) {
             ++listeners;
+            EXPECT_EQ(r.sensor, 1U);
             EXPECT_EQ(r.trigger_offset_us, 0U);
+            EXPECT_EQ(r.timestamp_us, st.readings[0].timestamp_us);
             EXPECT_TRUE(d.s[r.sensor].listening);
         }
     }
-    EXPECT_EQ(listeners, 2);
+    EXPECT_EQ(listeners, 1);
     EXPECT_EQ(d.s[0].offsets.size(), 1U);
     EXPECT_EQ(d.s[1].listens.size(), 1U);
     EXPECT_TRUE(d.s[1].offsets.empty());
+    EXPECT_TRUE(d.s[2].listens.empty());
+    // the left transmits: the front and the back listen
+    (void)d.step();
+    st = d.step();
+    ASSERT_EQ(st.count, 3U);
+    for (std::size_t j = 0; j < st.count; ++j) {
+        EXPECT_EQ(st.readings[j].transmitter, 1U);
+        EXPECT_EQ(st.readings[j].listening, st.readings[j].sensor != 1U);
+    }
+}
+
+// The listeners' echoes in the picture: each pair a source at its bisector; a failed listener
+// or a transmitter that did not ping drops that source, not the others.
+TEST(SensorArray, PublishesPitchCatchEchoesAsBistaticRanges) {
+    Deck d;
+    ASSERT_EQ(d.start(ScheduleMode::pitch_catch, 3), PortStatus::ok);
+    batdeck::hal::BistaticGeometry<4> g;
+    ASSERT_EQ(g.configure(x4, 3), batdeck::hal::BistaticStatus::ok);
+    using batdeck::control::RangeMeasurement;
+    using batdeck::control::RangeSensorKind;
+    // sources: the three sensors, then the listening of the left (partner: front, 45°) and of
+    // the front (partner: left, 45°); the back's listening (to the left, 135°) is not used
+    const batdeck::control::RangeSource src[5] = {{0.0F},
+                                                  {90.0F},
+                                                  {180.0F},
+                                                  {45.0F, RangeSensorKind::bistatic, 0.2F},
+                                                  {45.0F, RangeSensorKind::bistatic, 0.2F}};
+    batdeck::control::ObstaclePicture<5> picture;
+    ASSERT_EQ(picture.configure(src, 5), batdeck::control::PictureStatus::ok);
+    const std::uint8_t own[4] = {0, 1, 2, 0xFF};
+    const std::uint8_t listen[4] = {4, 3, 0xFF, 0xFF};
+    d.s[1].wall_m = 0.9F;  // what the left hears of the front's ping
+    auto st = d.step();
+    ASSERT_EQ(st.count, 2U);
+    const auto& lr = st.readings[1];
+    ASSERT_TRUE(lr.listening);
+    const batdeck::hal::BistaticRange b = Array::bistatic(st, lr, g);
+    ASSERT_TRUE(b.ok()) << batdeck::hal::to_string(b.status);
+    EXPECT_NEAR(b.bearing_deg, 45.0F, 1e-3F);
+    Array::publish(st, picture, own, listen, g);
+    ASSERT_TRUE(picture.fresh(3, st.now_us));
+    EXPECT_EQ(picture.reading(3).kind, RangeMeasurement::Kind::obstacle);
+    EXPECT_NEAR(picture.reading(3).distance_m, b.range.distance_m, 1e-6F);
+    EXPECT_NEAR(picture.reading(3).distance_m, lr.detection.distance_m, 0.02F);
+    EXPECT_EQ(picture.reading(3).timestamp_us, lr.timestamp_us);
+    // the 45° sector: the pair's obstacle (the front's own wall is 1.0 m)
+    const auto s45 = picture.sector(45.0F, 10.0F, st.now_us);
+    EXPECT_EQ(s45.source, 3U);
+    // a transmitter's own reading is not a listener's
+    EXPECT_EQ(Array::bistatic(st, st.readings[0], g).status,
+              batdeck::hal::BistaticStatus::bad_pair);
+
+    // the front's trigger fails: the left heard no known ping, its pair is dropped
+    d.s[0].fail_next = true;
+    st = d.step();
+    EXPECT_EQ(Array::bistatic(st, st.readings[1], g).status, batdeck::hal::BistaticStatus::no_ping);
+    Array::publish(st, picture, own, listen, g);
+    EXPECT_FALSE(picture.fresh(3, st.now_us));
+    EXPECT_EQ(picture.reading(3).kind, RangeMeasurement::Kind::no_data);
+    // the left transmits and fails: its own source and the front's listening drop
+    d.s[1].fail_next = true;
+    st = d.step();
+    ASSERT_EQ(st.readings[0].sensor, 0U);
+    ASSERT_EQ(st.readings[1].sensor, 1U);
+    EXPECT_FALSE(st.readings[1].fresh());
+    Array::publish(st, picture, own, listen, g);
+    EXPECT_FALSE(picture.fresh(1, st.now_us));
+    EXPECT_FALSE(picture.fresh(4, st.now_us));  // the front heard no known ping
+    EXPECT_EQ(picture.reading(4).kind, RangeMeasurement::Kind::no_data);
+    EXPECT_EQ(picture.reading(4).timestamp_us, st.readings[0].timestamp_us);
 }
 
 TEST(SensorArray, FaultsAreReadingsWithoutTrustThatDropTheRange) {

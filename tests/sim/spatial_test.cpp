@@ -303,3 +303,36 @@ TEST(Crosstalk, TheComputedScheduleKeepsPhantomsUnderHalfAPercentOverTwentySeeds
 }
 
 }  // namespace
+
+namespace {
+
+// `:pc`: each sensor listens to its partner's pings, and what it hears is fused as a bistatic
+// range at the pair's bisector; the listeners' ranges match the transmitter's paths to them
+// (the truth the echo model rendered), and own-ping measurements stay clean.
+TEST(SpatialFlight, PitchCatchFusesTheListenersEchoes) {
+    const batdeck::sim::Scene scene = batdeck::sim::office_scene();
+    const SensorSetup pc = setup("us-x4:pc");
+    EXPECT_EQ(pc.schedule, batdeck::hal::ScheduleMode::pitch_catch);
+    FlightOptions o;
+    o.seed = 5;
+    o.max_time_s = 15.0;
+    o.stop_on_crash = false;
+    const batdeck::sim::SpatialResult r = batdeck::sim::fly_setup(scene, o, pc);
+    EXPECT_EQ(r.slots, 9U);  // the computed schedule's order, each slot with its listener
+    EXPECT_EQ(r.crosstalk.exposed, 0U);
+    EXPECT_EQ(r.crosstalk.phantoms, 0U);
+    const batdeck::sim::BistaticTruth& b = r.bistatic;
+    EXPECT_GT(b.listens, 300U);  // one listener per slot after the hover
+    EXPECT_GT(b.fused, b.listens * 9 / 10);
+    EXPECT_GT(b.obstacles, 20U);
+    EXPECT_GE(b.matched, b.obstacles * 8 / 10);
+    EXPECT_LE(b.phantoms, b.obstacles / 20);
+    // without pitch-catch nothing listens
+    const batdeck::sim::SpatialResult g = batdeck::sim::fly_setup(scene, o, setup("us-x4"));
+    EXPECT_EQ(g.bistatic.listens, 0U);
+    std::printf("us-x4:pc seed 5, 15 s: %zu listens, %zu fused, %zu obstacles, %zu matched, "
+                "%zu phantoms\n",
+                b.listens, b.fused, b.obstacles, b.matched, b.phantoms);
+}
+
+}  // namespace

@@ -1046,8 +1046,9 @@ int main(int argc, char** argv) {
         ->add_option("--sensors", e.sensors,
                      "sensor configurations to compare on the same seeds: us-front, tof-front, "
                      "multiranger, us-front+multiranger, us-x4, us-x2, us-x2+tof, or a list "
-                     "us@0,tof@90; a suffix :groups (default), :rr, :pc or :all picks the "
-                     "firing schedule (replaces --sensor)")
+                     "us@0,tof@90; a suffix :groups (default), :rr, :pc (pitch-catch: each "
+                     "sensor also listens to its partner's pings, fused at the pair's "
+                     "bisector) or :all picks the firing schedule (replaces --sensor)")
         ->expected(1, -1);
     add_ranged(explore, "--memory-hold", e.memory_hold_s,
                "with --sensors: how long the obstacle picture remembers an obstacle, s "

@@ -42,6 +42,7 @@ struct ConfigSummary {
     double distance_m = 0.0;
     std::map<std::string, std::size_t> categories;
     batdeck::sim::CrosstalkTruth crosstalk;
+    batdeck::sim::BistaticTruth bistatic;
     std::size_t slots = 0;
 
     [[nodiscard]] double until_crash_m() const {
@@ -185,6 +186,7 @@ int explore_sensors(const SensorsRun& run) {
             s.time_s += r.time_s;
             s.distance_m += r.distance_m;
             s.crosstalk += rs[i].crosstalk;
+            s.bistatic += rs[i].bistatic;
             s.slots = rs[i].slots;
             if (r.crashed) {
                 ++s.crashes;
@@ -256,6 +258,22 @@ int explore_sensors(const SensorsRun& run) {
           "Cross-talk phantoms: ultrasound detections closer than every echo of the sensor's own "
           "ping (by > 0.15 m) with another sensor's echo arriving earlier, in % of the "
           "ultrasound measurements after the hover.\n\n";
+    for (const auto& s : sums) {
+        const batdeck::sim::BistaticTruth& b = s.bistatic;
+        if (b.listens == 0) { continue; }
+        const auto share = [](std::size_t k, std::size_t m) {
+            return m == 0 ? 0.0 : 100.0 * static_cast<double>(k) / static_cast<double>(m);
+        };
+        md += fmt::format(
+            "Pitch-catch, {}: {} listener frames of fusable pairs, {:.1f} % fused as bistatic "
+            "ranges ({} obstacles, the others free; {} refused), {:.2f} % of the obstacles closer "
+            "than every reflected path of the transmitter's ping (by > {:.2f} m), {:.1f} % within "
+            "it of the nearest (mean |error| {:.3f} m of one-way distance).\n\n",
+            s.name, b.listens, share(b.fused, b.listens), b.obstacles, b.refused,
+            share(b.phantoms, b.obstacles), batdeck::sim::FlightOptions{}.truth_tolerance_m,
+            share(b.matched, b.obstacles),
+            b.matched > 0 ? b.abs_error_sum / static_cast<double>(b.matched) : 0.0);
+    }
     if (run.pictures && !pngs.empty()) {
         const std::string all = (fs::path(run.common.out) / "paths-sensors.png").string();
         compose(pngs, all);

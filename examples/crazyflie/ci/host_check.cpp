@@ -53,6 +53,7 @@ struct FakeBus {
     int opens = 0;
     int writes = 0;
     int triggers = 0;
+    int listens = 0;
     batdeck_cf::IcuMeasurement last{};
 
     bool open() {
@@ -66,6 +67,11 @@ struct FakeBus {
     }
     bool trigger() {
         ++triggers;
+        return true;
+    }
+    // receive only (pitch-catch): the fake hears the same echo as when it transmits
+    bool listen() {
+        ++listens;
         return true;
     }
     BusWait wait_data_ready(std::uint32_t) { return wait; }
@@ -310,14 +316,15 @@ void check_no_sensor() {
 }
 
 // The several-sensor app: four ICU-30201s (one fake bus each) and the Multi-ranger's ranges.
-struct SpatialRig {
+template <bool PitchCatch = false>
+struct SpatialRigOf {
     std::array<FakeBus, 4> bus{};
     std::array<batdeck_cf::IcuPort<FakeBus>, 4> port{
         batdeck_cf::IcuPort<FakeBus>{bus[0]}, batdeck_cf::IcuPort<FakeBus>{bus[1]},
         batdeck_cf::IcuPort<FakeBus>{bus[2]}, batdeck_cf::IcuPort<FakeBus>{bus[3]}};
     batdeck_cf::IcuPort<FakeBus>* ports[4]{&port[0], &port[1], &port[2], &port[3]};
     std::array<IqSample, 340> frame{};
-    batdeck_cf::SpatialApp<batdeck_cf::IcuPort<FakeBus>, 4> app{ports, frame, 7};
+    batdeck_cf::SpatialApp<batdeck_cf::IcuPort<FakeBus>, 4, PitchCatch> app{ports, frame, 7};
     batdeck_cf::AppParams params{};
     batdeck_cf::TofRanges tof{32.767F, 32.767F, 32.767F, 32.767F};  // out of range: free
     bool with_tof = true;
@@ -328,6 +335,7 @@ struct SpatialRig {
         return app.tick(params, with_tof ? &tof : nullptr, pose);
     }
 };
+using SpatialRig = SpatialRigOf<false>;
 
 // The picture's memory: an obstacle the left sensor saw at 0.8 m stays in the picture when the
 // drone turns toward it (the state estimate's yaw), although no sensor hears it any more; without
@@ -351,6 +359,47 @@ bool remembers_after_turn(bool with_pose, const batdeck::hal::SensorMount (&x4)[
     for (int k = 0; k < 3; ++k) { o = rig.tick(); }  // the front sensor fires: fresh, no echo
     return o.view.forward.range.kind == batdeck::control::RangeMeasurement::Kind::obstacle &&
            near(o.view.forward.range.distance_m, 0.8F, 0.1F);
+}
+
+// Pitch-catch: each sensor listens to its clockwise neighbour's pings; what the left sensor hears
+// of the front's ping becomes a range at their bisector (45°); a listener out of sync with its
+// transmitter is refused and its pair drops out; an app without listen pipelines refuses the
+// schedule.
+void check_pitch_catch(const batdeck::hal::SensorMount (&x4)[4]) {
+    batdeck_cf::SpatialSettings pc;
+    pc.array.schedule.mode = batdeck::hal::ScheduleMode::pitch_catch;
+    SpatialRig plain;
+    CHECK(plain.app.start(x4, 4, false, batdeck_cf::paper_measurement(), batdeck::paper_threshold,
+                          pc) == PortStatus::bad_config);
+
+    SpatialRigOf<true> rig;
+    rig.with_tof = false;
+    CHECK(rig.app.start(x4, 4, false, batdeck_cf::paper_measurement(), batdeck::paper_threshold,
+                        pc) == PortStatus::ok);
+    CHECK(rig.app.array().schedule().slot_count() == 9);
+    CHECK(rig.app.picture().source_count() == 8);  // 4 own + 4 pairs
+    const std::uint8_t left_pair = rig.app.listen_source(1);
+    CHECK(left_pair == 5);
+    CHECK(near(rig.app.picture().source(left_pair).bearing_deg, 45.0F, 0.01F));
+    CHECK(rig.app.picture().source(left_pair).kind == batdeck::control::RangeSensorKind::bistatic);
+    rig.params.enable = true;
+    batdeck_cf::SpatialOutput<4> o = rig.tick();
+    int ticks = 0;
+    while (o.state != FlightState::flying && ++ticks < 100) { o = rig.tick(); }
+    CHECK(o.state == FlightState::flying);
+    CHECK(rig.bus[1].listens > 0 && rig.bus[0].listens > 0);
+    rig.bus[1].echo_index = index_for(0.5F);
+    for (int k = 0; k < 9; ++k) { o = rig.tick(); }
+    using Kind = batdeck::control::RangeMeasurement::Kind;
+    const batdeck::control::SourceReading& r = rig.app.picture().reading(left_pair);
+    CHECK(r.kind == Kind::obstacle && near(r.distance_m, 0.5F, 0.03F));
+    const batdeck::control::SectorRange s45 = rig.app.picture().sector(45.0F, 5.0F, o.step.now_us);
+    CHECK(s45.range.kind == Kind::obstacle && s45.source == left_pair);
+    // the left sensor's clock 1 ms ahead: not in sync with the front's ping, refused
+    rig.bus[1].time_us += 1000;
+    for (int k = 0; k < 3; ++k) { o = rig.tick(); }
+    CHECK(rig.app.picture().reading(left_pair).kind == Kind::no_data);
+    CHECK(rig.app.picture().sector(45.0F, 5.0F, o.step.now_us).range.kind == Kind::no_data);
 }
 
 void check_spatial() {
@@ -410,6 +459,7 @@ void check_spatial() {
 
     CHECK(remembers_after_turn(true, x4));
     CHECK(!remembers_after_turn(false, x4));
+    check_pitch_catch(x4);
 
     // A bad start is refused with the cause (no sensor answers).
     SpatialRig dead;

@@ -21,6 +21,8 @@
 /// now lie in it. So a desk edge a side sensor saw square-on stays in the picture when the drone
 /// turns toward it and the forward sensor meets it at a glancing angle (no echo comes back); a
 /// remembered point only ever makes a sector closer, never free or known.
+/// A pitch-catch pair (hal/bistatic.hpp: one sensor transmits, another listens) is a source of
+/// its own at the pair's bisector, with its own age and trust, fused by the same rules.
 /// Time is an input (microseconds of one clock for every source), never read from a clock.
 
 #include <cmath>
@@ -32,8 +34,10 @@
 
 namespace batdeck::control {
 
-/// The kind of range sensor: ultrasound (ICU-30201) or laser ToF (VL53L1).
-enum class RangeSensorKind : std::uint8_t { ultrasound, tof };
+/// The kind of range sensor: ultrasound (ICU-30201), laser ToF (VL53L1), or an ultrasound
+/// pitch-catch pair (one transmits, the other listens: hal/bistatic.hpp). Every kind is fused
+/// by the same rules.
+enum class RangeSensorKind : std::uint8_t { ultrasound, tof, bistatic };
 
 /// How far a reading may be trusted.
 enum class Trust : std::uint8_t {
@@ -46,7 +50,7 @@ enum class Trust : std::uint8_t {
 struct RangeSource {
     /// Where the sensor looks, degrees counter-clockwise from forward.
     float bearing_deg = 0.0F;
-    /// Ultrasound or ToF: decides how its "no return" is fused.
+    /// Ultrasound, ToF or a pitch-catch pair (bearing: the pair's bisector).
     RangeSensorKind kind = RangeSensorKind::ultrasound;
     float max_age_s = 0.100F;  ///< older readings expire (about its revisit period + margin)
 };

@@ -21,8 +21,13 @@
 ///                  sensor measures more often); the forward sensor's group repeated before
 ///                  each other group (`forward_repeat`: two periods of every three);
 ///  - round_robin:  one sensor per slot;
-///  - pitch_catch:  one sensor transmits per slot and every other sensor listens in sync
-///                  (SonicLib's triggered receive-only mode): bistatic echoes for free;
+///  - pitch_catch:  one sensor transmits per slot (in the groups' forward-repeated order) and
+///                  the sensors whose partner it is listen in sync (SonicLib's triggered
+///                  receive-only mode): bistatic echoes for free (hal/bistatic.hpp). A
+///                  sensor's partner is the one whose axis is closest to its own within the
+///                  reach (beam width + side-lobe guard) at a frequency it receives (ties: the
+///                  clockwise one), so each listener only ever hears one transmitter and its
+///                  listen pipeline's slow-time EMA never mixes two paths;
 ///  - all_together: every sensor in one slot (the cross-talk baseline; not for flight).
 /// One slot per measurement period; slots repeat in order.
 
@@ -167,7 +172,11 @@ public:
         count_ = count;
         settings_ = s;
         for (std::size_t i = 0; i < count; ++i) { yaw_[i] = mounts[i].yaw_deg; }
-        for (std::size_t i = 0; i < N; ++i) { hears_[i] = 0; }
+        for (std::size_t i = 0; i < N; ++i) {
+            hears_[i] = 0;
+            partner_[i] = no_partner;
+        }
+        if (s.mode == ScheduleMode::pitch_catch) { pair_up(mounts, s); }
         for (std::size_t i = 0; i < count; ++i) {
             for (std::size_t j = i + 1; j < count; ++j) {
                 if (hear(mounts[i], mounts[j], s)) {
@@ -201,6 +210,24 @@ public:
         }
         return worst;
     }
+    /// The transmitter sensor `i` listens to in pitch-catch (0xFF: none, or another mode).
+    [[nodiscard]] constexpr std::uint8_t listens_to(std::size_t i) const noexcept {
+        return i < count_ ? partner_[i] : no_partner;
+    }
+    /// Like revisit_slots(), for sensor `i`'s listening only (0 when it never listens).
+    [[nodiscard]] constexpr std::size_t listen_revisit_slots(std::size_t i) const noexcept {
+        std::size_t worst = 0;
+        for (std::size_t k = 0; k < slot_count_; ++k) {
+            if (!slots_[k].listens(i)) { continue; }
+            std::size_t gap = 1;
+            while (gap < slot_count_ && !slots_[(k + gap) % slot_count_].listens(i)) { ++gap; }
+            worst = gap > worst ? gap : worst;
+        }
+        return worst;
+    }
+    /// listens_to() when a sensor has no partner.
+    static constexpr std::uint8_t no_partner = 0xFF;
+
     /// Sensors i and j can hear each other's pings.
     [[nodiscard]] constexpr bool hear(std::size_t i, std::size_t j) const noexcept {
         return i < N && j < N && ((hears_[i] >> j) & 1U) != 0U;
@@ -243,6 +270,30 @@ private:
         return b_in_a || a_in_b;
     }
 
+    // Each sensor's pitch-catch partner: the closest axis within the reach, at a frequency it
+    // receives, not opposite; ties go to the clockwise one (us-x4: every adjacent pair once).
+    constexpr void pair_up(const SensorMount (&mounts)[N], const ScheduleSettings& s) noexcept {
+        const float reach_deg = s.beam_width_deg + s.side_lobe_guard_deg;
+        for (std::size_t i = 0; i < count_; ++i) {
+            float best = 1.0e30F;
+            for (std::size_t j = 0; j < count_; ++j) {
+                if (j == i) { continue; }
+                const float df = mounts[i].f_op_hz > mounts[j].f_op_hz
+                                     ? mounts[i].f_op_hz - mounts[j].f_op_hz
+                                     : mounts[j].f_op_hz - mounts[i].f_op_hz;
+                const float sep = heading_difference_deg(yaw_[i], yaw_[j]);
+                if (df > s.receive_band_hz || sep > reach_deg || !(sep < 179.9F)) { continue; }
+                // clockwise: j's axis lies clockwise of i's (a small negative turn)
+                const bool clockwise = heading_difference_deg(yaw_[i] - sep, yaw_[j]) < 1.0e-3F;
+                const float key = sep - (clockwise ? 1.0e-3F : 0.0F);
+                if (key < best) {
+                    best = key;
+                    partner_[i] = static_cast<std::uint8_t>(j);
+                }
+            }
+        }
+    }
+
     constexpr void build() noexcept {
         slot_count_ = 0;
         const auto all = static_cast<std::uint8_t>((1U << count_) - 1U);
@@ -255,9 +306,16 @@ private:
                 break;
             case ScheduleMode::pitch_catch:
                 for (std::size_t i = 0; i < count_; ++i) {
-                    const auto me = static_cast<std::uint8_t>(1U << i);
-                    slots_[slot_count_++] = FiringSlot{me, static_cast<std::uint8_t>(all & ~me)};
+                    std::uint8_t listeners = 0;
+                    for (std::size_t j = 0; j < count_; ++j) {
+                        if (partner_[j] == i) {
+                            listeners = static_cast<std::uint8_t>(listeners | (1U << j));
+                        }
+                    }
+                    slots_[slot_count_++] =
+                        FiringSlot{static_cast<std::uint8_t>(1U << i), listeners};
                 }
+                if (settings_.forward_repeat > 0 && slot_count_ > 2) { interleave_forward(); }
                 break;
             case ScheduleMode::groups:
                 // greedy colouring in sensor order: each sensor joins the first slot none of
@@ -303,6 +361,7 @@ private:
     FiringSlot slots_[4 * N]{};
     float yaw_[N]{};
     std::uint8_t hears_[N]{};
+    std::uint8_t partner_[N]{};
     std::size_t count_ = 0;
     std::size_t slot_count_ = 0;
     std::size_t next_ = 0;

@@ -30,6 +30,7 @@
 #include "batdeck/core/detection.hpp"
 #include "batdeck/core/iq_sample.hpp"
 #include "batdeck/dsp/pipeline_settings.hpp"
+#include "batdeck/hal/bistatic.hpp"
 #include "batdeck/hal/crosstalk.hpp"
 #include "batdeck/hal/measurement.hpp"
 #include "batdeck/hal/port.hpp"
@@ -263,6 +264,56 @@ public:
             if (src == 0xFF) { continue; }
             const std::uint64_t t = r.fresh() ? r.timestamp_us : step.now_us;
             picture.update(src, r.measurement(), t, r.trust());
+        }
+    }
+
+    /// A pitch-catch listener's reading `r` of `step` as a bistatic range (hal/bistatic.hpp):
+    /// checked against its transmitter's reading in the same step (it must have pinged, in
+    /// sync) and converted by `geometry`. bad_pair for a reading that is not a listener's.
+    [[nodiscard]] static BistaticRange bistatic(const ArrayStep<N>& step, const ArrayReading& r,
+                                                const BistaticGeometry<N>& geometry) noexcept {
+        BistaticRange refused;
+        refused.status = BistaticStatus::bad_pair;
+        if (!r.listening) { return refused; }
+        PitchCatchEcho e;
+        e.transmitter = r.transmitter;
+        e.listener = r.sensor;
+        e.heard = r.measurement();
+        e.listen_us = r.timestamp_us;
+        e.stale = r.stale;
+        e.pinged = false;
+        for (std::size_t k = 0; k < step.count; ++k) {
+            const ArrayReading& t = step.readings[k];
+            if (t.listening || t.sensor != r.transmitter) { continue; }
+            e.pinged = t.port == PortStatus::ok && !t.stale;
+            e.transmit_us = t.timestamp_us;
+        }
+        return geometry(e);
+    }
+
+    /// As publish() above, and every pitch-catch listener's reading converted by `geometry`
+    /// (bistatic()) to source `listen_source[i]` (0xFF: not used): a converted range with the
+    /// listener's timestamp (trusted: one transmitter per pitch-catch slot, nothing foreign can
+    /// arrive), a refused one as a failed measurement of that source.
+    template <std::size_t M>
+    static void publish(const ArrayStep<N>& step, control::ObstaclePicture<M>& picture,
+                        const std::uint8_t (&own_source)[N], const std::uint8_t (&listen_source)[N],
+                        const BistaticGeometry<N>& geometry) noexcept {
+        for (std::size_t k = 0; k < step.count; ++k) {
+            const ArrayReading& r = step.readings[k];
+            const std::uint8_t src = r.listening ? listen_source[r.sensor] : own_source[r.sensor];
+            if (src == 0xFF) { continue; }
+            if (!r.listening) {
+                const std::uint64_t t = r.fresh() ? r.timestamp_us : step.now_us;
+                picture.update(src, r.measurement(), t, r.trust());
+                continue;
+            }
+            const BistaticRange b = bistatic(step, r, geometry);
+            if (b.ok()) {
+                picture.update(src, b.range, r.timestamp_us, control::Trust::trusted);
+            } else {
+                picture.fail(src, r.fresh() ? r.timestamp_us : step.now_us);
+            }
         }
     }
 

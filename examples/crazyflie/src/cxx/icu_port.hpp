@@ -97,6 +97,22 @@ public:
         return bus_.trigger() ? PortStatus::ok : PortStatus::bus_error;
     }
 
+    /// Starts one receive-only measurement in sync with another sensor's transmission
+    /// (pitch-catch: SonicLib's triggered receive-only mode), only with a bus that has
+    /// `listen()`; the array calls it right after the transmitter's trigger. Its timestamp is
+    /// the listen time.
+    batdeck::hal::PortStatus listen_after(std::uint32_t delay_us) noexcept requires
+        requires(Bus& b) {
+        { b.listen() } -> std::same_as<bool>;
+    }
+    {
+        using batdeck::hal::PortStatus;
+        (void)delay_us;  // in sync: the group's hardware trigger, no delay
+        if (!configured_) { return PortStatus::not_configured; }
+        trigger_us_ = bus_.now_us();
+        return bus_.listen() ? PortStatus::ok : PortStatus::bus_error;
+    }
+
     batdeck::hal::PortStatus wait_ready(std::uint32_t timeout_ms) noexcept {
         using batdeck::hal::PortStatus;
         if (!configured_) { return PortStatus::not_configured; }

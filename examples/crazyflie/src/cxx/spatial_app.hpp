@@ -8,6 +8,10 @@
 /// `control::ObstaclePicture` and flown by `control::DirectionController` under the same
 /// flight rules as the one-sensor app (flight_rules.hpp). "Fresh" for those rules: the
 /// forward sector has a fresh trusted range, so no take-off and no forward motion without it.
+/// With `PitchCatch` (and a port that can listen: IcuPort over a bus with `listen()`), a
+/// pitch-catch schedule's listeners get their own pipelines and what they hear is fused as
+/// bistatic ranges at the pairs' bisectors (hal/bistatic.hpp), one picture source per
+/// listener after the Multi-ranger's.
 
 #include <cstddef>
 #include <cstdint>
@@ -52,7 +56,10 @@ struct SpatialSettings {
     /// `tick` gets a pose (docs/spatial.md: the simulator flies several sensors with 1.5 s);
     /// 0 turns the memory off.
     float memory_hold_s = 1.5F;
+    /// How the sensors fire (array.schedule.mode = pitch_catch needs `PitchCatch`).
     batdeck::hal::ArraySettings array{};
+    /// Which pitch-catch pairs are fused and how strictly (pitch-catch only).
+    batdeck::hal::BistaticSettings bistatic{};
 };
 
 /// What one period asks of the firmware.
@@ -66,24 +73,26 @@ struct SpatialOutput {
     batdeck::control::DirectionView view{};
 };
 
-template <class Port, std::size_t N>
+template <class Port, std::size_t N, bool PitchCatch = false>
 class SpatialApp {
 public:
     using Pipeline = batdeck::reference_pipeline;
     using Array = batdeck::hal::SensorArray<Port, Pipeline, N>;
     static constexpr std::size_t samples = Pipeline::samples;
     static constexpr std::size_t tof_sources = 4;
-    static constexpr std::size_t max_sources = N + tof_sources;
+    /// The ultrasound sensors, the Multi-ranger's four, and (PitchCatch) one per listener.
+    static constexpr std::size_t max_sources = N + tof_sources + (PitchCatch ? N : 0);
 
     /// `frame` is the DMA target of the SPI reads (shared by the sensors, read one after the
     /// other): it must not be in CCM RAM.
     constexpr SpatialApp(Port* const (&ports)[N], std::span<batdeck::IqSample, samples> frame,
                          std::uint64_t seed, const AppSettings& settings = {}) noexcept
-        : array_(ports, pointers(pipelines_).p, std::span<batdeck::IqSample>(frame)),
+        : array_(ports, pointers(pipelines_).p, std::span<batdeck::IqSample>(frame),
+                 listen_pointers(listen_pipelines_).p),
           controller_(seed), rules_(settings), seed_(seed) {
         for (std::size_t i = 0; i < N; ++i) {
             own_[i] = static_cast<std::uint8_t>(i);  // sensor i's own pings: source i
-            none_[i] = 0xFF;                         // pitch-catch listening is not fused
+            listen_[i] = 0xFF;                       // set by start() for pitch-catch
         }
     }
 
@@ -110,6 +119,15 @@ public:
         if (ps.validate(Pipeline::full_scale) != batdeck::ConfigStatus::ok) {
             ps.threshold = batdeck::paper_threshold;
         }
+        pitch_catch_ = false;
+        for (std::uint8_t& l : listen_) { l = 0xFF; }
+        const bool pc = settings.array.schedule.mode == batdeck::hal::ScheduleMode::pitch_catch;
+        if (pc && (!PitchCatch || count < 2 ||
+                   geometry_.configure(mounts, count, settings.bistatic) !=
+                       batdeck::hal::BistaticStatus::ok)) {
+            status_ = batdeck::hal::PortStatus::bad_config;
+            return status_;
+        }
         status_ = array_.start(mounts, count, config, settings.array, ps);
         if (status_ != batdeck::hal::PortStatus::ok) { return status_; }
         // sources: the ultrasound sensors, then the Multi-ranger's front, back, left, right
@@ -126,6 +144,17 @@ public:
                 src[n++] = {b, batdeck::control::RangeSensorKind::tof, settings.tof_max_age_s};
             }
         }
+        // pitch-catch: each listener whose partner's beam overlaps its own, at the bisector
+        for (std::size_t i = 0; pc && i < count; ++i) {
+            const std::uint8_t tx = array_.schedule().listens_to(i);
+            if (!geometry_.fusable(tx, i)) { continue; }  // no partner (0xFF) or no overlap
+            const float revisit_s = static_cast<float>(array_.schedule().listen_revisit_slots(i)) *
+                                    static_cast<float>(config.period_ms) * 1.0e-3F;
+            listen_[i] = static_cast<std::uint8_t>(n);
+            src[n++] = {geometry_.bearing_deg(tx, i), batdeck::control::RangeSensorKind::bistatic,
+                        revisit_s + settings.us_age_margin_s};
+        }
+        pitch_catch_ = pc;
         if (picture_.configure(src, n) != batdeck::control::PictureStatus::ok ||
             picture_.set_memory_hold(settings.memory_hold_s) !=
                 batdeck::control::PictureStatus::ok) {
@@ -150,7 +179,11 @@ public:
         const std::uint64_t now = out.step.now_us;
         // the pose first: the readings of this period are remembered where the drone is now
         if (pose != nullptr) { picture_.set_pose(pose->x_m, pose->y_m, pose->yaw_deg); }
-        Array::publish(out.step, picture_, own_, none_);
+        if (pitch_catch_) {
+            Array::publish(out.step, picture_, own_, listen_, geometry_);
+        } else {
+            Array::publish(out.step, picture_, own_, listen_);
+        }
         if (multiranger_ && tof != nullptr) {
             const float r[tof_sources] = {tof->front_m, tof->back_m, tof->left_m, tof->right_m};
             for (std::size_t k = 0; k < tof_sources; ++k) {
@@ -193,6 +226,10 @@ public:
     [[nodiscard]] FlightState state() const noexcept { return rules_.state(); }
     [[nodiscard]] batdeck::hal::PortStatus start_status() const noexcept { return status_; }
     [[nodiscard]] const Array& array() const noexcept { return array_; }
+    /// The picture source of sensor i's pitch-catch listening (0xFF: none).
+    [[nodiscard]] std::uint8_t listen_source(std::size_t i) const noexcept {
+        return i < N ? listen_[i] : 0xFF;
+    }
     [[nodiscard]] const batdeck::control::ObstaclePicture<max_sources>& picture() const noexcept {
         return picture_;
     }
@@ -207,6 +244,13 @@ private:
     static constexpr Pointers pointers(Pipeline (&pipes)[N]) noexcept {
         Pointers out{};
         for (std::size_t i = 0; i < N; ++i) { out.p[i] = &pipes[i]; }
+        return out;
+    }
+    static constexpr std::size_t listeners = PitchCatch ? N : 1;
+    // the listen pipelines (none without PitchCatch: the array refuses pitch-catch then)
+    static constexpr Pointers listen_pointers(Pipeline (&pipes)[listeners]) noexcept {
+        Pointers out{};
+        for (std::size_t i = 0; PitchCatch && i < N; ++i) { out.p[i] = &pipes[i]; }
         return out;
     }
     [[nodiscard]] batdeck::control::RangeMeasurement tof_measurement(float r_m) const noexcept {
@@ -225,10 +269,18 @@ private:
             s.threshold = t;
             (void)pl.configure(s);  // keeps the previous threshold when t is invalid
         }
+        for (Pipeline& pl : listen_pipelines_) {
+            if (!PitchCatch) { break; }
+            batdeck::PipelineSettings s = pl.settings();
+            s.threshold = t;
+            (void)pl.configure(s);
+        }
     }
 
     Pipeline pipelines_[N]{};
+    Pipeline listen_pipelines_[listeners]{};
     Array array_;
+    batdeck::hal::BistaticGeometry<N> geometry_{};
     batdeck::control::ObstaclePicture<max_sources> picture_{};
     batdeck::control::DirectionController controller_;
     FlightRules rules_;
@@ -239,12 +291,13 @@ private:
     std::uint64_t seed_;
     std::uint64_t flights_ = 0;
     std::uint8_t own_[N]{};
-    std::uint8_t none_[N]{};
+    std::uint8_t listen_[N]{};
     std::size_t count_ = 0;
     float since_start_s_ = 0.0F;
     float requested_threshold_ = batdeck::paper_threshold;
     batdeck::hal::PortStatus status_ = batdeck::hal::PortStatus::not_configured;
     bool multiranger_ = false;
+    bool pitch_catch_ = false;
 };
 
 }  // namespace batdeck_cf

@@ -12,7 +12,9 @@
 /// Cross-talk: every ultrasound sensor that transmits in a slot pings the scene; each
 /// sensor of the slot receives its own echoes plus every other transmitter's reflected and
 /// direct paths (EchoModel::crosstalk_echoes), shifted by the difference of their trigger
-/// times. A pitch-catch listener receives the transmitter's paths only. Not modelled: the
+/// times. A pitch-catch listener receives the transmitter's paths only; its first detection is
+/// fused as a bistatic range at the pair's bisector (hal::BistaticGeometry), a picture source of
+/// its own (`:pc` configurations). Not modelled: the
 /// previous slot's late echoes (beyond the frame's 4.7 m they are below ~1500 LSB).
 ///
 /// Deck: the ultrasound sensors sit `deck_radius_m` from the centre along their axes; the
@@ -64,8 +66,8 @@ struct SensorMountSpec {
 
 /// Most ultrasound sensors a setup may have (the Crazyflie app's chip selects).
 inline constexpr std::size_t max_ultrasound_sensors = 4;
-/// Most sources of a setup's obstacle picture.
-inline constexpr std::size_t max_picture_sources = 12;
+/// Most sources of a setup's obstacle picture (12 sensors and 4 pitch-catch pairs).
+inline constexpr std::size_t max_picture_sources = 16;
 
 /// A sensor configuration of `explore --sensors`: the mounts, the firing schedule and whether the
 /// ToF sensors are the Multi-ranger deck's.
@@ -247,6 +249,26 @@ struct CrosstalkTruth {
     }
 };
 
+/// What the pitch-catch listeners of a flight heard (after the hover), against the truth of the
+/// transmitter's paths to them.
+struct BistaticTruth {
+    std::size_t listens = 0;     ///< listener frames of fusable pairs
+    std::size_t fused = 0;       ///< ... converted to a range (BistaticGeometry said ok)
+    std::size_t obstacles = 0;   ///< ... of which an obstacle
+    std::size_t phantoms = 0;    ///< obstacles closer than every path of the transmitter's ping
+    std::size_t refused = 0;     ///< listener frames the geometry refused
+    double abs_error_sum = 0.0;  ///< |half path - the nearest path's half| of matched obstacles
+    std::size_t matched = 0;     ///< obstacles within the truth tolerance of the nearest path
+
+    /// Adds another flight's counts.
+    BistaticTruth& operator+=(const BistaticTruth& o) {
+        using T = BistaticTruth;
+        add_members(*this, o, &T::listens, &T::fused, &T::obstacles, &T::phantoms, &T::refused,
+                    &T::abs_error_sum, &T::matched);
+        return *this;
+    }
+};
+
 /// One ultrasound sensor's port on the shared deck: the firmware's SensorArray triggers,
 /// listens and reads it.
 class DeckPort : public RenderedPort {
@@ -332,6 +354,8 @@ struct SpatialResult {
     FlightResult flight;
     /// Its cross-talk statistics.
     CrosstalkTruth crosstalk;
+    /// Its pitch-catch listeners' statistics (zero unless the schedule is pitch-catch).
+    BistaticTruth bistatic;
     std::size_t slots = 0;  ///< the schedule's slot count
 };
 
@@ -460,6 +484,12 @@ template <class Pipeline>
         }
         out.slots = array.schedule().slot_count();
     }
+    hal::BistaticGeometry<max_ultrasound_sensors> geometry;
+    const bool pitch_catch = setup.schedule == hal::ScheduleMode::pitch_catch && n_us > 1;
+    if (pitch_catch && geometry.configure(hal_mounts, n_us) != hal::BistaticStatus::ok) {
+        res.cause = "invalid sensor setup";
+        return out;
+    }
 
     // the picture: ultrasound sources 0..n_us-1 (own pings), then their pitch-catch
     // listening, then the ToF sensors
@@ -474,6 +504,19 @@ template <class Pipeline>
         own_src[i] = static_cast<std::uint8_t>(n_src);
         sources[n_src++] = {static_cast<float>(us_mounts[i].yaw_deg),
                             control::RangeSensorKind::ultrasound,
+                            static_cast<float>(revisit_s + 0.04)};
+    }
+    for (std::size_t i = 0; pitch_catch && i < n_us; ++i) {
+        const std::uint8_t tx = array.schedule().listens_to(i);
+        if (tx == hal::FiringSchedule<max_ultrasound_sensors>::no_partner ||
+            !geometry.fusable(tx, i)) {
+            continue;
+        }
+        const double revisit_s = static_cast<double>(std::max<std::size_t>(
+                                     array.schedule().listen_revisit_slots(i), 1)) *
+                                 period_s;
+        listen_src[i] = static_cast<std::uint8_t>(n_src);
+        sources[n_src++] = {geometry.bearing_deg(tx, i), control::RangeSensorKind::bistatic,
                             static_cast<float>(revisit_s + 0.04)};
     }
     const std::size_t first_tof = n_src;
@@ -529,9 +572,41 @@ template <class Pipeline>
             deck.scene = hover && opt.hover_view == HoverView::free_space ? &free_space : &scene;
             const hal::ArrayStep<max_ultrasound_sensors> st = array.step();
             step_dt = st.dt_s;
-            Array::publish(st, picture, own_src, listen_src);
+            if (pitch_catch) {
+                Array::publish(st, picture, own_src, listen_src, geometry);
+            } else {
+                Array::publish(st, picture, own_src, listen_src);
+            }
             for (std::size_t k = 0; k < st.count; ++k) {
                 const hal::ArrayReading& r = st.readings[k];
+                if (r.listening && !hover && listen_src[r.sensor] != 0xFF) {
+                    // the truth: the nearest reflected path of the transmitter's ping
+                    BistaticTruth& b = out.bistatic;
+                    ++b.listens;
+                    const hal::BistaticRange br = Array::bistatic(st, r, geometry);
+                    if (!br.ok()) {
+                        ++b.refused;
+                        continue;
+                    }
+                    ++b.fused;
+                    if (br.range.kind != control::RangeMeasurement::Kind::obstacle) { continue; }
+                    ++b.obstacles;
+                    const double half = static_cast<double>(r.detection.distance_m);
+                    // (not the direct path across the deck: it lies inside the mask)
+                    double truth = std::numeric_limits<double>::infinity();
+                    for (const Echo& e : ports[r.sensor].foreign()) {
+                        if (e.obstacle != EchoModel::direct_path &&
+                            std::abs(e.amplitude) >= truth_level && e.distance_m < truth) {
+                            truth = e.distance_m;
+                        }
+                    }
+                    if (half < truth - opt.truth_tolerance_m) { ++b.phantoms; }
+                    if (std::abs(half - truth) <= opt.truth_tolerance_m) {
+                        ++b.matched;
+                        b.abs_error_sum += std::abs(half - truth);
+                    }
+                    continue;
+                }
                 if (r.listening || hover) { continue; }
                 const DeckPort& port = ports[r.sensor];
                 const bool target = r.fresh() && r.detection.has_target();
