@@ -87,7 +87,6 @@ enum Region : std::uint32_t {
     spatial_adaptive_all,
     spatial_fusion,
     spatial_adaptive_computed,
-    spatial_pitch_catch,
     region_end
 };
 
@@ -134,8 +133,6 @@ constexpr const char* region_names[region_end] = {
     "spatial: 4 x adaptive_pipeline + 4 ToF + picture + DirectionController, all 4 in the period",
     "spatial: fusion alone (4 + 4 picture updates, DirectionController)",
     "spatial: the computed schedule with adaptive_pipeline (1 sensor per period) + 4 ToF + "
-    "picture + controller",
-    "spatial: pitch-catch (1 transmitter + its listener per period, bistatic fusion) + 4 ToF + "
     "picture + controller",
 };
 
@@ -449,10 +446,6 @@ struct SpatialPort {
         armed = true;
         return batdeck::hal::PortStatus::ok;
     }
-    batdeck::hal::PortStatus listen_after(std::uint32_t) {
-        armed = true;
-        return batdeck::hal::PortStatus::ok;
-    }
     batdeck::hal::PortStatus wait_ready(std::uint32_t) const {
         return armed ? batdeck::hal::PortStatus::ok : batdeck::hal::PortStatus::timeout;
     }
@@ -465,28 +458,22 @@ struct SpatialPort {
     std::uint64_t now_us() const { return *clock; }
 };
 
-// PitchCatch: a listen pipeline per sensor, the bistatic geometry and one picture source per
-// listener (after the ToF's).
-template <class Pipeline, bool PitchCatch = false>
+template <class Pipeline>
 struct SpatialDeck {
     using Array = batdeck::hal::SensorArray<SpatialPort, Pipeline, 4>;
-    static constexpr std::size_t listeners = PitchCatch ? 4 : 0;
     std::uint64_t clock = 1'000'000;
     SpatialPort ports[4];
     Pipeline pipelines[4];
-    Pipeline listen[PitchCatch ? 4 : 1];
     alignas(4) std::array<IqSample, N> buffer{};  // the DMA target, shared by the sensors
     alignas(4) std::array<IqSample, N> frames[4]{};
     Array array;
-    batdeck::control::ObstaclePicture<8 + listeners> picture;
+    batdeck::control::ObstaclePicture<8> picture;
     batdeck::control::DirectionController controller{1};
-    batdeck::hal::BistaticGeometry<4> geometry;
-    std::uint8_t listen_src[4] = {0xFF, 0xFF, 0xFF, 0xFF};
 
     SpatialDeck()
         : array({&ports[0], &ports[1], &ports[2], &ports[3]},
                 {&pipelines[0], &pipelines[1], &pipelines[2], &pipelines[3]},
-                std::span<IqSample>(buffer), listen_pointers(listen)) {
+                std::span<IqSample>(buffer)) {
         for (std::size_t i = 0; i < 4; ++i) {
             ports[i].next = frames[i].data();
             ports[i].clock = &clock;
@@ -504,32 +491,18 @@ struct SpatialDeck {
             return false;
         }
         using K = batdeck::control::RangeSensorKind;
-        batdeck::control::RangeSource src[8 + listeners] = {
+        const batdeck::control::RangeSource src[8] = {
             {0.0F, K::ultrasound, 0.16F},   {90.0F, K::ultrasound, 0.16F},
             {180.0F, K::ultrasound, 0.16F}, {-90.0F, K::ultrasound, 0.16F},
             {0.0F, K::tof, 0.07F},          {90.0F, K::tof, 0.07F},
             {180.0F, K::tof, 0.07F},        {-90.0F, K::tof, 0.07F}};
-        std::size_t n = 8;
-        if constexpr (PitchCatch) {
-            if (geometry.configure(x4, 4) != batdeck::hal::BistaticStatus::ok) { return false; }
-            for (std::size_t i = 0; i < 4; ++i) {
-                const std::uint8_t tx = array.schedule().listens_to(i);
-                if (!geometry.fusable(tx, i)) { continue; }
-                listen_src[i] = static_cast<std::uint8_t>(n);
-                src[n++] = {geometry.bearing_deg(tx, i), K::bistatic, 0.31F};
-            }
-        }
-        return picture.configure(src, n) == batdeck::control::PictureStatus::ok;
+        return picture.configure(src, 8) == batdeck::control::PictureStatus::ok;
     }
     // the ToF ranges of the period: 0 = no return
     void fuse(const batdeck::hal::ArrayStep<4>& st, const float (&tof_m)[4]) {
         constexpr std::uint8_t own[4] = {0, 1, 2, 3};
         constexpr std::uint8_t none[4] = {0xFF, 0xFF, 0xFF, 0xFF};
-        if constexpr (PitchCatch) {
-            Array::publish(st, picture, own, listen_src, geometry);
-        } else {
-            Array::publish(st, picture, own, none);
-        }
+        Array::publish(st, picture, own, none);
         for (std::size_t k = 0; k < 4; ++k) {
             picture.update(4 + k,
                            tof_m[k] > 0.0F
@@ -542,16 +515,6 @@ struct SpatialDeck {
     void period(const float (&tof_m)[4]) {
         clock += 30'000;
         fuse(array.step(), tof_m);
-    }
-
-private:
-    struct Listen {
-        Pipeline* p[4];
-    };
-    static Listen listen_pointers(Pipeline (&l)[PitchCatch ? 4 : 1]) {
-        Listen out{};
-        for (std::size_t i = 0; PitchCatch && i < 4; ++i) { out.p[i] = &l[i]; }
-        return out;
     }
 };
 
@@ -566,13 +529,9 @@ void tof_ranges(batdeck::control::Pcg32& rng, float (&tof_m)[4]) {
 unsigned spatial_reference_costs() {
     SpatialDeck<batdeck::reference_pipeline> all;
     SpatialDeck<batdeck::reference_pipeline> computed;
-    SpatialDeck<batdeck::reference_pipeline, true> pitch_catch;
     if (!all.start(batdeck::hal::ScheduleMode::all_together) ||
         !computed.start(batdeck::hal::ScheduleMode::groups) ||
-        !pitch_catch.start(batdeck::hal::ScheduleMode::pitch_catch) ||
-        all.array.schedule().slot_count() != 1 || computed.array.schedule().slot_count() != 9 ||
-        pitch_catch.array.schedule().slot_count() != 9 ||
-        pitch_catch.picture.source_count() != 12) {
+        all.array.schedule().slot_count() != 1 || computed.array.schedule().slot_count() != 9) {
         Line().str("MISMATCH: the spatial deck did not start").print();
         return 1;
     }
@@ -595,19 +554,15 @@ unsigned spatial_reference_costs() {
             std::memcpy(all.frames[i].data(), batdeck::golden::frames[k], sizeof all.frames[i]);
             std::memcpy(computed.frames[i].data(), batdeck::golden::frames[k],
                         sizeof computed.frames[i]);
-            std::memcpy(pitch_catch.frames[i].data(), batdeck::golden::frames[k],
-                        sizeof pitch_catch.frames[i]);
         }
         tof_ranges(rng, tof_m);
         if (p < 2) {  // the first frame of each sensor seeds its filter (measured above)
             all.period(tof_m);
             computed.period(tof_m);
-            pitch_catch.period(tof_m);
             continue;
         }
         measure(spatial_reference_all, [&] { all.period(tof_m); });
         measure(spatial_reference_computed, [&] { computed.period(tof_m); });
-        measure(spatial_pitch_catch, [&] { pitch_catch.period(tof_m); });
         // the fusion alone, on a copy of the step the array just made
         all.clock += 30'000;
         const batdeck::hal::ArrayStep<4> st = all.array.step();
@@ -657,7 +612,6 @@ unsigned spatial_adaptive_costs() {
 
 using SpatialReferenceDeck = SpatialDeck<batdeck::reference_pipeline>;
 using SpatialAdaptiveDeck = SpatialDeck<batdeck::adaptive_pipeline>;
-using SpatialPitchCatchDeck = SpatialDeck<batdeck::reference_pipeline, true>;
 // the state of the multi-sensor loop: array (schedule, gates), pipelines, picture, controller
 // and the shared frame buffer (the test frames and the ports are the harness's)
 template <class Deck>
@@ -682,12 +636,6 @@ extern "C" int batdeck_image_main() {
         .u32(spatial_state_bytes<SpatialReferenceDeck>())
         .print();
     Line().str("sizeof spatial_adaptive ").u32(spatial_state_bytes<SpatialAdaptiveDeck>()).print();
-    Line()
-        .str("sizeof spatial_pitch_catch ")
-        .u32(spatial_state_bytes<SpatialPitchCatchDeck>() +
-             static_cast<std::uint32_t>(sizeof(SpatialPitchCatchDeck::listen) +
-                                        sizeof(SpatialPitchCatchDeck::geometry)))
-        .print();
 
     State st;  // constructed here: firmware runs no global constructors
     unsigned mismatches = 0;

@@ -308,12 +308,10 @@ public:
                 picture.update(src, r.measurement(), t, r.trust());
                 continue;
             }
+            // a refused echo is no data: the picture drops the pair's reading (as a failure)
             const BistaticRange b = bistatic(step, r, geometry);
-            if (b.ok()) {
-                picture.update(src, b.range, r.timestamp_us, control::Trust::trusted);
-            } else {
-                picture.fail(src, r.fresh() ? r.timestamp_us : step.now_us);
-            }
+            picture.update(src, b.range, r.fresh() ? r.timestamp_us : step.now_us,
+                           b.ok() ? control::Trust::trusted : control::Trust::none);
         }
     }
 
