@@ -12,7 +12,7 @@
 # ctest runs the cost image once without the plugin (m4.cost_image) so that it cannot rot, and the
 # symbol check on all three images.
 
-batdeck_add_m4_image(batdeck_m4_cost SOURCES cost_main.cpp)
+batdeck_add_m4_image(batdeck_m4_cost SOURCES cost_main.cpp pitch_catch_cost.cpp)
 batdeck_add_qemu_test(m4.cost_image batdeck_m4_cost TIMEOUT 300)
 
 batdeck_add_m4_image(batdeck_m4_footprint SOURCES footprint.cpp)

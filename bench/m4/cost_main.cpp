@@ -25,6 +25,7 @@
 #include "batdeck/profile/cortex_m4.hpp"
 #include "golden/adaptive_world.hpp"
 #include "golden/golden_vectors.hpp"
+#include "pitch_catch_cost.hpp"
 #include "semihosting.hpp"
 #include "startup.hpp"
 
@@ -87,6 +88,7 @@ enum Region : std::uint32_t {
     spatial_adaptive_all,
     spatial_fusion,
     spatial_adaptive_computed,
+    spatial_pitch_catch,
     region_end
 };
 
@@ -134,6 +136,8 @@ constexpr const char* region_names[region_end] = {
     "spatial: fusion alone (4 + 4 picture updates, DirectionController)",
     "spatial: the computed schedule with adaptive_pipeline (1 sensor per period) + 4 ToF + "
     "picture + controller",
+    "spatial: pitch-catch (1 transmitter + its listener per period, bistatic fusion) + 4 ToF + "
+    "picture (4 pairs more) + controller",
 };
 
 template <class F>
@@ -636,6 +640,7 @@ extern "C" int batdeck_image_main() {
         .u32(spatial_state_bytes<SpatialReferenceDeck>())
         .print();
     Line().str("sizeof spatial_adaptive ").u32(spatial_state_bytes<SpatialAdaptiveDeck>()).print();
+    Line().str("sizeof spatial_pitch_catch ").u32(batdeck_cost::pitch_catch_state_bytes()).print();
 
     State st;  // constructed here: firmware runs no global constructors
     unsigned mismatches = 0;
@@ -744,6 +749,10 @@ extern "C" int batdeck_image_main() {
     mismatches += harsh_costs(adaptive_stack);
     mismatches += spatial_reference_costs();
     mismatches += spatial_adaptive_costs();
+    if (batdeck_cost::pitch_catch_costs(spatial_pitch_catch) != 0) {
+        Line().str("MISMATCH: the pitch-catch deck did not start").print();
+        ++mismatches;
+    }
     Line().str("stack adaptive+controller ").u32(adaptive_stack).print();
     Line().str(mismatches == 0 ? "PASS" : "FAIL").print();
     return mismatches == 0 ? 0 : 1;

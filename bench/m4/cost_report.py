@@ -318,7 +318,10 @@ def main():
                   "the direction-aware controller; one row per 30 ms period (not per frame). State: "
                   f"{facts.get('sizeof spatial_reference', 0):,} B with reference pipelines, "
                   f"{facts.get('sizeof spatial_adaptive', 0):,} B with adaptive ones (array, four "
-                  "pipelines, picture, controller, the shared 1,360 B frame buffer).")
+                  "pipelines, picture, controller, the shared 1,360 B frame buffer)" +
+                  (f"; pitch-catch {facts['sizeof spatial_pitch_catch']:,} B with reference "
+                   "pipelines (four listen pipelines, the bistatic geometry and four more picture "
+                   "sources on top)" if "sizeof spatial_pitch_catch" in facts else "") + ".")
         md.append("")
         table(spatial)
 
