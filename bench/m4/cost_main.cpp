@@ -27,6 +27,7 @@
 #include "golden/golden_vectors.hpp"
 #include "pitch_catch_cost.hpp"
 #include "semihosting.hpp"
+#include "spatial_port.hpp"
 #include "startup.hpp"
 
 // The marker array the plugin watches (base=<its address>): a store to element id opens region
@@ -436,37 +437,14 @@ unsigned harsh_costs(std::uint32_t& worst_stack) {
 // 30 ms period. `all_together` makes every sensor measure in the period: the worst case of any
 // schedule (on one f_op the computed schedule fires one sensor per period, the forward one in two of
 // three; measured too). The
-// port hands each sensor its frame of the period (a memcpy standing in for the SPI DMA).
-struct SpatialPort {
-    const IqSample* next = nullptr;
-    const std::uint64_t* clock = nullptr;
-    bool armed = false;
-
-    batdeck::hal::PortStatus configure(const batdeck::hal::MeasurementConfig&) {
-        return batdeck::hal::PortStatus::ok;
-    }
-    batdeck::hal::PortStatus trigger() { return trigger_after(0); }
-    batdeck::hal::PortStatus trigger_after(std::uint32_t) {
-        armed = true;
-        return batdeck::hal::PortStatus::ok;
-    }
-    batdeck::hal::PortStatus wait_ready(std::uint32_t) const {
-        return armed ? batdeck::hal::PortStatus::ok : batdeck::hal::PortStatus::timeout;
-    }
-    batdeck::hal::ReadResult read(std::span<IqSample> out) {
-        armed = false;
-        std::memcpy(out.data(), next, out.size() * sizeof(IqSample));
-        return {batdeck::hal::PortStatus::ok, static_cast<std::uint16_t>(out.size()), *clock};
-    }
-    float operating_frequency_hz() const { return 50000.0F; }
-    std::uint64_t now_us() const { return *clock; }
-};
+// port (spatial_port.hpp) hands each sensor its frame of the period (a memcpy standing in for
+// the SPI DMA).
 
 template <class Pipeline>
 struct SpatialDeck {
-    using Array = batdeck::hal::SensorArray<SpatialPort, Pipeline, 4>;
+    using Array = batdeck::hal::SensorArray<spatial::Port, Pipeline, 4>;
     std::uint64_t clock = 1'000'000;
-    SpatialPort ports[4];
+    spatial::Port ports[4];
     Pipeline pipelines[4];
     alignas(4) std::array<IqSample, N> buffer{};  // the DMA target, shared by the sensors
     alignas(4) std::array<IqSample, N> frames[4]{};
@@ -522,13 +500,6 @@ struct SpatialDeck {
     }
 };
 
-void tof_ranges(batdeck::control::Pcg32& rng, float (&tof_m)[4]) {
-    for (float& t : tof_m) {
-        const std::uint32_t r = rng() % 400U;
-        t = r < 40U ? 0.0F : 0.1F + 0.01F * static_cast<float>(r);
-    }
-}
-
 // 4 x reference over the realistic golden frames (sensor i of period p: frame 4 p + i).
 unsigned spatial_reference_costs() {
     SpatialDeck<batdeck::reference_pipeline> all;
@@ -540,15 +511,7 @@ unsigned spatial_reference_costs() {
         return 1;
     }
     std::uint32_t realistic[batdeck::golden::frame_count] = {};
-    std::uint32_t count = 0;
-    for (std::uint32_t k = 0; k < batdeck::golden::frame_count; ++k) {
-        const auto& in = batdeck::golden::inputs[k];
-        if (in.length == N &&
-            in.kind != static_cast<std::uint8_t>(batdeck::golden::FrameKind::special) &&
-            batdeck::golden::expected[k].detection.status == 0) {
-            realistic[count++] = k;
-        }
-    }
+    const std::uint32_t count = spatial::realistic_frames(realistic);
     batdeck::control::Pcg32 rng{0x5A7ULL, 0x13ULL};
     float tof_m[4] = {};
     unsigned checks = 0;
@@ -559,7 +522,7 @@ unsigned spatial_reference_costs() {
             std::memcpy(computed.frames[i].data(), batdeck::golden::frames[k],
                         sizeof computed.frames[i]);
         }
-        tof_ranges(rng, tof_m);
+        spatial::tof_ranges(rng, tof_m);
         if (p < 2) {  // the first frame of each sensor seeds its filter (measured above)
             all.period(tof_m);
             computed.period(tof_m);
@@ -598,7 +561,7 @@ unsigned spatial_adaptive_costs() {
             world(deck.frames[i], batdeck::golden::random_scene(below, !hover));
             computed.frames[i] = deck.frames[i];
         }
-        tof_ranges(rng, tof_m);
+        spatial::tof_ranges(rng, tof_m);
         if (p == 0) {
             deck.period(tof_m);
             continue;

@@ -19,6 +19,7 @@
 #include "batdeck/hal/sensor_array.hpp"
 #include "golden/golden_vectors.hpp"
 #include "pitch_catch_cost.hpp"
+#include "spatial_port.hpp"
 
 extern "C" void batdeck_cost_mark(std::uint32_t id);
 
@@ -27,35 +28,11 @@ namespace {
 using batdeck::IqSample;
 constexpr std::size_t N = 340;
 
-// Each sensor's frame of the period, by memcpy (standing in for the SPI DMA); listening or
-// transmitting, the timestamp is the period's (in sync).
-struct PitchCatchPort {
-    const IqSample* next = nullptr;
-    const std::uint64_t* clock = nullptr;
-    bool armed = false;
-
-    batdeck::hal::PortStatus configure(const batdeck::hal::MeasurementConfig&) {
-        return batdeck::hal::PortStatus::ok;
+// spatial::Port (spatial_port.hpp) that can also listen (pitch-catch), time-stamped in sync.
+struct PitchCatchPort : spatial::Port {
+    batdeck::hal::PortStatus listen_after(std::uint32_t delay_us) {
+        return trigger_after(delay_us);
     }
-    batdeck::hal::PortStatus trigger() { return trigger_after(0); }
-    batdeck::hal::PortStatus trigger_after(std::uint32_t) {
-        armed = true;
-        return batdeck::hal::PortStatus::ok;
-    }
-    batdeck::hal::PortStatus listen_after(std::uint32_t) {
-        armed = true;
-        return batdeck::hal::PortStatus::ok;
-    }
-    batdeck::hal::PortStatus wait_ready(std::uint32_t) const {
-        return armed ? batdeck::hal::PortStatus::ok : batdeck::hal::PortStatus::timeout;
-    }
-    batdeck::hal::ReadResult read(std::span<IqSample> out) {
-        armed = false;
-        std::memcpy(out.data(), next, out.size() * sizeof(IqSample));
-        return {batdeck::hal::PortStatus::ok, static_cast<std::uint16_t>(out.size()), *clock};
-    }
-    float operating_frequency_hz() const { return 50000.0F; }
-    std::uint64_t now_us() const { return *clock; }
 };
 
 struct PitchCatchDeck {
@@ -143,16 +120,8 @@ unsigned pitch_catch_costs(std::uint32_t region) {
     PitchCatchDeck deck;  // on the stack: no global constructors, no guard variables
     if (!deck.start()) { return 1; }
     std::uint32_t realistic[batdeck::golden::frame_count] = {};
-    std::uint32_t count = 0;
-    for (std::uint32_t k = 0; k < batdeck::golden::frame_count; ++k) {
-        const auto& in = batdeck::golden::inputs[k];
-        if (in.length == N &&
-            in.kind != static_cast<std::uint8_t>(batdeck::golden::FrameKind::special) &&
-            batdeck::golden::expected[k].detection.status == 0) {
-            realistic[count++] = k;
-        }
-    }
-    // the same frames and ToF ranges as the other spatial rows (tof_ranges in cost_main.cpp)
+    const std::uint32_t count = spatial::realistic_frames(realistic);
+    // the same frames and ToF ranges as the other spatial rows
     batdeck::control::Pcg32 rng{0x5A7ULL, 0x13ULL};
     float tof_m[4] = {};
     for (std::uint32_t p = 0; p < 120; ++p) {
@@ -160,10 +129,7 @@ unsigned pitch_catch_costs(std::uint32_t region) {
             const std::uint32_t k = realistic[(4 * p + i) % count];
             std::memcpy(deck.frames[i].data(), batdeck::golden::frames[k], sizeof deck.frames[i]);
         }
-        for (float& t : tof_m) {
-            const std::uint32_t r = rng() % 400U;
-            t = r < 40U ? 0.0F : 0.1F + 0.01F * static_cast<float>(r);
-        }
+        spatial::tof_ranges(rng, tof_m);
         if (p < 2) {
             deck.period(tof_m);
             continue;

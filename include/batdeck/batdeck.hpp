@@ -30,6 +30,7 @@
 #include "batdeck/dsp/pipeline_shape.hpp"
 #include "batdeck/dsp/ringdown.hpp"
 #include "batdeck/dsp/ringdown_template.hpp"
+#include "batdeck/hal/bistatic.hpp"
 #include "batdeck/hal/crosstalk.hpp"
 #include "batdeck/hal/measurement.hpp"
 #include "batdeck/hal/port.hpp"
