@@ -201,7 +201,7 @@ public:
     /// The longest run of periods from one measurement of sensor `i` to its next, round the
     /// cycle: its worst revisit time in periods (0 when it never measures).
     [[nodiscard]] constexpr std::size_t revisit_slots(std::size_t i) const noexcept {
-        return worst_gap(i, &FiringSlot::measures);
+        return worst_gap(i, false);
     }
     /// The transmitter sensor `i` listens to in pitch-catch (0xFF: none, or another mode).
     [[nodiscard]] constexpr std::uint8_t listens_to(std::size_t i) const noexcept {
@@ -209,7 +209,7 @@ public:
     }
     /// Like revisit_slots(), for sensor `i`'s listening only (0 when it never listens).
     [[nodiscard]] constexpr std::size_t listen_revisit_slots(std::size_t i) const noexcept {
-        return worst_gap(i, &FiringSlot::listens);
+        return worst_gap(i, true);
     }
     /// listens_to() when a sensor has no partner.
     static constexpr std::uint8_t no_partner = 0xFF;
@@ -232,14 +232,19 @@ public:
     [[nodiscard]] constexpr std::size_t next_slot() const noexcept { return next_; }
 
 private:
-    // The longest run of slots from one where `in(i)` holds to the next, round the cycle.
-    [[nodiscard]] constexpr std::size_t
-    worst_gap(std::size_t i, bool (FiringSlot::*in)(std::size_t) const noexcept) const noexcept {
+    // The longest run of slots from one where sensor i measures (or only listens) to the next,
+    // round the cycle.
+    [[nodiscard]] constexpr std::size_t worst_gap(std::size_t i, bool listening) const noexcept {
+        std::uint32_t in = 0;  // bit k: slot k counts (at most 4 N = 32 slots)
+        for (std::size_t k = 0; k < slot_count_; ++k) {
+            const bool hit = listening ? slots_[k].listens(i) : slots_[k].measures(i);
+            in |= hit ? 1U << k : 0U;
+        }
         std::size_t worst = 0;
         for (std::size_t k = 0; k < slot_count_; ++k) {
-            if (!(slots_[k].*in)(i)) { continue; }
+            if (((in >> k) & 1U) == 0U) { continue; }
             std::size_t gap = 1;
-            while (gap < slot_count_ && !(slots_[(k + gap) % slot_count_].*in)(i)) { ++gap; }
+            while (gap < slot_count_ && ((in >> ((k + gap) % slot_count_)) & 1U) == 0U) { ++gap; }
             worst = gap > worst ? gap : worst;
         }
         return worst;
