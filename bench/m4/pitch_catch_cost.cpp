@@ -93,6 +93,7 @@ struct PitchCatchDeck {
         const batdeck::hal::ArrayStep<4> st = array.step();
         constexpr std::uint8_t own[4] = {0, 1, 2, 3};
         Array::publish(st, picture, own, listen_src, geometry);
+        // the ToF loop as SpatialDeck::fuse's, written out (a shared helper changes its code)
         for (std::size_t k = 0; k < 4; ++k) {
             picture.update(4 + k,
                            tof_m[k] > 0.0F
