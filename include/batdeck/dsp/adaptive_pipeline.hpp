@@ -26,6 +26,7 @@
 #include "batdeck/core/iq_sample.hpp"
 #include "batdeck/core/status.hpp"
 #include "batdeck/dsp/adaptive_settings.hpp"
+#include "batdeck/dsp/cfar_confirmation.hpp"
 #include "batdeck/dsp/ema.hpp"
 #include "batdeck/dsp/first_peak.hpp"
 #include "batdeck/dsp/frame_checks.hpp"
@@ -67,13 +68,12 @@ public:
     static constexpr std::size_t ringdown = R;
     /// W, the samples the ringdown template covers.
     static constexpr std::size_t template_window = W;
-    /// Reference cells of the CFAR mean (a power of two: the mean is a shift).
-    static constexpr std::uint32_t cfar_cells = 16;  // power of two: the mean is a shift
-    /// Guard cells between the cell under test and its reference cells (the echo's rising edge
-    /// stays out).
-    static constexpr std::uint32_t cfar_guard = 4;  // the echo's rising edge stays out
+    /// Reference cells of the CFAR mean (dsp/cfar_confirmation.hpp).
+    static constexpr std::uint32_t cfar_cells = CfarConfirmation<N, B>::cells;
+    /// Guard cells between the cell under test and its reference cells.
+    static constexpr std::uint32_t cfar_guard = CfarConfirmation<N, B>::guard;
     /// Fast-time confirmation: the mean of y[i .. i + 7] and y[i + 4] above T(i) too.
-    static constexpr std::size_t confirm_span = 8;
+    static constexpr std::size_t confirm_span = CfarConfirmation<N, B>::span;
     /// The bands the noise level L is taken over: the whole bands after the window.
     static constexpr std::size_t level_from_band = W / B;
     /// One past the last band of the noise level.
@@ -260,6 +260,8 @@ public:
 private:
     using Tracker = BandPeakTracker<N, B>;
     using Level = RobustNoiseLevel<level_from_band, level_to_band>;
+    using Confirmation = CfarConfirmation<N, B>;
+    using CfarWindow = typename Confirmation::Window;
     static constexpr std::size_t pair_words = Tracker::pair_words;
     // Shapes the kernels take: groups of four samples, bands of 8 that the packed band kernels
     // take (BandPeakTracker::packed), a template window of whole bands.
@@ -473,50 +475,10 @@ private:
         return no_crossing;
     }
 
-    // The CFAR sum of one search, carried from band to band: the sum of the reference cells of
-    // sample `at` (0: none yet; every CFAR sample lies beyond the mask).
-    struct CfarWindow {
-        std::size_t at = 0;
-        std::uint32_t sum = 0;
-    };
-
-    // The adaptive rule on band b (maximum above tb): the first sample i >= start above
-    // t = max(tb, cfar(i)) whose next 8 values have a mean above t, y[i + 4] too. The CFAR sum is
-    // computed only for a sample above tb: slid from the CFAR sample before when it is close, else
-    // summed afresh (the same integer sum either way).
+    // The adaptive rule on band b (maximum above tb): dsp/cfar_confirmation.hpp.
     std::size_t confirmed_in(std::size_t b, std::uint32_t tb, std::size_t start,
                              CfarWindow& cfar) noexcept {
-        const Mag16* const y = ema_.data();
-        const std::size_t begin = b * B;
-        const std::size_t end = begin + B < N - confirm_span ? begin + B : N - confirm_span;
-        const std::size_t full = start + cfar_guard + cfar_cells;
-        for (std::size_t i = begin < start ? start : begin; i < end; ++i) {
-            const std::uint32_t v = y[i];
-            if (v <= tb) { continue; }
-            std::uint32_t t = tb;
-            if (i >= full) {
-                static_assert(cfar_cells == 16, "sum16 adds 16 cells");
-                if (cfar.at == 0 || i - cfar.at > 2) {  // sliding further costs more than sum16
-                    cfar.sum = packed::sum16(y + (i - cfar_guard - cfar_cells));
-                } else {
-                    for (std::size_t j = cfar.at; j < i; ++j) {  // slide to sample i
-                        cfar.sum +=
-                            std::uint32_t{y[j - cfar_guard]} - y[j - cfar_guard - cfar_cells];
-                    }
-                }
-                cfar.at = i;
-                const std::uint32_t by_cfar = cfar.sum / cfar_cells + cfar_offset_;
-                if (v <= by_cfar) { continue; }
-                t = by_cfar > t ? by_cfar : t;
-            }
-            if (y[i + confirm_span / 2] <= t) { continue; }  // the cheaper test first
-            std::uint32_t ahead = 0;  // the mean of y[i .. i + 7] must be above t too
-            for (std::size_t j = 0; j < confirm_span; ++j) { ahead += y[i + j]; }
-            if (ahead <= t * confirm_span) { continue; }
-            threshold_at_ = static_cast<Mag16>(t < mag16_max ? t : mag16_max);
-            return i;
-        }
-        return no_crossing;
+        return Confirmation{}(ema_.data(), b, tb, start, cfar_offset_, cfar, threshold_at_);
     }
 
     // Magnitudes without phase (amplitudes, floats): no ringdown subtraction, mask R. `done`:
@@ -550,13 +512,7 @@ private:
 
     // Mean of the CFAR reference cells of sample i, or 0 when the window is not complete.
     [[nodiscard]] std::uint32_t cfar_mean_at(std::size_t i) const noexcept {
-        const std::size_t start = mask();
-        if (i < start + cfar_guard + cfar_cells) { return 0; }
-        std::uint32_t sum = 0;
-        for (std::size_t j = i - cfar_guard - cfar_cells; j < i - cfar_guard; ++j) {
-            sum += ema_.values()[j];
-        }
-        return sum / cfar_cells;
+        return Confirmation::mean_at(ema_.values().data(), i, mask());
     }
 
     // L and S learn from the frame's statistics; the thresholds follow.

@@ -1,0 +1,87 @@
+// SPDX-License-Identifier: Apache-2.0
+#pragma once
+/// \file
+/// The adaptive detector's per-sample rule on a band whose maximum lies above its band
+/// threshold tb (docs/detectors.md): the first sample i above t = max(tb, CFAR mean + offset)
+/// whose 8-sample mean y[i .. i + 7] and y[i + 4] lie above t too. The CFAR mean is that of 16
+/// reference cells ending 4 guard cells before i (the echo's rising edge stays out).
+
+#include <cstddef>
+#include <cstdint>
+
+#include "batdeck/core/fixed.hpp"
+#include "batdeck/dsp/first_peak.hpp"
+#include "batdeck/dsp/kernels/packed_adaptive.hpp"
+
+namespace batdeck {
+
+/// The CFAR and fast-time confirmation of `AdaptiveEchoPipeline` over N filtered values in bands
+/// of B. A value type: the state of one search is a `Window`.
+template <std::size_t N, std::size_t B>
+struct CfarConfirmation {
+    /// Reference cells of the CFAR mean (a power of two: the mean is a shift).
+    static constexpr std::uint32_t cells = 16;
+    /// Guard cells between the cell under test and its reference cells.
+    static constexpr std::uint32_t guard = 4;
+    /// Fast-time confirmation: the mean of y[i .. i + 7] and y[i + 4] above T(i) too.
+    static constexpr std::size_t span = 8;
+
+    /// The CFAR sum of one search, carried from band to band: the sum of the reference cells of
+    /// sample `at` (0: none yet; every CFAR sample lies beyond the mask).
+    struct Window {
+        std::size_t at = 0;     ///< the sample whose reference cells `sum` holds
+        std::uint32_t sum = 0;  ///< their sum
+    };
+
+    /// Mean of the reference cells of sample i of `y`, or 0 when they would reach before
+    /// `start` (the detector's mask).
+    [[nodiscard]] static constexpr std::uint32_t mean_at(const Mag16* y, std::size_t i,
+                                                         std::size_t start) noexcept {
+        if (i < start + guard + cells) { return 0; }
+        std::uint32_t sum = 0;
+        for (std::size_t j = i - guard - cells; j < i - guard; ++j) { sum += y[j]; }
+        return sum / cells;
+    }
+
+    /// The rule on band b of `y` (its maximum above tb), from sample `start` on: the first
+    /// sample found, or no_crossing; `threshold_at` becomes the threshold it crossed. The CFAR
+    /// sum is computed only for a sample above tb: slid from the window's sample when that is
+    /// close, else summed afresh (the same integer sum either way). Inlined into the caller: as a
+    /// call, its seven arguments cost more per band than the rule.
+    [[gnu::always_inline]] std::size_t operator()(const Mag16* y, std::size_t b, std::uint32_t tb,
+                                                  std::size_t start, std::uint32_t offset,
+                                                  Window& cfar,
+                                                  Mag16& threshold_at) const noexcept {
+        static_assert(cells == 16, "sum16 adds 16 cells");
+        const std::size_t begin = b * B;
+        const std::size_t end = begin + B < N - span ? begin + B : N - span;
+        const std::size_t full = start + guard + cells;
+        for (std::size_t i = begin < start ? start : begin; i < end; ++i) {
+            const std::uint32_t v = y[i];
+            if (v <= tb) { continue; }
+            std::uint32_t t = tb;
+            if (i >= full) {
+                if (cfar.at == 0 || i - cfar.at > 2) {  // sliding further costs more than sum16
+                    cfar.sum = packed::sum16(y + (i - guard - cells));
+                } else {
+                    for (std::size_t j = cfar.at; j < i; ++j) {  // slide to sample i
+                        cfar.sum += std::uint32_t{y[j - guard]} - y[j - guard - cells];
+                    }
+                }
+                cfar.at = i;
+                const std::uint32_t by_cfar = cfar.sum / cells + offset;
+                if (v <= by_cfar) { continue; }
+                t = by_cfar > t ? by_cfar : t;
+            }
+            if (y[i + span / 2] <= t) { continue; }  // the cheaper test first
+            std::uint32_t ahead = 0;                 // the mean of y[i .. i + 7] above t too
+            for (std::size_t j = 0; j < span; ++j) { ahead += y[i + j]; }
+            if (ahead <= t * span) { continue; }
+            threshold_at = static_cast<Mag16>(t < mag16_max ? t : mag16_max);
+            return i;
+        }
+        return no_crossing;
+    }
+};
+
+}  // namespace batdeck
