@@ -311,6 +311,14 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
             ARGS record --profile real --flight --frames 20 --rate 10 --seed 3
                  --log ${_bin}/real-flight.log
             STDERR "a flight in office, 20 frames at 10.0 Hz")
+        # a negative seed or thread count is refused, as batdeck-replay refuses it (CLI11
+        # would read --seed -1 as 2^64 - 1)
+        batdeck_tool_test(sim.negative_seed_is_refused batdeck-sim LABEL sim
+            ARGS record --profile real --frames 5 --seed -1 --log ${_bin}/never.log
+            EXIT nonzero STDERR "--seed: must not be negative, found -1")
+        batdeck_tool_test(sim.negative_jobs_is_refused batdeck-sim LABEL sim
+            ARGS explore --flights 1 --max-time 1 --jobs -1 --no-pictures --out ${_bin}/never
+            EXIT nonzero STDERR "--jobs: must not be negative, found -1")
         batdeck_tool_test(sim.record_real_refuses_floor_with_preset batdeck-sim LABEL sim
             ARGS record --profile real --preset circular-2m --floor 3000 --log ${_bin}/never.log
             EXIT nonzero STDERR "--floor and --echo-to-floor need --preset generic")

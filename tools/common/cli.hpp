@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
+#include <cstdlib>
 #include <string>
 #include <type_traits>
 
@@ -22,6 +24,34 @@ CLI::Option* add_number(CLI::App& app, const std::string& name, T& value,
     } else {
         return app.add_option(name, value, description)->capture_default_str();
     }
+}
+
+/// For counts and seeds: CLI11 reads "-1" into an unsigned option as a large number (a seed
+/// of 2^64 - 1); refuse a sign instead.
+inline CLI::Validator non_negative() {
+    return CLI::Validator(
+        [](std::string& v) {
+            return v.find('-') == std::string::npos ? std::string()
+                                                    : "must not be negative, found " + v;
+        },
+        "NONNEGATIVE", "non-negative");
+}
+
+/// CLI::Range(lo, hi) that also refuses NaN and infinities: CLI::Range tests `v < lo || v > hi`,
+/// which NaN passes, so "--wall nan" would reach the code as a distance. Same --help text.
+template <class T>
+CLI::Validator finite_range(T lo, T hi) {
+    const CLI::Range range(lo, hi);
+    return CLI::Validator(
+        [range](std::string& v) {
+            char* end = nullptr;
+            const double d = std::strtod(v.c_str(), &end);
+            if (end != v.c_str() && !std::isfinite(d)) {
+                return "must be a finite number, found " + v;
+            }
+            return range(v);
+        },
+        range.get_description());
 }
 
 }  // namespace tools_cli

@@ -576,13 +576,7 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
 
 int main(int argc, char** argv) {
     Options opt;
-    // CLI11 reads "-1" into an unsigned option as a large number: refuse a sign instead
-    const CLI::Validator non_negative(
-        [](std::string& v) {
-            return v.find('-') == std::string::npos ? std::string()
-                                                    : "must not be negative, found " + v;
-        },
-        "NONNEGATIVE", "non-negative");
+    const CLI::Validator non_negative = tools_cli::non_negative();
     CLI::App app{"Replays an ICU-30201 recording through batdeck's sensing loop (pipeline + "
                  "obstacle-avoidance controller); one CSV row per measurement on stdout, a "
                  "summary on stderr."};

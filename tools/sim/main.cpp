@@ -50,6 +50,7 @@
 #include <batdeck/sim/simulator.hpp>
 #include <batdeck/version.hpp>
 
+#include "common/cli.hpp"
 #include "figures.hpp"
 #include "sensors.hpp"
 
@@ -1042,8 +1043,11 @@ int main(int argc, char** argv) {
     const auto common = [&c](CLI::App* s, bool scene) {
         s->add_option("--out", c.out, "output folder")->capture_default_str();
         s->add_option("--seed", c.seed, "random seed (a seed repeats a run exactly)")
+            ->check(tools_cli::non_negative())
             ->capture_default_str();
-        s->add_option("--jobs", c.jobs, "threads (0: every core)")->capture_default_str();
+        s->add_option("--jobs", c.jobs, "threads (0: every core)")
+            ->check(tools_cli::non_negative())
+            ->capture_default_str();
         add_ranged(s, "--fop-hz", c.fop_hz, "the simulated sensor's operating frequency f_op",
                    40000.0, 60000.0);
         if (scene) {
