@@ -211,6 +211,14 @@ if(BATDECK_BUILD_TESTS)
     # a negative seed is refused (CLI11 would read -1 as 4294967295)
     batdeck_tool_test(replay.negative_seed_is_refused batdeck-replay
         ARGS --seed -1 ${_log} EXIT nonzero STDERR "--seed: must not be negative, found -1")
+    # NaN passes CLI11's range checks (its comparisons are false): every ranged option refuses
+    # it by name, instead of dropping the scoring (--truth-distance) or reaching the library
+    batdeck_tool_test(replay.nan_truth_distance_is_refused batdeck-replay
+        ARGS --truth-distance nan ${_log} EXIT nonzero
+        STDERR "--truth-distance: must be a finite number, found nan")
+    batdeck_tool_test(replay.nan_spreads_are_refused batdeck-replay
+        ARGS --detector adaptive --level-spreads nan ${_log} EXIT nonzero
+        STDERR "--level-spreads: must be a finite number, found nan")
     # the adaptive JSON object carries what the text says: I/Q on the bundled log ...
     batdeck_tool_test(replay.adaptive_json_iq batdeck-replay
         ARGS --detector adaptive --summary-json ${_t}/adaptive-iq.json ${_log})
@@ -319,6 +327,13 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         batdeck_tool_test(sim.negative_jobs_is_refused batdeck-sim LABEL sim
             ARGS explore --flights 1 --max-time 1 --jobs -1 --no-pictures --out ${_bin}/never
             EXIT nonzero STDERR "--jobs: must not be negative, found -1")
+        batdeck_tool_test(sim.nan_echo_to_floor_is_refused batdeck-sim LABEL sim
+            ARGS record --profile real --preset generic --echo-to-floor nan --frames 5
+                 --log ${_bin}/never.log
+            EXIT nonzero STDERR "--echo-to-floor: must be a finite number, found nan")
+        batdeck_tool_test(sim.nan_seconds_is_refused batdeck-sim LABEL sim
+            ARGS record --seconds nan --log ${_bin}/never.log
+            EXIT nonzero STDERR "--seconds: must be a finite number, found nan")
         batdeck_tool_test(sim.record_real_refuses_floor_with_preset batdeck-sim LABEL sim
             ARGS record --profile real --preset circular-2m --floor 3000 --log ${_bin}/never.log
             EXIT nonzero STDERR "--floor and --echo-to-floor need --preset generic")

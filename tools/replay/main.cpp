@@ -590,21 +590,21 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"auto", "amp", "iq", "log"}))
         ->capture_default_str();
     auto* fop = app.add_option("--fop-hz", opt.fop_hz, "operating frequency f_op in Hz")
-                    ->check(CLI::Range(20000.0, 250000.0))
+                    ->check(tools_cli::finite_range(20000.0, 250000.0))
                     ->capture_default_str();
     auto* odr = app.add_option("--odr-div", opt.odr_div, "ODR divider N (ODR = f_op / N)")
                     ->check(CLI::IsMember({2U, 4U, 8U}))
                     ->capture_default_str();
     auto* samples = app.add_option("--samples", opt.samples, "samples per measurement")
-                        ->check(CLI::Range(std::size_t{2}, std::size_t{340}))
+                        ->check(tools_cli::finite_range(std::size_t{2}, std::size_t{340}))
                         ->capture_default_str();
     app.add_option("--ks", opt.ks,
                    "slow-time EMA length K_s (odd or a power of two; 1 = off; --detector adaptive "
                    "runs K_s 3, adaptive-static K_s 8)")
-        ->check(CLI::Range(1U, 1024U))
+        ->check(tools_cli::finite_range(1U, 1024U))
         ->capture_default_str();
     app.add_option("--kf", opt.kf, "fast-time box length K_f (1 = off)")
-        ->check(CLI::Range(1U, 64U))
+        ->check(tools_cli::finite_range(1U, 64U))
         ->capture_default_str();
     app.add_option("--ringdown", opt.ringdown, "ringdown mask in samples")
         ->check(non_negative)
@@ -612,13 +612,13 @@ int main(int argc, char** argv) {
     app.add_option("--threshold", opt.threshold,
                    "detection threshold in LSB (adaptive detectors: the reference rule's, until "
                    "they calibrate)")
-        ->check(CLI::Range(0.5F, 32767.0F))
+        ->check(tools_cli::finite_range(0.5F, 32767.0F))
         ->capture_default_str();
     auto* period = app.add_option("--period-ms", opt.period_ms,
                                   "measurement period in ms of a CSV's frames without a time (a "
                                   "truth file's t_s, when present, are their times); fractional, "
                                   "e.g. 208.333 for 4.8 Hz")
-                       ->check(CLI::Range(1.0, 10000.0))
+                       ->check(tools_cli::finite_range(1.0, 10000.0))
                        ->capture_default_str();
     app.add_flag("--no-cic", opt.no_cic, "do not subtract the CIC filter delay from the range");
     app.add_flag("--refine", opt.refine, "distance from the interpolated threshold crossing");
@@ -645,19 +645,19 @@ int main(int argc, char** argv) {
     // the three noise-spread margins of the threshold: the same unit and range
     const auto add_spreads = [&](const std::string& name, float& setting, const char* over) {
         add_adaptive(name, setting, std::string("threshold in noise spreads over ") + over)
-            ->check(CLI::Range(0.0F, 64.0F));
+            ->check(tools_cli::finite_range(0.0F, 64.0F));
     };
     add_spreads("--level-spreads", opt.adaptive.level_spreads, "the frame's robust typical value");
     add_spreads("--peak-spreads", opt.adaptive.peak_spreads, "the tracked noise peak of each band");
     add_spreads("--cfar-spreads", opt.adaptive.cfar_spreads, "the mean of the 16 leading cells");
     add_adaptive("--min-threshold", opt.adaptive.min_threshold, "lowest threshold in LSB")
-        ->check(CLI::Range(1.0F, 32767.0F));
+        ->check(tools_cli::finite_range(1.0F, 32767.0F));
     add_adaptive("--calibration-frames", opt.adaptive.calibration_frames,
                  "valid frames before the adaptive rule is used")
-        ->check(CLI::Range(1, 65535));
+        ->check(tools_cli::finite_range(1, 65535));
     add_adaptive("--floor-frames", opt.adaptive.floor_frames,
                  "band updates before a band's noise peak is trusted")
-        ->check(CLI::Range(1, 255));
+        ->check(tools_cli::finite_range(1, 255));
     app.add_option("--dump", opt.dump,
                    "write the filtered magnitude and the detection threshold of every sample of "
                    "every processed frame (CSV: frame,t_s,row,0..N-1; row is filtered or "
@@ -673,13 +673,13 @@ int main(int argc, char** argv) {
                    "(SPEC: 9-13 at half height); the summary scores the first detections against "
                    "it, whatever truth the recording carries; refused when that echo does not fit "
                    "the frame")
-        ->check(CLI::Range(0.05, 50.0));
+        ->check(tools_cli::finite_range(0.05, 50.0));
     app.add_option("--plot", opt.plot,
                    "draw a range-time image of the filtered magnitude with the detections, and "
                    "distance and velocity against time (PNG)");
     add_adaptive("--min-mask", opt.adaptive.min_mask,
                  "samples never detected once calibrated (transmit + damping)")
-        ->check(CLI::Range(0, 339));
+        ->check(tools_cli::finite_range(0, 339));
     CLI11_PARSE(app, argc, argv);
     // An adaptive detector's option with the fixed detector would change nothing: refuse it.
     if (opt.detector == "fixed") {

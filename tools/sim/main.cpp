@@ -1008,7 +1008,9 @@ int cmd_scene(const Common& c, const std::string& write, const std::string& png)
 template <class T, class Bound>
 CLI::Option* add_ranged(CLI::App* app, const std::string& name, T& value, const std::string& help,
                         Bound lo, Bound hi) {
-    return app->add_option(name, value, help)->check(CLI::Range(lo, hi))->capture_default_str();
+    return app->add_option(name, value, help)
+        ->check(tools_cli::finite_range(lo, hi))
+        ->capture_default_str();
 }
 
 // An option that takes one of `choices`, its default shown by --help.
@@ -1134,15 +1136,15 @@ int main(int argc, char** argv) {
                "horizontal-2.5m) or generic (--floor, --echo-to-floor)",
                {"circular-2m", "circular-2.5m", "horizontal-2m", "horizontal-2.5m", "generic"});
     record->add_option("--floor", real.floor_lsb, "real, generic: noise floor median, LSB (4500)")
-        ->check(CLI::Range(500.0, 30000.0));
+        ->check(tools_cli::finite_range(500.0, 30000.0));
     record
         ->add_option("--echo-to-floor", real.echo_to_floor,
                      "real, generic: median raw echo peak / floor at 2 m (2.5)")
-        ->check(CLI::Range(0.0, 14.0));
+        ->check(tools_cli::finite_range(0.0, 14.0));
     record
         ->add_option("--wall", real.wall_m,
                      "real: wall distance along the axis, m (default: the preset's, 2 or 2.5)")
-        ->check(CLI::Range(0.3, 4.5));
+        ->check(tools_cli::finite_range(0.3, 4.5));
     add_ranged(record, "--angle", real.angle_deg, "real: wall angle, deg (0: facing)", 0.0, 60.0);
     add_choice(record, "--material", real.material, "real: wall material", {"concrete", "glass"});
     add_ranged(record, "--rate", real.rate_hz, "real: frame rate, Hz", 1.0, 33.0);
@@ -1152,7 +1154,7 @@ int main(int argc, char** argv) {
         ->add_option("--slow-corr", real.slow_correlation,
                      "real: slow-time lag-1 correlation of the noise (default: the preset's, "
                      "0.05; the table also has 0.3-0.5)")
-        ->check(CLI::Range(0.0, 0.95));
+        ->check(tools_cli::finite_range(0.0, 0.95));
     record->add_flag("--flight", real.flight,
                      "real: a flight through the scene (--scene, default the office) instead of "
                      "the sensor on a stand");
