@@ -341,6 +341,9 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         batdeck_tool_test(sim.record_real_refuses_seconds batdeck-sim LABEL sim
             ARGS record --profile real --seconds 1 --log ${_bin}/never.log
             EXIT nonzero STDERR "--seconds sets the simulated flight .*give --frames and --rate")
+        batdeck_tool_test(sim.record_real_refuses_fop batdeck-sim LABEL sim
+            ARGS record --profile real --frames 5 --fop-hz 45000 --log ${_bin}/never.log
+            EXIT nonzero STDERR "--fop-hz sets the simulated I/Q sensor .--profile sim.")
         batdeck_tool_test(sim.record_real_csv_needs_format_amp batdeck-sim LABEL sim
             ARGS record --profile real --frames 5 --csv ${_bin}/never.csv
             EXIT nonzero STDERR "--csv writes an amplitude CSV: add --format amp")

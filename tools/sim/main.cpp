@@ -1223,6 +1223,10 @@ int main(int argc, char** argv) {
                                               "with --profile real give --frames and --rate",
                                               o));
                 }
+                if (record->count("--fop-hz") > 0) {
+                    return refuse("--fop-hz sets the simulated I/Q sensor (--profile sim); the "
+                                  "real-sensor profile records at its table's f_op, 50 kHz");
+                }
                 if (real.format == "amp" && record->count("--log") > 0) {
                     return refuse("--log names a batdeck log; with --format amp give --csv FILE");
                 }
