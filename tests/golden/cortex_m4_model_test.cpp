@@ -192,6 +192,29 @@ TEST(CortexM4Kernel, EqualsThePortableLoopOnTheGoldenFrames) {
     check_kernel_on<340, 3>(frames);
 }
 
+// The adaptive chain's band maxima without thresholds (LDM on the M4, this form elsewhere):
+// band 2k in the low half of word k, 2k + 1 in the high half, a last band of four values alone.
+TEST(CortexM4Kernel, BandMaximaOnlyEqualsThePerBandMaximum) {
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> value(0, 65535);
+    for (int round = 0; round < 200; ++round) {
+        alignas(4) std::array<Mag16, 340> y{};
+        for (Mag16& v : y) {
+            v = static_cast<Mag16>(round % 2 == 0 ? value(rng) : value(rng) / 64);
+        }
+        std::array<std::uint32_t, 22> maxima{};
+        k4::band_maxima_only(y.data(), maxima.data(), 21, true);
+        for (std::size_t b = 0; b < 43; ++b) {
+            Mag16 hi = 0;
+            for (std::size_t i = 8 * b; i < 8 * b + 8 && i < y.size(); ++i) {
+                hi = y[i] > hi ? y[i] : hi;
+            }
+            ASSERT_EQ((maxima[b / 2] >> (16U * (b % 2))) & 0xFFFFU, hi) << "band " << b;
+        }
+        ASSERT_EQ(maxima[21] >> 16U, 0U);  // no band 43
+    }
+}
+
 TEST(CortexM4Kernel, AlignmentCheck) {
     alignas(4) std::array<IqSample, 4> f{};
     alignas(4) std::array<Mag16, 4> s{};

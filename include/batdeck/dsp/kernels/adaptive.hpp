@@ -13,7 +13,7 @@
 /// | others (Cortex-M4 too)   | `packed::sqrtf_ema_groups`, `packed::residual_ema_groups`, `packed::template_ema` | `packed::amplitude_ema_groups` |
 ///
 /// The band maxima of the filtered frame: PMAXSW on x86-64 (`band_maxima`), elsewhere
-/// `BandPeakTracker::prefilter` (packed_bands.hpp). The noise level's sums over the band maxima
+/// `packed::band_maxima_only` (packed_bands.hpp; LDM on the M4). The noise level's sums over the band maxima
 /// (`halves_sum`, `clipped_distance`): four words per step with PSUBUSW on x86-64, the packed
 /// loops elsewhere.
 ///
@@ -28,6 +28,7 @@
 #include "batdeck/core/iq_sample.hpp"
 #include "batdeck/dsp/kernels/adaptive_sse2.hpp"
 #include "batdeck/dsp/kernels/packed_adaptive.hpp"
+#include "batdeck/dsp/kernels/packed_bands.hpp"
 #include "batdeck/dsp/kernels/reference_sse2.hpp"
 #include "batdeck/profile/arch.hpp"
 
@@ -160,9 +161,14 @@ inline bool band_maxima(const Mag16* y, std::uint32_t* maxima) noexcept {
     }
     return true;
 #else
-    (void)y;
-    (void)maxima;
-    return false;
+    if constexpr ((N / 8) % 2 == 0) {  // whole pairs, then perhaps a last band of four values
+        packed::band_maxima_only(y, maxima, (N / 8) / 2, N % 8 != 0);
+        return true;
+    } else {
+        (void)y;
+        (void)maxima;
+        return false;
+    }
 #endif
 }
 

@@ -191,6 +191,55 @@ BATDECK_M4_ALWAYS_INLINE inline std::uint32_t band_maxima(const Mag16* y, const 
 #endif
 }
 
+/// `band_maxima` without the thresholds (the adaptive search tests them itself): the maxima of
+/// `pairs` pairs of bands of the values at y (4-byte aligned) into maxima[k], and with `half` a
+/// last band of four values (high half 0). On the M4 one LDM brings a pair's sixteen values.
+BATDECK_M4_ALWAYS_INLINE inline void band_maxima_only(const Mag16* y, std::uint32_t* maxima,
+                                                      std::size_t pairs, bool half) noexcept {
+    const Mag16* v = kdetail::assume_aligned4(y);
+    std::uint32_t* out = maxima;
+#if defined(BATDECK_M4_ASM)
+    if (pairs != 0) {
+        // The sixteen values in r4-r11 (LDM needs them in ascending order: fixed registers, r7
+        // saved by hand as in the amplitude kernel), the operands in r0-r2, LR the scratch.
+        register const Mag16* ry __asm__("r0") = v;
+        register std::uint32_t* rout __asm__("r1") = out;
+        register const Mag16* rend __asm__("r2") = v + 16 * pairs;
+        __asm__ volatile("push    {r7}\n"
+                         "1:\n\t"
+                         "ldmia   %[y]!, {r4-r11}\n\t"
+                         "usub16  lr, r4, r5\n\t"
+                         "sel     r4, r4, r5\n\t"
+                         "usub16  lr, r6, r7\n\t"
+                         "sel     r6, r6, r7\n\t"
+                         "usub16  lr, r4, r6\n\t"
+                         "sel     r4, r4, r6\n\t"  // band 2k, per half
+                         "usub16  lr, r8, r9\n\t"
+                         "sel     r8, r8, r9\n\t"
+                         "usub16  lr, r10, r11\n\t"
+                         "sel     r10, r10, r11\n\t"
+                         "usub16  lr, r8, r10\n\t"
+                         "sel     r8, r8, r10\n\t"  // band 2k + 1, per half
+                         "pkhbt   r5, r4, r8, lsl #16\n\t"
+                         "pkhtb   r6, r8, r4, asr #16\n\t"
+                         "usub16  lr, r5, r6\n\t"
+                         "sel     r5, r5, r6\n\t"
+                         "str     r5, [%[out]], #4\n\t"
+                         "cmp     %[y], %[end]\n\t"
+                         "bne     1b\n\t"
+                         "pop     {r7}"
+                         : [y] "+r"(ry), [out] "+r"(rout)
+                         : [end] "r"(rend)
+                         : "r4", "r5", "r6", "r8", "r9", "r10", "r11", "lr", "cc", "memory");
+        v = ry;
+        out = rout;
+    }
+#else
+    for (std::size_t k = 0; k < pairs; ++k, v += 16) { *out++ = kdetail::pair_max(v); }
+#endif
+    if (half) { *out = kdetail::half_max(v); }
+}
+
 /// `BandPeakTracker::update` for the bands [0, 2 pairs) (and with `half` one more band, the last
 /// one when N % 8 == 4), every one of them updated before (frame count >= 1), from their maxima
 /// (`band_maxima`): per pair of bands both peaks' asymmetric EMA at once (`peak_step`), both frame
