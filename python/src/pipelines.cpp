@@ -18,6 +18,7 @@
 #include <batdeck/batdeck.hpp>
 #include <batdeck/dsp/adaptive_pipeline.hpp>
 #include <batdeck/host/dynamic_pipeline.hpp>
+#include <batdeck/host/frame.hpp>
 
 #include "bindings.hpp"
 
@@ -115,6 +116,12 @@ public:
             if (!std::isfinite(t[f])) {
                 throw py::value_error("process_recording: t_s[" + std::to_string(f) +
                                       "] is not a finite number");
+            }
+            if (std::fabs(t[f]) > batdeck::host::max_timestamp_s) {
+                // the loop's microsecond clock would wrap: the frames would turn stale
+                throw py::value_error("process_recording: t_s[" + std::to_string(f) +
+                                      "] = " + py::repr(py::float_(t[f])).cast<std::string>() +
+                                      " is out of range (at most 9e9 s, as in a batdeck log)");
             }
             if (f > 0 && t[f] < t[f - 1]) {
                 // the loop's clock never runs back: dt_s would be 0 and the frame's time wrong

@@ -111,6 +111,11 @@ def test_timestamps_are_checked(recording):
         p.process_recording(recording.frames, t_s=t)
     with pytest.raises(ValueError, match="period_s must be within"):
         p.process_recording(recording.frames, t_s=recording.t_s, period_s=0.0)
+    # finite but beyond the loop's microsecond clock: it wrapped, the frames turned stale
+    t = recording.t_s.copy()
+    t[2:] = 1e300
+    with pytest.raises(ValueError, match=r"t_s\[2\] = 1e\+300 is out of range \(at most 9e9 s"):
+        p.process_recording(recording.frames, t_s=t)
     # a timestamp earlier than the previous one (it gave dt_s 0 and a frame at t = 0, silently)
     t = recording.t_s.copy()
     t[5] = t[4] - 0.01

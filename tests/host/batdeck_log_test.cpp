@@ -240,6 +240,14 @@ TEST(BatdeckLog, RowErrors) {
                  "timestamp must be finite, found '-inf'");
     expect_error(read(h + "1e999,1,2,3\n"), 7, 1, ParseErrorKind::bad_timestamp,
                  "timestamp 1e999 out of range");
+    // finite but beyond the replay clock's microseconds: it wrapped to 0 (a "stale" frame)
+    expect_error(read(h + "0,1,2,3\n1e300,1,2,3\n"), 8, 1, ParseErrorKind::bad_timestamp,
+                 "timestamp 1e300 out of range (at most 9e9 s: the replay clock counts "
+                 "microseconds)");
+    expect_error(read(h + "-1.9e13,1,2,3\n"), 7, 1, ParseErrorKind::bad_timestamp,
+                 "timestamp -1.9e13 out of range (at most 9e9 s: the replay clock counts "
+                 "microseconds)");
+    EXPECT_EQ(read(h + "1734480000.000001,1,2,3\n").frames.size(), 1U);  // Unix time fits
     expect_error(read(h + "0.06,1,2,3\n0.03,1,2,3\n"), 8, 1, ParseErrorKind::bad_timestamp,
                  "timestamp 0.03 is earlier than the previous row's 0.06");
     expect_error(read(h + "0,1,x,3\n"), 7, 5, ParseErrorKind::not_a_number,
@@ -381,6 +389,7 @@ TEST(BatdeckLog, WriterRefusesWhatTheReaderWouldRefuse) {
     EXPECT_EQ(w.write(0.5, two), WriteStatus::bad_timestamp);
     EXPECT_EQ(w.write(std::numeric_limits<double>::quiet_NaN(), two), WriteStatus::bad_timestamp);
     EXPECT_EQ(w.write(std::numeric_limits<double>::infinity(), two), WriteStatus::bad_timestamp);
+    EXPECT_EQ(w.write(1e300, two), WriteStatus::bad_timestamp);  // no reader would read it
     EXPECT_EQ(w.write(2.0, three), WriteStatus::wrong_count);
     EXPECT_EQ(w.write(2.0, iq), WriteStatus::wrong_kind);
     Frame no_time;

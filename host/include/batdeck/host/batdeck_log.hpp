@@ -342,6 +342,12 @@ public:
             return core_.fail(line_no, col, ParseErrorKind::bad_timestamp,
                               "timestamp must be finite, found " + detail::quoted(tok));
         }
+        if (std::fabs(t) > max_timestamp_s) {  // the replay clock's microseconds would wrap
+            return core_.fail(line_no, col, ParseErrorKind::bad_timestamp,
+                              "timestamp " + detail::display(tok) +
+                                  " out of range (at most 9e9 s: the replay clock counts "
+                                  "microseconds)");
+        }
         if (last_t_ && t < *last_t_) {
             return core_.fail(line_no, col, ParseErrorKind::bad_timestamp,
                               "timestamp " + detail::display(tok) +
@@ -611,7 +617,7 @@ enum class WriteStatus : std::uint8_t {
     bad_header,     ///< the header is invalid (see log_header_problem); nothing was written
     wrong_kind,     ///< amplitudes given to an iq log or the reverse
     wrong_count,    ///< the frame does not hold header().samples samples
-    bad_timestamp,  ///< not finite, earlier than the previous row, or missing (Frame)
+    bad_timestamp,  ///< not finite, beyond max_timestamp_s, decreasing, or missing (Frame)
     stream_error,   ///< the output stream failed (sticky)
     no_truth,       ///< ground truth given to a log whose header does not declare it
 };
@@ -623,7 +629,8 @@ enum class WriteStatus : std::uint8_t {
         case WriteStatus::bad_header: return "invalid batdeck-log header";
         case WriteStatus::wrong_kind: return "sample kind differs from the header's";
         case WriteStatus::wrong_count: return "sample count differs from the header's";
-        case WriteStatus::bad_timestamp: return "timestamp missing, not finite or decreasing";
+        case WriteStatus::bad_timestamp:
+            return "timestamp missing, not finite, beyond 9e9 s or decreasing";
         case WriteStatus::stream_error: return "output stream failed";
         case WriteStatus::no_truth: return "ground truth needs LogHeader::truth (version 2)";
     }
@@ -747,7 +754,8 @@ private:
         if (status_ != WriteStatus::ok) { return status_; }
         if (kind != header_.kind) { return WriteStatus::wrong_kind; }
         if (count != header_.samples) { return WriteStatus::wrong_count; }
-        if (!std::isfinite(t_s) || (last_t_ && t_s < *last_t_)) {
+        if (!std::isfinite(t_s) || std::fabs(t_s) > max_timestamp_s ||
+            (last_t_ && t_s < *last_t_)) {
             return WriteStatus::bad_timestamp;
         }
         row_.clear();

@@ -36,6 +36,11 @@ using SampleKind = SampleFormat;
 /// sensors of the family and long listening windows may deliver more.
 inline constexpr std::size_t max_recording_samples = 4096;
 
+/// Largest |timestamp| in seconds a recording may carry: the replay clock counts whole
+/// microseconds (uint64), and a double holds every microsecond only up to 2^53 us (9.007e9 s;
+/// Unix time in seconds fits). Beyond it the conversion would wrap or round frames together.
+inline constexpr double max_timestamp_s = 9.0e9;
+
 /// One measurement. Readers overwrite a caller-owned Frame on every call to next(), so its
 /// vectors keep their capacity: after the first frame, reading allocates nothing.
 ///
