@@ -288,19 +288,23 @@ TEST(TruthScore, CountsFirstDetectionsAgainstTheEchoSpan) {
     s.add(faded, detection_at(150));         // a detection without an echo
     s.add(faded, detection_at(20));          // ... ahead of where the echo would be
     s.add(std::nullopt, detection_at(150));  // no truth: not counted
-    EXPECT_EQ(s.frames, 7U);
+    // no echo in range (a flight's open space): nothing to be ahead of, as docs/tools.md says
+    LogTruth nothing;
+    nothing.echo_present = false;
+    s.add(nothing, detection_at(20));  // a detection without an echo, not "ahead"
+    EXPECT_EQ(s.frames, 8U);
     EXPECT_EQ(s.with_echo, 5U);
     EXPECT_EQ(s.on_echo, 2U);
     EXPECT_EQ(s.ahead, 2U);
     EXPECT_EQ(s.behind, 1U);
     EXPECT_EQ(s.missed, 1U);
-    EXPECT_EQ(s.without_echo, 2U);
-    EXPECT_EQ(s.detected_without_echo, 2U);
+    EXPECT_EQ(s.without_echo, 3U);
+    EXPECT_EQ(s.detected_without_echo, 3U);
     EXPECT_DOUBLE_EQ(s.detection_rate(), 0.4);
-    EXPECT_DOUBLE_EQ(s.false_alarm_rate(), 2.0 / 7.0);
+    EXPECT_DOUBLE_EQ(s.false_alarm_rate(), 2.0 / 8.0);
     std::size_t listed = 0;
     for (const auto& f : TruthScore::fields) { listed += s.*f.member; }
-    EXPECT_EQ(listed, 7U + 5U + 2U + 1U + 1U + 2U + 2U + 2U);  // every count, once
+    EXPECT_EQ(listed, 8U + 5U + 2U + 1U + 1U + 2U + 3U + 3U);  // every count, once
     EXPECT_EQ(TruthScore{}.detection_rate(), 0.0);
 }
 
