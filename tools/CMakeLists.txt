@@ -211,6 +211,9 @@ if(BATDECK_BUILD_TESTS)
     # a negative seed is refused (CLI11 would read -1 as 4294967295)
     batdeck_tool_test(replay.negative_seed_is_refused batdeck-replay
         ARGS --seed -1 ${_log} EXIT nonzero STDERR "--seed: must not be negative, found -1")
+    # a directory opens as a stream on Linux and then fails to read: say what it is
+    batdeck_tool_test(replay.directory_is_refused batdeck-replay
+        ARGS ${_data} EXIT nonzero STDERR "data: cannot open: is a directory\n")
     # NaN passes CLI11's range checks (its comparisons are false): every ranged option refuses
     # it by name, instead of dropping the scoring (--truth-distance) or reaching the library
     batdeck_tool_test(replay.nan_truth_distance_is_refused batdeck-replay

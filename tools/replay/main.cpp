@@ -34,6 +34,7 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <vector>
 
 #include <batdeck/batdeck.hpp>
@@ -707,6 +708,11 @@ int main(int argc, char** argv) {
     const std::string input_name = from_stdin ? std::string("<stdin>") : opt.file;
     std::ifstream file_text;
     if (!from_stdin) {
+        std::error_code ec;
+        if (std::filesystem::is_directory(opt.file, ec)) {  // opens on Linux, then fails to read
+            fmt::print(stderr, "batdeck-replay: {}: cannot open: is a directory\n", opt.file);
+            return 1;
+        }
         file_text.open(opt.file, std::ios::binary);
         if (!file_text) {
             fmt::print(stderr, "batdeck-replay: {}: cannot open the file\n", opt.file);
