@@ -507,7 +507,18 @@ void bind_recordings(py::module_& m) {
         "real recording.");
     m.def(
         "score_truth",
-        [](const py::dict& results, const py::dict& truth, const py::object& frames) {
+        [](const py::dict& results, const py::object& truth_arg, const py::object& frames) {
+            // Recording.truth is None without ground truth: say so, not pybind11's signature
+            if (truth_arg.is_none()) {
+                throw py::value_error("score_truth: truth is None: the recording has no ground "
+                                      "truth (a version-2 log's truth lines, or a FILE.truth.csv "
+                                      "beside a CSV: batdeck.write_truth_csv writes one)");
+            }
+            if (!py::isinstance<py::dict>(truth_arg)) {
+                throw py::type_error("score_truth: truth must be a dict of per-frame arrays, as "
+                                     "Recording.truth holds them");
+            }
+            const auto truth = truth_arg.cast<py::dict>();
             const auto get = [](const py::dict& d, const char* key,
                                 const char* what) -> py::object {
                 if (!d.contains(key)) {

@@ -231,6 +231,12 @@ def test_score_truth_counts_as_batdeck_replay_does():
         batdeck.score_truth(results, truth, frames=[object()] * 4)
     with pytest.raises(ValueError, match="truth has no 'echo_present'"):
         batdeck.score_truth(results, {"known": truth["known"]})
+    # a recording without ground truth has Recording.truth None: said in words (it was
+    # pybind11's "incompatible function arguments")
+    with pytest.raises(ValueError, match="truth is None: the recording has no ground truth"):
+        batdeck.score_truth(results, None)
+    with pytest.raises(TypeError, match="truth must be a dict of per-frame arrays"):
+        batdeck.score_truth(results, [truth])
 
 
 def test_write_truth_csv_for_a_real_recording(tmp_path):
