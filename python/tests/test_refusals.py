@@ -66,6 +66,19 @@ def test_a_span_that_ends_before_it_starts_is_refused(tmp_path):
         batdeck.write_truth_csv(str(tmp_path / "x.truth.csv"), truth)
 
 
+def test_half_a_span_is_refused(tmp_path):
+    # a truth CSV without last_index placed no echo: every frame scored "without an echo"
+    path = _csv(tmp_path)
+    (tmp_path / "wall.truth.csv").write_text("frame,echo_present,first_index\n0,1,143\n")
+    with pytest.raises(batdeck.ParseError,
+                       match=r"wall.truth.csv:2:5: first_index 143 without a last_index"):
+        batdeck.read_recording(path)
+    truth = {"known": np.ones(1, bool), "echo_present": np.ones(1, bool),
+             "first_index": np.array([143]), "last_index": np.array([-1])}
+    with pytest.raises(ValueError, match="first_index 143 without a last_index"):
+        batdeck.write_truth_csv(str(tmp_path / "x.truth.csv"), truth)
+
+
 def test_truth_times_are_the_csv_frames_times(tmp_path):
     path = _csv(tmp_path)
     truth = {"known": np.ones(3, bool), "echo_present": np.zeros(3, bool)}

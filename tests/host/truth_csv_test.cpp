@@ -365,6 +365,30 @@ TEST(TruthCsv, WriterTimesHaveSixDecimals) {
     EXPECT_EQ(out.str(), "1,0.363636,0,,,,,0,0,,\n2,,0,,,,,0,0,,\n");
 }
 
+// Half a span places no echo: every frame would score as "without an echo", silently (a
+// header without last_index read as a recording without echoes). Refused at the end it has.
+TEST(TruthCsv, RefusesHalfASpan) {
+    std::istringstream first_only("frame,echo_present,first_index\n0,1,143\n");
+    TruthCsvReader r(first_only, "half.truth.csv");
+    EXPECT_FALSE(r.at(0));
+    ASSERT_TRUE(r.error());
+    EXPECT_EQ(r.error()->message(),
+              "half.truth.csv:2:5: first_index 143 without a last_index: an echo's span needs "
+              "both ends");
+    std::istringstream last_empty(std::string(header) +
+                                  "0,0,1,2.0,149,,156,5512,0,wall,concrete\n");
+    TruthCsvReader e(last_empty, "half.truth.csv");
+    EXPECT_FALSE(e.at(0));
+    ASSERT_TRUE(e.error());
+    EXPECT_EQ(e.error()->message(),
+              "half.truth.csv:2:16: last_index 156 without a first_index: an echo's span needs "
+              "both ends");
+    std::istringstream none(std::string(header) + "0,0,0,,,,,0,0,,\n");  // no span: fine
+    TruthCsvReader n(none, "none.truth.csv");
+    EXPECT_TRUE(n.at(0));
+    EXPECT_FALSE(n.error());
+}
+
 // A span whose first sample lies after its last would score any detection near it "on the
 // echo": the reader refuses it where the span starts.
 TEST(TruthCsv, RefusesASpanThatEndsBeforeItStarts) {

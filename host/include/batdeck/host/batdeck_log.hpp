@@ -170,9 +170,17 @@ inline void append_truth_name(std::string& out, std::string_view name) {
     return true;
 }
 
-/// Why a truth's half-height span cannot be an echo (first_index after last_index: scored, it
+/// Why a truth's half-height span cannot be an echo (one end without the other: it would place
+/// no echo, so the frame would score as without one; first_index after last_index: scored, it
 /// would count any detection near it as "on the echo"); empty when it is fine.
 [[nodiscard]] inline std::string span_problem(const LogTruth& t) {
+    // half a span would place no echo: every such frame would score as "without an echo"
+    if (t.first_index.has_value() != t.last_index.has_value()) {
+        return t.first_index ? "first_index " + std::to_string(*t.first_index) +
+                                   " without a last_index: an echo's span needs both ends"
+                             : "last_index " + std::to_string(*t.last_index) +
+                                   " without a first_index: an echo's span needs both ends";
+    }
     if (t.first_index && t.last_index && *t.first_index > *t.last_index) {
         return "first_index " + std::to_string(*t.first_index) + " after last_index " +
                std::to_string(*t.last_index) + ": an echo's span must not end before it starts";

@@ -330,8 +330,9 @@ private:
             return false;
         }
         if (const std::string why = detail::span_problem(t); !why.empty()) {
-            return core_.fail(line_no, starts_[index_[first_col]], ParseErrorKind::out_of_range,
-                              why);
+            // located at the end it has (a header may name only one of the two columns)
+            const Column at = t.first_index ? first_col : last_col;
+            return core_.fail(line_no, starts_[index_[at]], ParseErrorKind::out_of_range, why);
         }
         std::optional<double> t_s;
         if (index_[time_col] != absent && !fields_[index_[time_col]].empty()) {
