@@ -355,8 +355,10 @@ TEST(BatdeckLog, RoundTripIqAndAwkwardTimestamps) {
     const LogHeader h = example_header(SampleKind::iq, 3);
     std::stringstream file;
     BatdeckLogWriter w(file, h);
+    // every double the format takes (|t_s| <= max_timestamp_s, 9e9 s: the replay clock's
+    // microseconds) comes back exactly, exponents and the smallest subnormal included
     const std::vector<double> times{
-        -1e300, -0.0, 0.0, 5e-324, 1e-7, 0.1, 1.0 / 3, 2.0 / 3, 123.456789012345678, 1e15, 1e300};
+        -9e9, -0.0, 0.0, 5e-324, 1e-7, 0.1, 1.0 / 3, 2.0 / 3, 123.456789012345678, 1e9, 9e9};
     std::vector<std::vector<IqSample>> rows;
     for (std::size_t n = 0; n < times.size(); ++n) {
         const auto v = static_cast<std::int16_t>(n);
