@@ -117,25 +117,39 @@ raised_terms(const Mag16* terms, std::uint32_t offset2, std::uint32_t floor2) no
 /// The sum of both halves of each of `n` words (bands packed two per word).
 [[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t halves_sum(const std::uint32_t* w,
                                                                        std::size_t n) noexcept {
-    std::uint32_t sum = 0;
-    for (std::size_t k = 0; k < n; ++k) { sum += (w[k] & 0xFFFFU) + (w[k] >> 16U); }
-    return sum;
+    std::uint32_t lo = 0;  // two sums: independent adds (UXTAH, and ADD with LSR #16)
+    std::uint32_t hi = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+        lo += w[k] & 0xFFFFU;
+        hi += w[k] >> 16U;
+    }
+    return lo + hi;
 }
 
 /// For each half v of `n` words, c = min(v, clip) added to `clipped` and |c - m| to `distance`;
-/// `cc` and `mm` hold clip and m in both halves.
+/// `cc` and `mm` hold clip and m in both halves. The distance comes from the sums of c and of
+/// e = max(m - c, 0) (one UQSUB16): |c - m| = c - m + 2 e.
 BATDECK_M4_ALWAYS_INLINE inline void clipped_distance(const std::uint32_t* w, std::size_t n,
                                                       std::uint32_t cc, std::uint32_t mm,
                                                       std::uint32_t& clipped,
                                                       std::uint32_t& distance) noexcept {
+    std::uint32_t c_lo = 0;
+    std::uint32_t c_hi = 0;
+    std::uint32_t e_lo = 0;
+    std::uint32_t e_hi = 0;
     for (std::size_t k = 0; k < n; ++k) {
         // min(v, clip) per half: v - max(v - clip, 0), no borrow between the halves.
         const std::uint32_t c = w[k] - uqsub16(w[k], cc);
-        clipped += (c & 0xFFFFU) + (c >> 16U);
-        // |v - m| per half: one of the two saturated differences is zero.
-        const std::uint32_t d = uqsub16(c, mm) | uqsub16(mm, c);
-        distance += (d & 0xFFFFU) + (d >> 16U);
+        const std::uint32_t e = uqsub16(mm, c);
+        c_lo += c & 0xFFFFU;
+        c_hi += c >> 16U;
+        e_lo += e & 0xFFFFU;
+        e_hi += e >> 16U;
     }
+    const std::uint32_t sum_c = c_lo + c_hi;
+    clipped += sum_c;
+    // modulo 2^32: the true value, a sum of |c - m|, is never negative
+    distance += sum_c + 2U * (e_lo + e_hi) - static_cast<std::uint32_t>(2 * n) * (mm & 0xFFFFU);
 }
 
 }  // namespace batdeck::packed
