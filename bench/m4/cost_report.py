@@ -32,7 +32,8 @@ DIVISION = re.compile(r"^(sdiv|udiv|vdiv)")
 BRANCH = re.compile(r"^(b|b(eq|ne|cs|hs|cc|lo|mi|pl|vs|vc|hi|ls|ge|lt|gt|le|al)|cbz|cbnz)(\.[nw])?$")
 
 
-def parse_counts(path):
+def parse_counts(path, paused=None):
+    """Region counts by id; `paused` (a dict) receives each region's uncounted instructions."""
     regions = {}
     with open(path) as f:
         for line in f:
@@ -40,6 +41,9 @@ def parse_counts(path):
             if m:
                 rid, hits, total, lo, hi = (int(x) for x in m.groups())
                 regions[rid] = (hits, total, lo, hi)
+            m = re.match(r"paused (\d+) total (\d+)", line)
+            if m and paused is not None:
+                paused[int(m.group(1))] = int(m.group(2))
     return regions
 
 
@@ -233,7 +237,8 @@ def main():
                     help="fail when the generated section of --readme is not current")
     args = ap.parse_args()
 
-    regions = parse_counts(args.counts)
+    paused = {}
+    regions = parse_counts(args.counts, paused)
     names, facts = parse_image_output(args.image_output)
     if not regions or 1 not in regions:
         sys.exit("m4-cost: no region counts (did the plugin load?)")
@@ -322,8 +327,24 @@ def main():
                   (f"; pitch-catch {facts['sizeof spatial_pitch_catch']:,} B with reference "
                    "pipelines (four listen pipelines, the bistatic geometry and four more picture "
                    "sources on top)" if "sizeof spatial_pitch_catch" in facts else "") + ".")
+        md.append("The test port's frame copies (a memcpy standing in for the deck's SPI DMA, which "
+                  "moves the frames on the drone without the CPU) are not counted: the plugin pauses "
+                  "the region around them; their last column says what they would add.")
         md.append("")
-        table(spatial)
+        unpaused = [names.get(rid, str(rid)) for rid in spatial
+                    if rid in regions and "fusion alone" not in names.get(rid, "") and
+                    paused.get(rid, 0) == 0]
+        if unpaused:  # the port's copies would be counted as the pipelines' work
+            sys.exit("m4-cost: no paused port copies in " + "; ".join(unpaused) +
+                     " (does the plugin know the pause markers 62/63?)")
+        md.append("| region | instructions / period (mean) | min | max | periods | port copies, not counted (mean) |")
+        md.append("|---|---:|---:|---:|---:|---:|")
+        for rid in spatial:
+            if rid in regions:
+                mean, lo, hi, hits = per_frame(rid)
+                copies = paused.get(rid, 0) / hits
+                md.append(f"| {names.get(rid, f'region {rid}')} | {mean:,.0f} | {lo:,} | {hi:,} | "
+                          f"{hits} | {copies:,.0f} |")
 
     text_full, ram_full, _ = section_sizes(args.size, args.footprint)
     text_base, ram_base, _ = section_sizes(args.size, args.footprint_base)

@@ -21,6 +21,8 @@
 BATDECK_QEMU_PLUGIN_EXPORT int qemu_plugin_version = BATDECK_QEMU_PLUGIN_API_VERSION;
 
 #define REGIONS 64
+#define PAUSE_ID 63
+#define RESUME_ID 62
 
 struct region {
     uint64_t hits;
@@ -34,8 +36,11 @@ static uint64_t marker_base;
 static int open_region = -1;
 static uint64_t opened_at;
 static struct region regions[REGIONS];
+static uint64_t paused_total[REGIONS]; /* instructions between pause and resume, per region */
+static uint64_t paused_at;
+static int paused;
 static char out_path[512];
-static FILE* runs;  /* runs=<file>: one line "<id> <instructions>" per closed region, in order */
+static FILE* runs; /* runs=<file>: one line "<id> <instructions>" per closed region, in order */
 
 static void on_store(unsigned int vcpu, batdeck_qemu_meminfo info, uint64_t vaddr, void* userdata) {
     (void)vcpu;
@@ -43,6 +48,23 @@ static void on_store(unsigned int vcpu, batdeck_qemu_meminfo info, uint64_t vadd
     (void)userdata;
     if (vaddr < marker_base || vaddr >= marker_base + 4U * REGIONS) { return; }
     const unsigned id = (unsigned)((vaddr - marker_base) / 4U);
+    if (id == PAUSE_ID) {
+        if (open_region > 0 && !paused) {
+            paused = 1;
+            paused_at = executed;
+        }
+        return;
+    }
+    if (id == RESUME_ID) {
+        if (open_region > 0 && paused) {
+            const uint64_t n = executed - paused_at;
+            opened_at += n;
+            paused_total[open_region] += n;
+        }
+        paused = 0;
+        return;
+    }
+    paused = 0;
     if (id == 0) {
         if (open_region > 0) {
             struct region* r = &regions[open_region];
@@ -82,6 +104,9 @@ static void on_exit_report(batdeck_qemu_plugin_id id, void* userdata) {
         if (r->hits == 0) { continue; }
         fprintf(f, "region %d hits %" PRIu64 " total %" PRIu64 " min %" PRIu64 " max %" PRIu64 "\n",
                 k, r->hits, r->total, r->min, r->max);
+        if (paused_total[k] != 0) {
+            fprintf(f, "paused %d total %" PRIu64 "\n", k, paused_total[k]);
+        }
     }
     if (f != stderr) { fclose(f); }
     if (runs != NULL) { fclose(runs); }
@@ -110,7 +135,8 @@ BATDECK_QEMU_PLUGIN_EXPORT int qemu_plugin_install(batdeck_qemu_plugin_id id,
         }
     }
     if (marker_base == 0) {
-        fprintf(stderr, "batdeck insn-count plugin: base=<address of batdeck_cost_markers> needed\n");
+        fprintf(stderr,
+                "batdeck insn-count plugin: base=<address of batdeck_cost_markers> needed\n");
         return -1;
     }
     qemu_plugin_register_vcpu_tb_trans_cb(id, on_translate);

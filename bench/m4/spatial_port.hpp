@@ -16,13 +16,18 @@
 #include "batdeck/hal/port.hpp"
 #include "golden/golden_vectors.hpp"
 
+// cost_main.cpp: a store to marker 63 pauses the open region, one to 62 resumes it.
+extern "C" void batdeck_cost_mark(std::uint32_t id);
+
 namespace spatial {
 namespace {
 
 using batdeck::IqSample;
 
 // The port hands each sensor its frame of the period (a memcpy standing in for the SPI DMA),
-// time-stamped with the period's clock (listening too: in sync).
+// time-stamped with the period's clock (listening too: in sync). The copy is not counted (the
+// plugin pauses the region): on the drone the deck's SPI DMA moves the frame, not the CPU; the
+// report gives what it would have added.
 struct Port {
     const IqSample* next = nullptr;
     const std::uint64_t* clock = nullptr;
@@ -41,7 +46,9 @@ struct Port {
     }
     batdeck::hal::ReadResult read(std::span<IqSample> out) {
         armed = false;
+        batdeck_cost_mark(63);  // pause: the DMA's work
         std::memcpy(out.data(), next, out.size() * sizeof(IqSample));
+        batdeck_cost_mark(62);  // resume
         return {batdeck::hal::PortStatus::ok, static_cast<std::uint16_t>(out.size()), *clock};
     }
     float operating_frequency_hz() const { return 50000.0F; }
