@@ -26,6 +26,7 @@ enum class Fault {
     trigger_error,
     short_read,
     repeated_timestamp,
+    earlier_timestamp,  // 60 ms before the previous frame's (a buffer delivered again)
     saturated,
     all_zero
 };
@@ -66,7 +67,11 @@ public:
         if (fault_ == Fault::all_zero) {
             for (auto& s : frame) { s = IqSample{0, 0}; }
         }
-        if (fault_ != Fault::repeated_timestamp) { frame_ts_us_ = now_us_; }
+        if (fault_ == Fault::earlier_timestamp) {
+            frame_ts_us_ -= 60'000;
+        } else if (fault_ != Fault::repeated_timestamp) {
+            frame_ts_us_ = now_us_;
+        }
         const auto n =
             static_cast<std::uint16_t>(fault_ == Fault::short_read ? samples_ / 2 : samples_);
         return {PortStatus::ok, n, frame_ts_us_};
@@ -191,6 +196,23 @@ TEST(SensingLoop, StatusesNameTheFault) {
     EXPECT_TRUE(rig.loop.step().stale);
     EXPECT_EQ(rig.loop.step().detection.status, batdeck::FrameStatus::saturated);
     EXPECT_EQ(rig.loop.step().detection.status, batdeck::FrameStatus::all_zero);
+}
+
+// A frame older than the previous one is an old frame (or a clock that jumped back): stale, the
+// drone does not speed up on it; the next frame, newer again, is fresh.
+TEST(SensingLoop, AnOlderTimestampIsStale) {
+    Rig rig;
+    rig.port.script = {Fault::none, Fault::none, Fault::earlier_timestamp, Fault::none};
+    ASSERT_EQ(rig.loop.start(MeasurementConfig{}), StartStatus::ok);
+    (void)rig.loop.step();
+    const auto before = rig.loop.step();
+    ASSERT_TRUE(before.fresh());
+    const auto older = rig.loop.step();
+    EXPECT_LT(older.timestamp_us, before.timestamp_us);
+    EXPECT_TRUE(older.stale);
+    EXPECT_FALSE(older.fresh());
+    EXPECT_EQ(older.setpoint.forward_mps, 0.0F);
+    EXPECT_TRUE(rig.loop.step().fresh());
 }
 
 TEST(SensingLoop, LongOutageHoversAfterTheTimeout) {

@@ -42,6 +42,7 @@ public:
     Clock* clock = nullptr;
     float wall_m = 2.0F;
     bool fail_next = false;
+    bool rewind_next = false;  // the next frame's timestamp lies before the previous frame's
     std::vector<std::uint32_t> offsets;  // trigger_after() delays seen
     std::vector<std::uint32_t> listens;
     bool listening = false;
@@ -76,6 +77,11 @@ public:
         triggered_ = false;
         const float d = foreign_m > 0.0F ? foreign_m : wall_m;
         echo_(frame, d);
+        if (rewind_next) {
+            rewind_next = false;
+            stamp_ = last_ - 1'000;
+        }
+        last_ = stamp_;
         return {PortStatus::ok, static_cast<std::uint16_t>(frame.size()), stamp_};
     }
     [[nodiscard]] float operating_frequency_hz() const { return f_op_hz; }
@@ -84,6 +90,7 @@ public:
 private:
     batdeck::host::SyntheticEcho echo_{11};
     std::uint64_t stamp_ = 0;
+    std::uint64_t last_ = 0;
     bool triggered_ = false;
 };
 
@@ -278,6 +285,30 @@ TEST(SensorArray, FaultsAreReadingsWithoutTrustThatDropTheRange) {
     EXPECT_FALSE(picture.fresh(0, st.now_us));
     EXPECT_EQ(picture.sector(0.0F, 10.0F, st.now_us).range.kind,
               batdeck::control::RangeMeasurement::Kind::no_data);
+}
+
+TEST(SensorArray, AnOlderTimestampIsStaleAndDropsTheRange) {
+    Deck d;
+    ASSERT_EQ(d.start(ScheduleMode::round_robin, 1), PortStatus::ok);
+    const batdeck::control::RangeSource src[1] = {{0.0F}};
+    batdeck::control::ObstaclePicture<1> picture;
+    ASSERT_EQ(picture.configure(src, 1), batdeck::control::PictureStatus::ok);
+    const std::uint8_t own[4] = {0, 0xFF, 0xFF, 0xFF};
+    const std::uint8_t none[4] = {0xFF, 0xFF, 0xFF, 0xFF};
+    auto st = d.step();
+    Array::publish(st, picture, own, none);
+    ASSERT_TRUE(picture.fresh(0, st.now_us));
+    d.s[0].rewind_next = true;
+    st = d.step();
+    EXPECT_EQ(st.readings[0].port, PortStatus::ok);
+    EXPECT_TRUE(st.readings[0].stale);
+    EXPECT_EQ(st.readings[0].trust(), batdeck::control::Trust::none);
+    Array::publish(st, picture, own, none);
+    EXPECT_FALSE(picture.fresh(0, st.now_us));
+    st = d.step();  // newer again
+    EXPECT_FALSE(st.readings[0].stale);
+    Array::publish(st, picture, own, none);
+    EXPECT_TRUE(picture.fresh(0, st.now_us));
 }
 
 TEST(SensorArray, RefusesBadStarts) {

@@ -63,7 +63,7 @@ enum class BistaticStatus : std::uint8_t {
     bad_pair,         ///< a sensor index beyond the count, or transmitter == listener
     no_overlap,       ///< the axes are farther apart than max_separation_deg
     no_ping,          ///< the transmitter's own measurement failed: no known ping
-    stale,            ///< the listener's port repeated its previous timestamp
+    stale,            ///< the listener's timestamp was not after its previous one
     no_reading,       ///< the listener's frame failed or was rejected
     out_of_sync,      ///< listener and transmitter timestamps more than max_skew_us apart
     inside_baseline,  ///< a path no longer than the baseline (+ min_excess_m)
@@ -82,7 +82,8 @@ enum class BistaticStatus : std::uint8_t {
         case BistaticStatus::bad_pair: return "transmitter and listener must be two sensors";
         case BistaticStatus::no_overlap: return "the two sensors' beams do not overlap";
         case BistaticStatus::no_ping: return "the transmitter's measurement failed";
-        case BistaticStatus::stale: return "the listener repeated its previous timestamp";
+        case BistaticStatus::stale:
+            return "the listener's timestamp was not after its previous one";
         case BistaticStatus::no_reading: return "the listener's frame failed or was rejected";
         case BistaticStatus::out_of_sync: return "listener not in sync with the transmitter";
         case BistaticStatus::inside_baseline: return "path not longer than the baseline";
@@ -101,7 +102,7 @@ struct PitchCatchEcho {
     control::RangeMeasurement heard = control::RangeMeasurement::missing();
     std::uint64_t listen_us = 0;    ///< the listener's timestamp
     std::uint64_t transmit_us = 0;  ///< the transmitter's timestamp
-    bool stale = false;             ///< the listener's port repeated its previous timestamp
+    bool stale = false;             ///< the listener's timestamp was not after its previous one
     bool pinged = true;             ///< the transmitter's own measurement succeeded
 };
 

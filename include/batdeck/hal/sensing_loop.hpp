@@ -36,9 +36,10 @@ namespace batdeck::hal {
 /// Everything one step saw and decided, for logs and tests.
 struct LoopStep {
     PortStatus port = PortStatus::ok;  ///< the first port call that failed, or ok
-    bool stale = false;                ///< the frame repeated the previous timestamp
-    Detection detection{};             ///< the pipeline's verdict (rejected when no frame)
-    control::Setpoint setpoint{};      ///< the controller's command (zero when it was not stepped)
+    bool stale =
+        false;  ///< the frame's timestamp is not after the previous one's (repeated or older)
+    Detection detection{};         ///< the pipeline's verdict (rejected when no frame)
+    control::Setpoint setpoint{};  ///< the controller's command (zero when it was not stepped)
     control::OaMode mode = control::OaMode::failsafe;  ///< the controller's mode after the step
     std::uint64_t timestamp_us = 0;  ///< the frame's timestamp (0 without a frame)
     float dt_s = 0.0F;               ///< time since the previous step, as given to the controller
@@ -200,7 +201,10 @@ public:
             }
             if (out.port == PortStatus::ok) {
                 out.timestamp_us = r.timestamp_us;
-                out.stale = have_frame_ && r.timestamp_us == last_frame_us_;
+                // An older timestamp is an old frame (a buffer delivered again) or a clock that
+                // jumped back: untrusted, like a repeated one. The next frame after it is
+                // judged against it, so a clock that restarted costs one frame.
+                out.stale = have_frame_ && r.timestamp_us <= last_frame_us_;
                 have_frame_ = true;
                 last_frame_us_ = r.timestamp_us;
                 if (!out.stale) {

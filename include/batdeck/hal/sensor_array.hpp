@@ -54,7 +54,7 @@ struct ArrayReading {
     std::uint8_t transmitter = 0;  ///< whose ping it heard (== sensor unless listening)
     bool listening = false;        ///< a pitch-catch listener
     bool exposed = false;          ///< another transmitter shared the slot
-    bool stale = false;            ///< the port repeated the previous timestamp
+    bool stale = false;            ///< the timestamp is not after the previous one's
     /// ok, or the first port call that failed.
     PortStatus port = PortStatus::ok;
     /// The pipeline's verdict (rejected when there was no frame).
@@ -232,7 +232,8 @@ public:
                 }
                 if (r.port == PortStatus::ok) {
                     r.timestamp_us = rr.timestamp_us;
-                    r.stale = have_frame_[i] && rr.timestamp_us == last_frame_us_[i];
+                    // older or repeated: an old frame or a clock that jumped back (SensingLoop)
+                    r.stale = have_frame_[i] && rr.timestamp_us <= last_frame_us_[i];
                     have_frame_[i] = true;
                     last_frame_us_[i] = rr.timestamp_us;
                     if (!r.stale) {
