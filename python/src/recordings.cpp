@@ -483,16 +483,37 @@ void bind_recordings(py::module_& m) {
                                           std::to_string(frames) + ")");
                 }
             }
-            std::ofstream out(path, std::ios::binary);
-            if (!out) { throw py::value_error(path + ": cannot open for writing"); }
-            bool ok = host::write_truth_csv_header(out);
-            for (py::ssize_t f = 0; f < frames && ok; ++f) {
+            // every row checked before the file is touched: what the reader would refuse is
+            // refused here (a t_s of 1e300 wrote garbage), and no half-written file is left
+            std::vector<host::TruthCsvRow> rows;
+            std::optional<double> last_t_s;  // of the latest row with a time
+            for (py::ssize_t f = 0; f < frames; ++f) {
                 const std::optional<host::LogTruth> t = truth_of(truth, f);
                 if (!t) { continue; }
                 host::TruthCsvRow row;
                 row.frame = static_cast<std::size_t>(f);
                 row.t_s = timed ? times.at(f) : std::nan("");  // no time: an empty t_s field
                 row.truth = *t;
+                std::string why = host::truth_csv_row_problem(row);
+                if (why.empty() && row.t_s == row.t_s) {
+                    if (last_t_s && row.t_s < *last_t_s) {
+                        why = "t_s " + host::detail::format_double(row.t_s) +
+                              " is earlier than the previous row's " +
+                              host::detail::format_double(*last_t_s);
+                    }
+                    last_t_s = row.t_s;
+                }
+                if (!why.empty()) {
+                    throw py::value_error("write_truth_csv: frame " + std::to_string(f) + ": " +
+                                          why);
+                }
+                rows.push_back(std::move(row));
+            }
+            std::ofstream out(path, std::ios::binary);
+            if (!out) { throw py::value_error(path + ": cannot open for writing"); }
+            bool ok = host::write_truth_csv_header(out);
+            for (const host::TruthCsvRow& row : rows) {
+                if (!ok) { break; }
                 ok = host::write_truth_csv_row(out, row);
             }
             out.flush();

@@ -262,3 +262,14 @@ def test_write_truth_csv_for_a_real_recording(tmp_path):
                                 {"known": np.ones(3, bool), "echo_present": np.ones(1, bool)})
     with pytest.raises(ValueError, match="t_s must hold one time per frame"):
         batdeck.write_truth_csv(str(tmp_path / "x.truth.csv"), truth, t_s=[0.0])
+    # what the reader would refuse is refused before the file is touched (a t_s of 1e300 wrote
+    # 64 uninitialised bytes into the file; a decreasing one a file no reader takes)
+    two = {"known": np.ones(2, bool), "echo_present": np.ones(2, bool)}
+    bad = tmp_path / "bad.truth.csv"
+    with pytest.raises(ValueError, match=r"frame 1: t_s 1e\+300 is not within 0 \.\. 1e9 s"):
+        batdeck.write_truth_csv(str(bad), two, t_s=[0.0, 1e300])
+    with pytest.raises(ValueError, match="frame 1: t_s 0.5 is earlier than the previous row's 1"):
+        batdeck.write_truth_csv(str(bad), two, t_s=[1.0, 0.5])
+    assert not bad.exists()
+    batdeck.write_truth_csv(str(bad), two, t_s=[0.0, float("nan")])  # NaN: no time, fine
+    assert bad.read_text().endswith("\n1,,1,,,,,0,0,,\n")

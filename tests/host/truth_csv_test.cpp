@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <span>
 #include <sstream>
@@ -363,6 +364,40 @@ TEST(TruthCsv, WriterTimesHaveSixDecimals) {
     ASSERT_TRUE(batdeck::host::write_truth_csv_row(out, a));
     ASSERT_TRUE(batdeck::host::write_truth_csv_row(out, b));
     EXPECT_EQ(out.str(), "1,0.363636,0,,,,,0,0,,\n2,,0,,,,,0,0,,\n");
+}
+
+// A row the reader would refuse is not written: a t_s of 1e300 did not fit the writer's number
+// buffer, and to_chars' failure appended the buffer's 64 uninitialised bytes to the file.
+TEST(TruthCsv, WriterRefusesRowsTheReaderWouldRefuse) {
+    using batdeck::host::truth_csv_row_problem;
+    using batdeck::host::TruthCsvRow;
+    TruthCsvRow good;
+    good.frame = 1;
+    good.t_s = 0.5;
+    EXPECT_EQ(truth_csv_row_problem(good), "");
+    TruthCsvRow huge = good;
+    huge.t_s = 1e300;
+    std::ostringstream out;
+    EXPECT_FALSE(batdeck::host::write_truth_csv_row(out, huge));
+    EXPECT_EQ(out.str(), "");  // nothing written
+    EXPECT_EQ(truth_csv_row_problem(huge), "t_s 1e+300 is not within 0 .. 1e9 s");
+    TruthCsvRow negative = good;
+    negative.t_s = -0.1;
+    EXPECT_EQ(truth_csv_row_problem(negative), "t_s -0.1 is not within 0 .. 1e9 s");
+    TruthCsvRow far = good;
+    far.truth.distance_m = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(truth_csv_row_problem(far), "distance_m inf is not within 0 .. 1e6 m");
+    TruthCsvRow peak = good;
+    peak.peak_lsb = 1e300;  // written with 0 decimals: 301 digits
+    EXPECT_FALSE(batdeck::host::write_truth_csv_row(out, peak));
+    EXPECT_EQ(out.str(), "");
+    TruthCsvRow half = good;
+    half.truth.first_index = 143;
+    EXPECT_EQ(truth_csv_row_problem(half),
+              "first_index 143 without a last_index: an echo's span needs both ends");
+    good.t_s = std::nan("");  // no time: fine, an empty field
+    EXPECT_TRUE(batdeck::host::write_truth_csv_row(out, good));
+    EXPECT_EQ(out.str(), "1,,0,,,,,0,0,,\n");
 }
 
 // Half a span places no echo: every frame would score as "without an echo", silently (a

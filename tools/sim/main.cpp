@@ -928,6 +928,10 @@ int cmd_record_real(const Common& c, const RealRecordOptions& r, const std::stri
             row.truth = log_truth(t);
             row.peak_lsb = static_cast<double>(t.peak_lsb);
             row.saturated = t.saturated;
+            if (const std::string why = batdeck::host::truth_csv_row_problem(row); !why.empty()) {
+                throw std::runtime_error(truth_path + ": frame " + std::to_string(t.frame) + ": " +
+                                         why);
+            }
             if (!batdeck::host::write_truth_csv_row(truth_out, row)) {
                 throw std::runtime_error(truth_path + ": write failed");
             }

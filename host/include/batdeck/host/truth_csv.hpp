@@ -28,6 +28,7 @@
 #include <ostream>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -67,13 +68,33 @@ inline bool write_truth_csv_header(std::ostream& out) {
     return static_cast<bool>(out);
 }
 
+/// Why `r` cannot be written as a row that TruthCsvReader reads back (empty when it can): a t_s
+/// neither NaN (no time) nor within 0 .. 1e9 s, a distance outside 0 .. 1e6 m, a peak that is not
+/// finite within 0 .. 1e9 LSB, or a span the reader refuses (detail::span_problem).
+[[nodiscard]] inline std::string truth_csv_row_problem(const TruthCsvRow& r) {
+    if (r.t_s == r.t_s && !(r.t_s >= 0.0 && r.t_s < 1e9)) {
+        return "t_s " + detail::format_double(r.t_s) + " is not within 0 .. 1e9 s";
+    }
+    if (r.truth.distance_m && !(*r.truth.distance_m >= 0.0 && *r.truth.distance_m < 1e6)) {
+        return "distance_m " + detail::format_double(*r.truth.distance_m) +
+               " is not within 0 .. 1e6 m";
+    }
+    if (!(r.peak_lsb >= 0.0 && r.peak_lsb < 1e9)) {
+        return "peak_lsb " + detail::format_double(r.peak_lsb) + " is not within 0 .. 1e9 LSB";
+    }
+    return detail::span_problem(r.truth);
+}
+
 /// Writes one row (time with 6 decimals, 1 us; distance with 4 decimals, 0.1 mm; names quoted
-/// when they hold a comma, a quote or a line break); false when the stream failed.
+/// when they hold a comma, a quote or a line break); false when the stream failed, or, writing
+/// nothing, when the row has a truth_csv_row_problem (a t_s of 1e300 did not fit the number
+/// buffer and wrote its uninitialised bytes).
 inline bool write_truth_csv_row(std::ostream& out, const TruthCsvRow& r) {
+    if (!truth_csv_row_problem(r).empty()) { return false; }
     const auto fixed = [](std::string& s, double v, int digits) {
-        char buf[64];
+        char buf[64];  // enough for the bounds above: at most 10 digits, a point and 6 decimals
         const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, digits);
-        s.append(buf, res.ptr);
+        if (res.ec == std::errc{}) { s.append(buf, res.ptr); }
     };
     const auto index = [](std::string& s, const std::optional<std::size_t>& i) {
         if (i) { detail::append_integer(s, *i); }
