@@ -211,6 +211,12 @@ if(BATDECK_BUILD_TESTS)
     # a negative seed is refused (CLI11 would read -1 as 4294967295)
     batdeck_tool_test(replay.negative_seed_is_refused batdeck-replay
         ARGS --seed -1 ${_log} EXIT nonzero STDERR "--seed: must not be negative, found -1")
+    # a shape refused by the pipeline says with which numbers (a 12-sample log and the default
+    # --ringdown 20 only said "ringdown mask must be shorter than the frame")
+    file(WRITE "${_t}/twelve.log" "# batdeck-log 1\n# f_op_hz: 50000\n# odr_div: 4\n# samples: 12\n# period_s: 0.03\n# kind: amp\n0,1,2,3,4,5,6,7,8,9,10,11,12\n")
+    batdeck_tool_test(replay.shape_refusal_names_the_numbers batdeck-replay
+        ARGS ${_t}/twelve.log EXIT nonzero
+        STDERR "twelve.log: ringdown mask must be shorter than the frame: --ks 3, --kf 1, --ringdown 20, 12 samples per frame")
     # a directory opens as a stream on Linux and then fails to read: say what it is
     batdeck_tool_test(replay.directory_is_refused batdeck-replay
         ARGS ${_data} EXIT nonzero STDERR "data: cannot open: is a directory\n")

@@ -813,7 +813,12 @@ int main(int argc, char** argv) {
                                                 : batdeck::host::MagnitudeKind::sqrtf;
     if (const batdeck::ShapeStatus problem = shape.validate();
         problem != batdeck::ShapeStatus::ok) {
-        fmt::print(stderr, "batdeck-replay: {}\n", batdeck::to_string(problem));
+        // with the numbers: a short recording's frame is below the default --ringdown 20
+        fmt::print(stderr,
+                   "batdeck-replay: {}: {}: --ks {}, --kf {}, --ringdown {}, {} samples per "
+                   "frame\n",
+                   input_name, batdeck::to_string(problem), shape.ks, shape.kf, shape.ringdown,
+                   shape.samples);
         return 1;
     }
 
