@@ -343,6 +343,17 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         batdeck_tool_test(sim.nan_seconds_is_refused batdeck-sim LABEL sim
             ARGS record --seconds nan --log ${_bin}/never.log
             EXIT nonzero STDERR "--seconds: must be a finite number, found nan")
+        # a scene whose start area has no free point: every flight started inside the
+        # obstacle and "crashed" at 0 s
+        file(WRITE "${_bin}/blocked.json" "{\"name\": \"blocked\", \"area\": {\"min\": [0.1, 0.1], \"max\": [9.9, 6.9]}, \"flight_height_m\": 0.7, \"floor\": \"carpet\", \"obstacles\": [{\"name\": \"block\", \"shape\": \"box\", \"material\": \"concrete\", \"center\": [5, 3.5], \"size\": [12, 9], \"z\": [0, 2.8], \"yaw_deg\": 0}]}\n")
+        batdeck_tool_test(sim.explore_refuses_a_blocked_start_area batdeck-sim LABEL sim
+            ARGS explore --scene ${_bin}/blocked.json --flights 1 --max-time 2 --no-pictures
+                 --out ${_bin}/never
+            EXIT nonzero STDERR "scene 'blocked': no point of its area is 0.50 m clear")
+        batdeck_tool_test(sim.record_refuses_a_blocked_start_area batdeck-sim LABEL sim
+            ARGS record --profile real --flight --scene ${_bin}/blocked.json --frames 5
+                 --log ${_bin}/never.log
+            EXIT nonzero STDERR "scene 'blocked': no point of its area is 0.50 m clear")
         batdeck_tool_test(sim.record_real_refuses_floor_with_preset batdeck-sim LABEL sim
             ARGS record --profile real --preset circular-2m --floor 3000 --log ${_bin}/never.log
             EXIT nonzero STDERR "--floor and --echo-to-floor need --preset generic")

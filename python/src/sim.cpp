@@ -28,11 +28,20 @@ namespace {
 
 namespace sim = batdeck::sim;
 
+// The scene a flight flies (the built-in office without a file); refused when no flight can
+// start in its area, as batdeck-sim refuses it.
 sim::Scene scene_of(const std::optional<std::string>& file) {
     if (!file) { return sim::office_scene(); }
+    sim::Scene scene;
     try {
-        return sim::load_scene(*file);
+        scene = sim::load_scene(*file);
     } catch (const sim::SceneError& e) { throw py::value_error(e.what()); }
+    if (const std::string why = sim::start_area_problem(scene, scene.flight_height_m,
+                                                        sim::FlightOptions{}.min_start_clearance_m);
+        !why.empty()) {
+        throw py::value_error(why);
+    }
+    return scene;
 }
 
 sim::FlightOptions options(const std::string& sensor, const std::string& detector, double fop_hz,

@@ -61,3 +61,16 @@ def test_explore_matches_the_tool(tmp_path):
         assert fl["path"]["x_m"].shape == fl["path"]["t_s"].shape
     with pytest.raises(ValueError, match="sensor"):
         batdeck.sim.explore(flights=1, sensor="radar")
+
+
+def test_a_scene_without_a_free_start_is_refused(tmp_path):
+    # every flight started inside the block and "crashed" at 0 s; refused as batdeck-sim does
+    scene = tmp_path / "blocked.json"
+    scene.write_text('{"name": "blocked", "area": {"min": [0.1, 0.1], "max": [9.9, 6.9]}, '
+                     '"flight_height_m": 0.7, "floor": "carpet", "obstacles": [{"name": "block", '
+                     '"shape": "box", "material": "concrete", "center": [5, 3.5], "size": [12, 9], '
+                     '"z": [0, 2.8], "yaw_deg": 0}]}')
+    with pytest.raises(ValueError, match="scene 'blocked': no point of its area is 0.50 m clear"):
+        batdeck.sim.explore(flights=1, scene=str(scene), jobs=1)
+    with pytest.raises(ValueError, match="scene 'blocked': no point of its area is 0.50 m clear"):
+        batdeck.sim.record(seconds=1.0, scene=str(scene))

@@ -59,6 +59,31 @@ TEST(Flight, BothSensorsOfOneSeedStartAlikeWithTheSameBattery) {
     EXPECT_LT(us.endurance_s, tof.endurance_s);
 }
 
+// A scene whose start area has no free point started every flight at the area's centre,
+// inside the obstacle: a "crash" at 0 s, counted in the tables. The tools and Python refuse it.
+TEST(Flight, AStartAreaWithoutAFreePointIsNamed) {
+    const double clear = FlightOptions{}.min_start_clearance_m;
+    const Scene office = batdeck::sim::office_scene();
+    EXPECT_EQ(batdeck::sim::start_area_problem(office, office.flight_height_m, clear), "");
+    Scene blocked;
+    blocked.name = "blocked";
+    blocked.area_min = {0.1, 0.1};
+    blocked.area_max = {9.9, 6.9};
+    blocked.add_box("block", "concrete", {5.0, 3.5}, {12.0, 9.0}, 0.0, 2.8);
+    blocked.finalize();
+    EXPECT_EQ(batdeck::sim::start_area_problem(blocked, 0.7, clear),
+              "scene 'blocked': no point of its area is 0.50 m clear of every obstacle at the "
+              "flight height (every flight would start inside one and crash at 0 s)");
+    // under a table that covers the area the drone is free at 0.3 m, not at 0.7 m
+    Scene table;
+    table.area_min = {0.1, 0.1};
+    table.area_max = {9.9, 6.9};
+    table.add_box("table", "wood", {5.0, 3.5}, {12.0, 9.0}, 0.715, 0.74);
+    table.finalize();
+    EXPECT_EQ(batdeck::sim::start_area_problem(table, 0.2, clear), "");
+    EXPECT_NE(batdeck::sim::start_area_problem(table, 0.7, clear), "");
+}
+
 TEST(Flight, ATenCentimetreDroneHitsATableTopFromBelow) {
     Scene s;
     s.add_box("desk", "wood", {0.0, 0.0}, {1.6, 0.8}, 0.715, 0.74);

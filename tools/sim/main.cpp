@@ -69,6 +69,18 @@ Scene load(const Common& c) {
                                 : batdeck::sim::load_scene(c.scene_file);
 }
 
+// The scene a flight flies: refused when no flight can start in its area (random_start would
+// start every flight inside an obstacle, a crash at 0 s).
+Scene load_flyable(const Common& c) {
+    Scene scene = load(c);
+    if (const std::string why = batdeck::sim::start_area_problem(
+            scene, scene.flight_height_m, FlightOptions{}.min_start_clearance_m);
+        !why.empty()) {
+        throw std::runtime_error(why);
+    }
+    return scene;
+}
+
 void ensure_dir(const std::string& d) {
     std::error_code ec;
     fs::create_directories(d, ec);
@@ -453,7 +465,7 @@ int cmd_explore(const Common& c, const ExploreOptions& e) {
         if (rc == 0) { write_report(c.out); }
         return rc;
     }
-    const Scene scene = load(c);
+    const Scene scene = load_flyable(c);
     ensure_dir(c.out);
     std::vector<Series> all;
     if (e.sensor == "us" || e.sensor == "both") {
@@ -768,7 +780,7 @@ int cmd_compare(const Common& c) {
 // ------------------------------------------------------------------------------------------
 int cmd_record(const Common& c, double seconds, const std::string& log_path,
                const std::string& detector) {
-    const Scene scene = load(c);
+    const Scene scene = load_flyable(c);
     const std::string path =
         log_path.empty() ? (fs::path(c.out) / "flight.log").string() : log_path;
     if (log_path.empty()) { ensure_dir(c.out); }
@@ -946,7 +958,7 @@ int cmd_record_real(const Common& c, const RealRecordOptions& r, const std::stri
     };
     std::string what;
     if (r.flight) {
-        const Scene scene = load(c);
+        const Scene scene = load_flyable(c);
         FlightOptions o;
         o.sensor = SensorKind::ultrasound;
         o.seed = batdeck::sim::mix_seed(c.seed, 0);

@@ -176,6 +176,11 @@ int explore_sensors(const SensorsRun& run) {
     const batdeck::sim::Scene scene = run.common.scene_file.empty()
                                           ? batdeck::sim::office_scene()
                                           : batdeck::sim::load_scene(run.common.scene_file);
+    if (const std::string why = batdeck::sim::start_area_problem(
+            scene, scene.flight_height_m, FlightOptions{}.min_start_clearance_m);
+        !why.empty()) {
+        throw std::runtime_error(why);
+    }
     std::error_code ec;
     fs::create_directories(run.common.out, ec);
     if (ec) {

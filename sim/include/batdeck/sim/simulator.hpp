@@ -31,6 +31,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <numbers>
@@ -239,6 +240,29 @@ struct FlightResult {
     if (c.obstacle == Scene::floor_index) { return "floor"; }
     const std::string& n = scene.obstacles[c.obstacle].name;
     return c.from_below ? "under " + n : n;
+}
+
+/// Why no flight can start in `scene` (empty when one can): no point of a 200 x 200 grid over
+/// its area lies `clearance_m` clear of every obstacle at `height`. random_start would then
+/// start every flight at the area's centre, inside an obstacle: a crash at 0 s, counted as one.
+[[nodiscard]] inline std::string start_area_problem(const Scene& scene, double height,
+                                                    double clearance_m) {
+    constexpr int steps = 200;
+    for (int i = 0; i <= steps; ++i) {
+        for (int j = 0; j <= steps; ++j) {
+            const double fx = static_cast<double>(i) / steps;
+            const double fy = static_cast<double>(j) / steps;
+            const Eigen::Vector3d c(
+                scene.area_min.x() + fx * (scene.area_max.x() - scene.area_min.x()),
+                scene.area_min.y() + fy * (scene.area_max.y() - scene.area_min.y()), height);
+            if (clearance(scene, c) >= clearance_m) { return {}; }
+        }
+    }
+    char m[24];
+    std::snprintf(m, sizeof m, "%.2f", clearance_m);
+    return "scene '" + scene.name + "': no point of its area is " + m +
+           " m clear of every obstacle at the flight height (every flight would start inside "
+           "one and crash at 0 s)";
 }
 
 /// A random start: inside the scene's area, clear of everything by `clearance_m`, not under
