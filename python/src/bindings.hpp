@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <initializer_list>
+#include <limits>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -44,6 +45,24 @@ void require_within(const char* name, T value, T lo, T hi, const char* unit = ""
                               py::str(py::cast(hi)).cast<std::string>() + unit + " (got " +
                               py::str(py::cast(value)).cast<std::string>() + ")");
     }
+}
+
+/// A seed or count taken as a Python int: a negative one raises "NAME must not be negative
+/// (got -1)" (as an unsigned argument pybind11 refused it with its generic "incompatible
+/// function arguments"); one beyond `T` raises "NAME must be at most MAX".
+template <class T>
+T non_negative(const char* name, const py::int_& value) {
+    static_assert(std::is_unsigned_v<T>, "non_negative: an unsigned type");
+    if (py::int_(0) > value) {
+        throw py::value_error(std::string(name) + " must not be negative (got " +
+                              py::str(static_cast<py::handle>(value)).cast<std::string>() + ")");
+    }
+    if (value > py::int_(std::numeric_limits<T>::max())) {
+        throw py::value_error(std::string(name) + " must be at most " +
+                              std::to_string(std::numeric_limits<T>::max()) + " (got " +
+                              py::str(static_cast<py::handle>(value)).cast<std::string>() + ")");
+    }
+    return value.cast<T>();
 }
 
 /// The position of `value` in `choices`; else raises "NAME must be A, B or C (got 'VALUE')".

@@ -98,8 +98,8 @@ void bind_controller(py::module_& m) {
         "missing data. Settings as keyword arguments (stop_distance_m, turn_distance_m, "
         "free_range_m, max_yaw_rate_dps, velocity_per_metre_hz, max_forward_mps, "
         "max_speedup_mps, exploration_period_s, data_timeout_s).")
-        .def(py::init([](std::uint64_t seed, const py::kwargs& kw) {
-                 auto c = std::make_unique<OaController>(seed);
+        .def(py::init([](const py::int_& seed, const py::kwargs& kw) {
+                 auto c = std::make_unique<OaController>(non_negative<std::uint64_t>("seed", seed));
                  apply(*c, kw);
                  return c;
              }),

@@ -109,8 +109,9 @@ void bind_sim(py::module_& m) {
     m.attr("available") = true;
     m.def(
         "record",
-        [](double seconds, std::uint64_t seed, const std::optional<std::string>& scene_file,
+        [](double seconds, const py::int_& seed_arg, const std::optional<std::string>& scene_file,
            const std::string& detector, double fop_hz) {
+            const auto seed = non_negative<std::uint64_t>("seed", seed_arg);
             require_within("seconds", seconds, 0.1, 3600.0);
             const sim::Scene scene = scene_of(scene_file);
             sim::FlightOptions o = options("us", detector, fop_hz, -1, "free");
@@ -189,9 +190,12 @@ void bind_sim(py::module_& m) {
         "batdeck-sim record does, and returns its I/Q frames with what the sensing loop did.");
     m.def(
         "explore",
-        [](int flights, const std::string& sensor, const std::string& detector, std::uint64_t seed,
-           const std::optional<std::string>& scene_file, int hover, const std::string& hover_view,
-           double max_time_s, double fop_hz, unsigned jobs) {
+        [](int flights, const std::string& sensor, const std::string& detector,
+           const py::int_& seed_arg, const std::optional<std::string>& scene_file, int hover,
+           const std::string& hover_view, double max_time_s, double fop_hz,
+           const py::int_& jobs_arg) {
+            const auto seed = non_negative<std::uint64_t>("seed", seed_arg);
+            const auto jobs = non_negative<unsigned>("jobs", jobs_arg);
             require_within("flights", flights, 1, 100000);
             require_within("max_time_s", max_time_s, 1.0, 36000.0);
             const sim::Scene scene = scene_of(scene_file);

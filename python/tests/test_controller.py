@@ -29,6 +29,11 @@ def test_settings():
         batdeck.Controller(stop_distance_m=1.0, turn_distance_m=0.5)
     with pytest.raises(TypeError, match="unknown setting"):
         batdeck.Controller(speed=1.0)
+    # a negative seed in words (as an unsigned argument: pybind11's "incompatible constructor
+    # arguments"); the largest 64-bit seed is fine
+    with pytest.raises(ValueError, match=r"seed must not be negative \(got -1\)"):
+        batdeck.Controller(seed=-1)
+    batdeck.Controller(seed=2**64 - 1)
 
 
 def test_run_equals_steps(bundled_log):

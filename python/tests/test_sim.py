@@ -74,3 +74,13 @@ def test_a_scene_without_a_free_start_is_refused(tmp_path):
         batdeck.sim.explore(flights=1, scene=str(scene), jobs=1)
     with pytest.raises(ValueError, match="scene 'blocked': no point of its area is 0.50 m clear"):
         batdeck.sim.record(seconds=1.0, scene=str(scene))
+
+
+def test_negative_seeds_and_jobs_are_refused_in_words():
+    # as unsigned arguments they raised pybind11's "incompatible function arguments"
+    with pytest.raises(ValueError, match=r"seed must not be negative \(got -1\)"):
+        batdeck.sim.record(seconds=0.5, seed=-1)
+    with pytest.raises(ValueError, match=r"jobs must not be negative \(got -2\)"):
+        batdeck.sim.explore(flights=1, seed=1, jobs=-2)
+    with pytest.raises(ValueError, match="seed must be at most 18446744073709551615"):
+        batdeck.sim.explore(flights=1, seed=2**64, jobs=1)
