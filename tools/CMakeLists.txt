@@ -157,7 +157,7 @@ if(BATDECK_BUILD_TESTS)
     batdeck_tool_test(replay.truth_distance_ignores_the_file_beside batdeck-replay
         ARGS --format amp --samples 20 --ringdown 1 --truth-distance 0.05
              ${CMAKE_CURRENT_BINARY_DIR}/bad-truth.csv
-        STDERR "against the ground truth \\(--truth-distance 0.050 m")
+        STDERR "note: [^\n]*bad-truth.truth.csv left out .--truth-distance; its header does not read.*against the ground truth \\(--truth-distance 0.050 m")
     # Malformed input: non-zero exit and the located message file:line:column: reason.
     file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/bad-amplitudes.csv" "1,2,3\n4,x,6\n")
     batdeck_tool_test(replay.malformed_csv_is_located batdeck-replay
@@ -315,6 +315,11 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         batdeck_tool_test(sim.replay_real_log_truth_distance batdeck-replay LABEL sim
             ARGS --truth-distance 2.0 ${_real_log}
             STDERR "against the ground truth \\(--truth-distance 2.000 m, an echo at samples 144-156, 30 processed frames with truth\\)")
+        # ... and the truth file beside a CSV still gives its frames their times (4.8 Hz: 24
+        # steps of 0.208 s; the 30 ms default made it 0.72 s)
+        batdeck_tool_test(sim.replay_real_amp_truth_distance_keeps_times batdeck-replay LABEL sim
+            ARGS --format amp --truth-distance 1.3 ${_real_csv}
+            STDERR "frames 25 over 5.00 s.*against the ground truth \\(--truth-distance 1.300 m")
         batdeck_tool_test(sim.replay_truth_file_for_a_log_is_refused batdeck-replay LABEL sim
             ARGS --truth ${_bin}/real-stand.truth.csv ${_real_log} EXIT nonzero
             STDERR "--truth names a CSV recording's truth file; a batdeck log carries its own")

@@ -754,9 +754,20 @@ int main(int argc, char** argv) {
         const std::filesystem::path beside = batdeck::host::truth_csv_path(opt.file);
         if (!opt.truth.empty()) {
             (void)reader.read_truth_csv(opt.truth);
-        } else if (opt.truth_distance_m <= 0.0 && !from_stdin &&
-                   std::filesystem::is_regular_file(beside, ec)) {  // --truth-distance wins
-            (void)reader.read_truth_csv(beside);
+        } else if (!from_stdin && std::filesystem::is_regular_file(beside, ec)) {
+            // With --truth-distance its echo is scored instead, but the file's t_s are still the
+            // CSV's frame times (ignored, a 4.8 Hz recording's frames were 30 ms apart: the
+            // controller's steps and the duration wrong); one whose header does not read is
+            // left out, as before, with a note.
+            if (opt.truth_distance_m <= 0.0 ||
+                !batdeck::host::TruthCsvReader::open(beside).error()) {
+                (void)reader.read_truth_csv(beside);
+            } else {
+                fmt::print(stderr,
+                           "batdeck-replay: note: {} left out (--truth-distance; its header does "
+                           "not read): the frames are --period-ms apart\n",
+                           beside.string());
+            }
         }
     }
     if (const auto& err = reader.error()) {
