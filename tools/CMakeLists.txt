@@ -217,6 +217,11 @@ if(BATDECK_BUILD_TESTS)
     batdeck_tool_test(replay.shape_refusal_names_the_numbers batdeck-replay
         ARGS ${_t}/twelve.log EXIT nonzero
         STDERR "twelve.log: ringdown mask must be shorter than the frame: --ks 3, --kf 1, --ringdown 20, 12 samples per frame")
+    # a period the listening time does not fit says with which numbers (--fop-hz 45000 on a
+    # CSV: 340 samples take 30.22 ms, the default --period-ms is 30)
+    batdeck_tool_test(replay.period_refusal_names_the_numbers batdeck-replay
+        ARGS --format amp --fop-hz 45000 ${_t}/untimed.csv EXIT nonzero
+        STDERR "cannot start: period must cover the listening time and be at most 10 s .--period-ms 30; 340 samples at 45000 Hz / 4 take 30.22 ms.")
     # a directory opens as a stream on Linux and then fails to read: say what it is
     batdeck_tool_test(replay.directory_is_refused batdeck-replay
         ARGS ${_data} EXIT nonzero STDERR "data: cannot open: is a directory\n")

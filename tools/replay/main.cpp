@@ -264,8 +264,18 @@ int replay(batdeck::host::RecordingReader& reader, Pipeline& pipeline,
                               Sample>
         loop(port, pipeline, controller, buffer);
     if (const auto s = loop.start(config, settings); !s.ok()) {
-        fmt::print(stderr, "batdeck-replay: {}: cannot start: {}\n", reader.name(),
-                   batdeck::hal::to_string(s));
+        std::string numbers;  // the period against the listening time the options give
+        if (s.measurement == batdeck::hal::MeasurementConfigStatus::bad_period) {
+            const double listen_ms = static_cast<double>(config.samples) *
+                                     static_cast<double>(static_cast<unsigned>(config.odr)) /
+                                     static_cast<double>(config.f_op_hz) * 1000.0;
+            numbers =
+                fmt::format(" (--period-ms {}; {} samples at {:.0f} Hz / {} take {:.2f} ms)",
+                            opt.period_ms, config.samples, static_cast<double>(config.f_op_hz),
+                            static_cast<unsigned>(config.odr), listen_ms);
+        }
+        fmt::print(stderr, "batdeck-replay: {}: cannot start: {}{}\n", reader.name(),
+                   batdeck::hal::to_string(s), numbers);
         return 1;
     }
 
