@@ -217,6 +217,12 @@ if(BATDECK_BUILD_TESTS)
     batdeck_tool_test(replay.shape_refusal_names_the_numbers batdeck-replay
         ARGS ${_t}/twelve.log EXIT nonzero
         STDERR "twelve.log: ringdown mask must be shorter than the frame: --ks 3, --kf 1, --ringdown 20, 12 samples per frame")
+    # --period-ms with a truth file that times the frames: said, as for a log's header
+    file(WRITE "${_t}/timed.csv" "${_rows}")
+    file(WRITE "${_t}/timed.truth.csv" "frame,t_s,echo_present\n0,0.0,0\n1,0.5,0\n")
+    batdeck_tool_test(replay.period_with_truth_times_is_noted batdeck-replay
+        ARGS --format amp --period-ms 100 ${_t}/timed.csv
+        STDERR "note: --period-ms times only the frames without a t_s in [^\n]*timed.truth.csv")
     # a period the listening time does not fit says with which numbers (--fop-hz 45000 on a
     # CSV: 340 samples take 30.22 ms, the default --period-ms is 30)
     batdeck_tool_test(replay.period_refusal_names_the_numbers batdeck-replay

@@ -797,6 +797,12 @@ int main(int argc, char** argv) {
     config.format = reader.kind() == batdeck::host::SampleKind::iq
                         ? batdeck::hal::SampleFormat::iq
                         : batdeck::hal::SampleFormat::amplitude;
+    if (period->count() > 0 && reader.truth_times()) {  // as for a log's header: say so
+        fmt::print(stderr,
+                   "batdeck-replay: note: --period-ms times only the frames without a t_s in {} "
+                   "(its rows' t_s are the frames' times)\n",
+                   reader.truth_file());
+    }
     if (const auto* h = reader.log_header()) {
         for (const CLI::Option* o : {fop, odr, samples, period}) {
             if (o->count() > 0) {
