@@ -59,6 +59,10 @@ struct CfarConfirmation {
         for (std::size_t i = begin < start ? start : begin; i < end; ++i) {
             const std::uint32_t v = y[i];
             if (v <= tb) { continue; }
+            // y[i + 4] must lie above T(i) >= tb too: tested before the CFAR sum, which a noise
+            // burst's humps would otherwise pay for sample by sample (the same result)
+            const std::uint32_t mid = y[i + span / 2];
+            if (mid <= tb) { continue; }
             std::uint32_t t = tb;
             if (i >= full) {
                 if (cfar.at == 0 || i - cfar.at > 2) {  // sliding further costs more than sum16
@@ -73,8 +77,8 @@ struct CfarConfirmation {
                 if (v <= by_cfar) { continue; }
                 t = by_cfar > t ? by_cfar : t;
             }
-            if (y[i + span / 2] <= t) { continue; }  // the cheaper test first
-            std::uint32_t ahead = 0;                 // the mean of y[i .. i + 7] above t too
+            if (mid <= t) { continue; }  // the cheaper test first
+            std::uint32_t ahead = 0;     // the mean of y[i .. i + 7] above t too
             for (std::size_t j = 0; j < span; ++j) { ahead += y[i + j]; }
             if (ahead <= t * span) { continue; }
             threshold_at = static_cast<Mag16>(t < mag16_max ? t : mag16_max);
