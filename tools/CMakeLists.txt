@@ -211,6 +211,17 @@ if(BATDECK_BUILD_TESTS)
     # a negative seed is refused (CLI11 would read -1 as 4294967295)
     batdeck_tool_test(replay.negative_seed_is_refused batdeck-replay
         ARGS --seed -1 ${_log} EXIT nonzero STDERR "--seed: must not be negative, found -1")
+    # a directory opens as a stream on Linux and then fails to read: say what it is
+    batdeck_tool_test(replay.directory_is_refused batdeck-replay
+        ARGS ${_data} EXIT nonzero STDERR "data: cannot open: is a directory\n")
+    # NaN passes CLI11's range checks (its comparisons are false): every ranged option refuses
+    # it by name, instead of dropping the scoring (--truth-distance) or reaching the library
+    batdeck_tool_test(replay.nan_truth_distance_is_refused batdeck-replay
+        ARGS --truth-distance nan ${_log} EXIT nonzero
+        STDERR "--truth-distance: must be a finite number, found nan")
+    batdeck_tool_test(replay.nan_spreads_are_refused batdeck-replay
+        ARGS --detector adaptive --level-spreads nan ${_log} EXIT nonzero
+        STDERR "--level-spreads: must be a finite number, found nan")
     # the adaptive JSON object carries what the text says: I/Q on the bundled log ...
     batdeck_tool_test(replay.adaptive_json_iq batdeck-replay
         ARGS --detector adaptive --summary-json ${_t}/adaptive-iq.json ${_log})
@@ -311,6 +322,21 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
             ARGS record --profile real --flight --frames 20 --rate 10 --seed 3
                  --log ${_bin}/real-flight.log
             STDERR "a flight in office, 20 frames at 10.0 Hz")
+        # a negative seed or thread count is refused, as batdeck-replay refuses it (CLI11
+        # would read --seed -1 as 2^64 - 1)
+        batdeck_tool_test(sim.negative_seed_is_refused batdeck-sim LABEL sim
+            ARGS record --profile real --frames 5 --seed -1 --log ${_bin}/never.log
+            EXIT nonzero STDERR "--seed: must not be negative, found -1")
+        batdeck_tool_test(sim.negative_jobs_is_refused batdeck-sim LABEL sim
+            ARGS explore --flights 1 --max-time 1 --jobs -1 --no-pictures --out ${_bin}/never
+            EXIT nonzero STDERR "--jobs: must not be negative, found -1")
+        batdeck_tool_test(sim.nan_echo_to_floor_is_refused batdeck-sim LABEL sim
+            ARGS record --profile real --preset generic --echo-to-floor nan --frames 5
+                 --log ${_bin}/never.log
+            EXIT nonzero STDERR "--echo-to-floor: must be a finite number, found nan")
+        batdeck_tool_test(sim.nan_seconds_is_refused batdeck-sim LABEL sim
+            ARGS record --seconds nan --log ${_bin}/never.log
+            EXIT nonzero STDERR "--seconds: must be a finite number, found nan")
         batdeck_tool_test(sim.record_real_refuses_floor_with_preset batdeck-sim LABEL sim
             ARGS record --profile real --preset circular-2m --floor 3000 --log ${_bin}/never.log
             EXIT nonzero STDERR "--floor and --echo-to-floor need --preset generic")
@@ -318,6 +344,9 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         batdeck_tool_test(sim.record_real_refuses_seconds batdeck-sim LABEL sim
             ARGS record --profile real --seconds 1 --log ${_bin}/never.log
             EXIT nonzero STDERR "--seconds sets the simulated flight .*give --frames and --rate")
+        batdeck_tool_test(sim.record_real_refuses_fop batdeck-sim LABEL sim
+            ARGS record --profile real --frames 5 --fop-hz 45000 --log ${_bin}/never.log
+            EXIT nonzero STDERR "--fop-hz sets the simulated I/Q sensor .--profile sim.")
         batdeck_tool_test(sim.record_real_csv_needs_format_amp batdeck-sim LABEL sim
             ARGS record --profile real --frames 5 --csv ${_bin}/never.csv
             EXIT nonzero STDERR "--csv writes an amplitude CSV: add --format amp")

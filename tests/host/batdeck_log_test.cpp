@@ -240,6 +240,14 @@ TEST(BatdeckLog, RowErrors) {
                  "timestamp must be finite, found '-inf'");
     expect_error(read(h + "1e999,1,2,3\n"), 7, 1, ParseErrorKind::bad_timestamp,
                  "timestamp 1e999 out of range");
+    // finite but beyond the replay clock's microseconds: it wrapped to 0 (a "stale" frame)
+    expect_error(read(h + "0,1,2,3\n1e300,1,2,3\n"), 8, 1, ParseErrorKind::bad_timestamp,
+                 "timestamp 1e300 out of range (at most 9e9 s: the replay clock counts "
+                 "microseconds)");
+    expect_error(read(h + "-1.9e13,1,2,3\n"), 7, 1, ParseErrorKind::bad_timestamp,
+                 "timestamp -1.9e13 out of range (at most 9e9 s: the replay clock counts "
+                 "microseconds)");
+    EXPECT_EQ(read(h + "1734480000.000001,1,2,3\n").frames.size(), 1U);  // Unix time fits
     expect_error(read(h + "0.06,1,2,3\n0.03,1,2,3\n"), 8, 1, ParseErrorKind::bad_timestamp,
                  "timestamp 0.03 is earlier than the previous row's 0.06");
     expect_error(read(h + "0,1,x,3\n"), 7, 5, ParseErrorKind::not_a_number,
@@ -347,8 +355,10 @@ TEST(BatdeckLog, RoundTripIqAndAwkwardTimestamps) {
     const LogHeader h = example_header(SampleKind::iq, 3);
     std::stringstream file;
     BatdeckLogWriter w(file, h);
+    // every double the format takes (|t_s| <= max_timestamp_s, 9e9 s: the replay clock's
+    // microseconds) comes back exactly, exponents and the smallest subnormal included
     const std::vector<double> times{
-        -1e300, -0.0, 0.0, 5e-324, 1e-7, 0.1, 1.0 / 3, 2.0 / 3, 123.456789012345678, 1e15, 1e300};
+        -9e9, -0.0, 0.0, 5e-324, 1e-7, 0.1, 1.0 / 3, 2.0 / 3, 123.456789012345678, 1e9, 9e9};
     std::vector<std::vector<IqSample>> rows;
     for (std::size_t n = 0; n < times.size(); ++n) {
         const auto v = static_cast<std::int16_t>(n);
@@ -381,6 +391,7 @@ TEST(BatdeckLog, WriterRefusesWhatTheReaderWouldRefuse) {
     EXPECT_EQ(w.write(0.5, two), WriteStatus::bad_timestamp);
     EXPECT_EQ(w.write(std::numeric_limits<double>::quiet_NaN(), two), WriteStatus::bad_timestamp);
     EXPECT_EQ(w.write(std::numeric_limits<double>::infinity(), two), WriteStatus::bad_timestamp);
+    EXPECT_EQ(w.write(1e300, two), WriteStatus::bad_timestamp);  // no reader would read it
     EXPECT_EQ(w.write(2.0, three), WriteStatus::wrong_count);
     EXPECT_EQ(w.write(2.0, iq), WriteStatus::wrong_kind);
     Frame no_time;

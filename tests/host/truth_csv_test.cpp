@@ -288,19 +288,23 @@ TEST(TruthScore, CountsFirstDetectionsAgainstTheEchoSpan) {
     s.add(faded, detection_at(150));         // a detection without an echo
     s.add(faded, detection_at(20));          // ... ahead of where the echo would be
     s.add(std::nullopt, detection_at(150));  // no truth: not counted
-    EXPECT_EQ(s.frames, 7U);
+    // no echo in range (a flight's open space): nothing to be ahead of, as docs/tools.md says
+    LogTruth nothing;
+    nothing.echo_present = false;
+    s.add(nothing, detection_at(20));  // a detection without an echo, not "ahead"
+    EXPECT_EQ(s.frames, 8U);
     EXPECT_EQ(s.with_echo, 5U);
     EXPECT_EQ(s.on_echo, 2U);
     EXPECT_EQ(s.ahead, 2U);
     EXPECT_EQ(s.behind, 1U);
     EXPECT_EQ(s.missed, 1U);
-    EXPECT_EQ(s.without_echo, 2U);
-    EXPECT_EQ(s.detected_without_echo, 2U);
+    EXPECT_EQ(s.without_echo, 3U);
+    EXPECT_EQ(s.detected_without_echo, 3U);
     EXPECT_DOUBLE_EQ(s.detection_rate(), 0.4);
-    EXPECT_DOUBLE_EQ(s.false_alarm_rate(), 2.0 / 7.0);
+    EXPECT_DOUBLE_EQ(s.false_alarm_rate(), 2.0 / 8.0);
     std::size_t listed = 0;
     for (const auto& f : TruthScore::fields) { listed += s.*f.member; }
-    EXPECT_EQ(listed, 7U + 5U + 2U + 1U + 1U + 2U + 2U + 2U);  // every count, once
+    EXPECT_EQ(listed, 8U + 5U + 2U + 1U + 1U + 2U + 3U + 3U);  // every count, once
     EXPECT_EQ(TruthScore{}.detection_rate(), 0.0);
 }
 
@@ -359,6 +363,30 @@ TEST(TruthCsv, WriterTimesHaveSixDecimals) {
     ASSERT_TRUE(batdeck::host::write_truth_csv_row(out, a));
     ASSERT_TRUE(batdeck::host::write_truth_csv_row(out, b));
     EXPECT_EQ(out.str(), "1,0.363636,0,,,,,0,0,,\n2,,0,,,,,0,0,,\n");
+}
+
+// Half a span places no echo: every frame would score as "without an echo", silently (a
+// header without last_index read as a recording without echoes). Refused at the end it has.
+TEST(TruthCsv, RefusesHalfASpan) {
+    std::istringstream first_only("frame,echo_present,first_index\n0,1,143\n");
+    TruthCsvReader r(first_only, "half.truth.csv");
+    EXPECT_FALSE(r.at(0));
+    ASSERT_TRUE(r.error());
+    EXPECT_EQ(r.error()->message(),
+              "half.truth.csv:2:5: first_index 143 without a last_index: an echo's span needs "
+              "both ends");
+    std::istringstream last_empty(std::string(header) +
+                                  "0,0,1,2.0,149,,156,5512,0,wall,concrete\n");
+    TruthCsvReader e(last_empty, "half.truth.csv");
+    EXPECT_FALSE(e.at(0));
+    ASSERT_TRUE(e.error());
+    EXPECT_EQ(e.error()->message(),
+              "half.truth.csv:2:16: last_index 156 without a first_index: an echo's span needs "
+              "both ends");
+    std::istringstream none(std::string(header) + "0,0,0,,,,,0,0,,\n");  // no span: fine
+    TruthCsvReader n(none, "none.truth.csv");
+    EXPECT_TRUE(n.at(0));
+    EXPECT_FALSE(n.error());
 }
 
 // A span whose first sample lies after its last would score any detection near it "on the
