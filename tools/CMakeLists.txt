@@ -211,6 +211,12 @@ if(BATDECK_BUILD_TESTS)
     # a negative seed is refused (CLI11 would read -1 as 4294967295)
     batdeck_tool_test(replay.negative_seed_is_refused batdeck-replay
         ARGS --seed -1 ${_log} EXIT nonzero STDERR "--seed: must not be negative, found -1")
+    # a shape refused by the pipeline says with which numbers (a 12-sample log and the default
+    # --ringdown 20 only said "ringdown mask must be shorter than the frame")
+    file(WRITE "${_t}/twelve.log" "# batdeck-log 1\n# f_op_hz: 50000\n# odr_div: 4\n# samples: 12\n# period_s: 0.03\n# kind: amp\n0,1,2,3,4,5,6,7,8,9,10,11,12\n")
+    batdeck_tool_test(replay.shape_refusal_names_the_numbers batdeck-replay
+        ARGS ${_t}/twelve.log EXIT nonzero
+        STDERR "twelve.log: ringdown mask must be shorter than the frame: --ks 3, --kf 1, --ringdown 20, 12 samples per frame")
     # a directory opens as a stream on Linux and then fails to read: say what it is
     batdeck_tool_test(replay.directory_is_refused batdeck-replay
         ARGS ${_data} EXIT nonzero STDERR "data: cannot open: is a directory\n")
@@ -337,6 +343,17 @@ if(TARGET batdeck_sim AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/main.cpp")
         batdeck_tool_test(sim.nan_seconds_is_refused batdeck-sim LABEL sim
             ARGS record --seconds nan --log ${_bin}/never.log
             EXIT nonzero STDERR "--seconds: must be a finite number, found nan")
+        # a scene whose start area has no free point: every flight started inside the
+        # obstacle and "crashed" at 0 s
+        file(WRITE "${_bin}/blocked.json" "{\"name\": \"blocked\", \"area\": {\"min\": [0.1, 0.1], \"max\": [9.9, 6.9]}, \"flight_height_m\": 0.7, \"floor\": \"carpet\", \"obstacles\": [{\"name\": \"block\", \"shape\": \"box\", \"material\": \"concrete\", \"center\": [5, 3.5], \"size\": [12, 9], \"z\": [0, 2.8], \"yaw_deg\": 0}]}\n")
+        batdeck_tool_test(sim.explore_refuses_a_blocked_start_area batdeck-sim LABEL sim
+            ARGS explore --scene ${_bin}/blocked.json --flights 1 --max-time 2 --no-pictures
+                 --out ${_bin}/never
+            EXIT nonzero STDERR "scene 'blocked': no point of its area is 0.50 m clear")
+        batdeck_tool_test(sim.record_refuses_a_blocked_start_area batdeck-sim LABEL sim
+            ARGS record --profile real --flight --scene ${_bin}/blocked.json --frames 5
+                 --log ${_bin}/never.log
+            EXIT nonzero STDERR "scene 'blocked': no point of its area is 0.50 m clear")
         batdeck_tool_test(sim.record_real_refuses_floor_with_preset batdeck-sim LABEL sim
             ARGS record --profile real --preset circular-2m --floor 3000 --log ${_bin}/never.log
             EXIT nonzero STDERR "--floor and --echo-to-floor need --preset generic")

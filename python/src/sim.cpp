@@ -28,11 +28,20 @@ namespace {
 
 namespace sim = batdeck::sim;
 
+// The scene a flight flies (the built-in office without a file); refused when no flight can
+// start in its area, as batdeck-sim refuses it.
 sim::Scene scene_of(const std::optional<std::string>& file) {
     if (!file) { return sim::office_scene(); }
+    sim::Scene scene;
     try {
-        return sim::load_scene(*file);
+        scene = sim::load_scene(*file);
     } catch (const sim::SceneError& e) { throw py::value_error(e.what()); }
+    if (const std::string why = sim::start_area_problem(scene, scene.flight_height_m,
+                                                        sim::FlightOptions{}.min_start_clearance_m);
+        !why.empty()) {
+        throw py::value_error(why);
+    }
+    return scene;
 }
 
 sim::FlightOptions options(const std::string& sensor, const std::string& detector, double fop_hz,
@@ -100,8 +109,9 @@ void bind_sim(py::module_& m) {
     m.attr("available") = true;
     m.def(
         "record",
-        [](double seconds, std::uint64_t seed, const std::optional<std::string>& scene_file,
+        [](double seconds, const py::int_& seed_arg, const std::optional<std::string>& scene_file,
            const std::string& detector, double fop_hz) {
+            const auto seed = non_negative<std::uint64_t>("seed", seed_arg);
             require_within("seconds", seconds, 0.1, 3600.0);
             const sim::Scene scene = scene_of(scene_file);
             sim::FlightOptions o = options("us", detector, fop_hz, -1, "free");
@@ -180,9 +190,12 @@ void bind_sim(py::module_& m) {
         "batdeck-sim record does, and returns its I/Q frames with what the sensing loop did.");
     m.def(
         "explore",
-        [](int flights, const std::string& sensor, const std::string& detector, std::uint64_t seed,
-           const std::optional<std::string>& scene_file, int hover, const std::string& hover_view,
-           double max_time_s, double fop_hz, unsigned jobs) {
+        [](int flights, const std::string& sensor, const std::string& detector,
+           const py::int_& seed_arg, const std::optional<std::string>& scene_file, int hover,
+           const std::string& hover_view, double max_time_s, double fop_hz,
+           const py::int_& jobs_arg) {
+            const auto seed = non_negative<std::uint64_t>("seed", seed_arg);
+            const auto jobs = non_negative<unsigned>("jobs", jobs_arg);
             require_within("flights", flights, 1, 100000);
             require_within("max_time_s", max_time_s, 1.0, 36000.0);
             const sim::Scene scene = scene_of(scene_file);
