@@ -118,7 +118,7 @@ constexpr const char* region_names[region_end] = {
     "adaptive + controller: on-sensor amplitudes, steady state",
     "adaptive: residual magnitude (iq - template) + EMA, samples 0-63 (residual_ema_groups)",
     "adaptive: sqrtf magnitude + EMA, samples 64-339 (sqrtf_ema_groups)",
-    "adaptive: band maxima + prefilter, 43 bands (BandPeakTracker::prefilter)",
+    "adaptive: band maxima, 43 bands (kernels::band_maxima: one LDM per pair of bands)",
     "adaptive: ringdown template EMA, 64 samples (RingdownTemplate::learn)",
     "adaptive: band peaks + thresholds, 43 bands (BandPeakTracker::update)",
     "adaptive + controller: burst stream, start-up hover (frames 1-48)",
@@ -259,7 +259,7 @@ struct AdaptiveState {
 
 // The stages of a steady-state frame, each on a copy of the pipeline's state (the measured
 // pipelines are not touched): the window's residual loop, the |iq| loop of the rest, the band
-// maxima with the prefilter, the template's EMA, the band update (a frame with nothing detected
+// maxima, the template's EMA, the band update (a frame with nothing detected
 // takes all of them).
 void adaptive_components(AdaptiveState& st, std::span<const IqSample> frame) {
     namespace k4 = batdeck::packed;
@@ -272,9 +272,10 @@ void adaptive_components(AdaptiveState& st, std::span<const IqSample> frame) {
     });
     measure(adaptive_magnitude,
             [&] { k4::sqrtf_ema_groups<3, 69>(st.frame.data() + 64, st.filtered.data() + 64); });
-    volatile std::uint32_t flags = 0;
-    measure(adaptive_prefilter, [&] { flags = st.bands.prefilter(st.filtered, st.maxima); });
-    (void)flags;
+    volatile bool done = false;  // the pipeline's band maxima (its search tests the thresholds)
+    measure(adaptive_prefilter,
+            [&] { done = batdeck::kernels::band_maxima<N>(st.filtered.data(), st.maxima); });
+    (void)done;
     const batdeck::RingdownTemplate<64> ringdown = st.ringdown;
     const batdeck::BandPeakTracker<N, 8> bands = st.bands;
     measure(adaptive_template, [&] { st.ringdown.learn(frame); });
