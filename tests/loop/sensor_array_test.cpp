@@ -266,49 +266,55 @@ TEST(SensorArray, PublishesPitchCatchEchoesAsBistaticRanges) {
     EXPECT_EQ(picture.reading(4).timestamp_us, st.readings[0].timestamp_us);
 }
 
-TEST(SensorArray, FaultsAreReadingsWithoutTrustThatDropTheRange) {
+// One round-robin sensor publishing into a one-source picture: the fault tests' deck.
+struct OneSensorPicture {
     Deck d;
-    ASSERT_EQ(d.start(ScheduleMode::round_robin, 1), PortStatus::ok);
-    const batdeck::control::RangeSource src[1] = {{0.0F}};
     batdeck::control::ObstaclePicture<1> picture;
-    ASSERT_EQ(picture.configure(src, 1), batdeck::control::PictureStatus::ok);
-    const std::uint8_t own[4] = {0, 0xFF, 0xFF, 0xFF};
-    const std::uint8_t none[4] = {0xFF, 0xFF, 0xFF, 0xFF};
-    auto st = d.step();
-    Array::publish(st, picture, own, none);
-    EXPECT_TRUE(picture.fresh(0, st.now_us));
-    d.s[0].fail_next = true;
-    st = d.step();
+    bool ready = false;
+
+    OneSensorPicture() {
+        const batdeck::control::RangeSource src[1] = {{0.0F}};
+        ready = d.start(ScheduleMode::round_robin, 1) == PortStatus::ok &&
+                picture.configure(src, 1) == batdeck::control::PictureStatus::ok;
+    }
+    // One step, published: sensor 0 to source 0.
+    batdeck::hal::ArrayStep<4> step() {
+        static constexpr std::uint8_t own[4] = {0, 0xFF, 0xFF, 0xFF};
+        static constexpr std::uint8_t none[4] = {0xFF, 0xFF, 0xFF, 0xFF};
+        const auto st = d.step();
+        Array::publish(st, picture, own, none);
+        return st;
+    }
+};
+
+TEST(SensorArray, FaultsAreReadingsWithoutTrustThatDropTheRange) {
+    OneSensorPicture o;
+    ASSERT_TRUE(o.ready);
+    auto st = o.step();
+    EXPECT_TRUE(o.picture.fresh(0, st.now_us));
+    o.d.s[0].fail_next = true;
+    st = o.step();
     EXPECT_EQ(st.readings[0].port, PortStatus::timeout);
     EXPECT_EQ(st.readings[0].trust(), batdeck::control::Trust::none);
-    Array::publish(st, picture, own, none);
-    EXPECT_FALSE(picture.fresh(0, st.now_us));
-    EXPECT_EQ(picture.sector(0.0F, 10.0F, st.now_us).range.kind,
+    EXPECT_FALSE(o.picture.fresh(0, st.now_us));
+    EXPECT_EQ(o.picture.sector(0.0F, 10.0F, st.now_us).range.kind,
               batdeck::control::RangeMeasurement::Kind::no_data);
 }
 
 TEST(SensorArray, AnOlderTimestampIsStaleAndDropsTheRange) {
-    Deck d;
-    ASSERT_EQ(d.start(ScheduleMode::round_robin, 1), PortStatus::ok);
-    const batdeck::control::RangeSource src[1] = {{0.0F}};
-    batdeck::control::ObstaclePicture<1> picture;
-    ASSERT_EQ(picture.configure(src, 1), batdeck::control::PictureStatus::ok);
-    const std::uint8_t own[4] = {0, 0xFF, 0xFF, 0xFF};
-    const std::uint8_t none[4] = {0xFF, 0xFF, 0xFF, 0xFF};
-    auto st = d.step();
-    Array::publish(st, picture, own, none);
-    ASSERT_TRUE(picture.fresh(0, st.now_us));
-    d.s[0].rewind_next = true;
-    st = d.step();
+    OneSensorPicture o;
+    ASSERT_TRUE(o.ready);
+    auto st = o.step();
+    ASSERT_TRUE(o.picture.fresh(0, st.now_us));
+    o.d.s[0].rewind_next = true;
+    st = o.step();
     EXPECT_EQ(st.readings[0].port, PortStatus::ok);
     EXPECT_TRUE(st.readings[0].stale);
     EXPECT_EQ(st.readings[0].trust(), batdeck::control::Trust::none);
-    Array::publish(st, picture, own, none);
-    EXPECT_FALSE(picture.fresh(0, st.now_us));
-    st = d.step();  // newer again
+    EXPECT_FALSE(o.picture.fresh(0, st.now_us));
+    st = o.step();  // newer again
     EXPECT_FALSE(st.readings[0].stale);
-    Array::publish(st, picture, own, none);
-    EXPECT_TRUE(picture.fresh(0, st.now_us));
+    EXPECT_TRUE(o.picture.fresh(0, st.now_us));
 }
 
 TEST(SensorArray, RefusesBadStarts) {
