@@ -243,6 +243,49 @@ TEST(AdaptivePipeline, BrokenFramesNeverLowerTheThreshold) {
     for (std::size_t i = 0; i < n_samples; ++i) { EXPECT_EQ(p.threshold(i), before[i]) << i; }
 }
 
+// The constructor stores its members' initializers (the defaults applied, computed at compile
+// time); configuring the default settings, also after other settings, must give the same state.
+TEST(AdaptivePipeline, DefaultStateIsTheDefaultSettingsApplied) {
+    batdeck::adaptive_pipeline built;
+    batdeck::adaptive_pipeline configured;
+    batdeck::PipelineSettings other;
+    other.threshold = 9000.0F;
+    batdeck::AdaptiveSettings other_adaptive;
+    other_adaptive.min_threshold = 2500.0F;
+    other_adaptive.floor_frames = 6;
+    other_adaptive.level_spreads = 1.5F;
+    ASSERT_EQ(configured.configure(other), batdeck::ConfigStatus::ok);
+    ASSERT_EQ(configured.configure(other_adaptive), batdeck::ConfigStatus::ok);
+    ASSERT_NE(configured.level_threshold(), built.level_threshold());
+    ASSERT_EQ(configured.configure(batdeck::PipelineSettings{}), batdeck::ConfigStatus::ok);
+    ASSERT_EQ(configured.configure(batdeck::AdaptiveSettings{}), batdeck::ConfigStatus::ok);
+    const auto same_state = [&](const char* when) {
+        EXPECT_EQ(built.level_threshold(), configured.level_threshold()) << when;
+        const batdeck::PeakThresholdRule& a = built.noise_peaks().rule();
+        const batdeck::PeakThresholdRule& b = configured.noise_peaks().rule();
+        EXPECT_EQ(a.margin_q8, b.margin_q8) << when;
+        EXPECT_EQ(a.min, b.min) << when;
+        EXPECT_EQ(a.fixed, b.fixed) << when;
+        EXPECT_EQ(a.floor_frames, b.floor_frames) << when;
+        for (std::size_t i = 0; i < n_samples; ++i) {
+            EXPECT_EQ(built.threshold(i), configured.threshold(i)) << when << " sample " << i;
+        }
+    };
+    same_state("before any frame");
+    World w({3000.0F, 30.0F, 0.1F, 43});
+    Frame f{};
+    for (int n = 0; n < 60; ++n) {
+        w(f, n % 2 == 0 ? 150 : -1, 9000.0F);
+        const Detection a = built.process(f);
+        const Detection b = configured.process(f);
+        EXPECT_EQ(a.target, b.target) << n;
+        EXPECT_EQ(a.index, b.index) << n;
+        EXPECT_EQ(a.amplitude, b.amplitude) << n;
+    }
+    EXPECT_TRUE(built.calibrated());
+    same_state("after 60 frames");
+}
+
 TEST(AdaptivePipeline, StateFitsTheBudget) {
     static_assert(sizeof(batdeck::adaptive_pipeline) <= 1400, "adaptive state over 1.4 kB");
     EXPECT_LE(sizeof(batdeck::adaptive_pipeline), 1400U);

@@ -237,8 +237,10 @@ public:
         bool any_obstacle = false;
         float best = 0.0F;
         for (std::size_t i = 0; i < count_; ++i) {
-            if (heading_difference_deg(sources_[i].bearing_deg, centre_deg) > half_width_deg ||
-                !fresh(i, now_us)) {
+            // fresh(i, now_us), its cheapest test first
+            if (readings_[i].trust != Trust::trusted ||
+                heading_difference_deg(sources_[i].bearing_deg, centre_deg) > half_width_deg ||
+                age_s(i, now_us) > sources_[i].max_age_s) {
                 continue;
             }
             ++out.fresh_sources;

@@ -3,6 +3,9 @@
 /// \file
 /// Headings and bearings in degrees (body frame: counter-clockwise from forward).
 
+#include <cmath>
+#include <type_traits>
+
 namespace batdeck {
 
 /// The smallest absolute difference of two headings, 0..180°, exact for headings within ±720°
@@ -12,10 +15,15 @@ namespace batdeck {
 /// picture calls it per source and sector.
 [[nodiscard, gnu::always_inline]] constexpr float heading_difference_deg(float a,
                                                                          float b) noexcept {
-    float d = a - b;
-    for (int k = 0; k < 4 && d > 180.0F; ++k) { d -= 360.0F; }
-    for (int k = 0; k < 4 && d < -180.0F; ++k) { d += 360.0F; }
-    return d < 0.0F ? -d : d;
+    // |d| first, then 360 off while above 180: the same values as wrapping d into
+    // [-180, 180] and taking |d| (IEEE subtraction is symmetric in sign), one test fewer; VABS
+    // at run time (std::fabs is not constexpr before C++23)
+    const auto abs = [](float x) noexcept {
+        return std::is_constant_evaluated() ? (x < 0.0F ? -x : x) : std::fabs(x);
+    };
+    float d = abs(a - b);
+    for (int k = 0; k < 4 && d > 180.0F; ++k) { d = abs(d - 360.0F); }
+    return d;
 }
 
 }  // namespace batdeck

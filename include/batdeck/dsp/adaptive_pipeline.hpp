@@ -79,8 +79,10 @@ public:
     /// One past the last band of the noise level.
     static constexpr std::size_t level_to_band = N / B;
 
-    /// constexpr: a namespace-scope pipeline is constinit-able (no global constructor).
-    constexpr AdaptiveEchoPipeline() noexcept { apply(PipelineSettings{}, AdaptiveSettings{}); }
+    /// constexpr: a namespace-scope pipeline is constinit-able (no global constructor). The
+    /// members' initializers are the default settings applied, computed at compile time, so a
+    /// pipeline built at run time stores constants (tests/dsp: the same as configuring them).
+    constexpr AdaptiveEchoPipeline() noexcept = default;
 
     /// N.
     [[nodiscard]] static constexpr std::size_t sample_count() noexcept { return N; }
@@ -261,7 +263,6 @@ private:
     using Tracker = BandPeakTracker<N, B>;
     using Level = RobustNoiseLevel<level_from_band, level_to_band>;
     using Confirmation = CfarConfirmation<N, B>;
-    using CfarWindow = typename Confirmation::Window;
     static constexpr std::size_t pair_words = Tracker::pair_words;
     // Shapes the kernels take: groups of four samples, bands of 8 that the packed band kernels
     // take (BandPeakTracker::packed), a template window of whole bands.
@@ -284,8 +285,7 @@ private:
         level_q8_ = q8(a.level_spreads);
         peak_q8_ = q8(a.peak_spreads);
         cfar_q8_ = q8(a.cfar_spreads);
-        // Each band's peak term (0 until the band is trusted: then the level term rules).
-        floor_.set_rule(PeakThresholdRule{256U, min_threshold_, 0, adaptive_.floor_frames});
+        floor_.set_rule(peak_rule(min_threshold_, adaptive_));
         if (valid_frames_ == 0) {
             level_threshold_ = fixed_threshold_;
         } else {
@@ -419,7 +419,6 @@ private:
         const std::uint32_t offset = peak_offset_ < mag16_max ? peak_offset_ : mag16_max;
         const std::uint32_t offset2 = offset * 0x00010001U;
         const Mag16* const peak_terms = floor_.thresholds();
-        CfarWindow cfar{};
         std::size_t over = Tracker::bands;  // over_band_, kept in a register
         std::uint32_t mask = from % 2 == 0 ? 0xFFFFFFFFU : 0xFFFF0000U;  // an odd first band
         std::size_t first = no_crossing;
@@ -443,11 +442,13 @@ private:
             }
             const std::uint32_t above = packed::uqsub16(w, tb2);
             if (above == 0U) { continue; }
-            if ((above & 0xFFFFU) != 0U) {
-                first = confirmed_in(2 * k, tb2 & 0xFFFFU, start, cfar);
+            const Mag16* const y = ema_.data();
+            if ((above & 0xFFFFU) != 0U && Confirmation::may_pass(y, 2 * k, tb2 & 0xFFFFU)) {
+                first = confirmed_in(2 * k, tb2 & 0xFFFFU, start);
             }
-            if (first == no_crossing && (above >> 16U) != 0U && 2 * k + 1 < Tracker::bands) {
-                first = confirmed_in(2 * k + 1, tb2 >> 16U, start, cfar);
+            if (first == no_crossing && (above >> 16U) != 0U && 2 * k + 1 < Tracker::bands &&
+                Confirmation::may_pass(y, 2 * k + 1, tb2 >> 16U)) {
+                first = confirmed_in(2 * k + 1, tb2 >> 16U, start);
             }
         }
         over_band_ = static_cast<std::uint16_t>(over);
@@ -476,9 +477,8 @@ private:
     }
 
     // The adaptive rule on band b (maximum above tb): dsp/cfar_confirmation.hpp.
-    std::size_t confirmed_in(std::size_t b, std::uint32_t tb, std::size_t start,
-                             CfarWindow& cfar) noexcept {
-        return Confirmation{}(ema_.data(), b, tb, start, cfar_offset_, cfar, threshold_at_);
+    std::size_t confirmed_in(std::size_t b, std::uint32_t tb, std::size_t start) noexcept {
+        return Confirmation{}(ema_.data(), b, tb, start, cfar_offset_, threshold_at_);
     }
 
     // Magnitudes without phase (amplitudes, floats): no ringdown subtraction, mask R. `done`:
@@ -554,21 +554,30 @@ private:
         return true;
     }
 
+    // Each band's peak term from the adaptive settings (0 until the band is trusted: then the
+    // level term rules).
+    static constexpr PeakThresholdRule peak_rule(Mag16 min_threshold,
+                                                 const AdaptiveSettings& a) noexcept {
+        return PeakThresholdRule{256U, min_threshold, 0, a.floor_frames};
+    }
+
+    // What apply(PipelineSettings{}, AdaptiveSettings{}) sets, as initializers.
     PipelineSettings settings_{};
     AdaptiveSettings adaptive_{};
     SlowTimeEma<Mag16, N, Ks> ema_{};
     RingdownTemplate<W> ringdown_{};
-    Tracker floor_{};
-    Level noise_{};                 // L and S
-    std::uint32_t level_q8_ = 230;  // Q8 spreads (AdaptiveSettings' defaults)
-    std::uint32_t peak_q8_ = 640;
-    std::uint32_t cfar_q8_ = 346;
-    Mag16 fixed_threshold_ = 12000;
-    Mag16 min_threshold_ = 3000;
-    Mag16 threshold_at_ = 12000;
-    std::uint32_t cfar_offset_ = 0;  // cfar_spreads x S
-    std::uint32_t peak_offset_ = 0;  // peak_spreads x S
-    Mag16 level_threshold_ = 12000;  // max(min_threshold, L + level_spreads x S)
+    Tracker floor_{
+        peak_rule(threshold_as<Mag16>(AdaptiveSettings{}.min_threshold), AdaptiveSettings{})};
+    Level noise_{};                                                  // L and S
+    std::uint32_t level_q8_ = q8(AdaptiveSettings{}.level_spreads);  // Q8 spreads
+    std::uint32_t peak_q8_ = q8(AdaptiveSettings{}.peak_spreads);
+    std::uint32_t cfar_q8_ = q8(AdaptiveSettings{}.cfar_spreads);
+    Mag16 fixed_threshold_ = threshold_as<Mag16>(PipelineSettings{}.threshold);
+    Mag16 min_threshold_ = threshold_as<Mag16>(AdaptiveSettings{}.min_threshold);
+    Mag16 threshold_at_ = fixed_threshold_;
+    std::uint32_t cfar_offset_ = 0;             // cfar_spreads x S
+    std::uint32_t peak_offset_ = 0;             // peak_spreads x S
+    Mag16 level_threshold_ = fixed_threshold_;  // max(min_threshold, L + level_spreads x S)
     std::uint16_t valid_frames_ = 0;
     std::uint16_t amplitude_frames_ = 0;
     std::uint16_t over_band_ = 0;  // the latest search's first band above its learning gate

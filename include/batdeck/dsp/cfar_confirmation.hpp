@@ -16,7 +16,7 @@
 namespace batdeck {
 
 /// The CFAR and fast-time confirmation of `AdaptiveEchoPipeline` over N filtered values in bands
-/// of B. A value type: the state of one search is a `Window`.
+/// of B. A value type without state.
 template <std::size_t N, std::size_t B>
 struct CfarConfirmation {
     /// Reference cells of the CFAR mean (a power of two: the mean is a shift).
@@ -25,13 +25,6 @@ struct CfarConfirmation {
     static constexpr std::uint32_t guard = 4;
     /// Fast-time confirmation: the mean of y[i .. i + 7] and y[i + 4] above T(i) too.
     static constexpr std::size_t span = 8;
-
-    /// The CFAR sum of one search, carried from band to band: the sum of the reference cells of
-    /// sample `at` (0: none yet; every CFAR sample lies beyond the mask).
-    struct Window {
-        std::size_t at = 0;     ///< the sample whose reference cells `sum` holds
-        std::uint32_t sum = 0;  ///< their sum
-    };
 
     /// Mean of the reference cells of sample i of `y`, or 0 when they would reach before
     /// `start` (the detector's mask).
@@ -43,14 +36,24 @@ struct CfarConfirmation {
         return sum / cells;
     }
 
+    /// False when no sample of band b can pass for the band threshold tb: a sample passes only
+    /// with y[i] and y[i + 4] above tb, which the band's words test in a few packed steps
+    /// (`operator()` tests it sample by sample: the same result, at a compare and a branch per
+    /// sample).
+    [[nodiscard, gnu::always_inline]] static bool may_pass(const Mag16* y, std::size_t b,
+                                                           std::uint32_t tb) noexcept {
+        if constexpr (B == 8) {
+            if (b * B + 12 <= N) { return packed::band_has_candidates(y + b * B, tb); }
+        }
+        return true;
+    }
+
     /// The rule on band b of `y` (its maximum above tb), from sample `start` on: the first
     /// sample found, or no_crossing; `threshold_at` becomes the threshold it crossed. The CFAR
-    /// sum is computed only for a sample above tb: slid from the window's sample when that is
-    /// close, else summed afresh (the same integer sum either way). Inlined into the caller: as a
-    /// call, its seven arguments cost more per band than the rule.
+    /// sum is computed only for a sample above tb whose y[i + 4] lies above tb too. Inlined into
+    /// the caller: as a call, its arguments cost more per band than the rule.
     [[gnu::always_inline]] std::size_t operator()(const Mag16* y, std::size_t b, std::uint32_t tb,
                                                   std::size_t start, std::uint32_t offset,
-                                                  Window& cfar,
                                                   Mag16& threshold_at) const noexcept {
         static_assert(cells == 16, "sum16 adds 16 cells");
         const std::size_t begin = b * B;
@@ -65,15 +68,8 @@ struct CfarConfirmation {
             if (mid <= tb) { continue; }
             std::uint32_t t = tb;
             if (i >= full) {
-                if (cfar.at == 0 || i - cfar.at > 2) {  // sliding further costs more than sum16
-                    cfar.sum = packed::sum16(y + (i - guard - cells));
-                } else {
-                    for (std::size_t j = cfar.at; j < i; ++j) {  // slide to sample i
-                        cfar.sum += std::uint32_t{y[j - guard]} - y[j - guard - cells];
-                    }
-                }
-                cfar.at = i;
-                const std::uint32_t by_cfar = cfar.sum / cells + offset;
+                const std::uint32_t by_cfar =
+                    packed::sum16(y + (i - guard - cells)) / cells + offset;
                 if (v <= by_cfar) { continue; }
                 t = by_cfar > t ? by_cfar : t;
             }

@@ -68,6 +68,8 @@ public:
     static constexpr std::size_t bands = (N + B - 1) / B;
 
     constexpr BandPeakTracker() noexcept { refresh(0, bands); }
+    /// Every band unseeded, its threshold from `rule`.
+    constexpr explicit BandPeakTracker(const PeakThresholdRule& rule) noexcept { set_rule(rule); }
 
     /// Forgets every band: peaks and frame counts back to zero, thresholds back to the fixed one.
     constexpr void reset() noexcept {

@@ -238,6 +238,23 @@ inline void amplitude_ema_groups(const std::uint16_t* amplitudes, Mag16* state) 
            halves(kdetail::load_u32(a + 10)) + halves(kdetail::load_u32(a + 12));
 }
 
+/// True when some value of the band y[0 .. 7] (`y` 4-byte aligned; y[0 .. 11] are read) lies above
+/// `t` (<= 65535) together with the value four samples on: per word of two samples
+/// min(y[i], y[i + 4]) (a - max(a - c, 0)) tested with one UQSUB16, instead of a compare and a
+/// branch per sample.
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline bool band_has_candidates(const Mag16* y,
+                                                                       std::uint32_t t) noexcept {
+    const Mag16* const a = kdetail::assume_aligned4(y);
+    const std::uint32_t tt = t * 0x00010001U;
+    const auto over = [tt](std::uint32_t v, std::uint32_t ahead) noexcept {
+        return uqsub16(v - uqsub16(v, ahead), tt);
+    };
+    const std::uint32_t w2 = kdetail::load_u32(a + 4);
+    const std::uint32_t w3 = kdetail::load_u32(a + 6);
+    return (over(kdetail::load_u32(a), w2) | over(kdetail::load_u32(a + 2), w3) |
+            over(w2, kdetail::load_u32(a + 8)) | over(w3, kdetail::load_u32(a + 10))) != 0U;
+}
+
 /// True when `template_ema` supports the template EMA length K_t (a power of two >= 4).
 template <std::size_t Kt>
 inline constexpr bool
