@@ -411,49 +411,74 @@ private:
             });
         }
         // Both bands of a pair at once: their thresholds before the CFAR term (band_threshold)
-        // from the tracker's packed thresholds, the maxima tested against them and against
-        // the learning gate with UQSUB16.
+        // from the tracker's packed thresholds, the maxima tested against them with UQSUB16.
         const std::size_t start = adaptive_.min_mask;
         const std::size_t from = start / B;
         const std::uint32_t level2 = std::uint32_t{level_threshold_} * 0x00010001U;
         const std::uint32_t offset = peak_offset_ < mag16_max ? peak_offset_ : mag16_max;
         const std::uint32_t offset2 = offset * 0x00010001U;
+        const std::uint32_t first_mask = from % 2 == 0 ? 0xFFFFFFFFU : 0xFFFF0000U;  // odd band
+        over_band_ = learning_gate(maxima, from, first_mask, level2, offset2);
         const Mag16* const peak_terms = floor_.thresholds();
-        std::size_t over = Tracker::bands;  // over_band_, kept in a register
-        std::uint32_t mask = from % 2 == 0 ? 0xFFFFFFFFU : 0xFFFF0000U;  // an odd first band
+        std::uint32_t mask = first_mask;
         std::size_t first = no_crossing;
-        for (std::size_t k = from / 2; k < pair_words && first == no_crossing; ++k) {
+        for (std::size_t k = from / 2; k < pair_words; ++k) {
             const std::uint32_t w = maxima[k] & mask;
             mask = 0xFFFFFFFFU;
-            // every band's threshold and gate is at least the level term
+            // every band's threshold is at least the level term
             if (packed::uqsub16(w, level2) == 0U) { continue; }
             const std::uint32_t tb2 = packed::raised_terms(peak_terms + 2 * k, offset2, level2);
-            if (over == Tracker::bands) {
-                // The first band that reaches above the level term (inside the window: above
-                // its own threshold, the ringdown's) ends the learning, detected or not: an
-                // echo that is missed is not learned as noise (a band term learned from values
-                // up to the level term never exceeds the level term + peak_spreads x S).
-                const std::uint32_t gate = (2 * k + 1 < W / B) ? tb2
-                                           : (2 * k >= W / B)
-                                               ? level2
-                                               : (tb2 & 0xFFFFU) | (level2 & 0xFFFF0000U);
-                const std::uint32_t crossed = packed::uqsub16(w, gate);
-                if (crossed != 0U) { over = 2 * k + ((crossed & 0xFFFFU) == 0U ? 1 : 0); }
-            }
             const std::uint32_t above = packed::uqsub16(w, tb2);
             if (above == 0U) { continue; }
-            const Mag16* const y = ema_.data();
-            if ((above & 0xFFFFU) != 0U && Confirmation::may_pass(y, 2 * k, tb2 & 0xFFFFU)) {
-                first = confirmed_in(2 * k, tb2 & 0xFFFFU, start);
-            }
-            if (first == no_crossing && (above >> 16U) != 0U && 2 * k + 1 < Tracker::bands &&
-                Confirmation::may_pass(y, 2 * k + 1, tb2 >> 16U)) {
-                first = confirmed_in(2 * k + 1, tb2 >> 16U, start);
-            }
+            first = confirmed_in_pair(k, above, tb2, start);
+            if (first != no_crossing) { break; }
         }
-        over_band_ = static_cast<std::uint16_t>(over);
         if (first == no_crossing) { threshold_at_ = level_threshold_; }
         return first;
+    }
+
+    // The first band from `from` on whose maximum reaches above its learning gate (the level
+    // term; inside the window its own threshold, the ringdown's), or `bands`: it ends the
+    // learning, detected or not, so that an echo that is missed is not learned as noise (a band
+    // term learned from values up to the level term never exceeds the level term +
+    // peak_spreads x S). Past the first detection's pair it changes nothing (learning stops at
+    // the detection anyway), so it is a scan of its own, which stops at the first such band.
+    [[nodiscard]] std::uint16_t learning_gate(const std::uint32_t* maxima, std::size_t from,
+                                              std::uint32_t mask, std::uint32_t level2,
+                                              std::uint32_t offset2) const noexcept {
+        for (std::size_t k = from / 2; k < pair_words; ++k) {
+            const std::uint32_t w = maxima[k] & mask;
+            mask = 0xFFFFFFFFU;
+            if (packed::uqsub16(w, level2) == 0U) { continue; }  // every gate >= the level term
+            std::uint32_t gate = level2;
+            if (2 * k < W / B) {
+                const std::uint32_t tb2 =
+                    packed::raised_terms(floor_.thresholds() + 2 * k, offset2, level2);
+                gate = 2 * k + 1 < W / B ? tb2 : (tb2 & 0xFFFFU) | (level2 & 0xFFFF0000U);
+            }
+            if (const std::uint32_t crossed = packed::uqsub16(w, gate); crossed != 0U) {
+                return static_cast<std::uint16_t>(2 * k + ((crossed & 0xFFFFU) == 0U ? 1 : 0));
+            }
+        }
+        return static_cast<std::uint16_t>(Tracker::bands);
+    }
+
+    // The rule on the bands of pair k whose maxima lie above their thresholds (`above`'s
+    // halves; tb2: the thresholds): the first sample found in either, or no_crossing. Not
+    // inlined: the scan over the pairs keeps its few registers.
+    [[gnu::noinline]] std::size_t confirmed_in_pair(std::size_t k, std::uint32_t above,
+                                                    std::uint32_t tb2, std::size_t start) noexcept {
+        const Mag16* const y = ema_.data();
+        if ((above & 0xFFFFU) != 0U && Confirmation::may_pass(y, 2 * k, tb2 & 0xFFFFU)) {
+            if (const std::size_t i = confirmed_in(2 * k, tb2 & 0xFFFFU, start); i != no_crossing) {
+                return i;
+            }
+        }
+        if ((above >> 16U) != 0U && 2 * k + 1 < Tracker::bands &&
+            Confirmation::may_pass(y, 2 * k + 1, tb2 >> 16U)) {
+            return confirmed_in(2 * k + 1, tb2 >> 16U, start);
+        }
+        return no_crossing;
     }
 
     // band(b, maximum) for the bands from `from` on, in order, until one returns a sample; the
