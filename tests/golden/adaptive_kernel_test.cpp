@@ -213,7 +213,7 @@ TEST(AdaptiveKernels, NoiseLevelSumsEqualTheirDefinition) {
     }
 }
 
-TEST(AdaptiveKernels, Sum16AtBothAlignments) {
+TEST(AdaptiveKernels, Sum16AndSum8AtBothAlignments) {
     alignas(4) std::array<Mag16, 40> y{};
     std::mt19937 rng(5);
     for (int round = 0; round < 100; ++round) {
@@ -223,6 +223,25 @@ TEST(AdaptiveKernels, Sum16AtBothAlignments) {
             for (std::size_t k = at; k < at + 16; ++k) { want += y[k]; }
             ASSERT_EQ(k4::sum16(y.data() + at), want) << at;
         }
+        for (std::size_t at = 0; at + 8 <= y.size(); ++at) {
+            std::uint32_t want = 0;
+            for (std::size_t k = at; k < at + 8; ++k) { want += y[k]; }
+            ASSERT_EQ(k4::sum8(y.data() + at), want) << at;
+        }
+    }
+}
+
+// The confirmation's packed band test against the per-sample one it stands for: true exactly
+// when some y[i] of the band and y[i + 4] both lie above t.
+TEST(AdaptiveKernels, BandHasCandidatesIsTheSampleTest) {
+    alignas(4) std::array<Mag16, 12> y{};
+    std::mt19937 rng(9);
+    for (int round = 0; round < 20000; ++round) {
+        const auto t = static_cast<std::uint32_t>(round % 7 == 0 ? 0xFFFFU : rng() % 40000U);
+        for (auto& v : y) { v = static_cast<Mag16>(rng() % 48000U); }
+        bool want = false;
+        for (std::size_t i = 0; i < 8; ++i) { want = want || (y[i] > t && y[i + 4] > t); }
+        ASSERT_EQ(k4::band_has_candidates(y.data(), t), want) << round;
     }
 }
 

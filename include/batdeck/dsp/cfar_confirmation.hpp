@@ -74,9 +74,8 @@ struct CfarConfirmation {
                 t = by_cfar > t ? by_cfar : t;
             }
             if (mid <= t) { continue; }  // the cheaper test first
-            std::uint32_t ahead = 0;     // the mean of y[i .. i + 7] above t too
-            for (std::size_t j = 0; j < span; ++j) { ahead += y[i + j]; }
-            if (ahead <= t * span) { continue; }
+            static_assert(span == 8, "sum8 adds the span");
+            if (packed::sum8(y + i) <= t * span) { continue; }  // their mean above t too
             threshold_at = static_cast<Mag16>(t < mag16_max ? t : mag16_max);
             return i;
         }

@@ -238,6 +238,20 @@ inline void amplitude_ema_groups(const std::uint16_t* amplitudes, Mag16* state) 
            halves(kdetail::load_u32(a + 10)) + halves(kdetail::load_u32(a + 12));
 }
 
+/// Sum of the 8 Mag16 values y[0 .. 7] (`y` 2-byte aligned, the values' array 4-byte aligned):
+/// four word loads, or three and a halfword at each end.
+[[nodiscard]] inline std::uint32_t sum8(const Mag16* y) noexcept {
+    const auto halves = [](std::uint32_t w) noexcept { return (w & 0xFFFFU) + (w >> 16U); };
+    if ((reinterpret_cast<std::uintptr_t>(y) & 2U) == 0U) {
+        const Mag16* a = kdetail::assume_aligned4(y);
+        return halves(kdetail::load_u32(a)) + halves(kdetail::load_u32(a + 2)) +
+               halves(kdetail::load_u32(a + 4)) + halves(kdetail::load_u32(a + 6));
+    }
+    const Mag16* a = kdetail::assume_aligned4(y + 1);
+    return std::uint32_t{y[0]} + y[7] + halves(kdetail::load_u32(a)) +
+           halves(kdetail::load_u32(a + 2)) + halves(kdetail::load_u32(a + 4));
+}
+
 /// True when some value of the band y[0 .. 7] (`y` 4-byte aligned; y[0 .. 11] are read) lies above
 /// `t` (<= 65535) together with the value four samples on: per word of two samples
 /// min(y[i], y[i + 4]) (a - max(a - c, 0)) tested with one UQSUB16, instead of a compare and a
