@@ -67,21 +67,7 @@ public:
         const std::size_t from = second ? half : 0;
         const std::size_t to_half = second ? W : half;
         const std::size_t to = frame.size() < to_half ? frame.size() : to_half;
-        if (from < to) {
-            if constexpr (packed::supports_template_kt<Kt / 2>) {
-                if (!std::is_constant_evaluated() &&
-                    packed::aligned4(frame.data(), template_.data())) {
-                    kernels::template_ema<Kt / 2>(frame.data() + from, template_.data() + from,
-                                                  to - from);
-                    if (frames_ < 0xFFFFU) { ++frames_; }
-                    return;
-                }
-            }
-            for (std::size_t i = from; i < to; ++i) {
-                template_[i].q = step<Kt / 2>(template_[i].q, frame[i].q);
-                template_[i].i = step<Kt / 2>(template_[i].i, frame[i].i);
-            }
-        }
+        if (from < to) { learn_with<Kt / 2>(frame, from, to); }
         if (frames_ < 0xFFFFU) { ++frames_; }
     }
 
@@ -96,12 +82,15 @@ public:
         if (frames_ == 0) {
             const std::size_t n = frame.size() < W ? frame.size() : W;
             for (std::size_t i = 0; i < n; ++i) { template_[i] = frame[i]; }
-        } else if (frames_ < 4) {
-            learn_with<(Kt < 4 ? Kt : 4)>(frame);
-        } else if (frames_ < 8) {
-            learn_with<(Kt < 8 ? Kt : 8)>(frame);
         } else {
-            learn_with<Kt>(frame);
+            const std::size_t n = frame.size() < W ? frame.size() : W;
+            if (frames_ < 4) {
+                learn_with<(Kt < 4 ? Kt : 4)>(frame, 0, n);
+            } else if (frames_ < 8) {
+                learn_with<(Kt < 8 ? Kt : 8)>(frame, 0, n);
+            } else {
+                learn_with<Kt>(frame, 0, n);
+            }
         }
         if (frames_ < 0xFFFFU) { ++frames_; }
     }
@@ -146,19 +135,20 @@ private:
     static constexpr std::int16_t saturate16(std::int32_t v) noexcept {
         return static_cast<std::int16_t>(v > 32767 ? 32767 : (v < -32768 ? -32768 : v));
     }
-    // One EMA step of the window with K (K <= K_t).
+    // One EMA step of samples [from, to) of the window with K (K <= K_t; to <= the frame's
+    // size and W). One function per K: learn and learn_alternate share learn_with<K_t / 2>.
     template <std::size_t K>
-    constexpr void learn_with(std::span<const IqSample> frame) noexcept {
-        const std::size_t n = frame.size() < W ? frame.size() : W;
+    [[gnu::noinline]] constexpr void learn_with(std::span<const IqSample> frame, std::size_t from,
+                                                std::size_t to) noexcept {
         if constexpr (packed::supports_template_kt<K>) {
             // Both components of a sample in one word (SHSUB16/SHADD16/SADD16 on the M4): the
             // same values as the loop below.
             if (!std::is_constant_evaluated() && packed::aligned4(frame.data(), template_.data())) {
-                kernels::template_ema<K>(frame.data(), template_.data(), n);
+                kernels::template_ema<K>(frame.data() + from, template_.data() + from, to - from);
                 return;
             }
         }
-        for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t i = from; i < to; ++i) {
             template_[i].q = step<K>(template_[i].q, frame[i].q);
             template_[i].i = step<K>(template_[i].i, frame[i].i);
         }

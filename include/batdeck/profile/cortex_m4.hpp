@@ -204,6 +204,19 @@ iq_square_sum(std::uint32_t word) noexcept {
 #endif
 }
 
+/// SMLAD: acc + the signed 16x16 products of the low and of the high halves (modulo 2^32); with
+/// b = 0x00010001 the sum of both halves of a, when both are below 32768.
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t smlad(std::uint32_t a, std::uint32_t b,
+                                                                  std::uint32_t acc) noexcept {
+#if defined(BATDECK_M4_ASM)
+    std::uint32_t r;
+    __asm__("smlad %0, %1, %2, %3" : "=r"(r) : "r"(a), "r"(b), "r"(acc));
+    return r;
+#else
+    return acc + portable::smuad(a, b);
+#endif
+}
+
 /// USAT: x clamped to 0 .. 2^Bits - 1.
 template <unsigned Bits>
 [[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t usat(std::int32_t x) noexcept {

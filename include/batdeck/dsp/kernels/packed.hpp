@@ -119,7 +119,12 @@ raised_terms(const Mag16* terms, std::uint32_t offset2, std::uint32_t floor2) no
                                                                        std::size_t n) noexcept {
     std::uint32_t lo = 0;  // two sums: independent adds (UXTAH, and ADD with LSR #16)
     std::uint32_t hi = 0;
-    for (std::size_t k = 0; k < n; ++k) {
+    std::size_t k = 0;
+    for (; k + 2 <= n; k += 2) {  // two words per step: half the loop's own instructions
+        lo += (w[k] & 0xFFFFU) + (w[k + 1] & 0xFFFFU);
+        hi += (w[k] >> 16U) + (w[k + 1] >> 16U);
+    }
+    if (k < n) {
         lo += w[k] & 0xFFFFU;
         hi += w[k] >> 16U;
     }
@@ -137,7 +142,22 @@ BATDECK_M4_ALWAYS_INLINE inline void clipped_distance(const std::uint32_t* w, st
     std::uint32_t c_hi = 0;
     std::uint32_t e_lo = 0;
     std::uint32_t e_hi = 0;
-    for (std::size_t k = 0; k < n; ++k) {
+    std::size_t k = 0;
+    if (((cc | mm) & 0x80008000U) == 0U) {
+        // clip and m below 32768: every c (<= clip) and e (<= m) fits a signed half, so one
+        // SMLAD by 0x00010001 adds both halves; two words per step
+        for (; k + 2 <= n; k += 2) {
+            const std::uint32_t w0 = w[k];
+            const std::uint32_t w1 = w[k + 1];
+            const std::uint32_t c0 = w0 - uqsub16(w0, cc);
+            const std::uint32_t c1 = w1 - uqsub16(w1, cc);
+            c_lo = m4::smlad(c0, 0x00010001U, c_lo);
+            e_lo = m4::smlad(uqsub16(mm, c0), 0x00010001U, e_lo);
+            c_hi = m4::smlad(c1, 0x00010001U, c_hi);
+            e_hi = m4::smlad(uqsub16(mm, c1), 0x00010001U, e_hi);
+        }
+    }
+    for (; k < n; ++k) {
         // min(v, clip) per half: v - max(v - clip, 0), no borrow between the halves.
         const std::uint32_t c = w[k] - uqsub16(w[k], cc);
         const std::uint32_t e = uqsub16(mm, c);
