@@ -191,31 +191,31 @@ iq_square_sum(std::uint32_t word) noexcept {
     return smuad(word, word);
 }
 
-/// SMMLAR: acc + smmulr(a, b) (modulo 2^32), one instruction.
-[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::int32_t smmlar(std::int32_t a, std::int32_t b,
-                                                                  std::int32_t acc) noexcept {
+// `name(a, b, acc)`: the accumulating DSP instruction of that name (one assembly body for both),
+// or `portable`.
 #if defined(BATDECK_M4_ASM)
-    std::int32_t r;
-    __asm__("smmlar %0, %1, %2, %3" : "=r"(r) : "r"(a), "r"(b), "r"(acc));
-    return r;
+#define BATDECK_M4_DSP3(T, name, portable)                                                         \
+    [[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline T name(T a, T b, T acc) noexcept {               \
+        T r;                                                                                       \
+        __asm__(#name " %0, %1, %2, %3" : "=r"(r) : "r"(a), "r"(b), "r"(acc));                     \
+        return r;                                                                                  \
+    }
 #else
-    return static_cast<std::int32_t>(static_cast<std::uint32_t>(acc) +
-                                     static_cast<std::uint32_t>(smmulr(a, b)));
+#define BATDECK_M4_DSP3(T, name, portable)                                                         \
+    [[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline T name(T a, T b, T acc) noexcept {               \
+        return portable;                                                                           \
+    }
 #endif
-}
 
+/// SMMLAR: acc + smmulr(a, b) (modulo 2^32), one instruction.
+BATDECK_M4_DSP3(std::int32_t, smmlar,
+                static_cast<std::int32_t>(static_cast<std::uint32_t>(acc) +
+                                          static_cast<std::uint32_t>(smmulr(a, b))))
 /// SMLAD: acc + the signed 16x16 products of the low and of the high halves (modulo 2^32); with
 /// b = 0x00010001 the sum of both halves of a, when both are below 32768.
-[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline std::uint32_t smlad(std::uint32_t a, std::uint32_t b,
-                                                                  std::uint32_t acc) noexcept {
-#if defined(BATDECK_M4_ASM)
-    std::uint32_t r;
-    __asm__("smlad %0, %1, %2, %3" : "=r"(r) : "r"(a), "r"(b), "r"(acc));
-    return r;
-#else
-    return acc + portable::smuad(a, b);
-#endif
-}
+BATDECK_M4_DSP3(std::uint32_t, smlad, acc + portable::smuad(a, b))
+
+#undef BATDECK_M4_DSP3
 
 /// USAT: x clamped to 0 .. 2^Bits - 1.
 template <unsigned Bits>
