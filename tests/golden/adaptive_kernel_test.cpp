@@ -242,6 +242,7 @@ TEST(AdaptiveKernels, BandHasCandidatesIsTheSampleTest) {
         bool want = false;
         for (std::size_t i = 0; i < 8; ++i) { want = want || (y[i] > t && y[i + 4] > t); }
         ASSERT_EQ(k4::band_has_candidates(y.data(), t), want) << round;
+        ASSERT_EQ(batdeck::kernels::band_has_candidates(y.data(), t), want) << round;  // dispatched
     }
 }
 

@@ -11,6 +11,7 @@
 
 #include "batdeck/core/fixed.hpp"
 #include "batdeck/dsp/first_peak.hpp"
+#include "batdeck/dsp/kernels/adaptive.hpp"
 #include "batdeck/dsp/kernels/packed_adaptive.hpp"
 
 namespace batdeck {
@@ -43,7 +44,7 @@ struct CfarConfirmation {
     [[nodiscard, gnu::always_inline]] static bool may_pass(const Mag16* y, std::size_t b,
                                                            std::uint32_t tb) noexcept {
         if constexpr (B == 8) {
-            if (b * B + 12 <= N) { return packed::band_has_candidates(y + b * B, tb); }
+            if (b * B + 12 <= N) { return kernels::band_has_candidates(y + b * B, tb); }
         }
         return true;
     }

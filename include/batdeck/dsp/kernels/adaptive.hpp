@@ -12,6 +12,7 @@
 /// | x86-64, ringdown window  | `kernel_sse2::residual_ema`, `kernel_sse2::template_ema` (adaptive_sse2.hpp) |  |
 /// | others (Cortex-M4 too)   | `packed::sqrtf_ema_groups`, `packed::residual_ema_groups`, `packed::template_ema` | `packed::amplitude_ema_groups` |
 ///
+/// The confirmation's band test (`band_has_candidates`): PSUBUSW on x86-64, UQSUB16 elsewhere.
 /// The band maxima of the filtered frame: PMAXSW on x86-64 (`band_maxima`), elsewhere
 /// `packed::band_maxima_only` (packed_bands.hpp; LDM on the M4). The noise level's sums over the band maxima
 /// (`halves_sum`, `clipped_distance`): four words per step with PSUBUSW on x86-64, the packed
@@ -130,6 +131,22 @@ BATDECK_M4_ALWAYS_INLINE inline void clipped_distance(const std::uint32_t* w, st
 template <std::size_t Ks, std::size_t Count, bool Seed = false>
 inline void amplitude_ema(const std::uint16_t* amplitudes, Mag16* state) noexcept {
     filtered_magnitudes<Ks, Count, Seed>(amplitudes, state);
+}
+
+/// True when some value of the band y[0 .. 7] lies above `t` (<= 65535) together with the
+/// value four samples on (y[0 .. 11] are read; `y` 4-byte aligned): the adaptive confirmation's
+/// packed band test. PSUBUSW on eight halves on x86-64, `packed::band_has_candidates` elsewhere.
+[[nodiscard]] BATDECK_M4_ALWAYS_INLINE inline bool band_has_candidates(const Mag16* y,
+                                                                       std::uint32_t t) noexcept {
+#if defined(BATDECK_ARCH_SSE2)
+    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(y));
+    const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(y + 4));
+    const __m128i low = _mm_sub_epi16(a, _mm_subs_epu16(a, c));  // min(y[i], y[i + 4])
+    const __m128i over = _mm_subs_epu16(low, _mm_set1_epi16(static_cast<short>(t)));
+    return _mm_movemask_epi8(_mm_cmpeq_epi16(over, _mm_setzero_si128())) != 0xFFFF;
+#else
+    return packed::band_has_candidates(y, t);
+#endif
 }
 
 /// Every B = 8-sample band's maximum of the N values at `y` into `maxima` (band 2k in the low half
