@@ -398,3 +398,64 @@ TEST(SensorArray, AlternatingForeignEchoIsRejectedOwnEchoKept) {
 }
 
 }  // namespace
+
+// start() says which check refused, and the sensor it concerns.
+TEST(SensorArray, StartSaysWhichCauseRefused) {
+    using batdeck::hal::ArrayStartStatus;
+    Deck d;
+    ArraySettings a;
+    EXPECT_EQ(d.array.start(x4, 0, MeasurementConfig{}, a).status, ArrayStartStatus::bad_count);
+    MeasurementConfig bad_period;
+    bad_period.period_ms = 1;
+    const auto m = d.array.start(x4, 4, bad_period, a);
+    EXPECT_EQ(m.status, ArrayStartStatus::bad_measurement);
+    EXPECT_EQ(m.measurement, batdeck::hal::MeasurementConfigStatus::bad_period);
+    EXPECT_EQ(m, PortStatus::bad_config);  // as before for callers of the port status
+    MeasurementConfig amplitudes;
+    amplitudes.format = batdeck::SampleFormat::amplitude;  // into an I/Q buffer: nonsense
+    EXPECT_EQ(d.array.start(x4, 4, amplitudes, a).status, ArrayStartStatus::format_mismatch);
+    MeasurementConfig short_frame;
+    short_frame.samples = 100;
+    EXPECT_EQ(d.array.start(x4, 4, short_frame, a).status, ArrayStartStatus::buffer_mismatch);
+    ArraySettings spacing;
+    spacing.trigger_spacing_us = 50000;
+    EXPECT_EQ(d.array.start(x4, 4, MeasurementConfig{}, spacing).status,
+              ArrayStartStatus::bad_array_settings);
+    SensorMount bad_mounts[4] = {x4[0], x4[1], x4[2], x4[3]};
+    bad_mounts[2].yaw_deg = 1000.0F;
+    const auto s = d.array.start(bad_mounts, 4, MeasurementConfig{}, a);
+    EXPECT_EQ(s.status, ArrayStartStatus::bad_schedule);
+    EXPECT_EQ(s.schedule, batdeck::hal::ScheduleStatus::bad_mount);
+    EXPECT_STREQ(to_string(s), to_string(batdeck::hal::ScheduleStatus::bad_mount));
+    batdeck::PipelineSettings bad_threshold;
+    bad_threshold.threshold = -1.0F;
+    const auto p = d.array.start(x4, 4, MeasurementConfig{}, a, bad_threshold);
+    EXPECT_EQ(p.status, ArrayStartStatus::settings_refused);
+    EXPECT_EQ(p.sensor, 0U);
+    EXPECT_NE(p.settings, batdeck::ConfigStatus::ok);
+    EXPECT_FALSE(d.array.configured());
+    const auto ok = d.array.start(x4, 4, MeasurementConfig{}, a);
+    EXPECT_TRUE(ok.ok());
+    EXPECT_EQ(ok, PortStatus::ok);
+    EXPECT_STREQ(to_string(ok), "ok");
+}
+
+// start() without pipeline settings keeps each pipeline's own (it used to reset them to the
+// defaults: a threshold set before start() was silently undone).
+TEST(SensorArray, StartKeepsEachPipelinesThreshold) {
+    Deck d;
+    ASSERT_EQ(d.p[0].set_threshold(2500.0F), batdeck::ConfigStatus::ok);
+    ASSERT_EQ(d.p[1].set_threshold(9000.0F), batdeck::ConfigStatus::ok);
+    d.s[0].f_op_hz = 51000.0F;
+    ASSERT_EQ(d.start(ScheduleMode::groups), PortStatus::ok);
+    EXPECT_EQ(d.p[0].settings().threshold, 2500.0F);
+    EXPECT_EQ(d.p[1].settings().threshold, 9000.0F);
+    EXPECT_EQ(d.p[2].settings().threshold, batdeck::paper_threshold);
+    EXPECT_EQ(d.p[0].settings().geometry.f_op_hz, 51000.0F);  // the port's calibrated f_op
+    // explicit settings replace them all
+    batdeck::PipelineSettings ps;
+    ps.threshold = 7000.0F;
+    ASSERT_TRUE(d.array.start(x4, 4, MeasurementConfig{}, ArraySettings{}, ps).ok());
+    for (const auto& p : d.p) { EXPECT_EQ(p.settings().threshold, 7000.0F); }
+    EXPECT_EQ(d.p[0].settings().geometry.f_op_hz, 51000.0F);
+}

@@ -24,11 +24,14 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <type_traits>
 
 #include "batdeck/control/obstacle_picture.hpp"
 #include "batdeck/control/setpoint.hpp"
 #include "batdeck/core/detection.hpp"
 #include "batdeck/core/iq_sample.hpp"
+#include "batdeck/core/sample_format.hpp"
+#include "batdeck/core/status.hpp"
 #include "batdeck/dsp/pipeline_settings.hpp"
 #include "batdeck/hal/bistatic.hpp"
 #include "batdeck/hal/crosstalk.hpp"
@@ -95,6 +98,76 @@ struct ArrayStep {
     float dt_s = 0.0F;         ///< since the previous step (the period on the first)
 };
 
+/// Which check or layer refused a SensorArray::start().
+enum class ArrayStartStatus : std::uint8_t {
+    ok,
+    bad_count,           ///< no sensor, or more than the array holds
+    bad_measurement,     ///< the MeasurementConfig is invalid (see `measurement`)
+    format_mismatch,     ///< `config.format` is not the array's sample type (I/Q or amplitudes)
+    buffer_mismatch,     ///< the frame buffer does not hold `config.samples` samples
+    bad_array_settings,  ///< cross-talk limits invalid or trigger spacing above 20 ms
+    cannot_listen,       ///< pitch-catch, but the port has no listen_after()
+    missing_sensor,      ///< a port, pipeline or (pitch-catch) listen pipeline is nullptr
+    pipeline_mismatch,   ///< a pipeline's sample count differs from `config.samples`
+    port_refused,        ///< a port's configure() failed (see `port`, `sensor`)
+    settings_refused,    ///< a pipeline refused its settings (see `settings`, `sensor`)
+    bad_schedule,        ///< the schedule refused the mounts or its settings (see `schedule`)
+};
+
+/// What SensorArray::start() did: ok, or the cause (and the sensor it concerns).
+struct [[nodiscard]] ArrayStartResult {
+    ArrayStartStatus status = ArrayStartStatus::ok;  ///< which check refused, or ok
+    std::uint8_t sensor = 0;  ///< the sensor refused (port, pipeline and settings causes)
+    /// validate(config)'s verdict (the cause of `bad_measurement`)
+    MeasurementConfigStatus measurement = MeasurementConfigStatus::ok;
+    PortStatus port = PortStatus::ok;              ///< the port's configure() (`port_refused`)
+    ConfigStatus settings = ConfigStatus::ok;      ///< the pipeline's (`settings_refused`)
+    ScheduleStatus schedule = ScheduleStatus::ok;  ///< the schedule's (`bad_schedule`)
+
+    /// The array is started.
+    [[nodiscard]] constexpr bool ok() const noexcept { return status == ArrayStartStatus::ok; }
+    /// The result as the port status start() returned before it said why: ok, the refusing
+    /// port's status, or bad_config for every other cause.
+    [[nodiscard]] constexpr PortStatus port_status() const noexcept {
+        if (ok()) { return PortStatus::ok; }
+        return status == ArrayStartStatus::port_refused ? port : PortStatus::bad_config;
+    }
+    /// Code written when start() returned a PortStatus still compiles: the same conversion.
+    constexpr operator PortStatus() const noexcept { return port_status(); }  // NOLINT
+    /// `r == ArrayStartStatus::x` compares the status alone.
+    friend constexpr bool operator==(const ArrayStartResult& r, ArrayStartStatus s) noexcept {
+        return r.status == s;
+    }
+    /// For callers written against a port status: compares port_status().
+    friend constexpr bool operator==(const ArrayStartResult& r, PortStatus p) noexcept {
+        return r.port_status() == p;
+    }
+};
+
+/// The cause in words ("ok" when started); a static string.
+[[nodiscard]] constexpr const char* to_string(const ArrayStartResult& r) noexcept {
+    switch (r.status) {
+        case ArrayStartStatus::ok: return "ok";
+        case ArrayStartStatus::bad_count: return "sensor count must be 1..N";
+        case ArrayStartStatus::bad_measurement: return to_string(r.measurement);
+        case ArrayStartStatus::format_mismatch:
+            return "measurement's sample format differs from the array's sample type";
+        case ArrayStartStatus::buffer_mismatch:
+            return "frame buffer size differs from the sample count";
+        case ArrayStartStatus::bad_array_settings:
+            return "cross-talk limits invalid or trigger spacing above 20 ms";
+        case ArrayStartStatus::cannot_listen: return "pitch-catch needs ports with listen_after()";
+        case ArrayStartStatus::missing_sensor:
+            return "a port, pipeline or listen pipeline is missing";
+        case ArrayStartStatus::pipeline_mismatch:
+            return "pipeline sample count differs from the measurement's";
+        case ArrayStartStatus::port_refused: return to_string(r.port);
+        case ArrayStartStatus::settings_refused: return to_string(r.settings);
+        case ArrayStartStatus::bad_schedule: return to_string(r.schedule);
+    }
+    return "unknown";
+}
+
 /// Up to N ICU-30201s (ports and pipelines) fired by a FiringSchedule, every measurement
 /// time-stamped and gated against cross-talk where the slot lets another sensor's ping arrive.
 template <class Port, class Pipeline, std::size_t N, class Sample = IqSample>
@@ -118,54 +191,20 @@ public:
     }
 
     /// Configures `count` sensors mounted as `mounts` (f_op replaced by each port's
-    /// calibrated value) and computes the schedule.
-    PortStatus start(const SensorMount (&mounts)[N], std::size_t count,
-                     const MeasurementConfig& config, const ArraySettings& settings,
-                     PipelineSettings pipeline = PipelineSettings{}) noexcept {
-        configured_ = false;
-        if (count == 0 || count > N || validate(config) != MeasurementConfigStatus::ok ||
-            config.samples != buffer_.size() || !settings.crosstalk.valid() ||
-            settings.trigger_spacing_us > 20000U) {
-            return PortStatus::bad_config;
-        }
-        const bool pitch_catch = settings.schedule.mode == ScheduleMode::pitch_catch;
-        if (pitch_catch && !can_listen) { return PortStatus::bad_config; }
-        SensorMount calibrated[N]{};
-        for (std::size_t i = 0; i < count; ++i) {
-            if (ports_[i] == nullptr || pipelines_[i] == nullptr ||
-                pipelines_[i]->sample_count() != config.samples ||
-                (pitch_catch && count > 1 &&
-                 (listen_[i] == nullptr || listen_[i]->sample_count() != config.samples))) {
-                return PortStatus::bad_config;
-            }
-            if (const PortStatus s = ports_[i]->configure(config); s != PortStatus::ok) {
-                return s;
-            }
-            calibrated[i] = mounts[i];
-            calibrated[i].f_op_hz = static_cast<float>(ports_[i]->operating_frequency_hz());
-            PipelineSettings ps = pipeline;
-            ps.geometry.f_op_hz = calibrated[i].f_op_hz;
-            ps.geometry.odr = config.odr;
-            if (pipelines_[i]->configure(ps) != ConfigStatus::ok) {
-                return PortStatus::bad_config;  // the pipeline refused its settings
-            }
-            if (pitch_catch && listen_[i] != nullptr &&
-                listen_[i]->configure(ps) != ConfigStatus::ok) {
-                return PortStatus::bad_config;  // the pipeline refused its settings
-            }
-            gates_[i].reset();
-            have_frame_[i] = false;
-        }
-        if (schedule_.configure(calibrated, count, settings.schedule) != ScheduleStatus::ok) {
-            return PortStatus::bad_config;
-        }
-        settings_ = settings;
-        config_ = config;
-        count_ = count;
-        cycle_ = 0;
-        have_step_ = false;
-        configured_ = true;
-        return PortStatus::ok;
+    /// calibrated value) and computes the schedule. Each pipeline keeps the settings it has
+    /// (its threshold, e.g. from `set_threshold()`); only their f_op and ODR are replaced, as
+    /// SensingLoop::start(config) does. The result says which check or layer refused.
+    ArrayStartResult start(const SensorMount (&mounts)[N], std::size_t count,
+                           const MeasurementConfig& config,
+                           const ArraySettings& settings) noexcept {
+        return start_(mounts, count, config, settings, nullptr);
+    }
+    /// The same with `pipeline` as every sensor's (and listen pipeline's) settings, f_op and
+    /// ODR replaced.
+    ArrayStartResult start(const SensorMount (&mounts)[N], std::size_t count,
+                           const MeasurementConfig& config, const ArraySettings& settings,
+                           const PipelineSettings& pipeline) noexcept {
+        return start_(mounts, count, config, settings, &pipeline);
     }
 
     /// Fires the next slot and returns what each of its sensors measured.
@@ -336,6 +375,78 @@ public:
 
 private:
     static constexpr Pipeline* no_listen_[N]{};
+    static constexpr bool accepts(SampleFormat f) noexcept {
+        if constexpr (std::is_same_v<Sample, IqSample>) { return f == SampleFormat::iq; }
+        if constexpr (std::is_same_v<Sample, std::uint16_t>) {
+            return f == SampleFormat::amplitude;
+        }
+        return false;
+    }
+    ArrayStartResult start_(const SensorMount (&mounts)[N], std::size_t count,
+                            const MeasurementConfig& config, const ArraySettings& settings,
+                            const PipelineSettings* pipeline) noexcept {
+        configured_ = false;
+        ArrayStartResult r;
+        const auto refuse = [&r](ArrayStartStatus s) noexcept {
+            r.status = s;
+            return r;
+        };
+        if (count == 0 || count > N) { return refuse(ArrayStartStatus::bad_count); }
+        r.measurement = validate(config);
+        if (r.measurement != MeasurementConfigStatus::ok) {
+            return refuse(ArrayStartStatus::bad_measurement);
+        }
+        if (!accepts(config.format)) { return refuse(ArrayStartStatus::format_mismatch); }
+        if (config.samples != buffer_.size()) { return refuse(ArrayStartStatus::buffer_mismatch); }
+        if (!settings.crosstalk.valid() || settings.trigger_spacing_us > 20000U) {
+            return refuse(ArrayStartStatus::bad_array_settings);
+        }
+        const bool pitch_catch = settings.schedule.mode == ScheduleMode::pitch_catch;
+        if (pitch_catch && !can_listen) { return refuse(ArrayStartStatus::cannot_listen); }
+        SensorMount calibrated[N]{};
+        for (std::size_t i = 0; i < count; ++i) {
+            r.sensor = static_cast<std::uint8_t>(i);
+            if (ports_[i] == nullptr || pipelines_[i] == nullptr ||
+                (pitch_catch && count > 1 && listen_[i] == nullptr)) {
+                return refuse(ArrayStartStatus::missing_sensor);
+            }
+            if (pipelines_[i]->sample_count() != config.samples ||
+                (pitch_catch && count > 1 && listen_[i]->sample_count() != config.samples)) {
+                return refuse(ArrayStartStatus::pipeline_mismatch);
+            }
+            r.port = ports_[i]->configure(config);
+            if (r.port != PortStatus::ok) { return refuse(ArrayStartStatus::port_refused); }
+            calibrated[i] = mounts[i];
+            calibrated[i].f_op_hz = static_cast<float>(ports_[i]->operating_frequency_hz());
+            PipelineSettings ps = pipeline != nullptr ? *pipeline : pipelines_[i]->settings();
+            ps.geometry.f_op_hz = calibrated[i].f_op_hz;
+            ps.geometry.odr = config.odr;
+            r.settings = pipelines_[i]->configure(ps);
+            if (r.settings != ConfigStatus::ok) {
+                return refuse(ArrayStartStatus::settings_refused);
+            }
+            if (pitch_catch && listen_[i] != nullptr) {
+                PipelineSettings ls = pipeline != nullptr ? *pipeline : listen_[i]->settings();
+                ls.geometry = ps.geometry;
+                r.settings = listen_[i]->configure(ls);
+                if (r.settings != ConfigStatus::ok) {
+                    return refuse(ArrayStartStatus::settings_refused);
+                }
+            }
+            gates_[i].reset();
+            have_frame_[i] = false;
+        }
+        r.sensor = 0;
+        r.schedule = schedule_.configure(calibrated, count, settings.schedule);
+        if (r.schedule != ScheduleStatus::ok) { return refuse(ArrayStartStatus::bad_schedule); }
+        settings_ = settings;
+        config_ = config;
+        count_ = count;
+        cycle_ = 0;
+        have_step_ = false;
+        configured_ = true;
+        return r;
+    }
     static PortStatus transmit(Port& p, std::uint32_t delay_us) noexcept {
         if constexpr (can_delay) {
             return p.trigger_after(delay_us);

@@ -128,7 +128,7 @@ public:
             status_ = batdeck::hal::PortStatus::bad_config;
             return status_;
         }
-        status_ = array_.start(mounts, count, config, settings.array, ps);
+        status_ = array_.start(mounts, count, config, settings.array, ps).port_status();
         if (status_ != batdeck::hal::PortStatus::ok) { return status_; }
         // sources: the ultrasound sensors, then the Multi-ranger's front, back, left, right
         batdeck::control::RangeSource src[max_sources]{};

@@ -485,9 +485,9 @@ template <class Pipeline>
     if (n_us > 0) {
         // A flight whose sensors never started is no flight: it must not count as one without
         // a crash.
-        if (const hal::PortStatus st =
+        if (const hal::ArrayStartResult st =
                 array.start(hal_mounts, n_us, opt.measurement, array_settings);
-            st != hal::PortStatus::ok) {
+            !st.ok()) {
             throw std::runtime_error(std::string("configuration ") + setup.name +
                                      ": the sensor array did not start: " + hal::to_string(st));
         }
