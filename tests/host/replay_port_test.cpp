@@ -4,12 +4,17 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdint>
 #include <fstream>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "batdeck/control/oa_controller.hpp"
+#include "batdeck/dsp/pipeline.hpp"
+#include "batdeck/hal/sensing_loop.hpp"
 #include "batdeck/host/formats.hpp"
 #include "batdeck/host/replay_port.hpp"
 
@@ -75,3 +80,72 @@ TEST(ReplayPort, TruthTimesAndGaps) {
 }
 
 }  // namespace
+
+// A log carries its sensor's f_op and ODR divider. The port reports the header's f_op (it used to
+// report the configuration's nominal 50 kHz, so a 48 kHz log gave distances 4 % long through
+// SensingLoop) and refuses another ODR divider (ODR 8 on an ODR-4 log doubled every distance).
+TEST(ReplayPort, ALogsFopAndOdrWinOverTheConfiguration) {
+    const std::string log =
+        "# batdeck-log 1\n# f_op_hz: 48000\n# odr_div: 4\n# samples: 2\n# period_s: 0.03\n"
+        "# kind: amp\n0.000,5,6\n0.030,7,8\n";
+    {
+        std::istringstream in(log);
+        RecordingReader reader(in, "a.log", RecordingFormat::batdeck_log, 0);
+        ReplayPort port(reader);
+        ASSERT_EQ(port.configure(amp_config(2, 30)), batdeck::hal::PortStatus::ok);
+        EXPECT_EQ(port.operating_frequency_hz(), 48000.0F);
+    }
+    {
+        std::istringstream in(log);
+        RecordingReader reader(in, "a.log", RecordingFormat::batdeck_log, 0);
+        ReplayPort port(reader);
+        batdeck::hal::MeasurementConfig c = amp_config(2, 30);
+        c.odr = batdeck::OdrDivider::div8;
+        EXPECT_EQ(port.configure(c), batdeck::hal::PortStatus::bad_config);
+        c.odr = batdeck::OdrDivider::div4;
+        EXPECT_EQ(port.configure(c), batdeck::hal::PortStatus::ok);
+    }
+    {
+        // a CSV has no header: the configuration's f_op
+        std::istringstream in("1,2\n");
+        RecordingReader reader(in, "a.csv", RecordingFormat::amplitude_csv, 2);
+        ReplayPort port(reader);
+        batdeck::hal::MeasurementConfig c = amp_config(2, 30);
+        c.f_op_hz = 45000.0F;
+        ASSERT_EQ(port.configure(c), batdeck::hal::PortStatus::ok);
+        EXPECT_EQ(port.operating_frequency_hz(), 45000.0F);
+    }
+}
+
+// Through the README's host loop: the default MeasurementConfig on a 48 kHz log measures with
+// the log's f_op, as batdeck-replay does.
+TEST(ReplayPort, SensingLoopUsesTheLogsFop) {
+    std::string rows;
+    for (int k = 0; k < 3; ++k) {
+        rows += std::to_string(0.03 * k) + ",100";
+        for (int i = 1; i < 340; ++i) { rows += i >= 150 && i < 158 ? ",9000" : ",1200"; }
+        rows += "\n";
+    }
+    const std::string log = "# batdeck-log 1\n# f_op_hz: 48000\n# odr_div: 4\n# samples: 340\n"
+                            "# period_s: 0.03\n# kind: amp\n" +
+                            rows;
+    std::istringstream in(log);
+    RecordingReader reader(in, "a.log", RecordingFormat::batdeck_log, 0);
+    ReplayPort port(reader);
+    batdeck::reference_pipeline pipeline;
+    batdeck::control::OaController controller{1};
+    std::array<std::uint16_t, 340> buffer{};
+    batdeck::hal::SensingLoop<ReplayPort, batdeck::reference_pipeline,
+                              batdeck::control::OaController, std::uint16_t>
+        loop{port, pipeline, controller, std::span<std::uint16_t>{buffer}};
+    batdeck::hal::MeasurementConfig c;
+    c.format = batdeck::hal::SampleFormat::amplitude;
+    ASSERT_TRUE(loop.start(c).ok());
+    EXPECT_EQ(pipeline.settings().geometry.f_op_hz, 48000.0F);
+    const batdeck::hal::LoopStep s = loop.step();
+    ASSERT_TRUE(s.detection.has_target());
+    EXPECT_EQ(s.detection.index, 150U);
+    batdeck::SampleGeometry g;
+    g.f_op_hz = 48000.0F;
+    EXPECT_FLOAT_EQ(s.detection.distance_m, g.distance_m(150.0F));  // 50 kHz: 2.003 m
+}

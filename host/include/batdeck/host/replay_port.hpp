@@ -46,16 +46,21 @@ public:
         }
     }
 
-    /// Accepts a configuration whose sample count and format match the recording (else bad_config),
-    /// and reads the first frame.
+    /// Accepts a configuration whose sample count and format match the recording, and for a
+    /// batdeck log its ODR divider too (a recording cannot be resampled: another divider would
+    /// scale every distance), else bad_config; reads the first frame. A log's f_op is its
+    /// header's (the sensor's calibrated value, as a real port reports it), whatever the
+    /// configuration's nominal f_op; a CSV's is the configuration's.
     hal::PortStatus configure(const hal::MeasurementConfig& c) {
         const SampleKind wanted =
             c.format == hal::SampleFormat::iq ? SampleKind::iq : SampleKind::amplitude;
         if (c.samples != reader_->samples() || wanted != reader_->kind()) {
             return hal::PortStatus::bad_config;
         }
+        const LogHeader* header = reader_->log_header();
+        if (header != nullptr && header->odr != c.odr) { return hal::PortStatus::bad_config; }
         period_us_ = exact_period_us_ > 0 ? exact_period_us_ : std::uint64_t{c.period_ms} * 1000U;
-        f_op_hz_ = c.f_op_hz;
+        f_op_hz_ = header != nullptr ? static_cast<float>(header->f_op_hz) : c.f_op_hz;
         configured_ = true;
         current_ = false;
         first_t_s_.reset();
@@ -95,7 +100,7 @@ public:
         return copy(frame_.amplitudes, out);
     }
 
-    /// The recording's f_op (from the log header or the configuration).
+    /// The recording's f_op: a log header's, a CSV's from the configuration.
     [[nodiscard]] float operating_frequency_hz() const { return f_op_hz_; }
     /// Time of the frame the next trigger() delivers (or one period after the last one).
     [[nodiscard]] std::uint64_t now_us() const {
