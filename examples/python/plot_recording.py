@@ -31,7 +31,8 @@ def main(argv=None):
     ap.add_argument("--out", default="recording.png", help="PNG to write")
     ap.add_argument("--detector", choices=("fixed", "adaptive"), default="fixed")
     ap.add_argument("--format", default="auto", choices=("auto", "amp", "iq", "log"))
-    ap.add_argument("--samples", type=int, default=340, help="samples per frame of a CSV")
+    ap.add_argument("--samples", type=int, default=None,
+                    help="samples per frame of a CSV (default 340; a log's header sets it)")
     args = ap.parse_args(argv)
 
     rec = batdeck.read_recording(args.recording, format=args.format, samples=args.samples)

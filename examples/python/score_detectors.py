@@ -49,7 +49,8 @@ def main(argv=None):
                     help="a static scene's echo distance in metres (instead of the recording's "
                          "own truth)")
     ap.add_argument("--format", default="auto", choices=("auto", "amp", "iq", "log"))
-    ap.add_argument("--samples", type=int, default=340, help="samples per frame of a CSV")
+    ap.add_argument("--samples", type=int, default=None,
+                    help="samples per frame of a CSV (default 340; a log's header sets it)")
     args = ap.parse_args(argv)
 
     rec = batdeck.read_recording(args.recording, format=args.format, samples=args.samples)

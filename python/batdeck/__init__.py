@@ -165,21 +165,33 @@ def _sniff(path, samples, text=None):
     return "amp"  # no data rows: zero frames
 
 
-def read_recording(path, format="auto", samples=340, text=None):
+def _check_log_samples(path, samples, header_samples):
+    """A log's header sets N: a `samples` that contradicts it is refused, not ignored."""
+    if samples is not None and samples != header_samples:
+        raise ValueError(f"{path}: samples={samples}, but the batdeck log's header says "
+                         f"{header_samples} samples per frame (a log's header sets N: leave "
+                         "samples out)")
+
+
+def read_recording(path, format="auto", samples=None, text=None):
     """Reads a whole recording (amplitude CSV, IQ CSV or batdeck log) into numpy arrays.
 
     `format` is "auto" (a log by its header, a CSV by its value count), "amp", "iq" or "log";
-    `samples` is N for a CSV (a log's header carries it). With `text`, the recording is that
+    `samples` is N for a CSV (None: 340); a log's header carries it, and a `samples` that
+    differs from the header's raises ValueError. With `text`, the recording is that
     string and `path` only names it in messages. Raises ParseError on a malformed file, and on
     one without a measurement (kind "empty", as batdeck-replay refuses it: the C++
     RecordingReader's refusal)."""
     path = _os.fspath(path)
+    n = 340 if samples is None else samples
     if format == "auto":
-        format = _sniff(path, samples, text)
+        format = _sniff(path, n, text)
     if text is not None:
-        rec = Recording(_batdeck._read_text(text, path, format, samples))
+        rec = Recording(_batdeck._read_text(text, path, format, n))
     else:
-        rec = Recording(_batdeck._read(path, format, samples))
+        rec = Recording(_batdeck._read(path, format, n))
+    if format == "log":
+        _check_log_samples(path, samples, rec.samples)
     return rec
 
 
@@ -190,12 +202,15 @@ class RecordingReader:
     and material, or None: a version-2 log's, or the FILE.truth.csv beside a CSV). A recording
     without a measurement raises ParseError (kind "empty") on the first step, as read_recording."""
 
-    def __init__(self, path, format="auto", samples=340):
+    def __init__(self, path, format="auto", samples=None):
         path = _os.fspath(path)
+        n = 340 if samples is None else samples
         if format == "auto":
-            format = _sniff(path, samples)
-        self._reader = _batdeck._Reader(path, format, samples)
+            format = _sniff(path, n)
+        self._reader = _batdeck._Reader(path, format, n)
         self.format = format
+        if format == "log" and self._reader.header is not None:
+            _check_log_samples(path, samples, self._reader.samples)
 
     def __iter__(self):
         return self._reader

@@ -273,3 +273,22 @@ def test_write_truth_csv_for_a_real_recording(tmp_path):
     assert not bad.exists()
     batdeck.write_truth_csv(str(bad), two, t_s=[0.0, float("nan")])  # NaN: no time, fine
     assert bad.read_text().endswith("\n1,,1,,,,,0,0,,\n")
+
+
+def test_a_log_refuses_a_sample_count_its_header_contradicts(tmp_path, bundled_log):
+    # A log's header sets N; samples= used to be ignored silently for a log (340 frames
+    # returned for samples=100). Now it is refused, and the header's own N is accepted.
+    for read in (lambda **kw: batdeck.read_recording(bundled_log, **kw),
+                 lambda **kw: batdeck.RecordingReader(bundled_log, **kw)):
+        with pytest.raises(ValueError, match="header says 340 samples"):
+            read(samples=100)
+        with pytest.raises(ValueError, match="header says 340 samples"):
+            read(format="log", samples=100)
+        assert read(samples=340).samples == 340
+        assert read().samples == 340
+    # a 4-sample log reads without samples= (the CSV default, 340, does not apply to it)
+    path = tmp_path / "four.log"
+    with batdeck.LogWriter(str(path), kind="amp", samples=4) as w:
+        w.write(0.0, np.array([1, 2, 3, 4], np.uint16))
+    assert batdeck.read_recording(path).frames.shape == (1, 4)
+    assert len(list(batdeck.RecordingReader(path))) == 1
