@@ -92,6 +92,15 @@ TEST(DynamicEchoPipeline, ShapeProblemsAreNamed) {
               ShapeStatus::bad_sample_count);
     EXPECT_EQ((PipelineShape{340, 20, 3, 1, MagnitudeKind::custom}).validate(),
               ShapeStatus::bad_magnitude);
+    // a value that is no MagnitudeKind (cast from a number) was accepted and run as sqrtf
+    EXPECT_EQ((PipelineShape{340, 20, 3, 1, static_cast<MagnitudeKind>(9)}).validate(),
+              ShapeStatus::bad_magnitude);
+    EXPECT_THROW(batdeck::host::DynamicEchoPipeline(
+                     PipelineShape{340, 20, 3, 1, static_cast<MagnitudeKind>(9)}),
+                 std::invalid_argument);
+    EXPECT_EQ((PipelineShape{340, 20, 3, 1, MagnitudeKind::exact}).validate(), ShapeStatus::ok);
+    EXPECT_EQ((PipelineShape{340, 20, 3, 1, MagnitudeKind::alpha_max_beta_min}).validate(),
+              ShapeStatus::ok);
     EXPECT_EQ((PipelineShape{}).validate(), ShapeStatus::ok);
     EXPECT_EQ(PipelineShape{}, batdeck::reference_pipeline::shape());
 }

@@ -32,7 +32,7 @@ enum class [[nodiscard]] ShapeStatus : std::uint8_t{
     bad_ringdown,      ///< the mask is not shorter than the frame
     bad_slow_time,     ///< K_s outside 1 .. 1024, or neither odd nor a power of two
     bad_fast_time,     ///< K_f outside 1 .. 64, or longer than the frame
-    bad_magnitude,     ///< a custom magnitude stage has no runtime equivalent
+    bad_magnitude,     ///< a custom magnitude stage (no runtime equivalent), or no MagnitudeKind
 };
 
 /// The cause with the valid range, in words (a static string).
@@ -65,7 +65,12 @@ struct PipelineShape {
         if (ringdown >= samples) { return ShapeStatus::bad_ringdown; }
         if (!RoundDivider::supports(ks)) { return ShapeStatus::bad_slow_time; }
         if (kf < 1 || kf > 64 || kf > samples) { return ShapeStatus::bad_fast_time; }
-        if (magnitude == MagnitudeKind::custom) { return ShapeStatus::bad_magnitude; }
+        // custom has no runtime equivalent; any other value is no MagnitudeKind at all (a cast
+        // from a number), which the runtime pipeline would otherwise run as sqrtf
+        if (magnitude != MagnitudeKind::sqrtf && magnitude != MagnitudeKind::exact &&
+            magnitude != MagnitudeKind::alpha_max_beta_min) {
+            return ShapeStatus::bad_magnitude;
+        }
         return ShapeStatus::ok;
     }
 
