@@ -25,18 +25,20 @@ import numpy as np
 import batdeck
 
 
-def static_truth(frames, distance_m, samples=340):
+def static_truth(frames, distance_m, samples=340, f_op_hz=50000.0, odr_div=4):
     """An echo at distance_m in every frame, 13 samples wide around its sample (the sample
-    batdeck-replay computes: distance / metres per sample + the CIC delay, rounded). Raises
-    ValueError when that span does not lie inside the frame's samples."""
-    d = batdeck.ReferencePipeline().distances()
+    batdeck-replay computes: distance / metres per sample + the CIC delay, rounded, in the
+    recording's geometry: a log header's f_op and ODR divider). Raises ValueError when that span
+    does not lie inside the frame's samples."""
+    d = batdeck.ReferencePipeline(f_op_hz=f_op_hz, odr_div=odr_div).distances()
     per_sample = float(d[-1] - d[-2])
     delay = (len(d) - 1) - float(d[-1]) / per_sample
     peak = int(np.floor(distance_m / per_sample + delay + 0.5))
     if peak + 6 >= samples:
+        largest = (samples - 7 - delay) * per_sample
         raise ValueError(f"--truth-distance {distance_m:g} m: its echo (samples {peak - 6}-"
                          f"{peak + 6}) lies beyond the frame's {samples} samples; the frame "
-                         f"covers echoes up to {d[samples - 7]:.3f} m")
+                         f"covers echoes up to {largest:.3f} m")
     return {"known": np.ones(frames, bool), "echo_present": np.ones(frames, bool),
             "first_index": np.full(frames, max(peak - 6, 0)),
             "last_index": np.full(frames, peak + 6)}
@@ -60,7 +62,9 @@ def main(argv=None):
         if not 0.05 <= args.truth_distance <= 50.0:
             ap.error("--truth-distance must be 0.05-50 m")
         try:
-            truth = static_truth(len(rec), args.truth_distance, rec.samples)
+            header = rec.header or {}
+            truth = static_truth(len(rec), args.truth_distance, rec.samples,
+                                 header.get("f_op_hz", 50000.0), header.get("odr_div", 4))
         except ValueError as e:
             ap.error(str(e))
         source = f"an echo at {args.truth_distance:.3f} m in every frame"

@@ -116,3 +116,24 @@ def test_score_detectors_says_how_many_frames_have_truth(tmp_path, capsys):
     (tmp_path / "wall.truth.csv").write_text(HEADER + "1,0,0,,,,,0,0,,\n")
     assert _score_detectors().main([str(path)]) == 0
     assert "truth for 1 of 3 frames" in capsys.readouterr().out
+
+
+def test_score_detectors_truth_distance_uses_the_logs_geometry(tmp_path, capsys):
+    # An ODR-8 log (metres per sample doubled): the wall's sample at 2 m is ~77, not ~150.
+    # static_truth used the default 50 kHz / ODR 4 geometry, so every detection on the wall
+    # counted as "ahead" of a truth echo placed at sample ~150.
+    odr8 = batdeck.ReferencePipeline(odr_div=8).distances()
+    wall = int(np.argmin(np.abs(odr8 - 2.0)))
+    frames = np.full((12, 340), 1200, np.uint16)
+    frames[:, wall:wall + 8] = 20000
+    path = tmp_path / "odr8.log"
+    with batdeck.LogWriter(str(path), kind="amp", samples=340, odr_div=8,
+                           period_s=0.06) as w:
+        w.write_recording(np.arange(12) * 0.06, frames)
+    assert _score_detectors().main([str(path), "--truth-distance", "2.0"]) == 0
+    fixed = [line for line in capsys.readouterr().out.splitlines() if line.startswith("fixed")]
+    assert fixed and fixed[0].split()[1:4] == ["12", "of", "12"], fixed
+    # the refusal names the largest distance in the log's geometry (9.03 m at ODR 8)
+    with pytest.raises(SystemExit):
+        _score_detectors().main([str(path), "--truth-distance", "20"])
+    assert "covers echoes up to 9.0" in capsys.readouterr().err
