@@ -336,3 +336,25 @@ TEST(SpatialFlight, PitchCatchFusesTheListenersEchoes) {
 }
 
 }  // namespace
+
+namespace {
+
+// The adaptive settings of a flight reach the pitch-catch listen pipelines too (they were
+// configured for the sensors' own pipelines only: the listeners ran the defaults). With a
+// minimum threshold far above the echoes, the listeners stop reporting obstacles once calibrated.
+TEST(SpatialFlight, PitchCatchListenersRunTheFlightsAdaptiveSettings) {
+    const batdeck::sim::Scene scene = batdeck::sim::office_scene();
+    FlightOptions o;
+    o.seed = 5;
+    o.max_time_s = 8.0;
+    o.stop_on_crash = false;
+    o.detector = batdeck::sim::Detector::adaptive;
+    const batdeck::sim::SpatialResult usual = batdeck::sim::fly_setup(scene, o, setup("us-x4:pc"));
+    o.adaptive.min_threshold = 30000.0F;
+    const batdeck::sim::SpatialResult deaf = batdeck::sim::fly_setup(scene, o, setup("us-x4:pc"));
+    ASSERT_GT(usual.bistatic.obstacles, 20U);
+    EXPECT_GT(deaf.bistatic.listens, 100U);
+    EXPECT_LT(deaf.bistatic.obstacles, usual.bistatic.obstacles / 4);
+}
+
+}  // namespace

@@ -455,11 +455,14 @@ template <class Pipeline>
         ports.emplace_back(deck, i, models[i], noises[i],
                            i == 0 ? mix_seed(opt.seed, 14) : mix_seed(opt.seed, 100 + i));
     }
-    for (auto& p : pipelines) {
-        if constexpr (requires { p.configure(opt.adaptive); }) {
-            if (p.configure(opt.adaptive) != ConfigStatus::ok) {
-                res.cause = "invalid adaptive settings";
-                return out;
+    // the listen pipelines too: they run the same detector as the sensors' own
+    for (std::vector<Pipeline>* group : {&pipelines, &listen_pipelines}) {
+        for (Pipeline& p : *group) {
+            if constexpr (requires { p.configure(opt.adaptive); }) {
+                if (p.configure(opt.adaptive) != ConfigStatus::ok) {
+                    res.cause = "invalid adaptive settings";
+                    return out;
+                }
             }
         }
     }
